@@ -1,0 +1,130 @@
+//! The command line: `simulate` and `scenario show`. Thin: parse, call the
+//! library, map errors to exit codes (0 ok, 1 run failed, 2 bad input, 130 interrupted).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use railvti::Scenario;
+use railvti::scenario::parse_override;
+
+mod simulate;
+
+/// Exit code: the run failed (diverged, I/O).
+pub const EXIT_RUN_FAILED: u8 = 1;
+/// Exit code: bad input or usage.
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code: interrupted by SIGINT/SIGTERM.
+pub const EXIT_INTERRUPTED: u8 = 130;
+
+/// Vertical vehicle - CWR track dynamic interaction.
+#[derive(Parser, Debug)]
+#[command(name = "railvti", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a scenario (the built-in paper baseline if none is given).
+    Simulate(simulate::SimulateArgs),
+    /// Work with scenario files.
+    Scenario {
+        #[command(subcommand)]
+        action: ScenarioAction,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+enum ScenarioAction {
+    /// Print the fully resolved scenario as TOML, every default filled in.
+    Show(ScenarioInput),
+}
+
+/// Where a scenario comes from.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ScenarioInput {
+    /// Scenario TOML file; omitted: the built-in paper baseline.
+    pub scenario: Option<PathBuf>,
+    /// Override a scenario key by its dotted path, e.g. `--set track.support.modulus_mpa=10`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// A failure with its exit code and message.
+pub struct Failure {
+    /// Exit code.
+    pub code: u8,
+    /// Message for stderr.
+    pub message: String,
+}
+
+impl Failure {
+    /// Bad input (exit 2).
+    pub fn bad_input(message: impl Into<String>) -> Self {
+        Self {
+            code: EXIT_BAD_INPUT,
+            message: message.into(),
+        }
+    }
+    /// Run failure (exit 1).
+    pub fn run_failed(message: impl Into<String>) -> Self {
+        Self {
+            code: EXIT_RUN_FAILED,
+            message: message.into(),
+        }
+    }
+}
+
+impl ScenarioInput {
+    /// Reads, overrides and validates the scenario. Returns it with the text as given.
+    pub fn load(&self) -> Result<(Scenario, String, String), Failure> {
+        let (text, source) = match &self.scenario {
+            Some(p) => (
+                std::fs::read_to_string(p)
+                    .map_err(|e| Failure::bad_input(format!("cannot read scenario {}: {e}", p.display())))?,
+                p.display().to_string(),
+            ),
+            None => (String::new(), "<built-in paper baseline>".to_string()),
+        };
+        let overrides = self
+            .set
+            .iter()
+            .map(|s| parse_override(s))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(Failure::bad_input)?;
+        let scenario =
+            Scenario::from_toml_with_overrides(&text, &source, &overrides).map_err(|e| Failure::bad_input(format!("invalid scenario: {e}")))?;
+        Ok((scenario, text, source))
+    }
+}
+
+/// Runs the command line.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { EXIT_BAD_INPUT } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        Command::Simulate(args) => simulate::run(&args),
+        Command::Scenario {
+            action: ScenarioAction::Show(input),
+        } => input.load().map(|(s, _, _)| {
+            print!("{}", s.to_toml());
+            0
+        }),
+    };
+    match result {
+        Ok(code) => ExitCode::from(code),
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}

@@ -1,0 +1,276 @@
+//! Rail-top irregularities `r(x)`, superposed. Sign: **positive lowers the rail
+//! top** (a dip), so the penetration is `d = z_wheel - w_rail - r` (eq. 19).
+
+use crate::scenario::{Irregularity, ScenarioError, Spectrum};
+use std::f64::consts::PI;
+
+/// One irregularity in SI units.
+#[derive(Clone, Debug)]
+pub enum Profile {
+    /// V-shaped dip (Fig. 6).
+    VDip {
+        /// Bottom position.
+        x_m: f64,
+        /// Depth.
+        depth_m: f64,
+        /// Half length (from an edge to the bottom).
+        half_length_m: f64,
+    },
+    /// Cosine dip.
+    CosineDip {
+        /// Centre.
+        x_m: f64,
+        /// Depth.
+        depth_m: f64,
+        /// Total length.
+        length_m: f64,
+    },
+    /// Measured samples, linear interpolation, zero outside.
+    Measured {
+        /// Positions, increasing.
+        x_m: Vec<f64>,
+        /// Values.
+        r_m: Vec<f64>,
+    },
+    /// Sum of cosines `sum A_k cos(Omega_k x + phi_k)`.
+    Harmonics {
+        /// Wavenumbers (rad/m).
+        wavenumber_rad_per_m: Vec<f64>,
+        /// Amplitudes.
+        amplitude_m: Vec<f64>,
+        /// Phases.
+        phase_rad: Vec<f64>,
+    },
+}
+
+impl Profile {
+    /// Value at `x`.
+    pub fn at(&self, x: f64) -> f64 {
+        match self {
+            Self::VDip {
+                x_m,
+                depth_m,
+                half_length_m,
+            } => {
+                let s = (x - x_m).abs() / half_length_m;
+                if s < 1.0 { depth_m * (1.0 - s) } else { 0.0 }
+            }
+            Self::CosineDip { x_m, depth_m, length_m } => {
+                let s = x - x_m;
+                if s.abs() < 0.5 * length_m {
+                    0.5 * depth_m * (1.0 + (2.0 * PI * s / length_m).cos())
+                } else {
+                    0.0
+                }
+            }
+            Self::Measured { x_m, r_m } => {
+                if x_m.is_empty() || x < x_m[0] || x > x_m[x_m.len() - 1] {
+                    return 0.0;
+                }
+                let i = x_m.partition_point(|&p| p <= x).clamp(1, x_m.len() - 1);
+                let (x0, x1) = (x_m[i - 1], x_m[i]);
+                if x1 == x0 {
+                    return r_m[i];
+                }
+                r_m[i - 1] + (r_m[i] - r_m[i - 1]) * (x - x0) / (x1 - x0)
+            }
+            Self::Harmonics {
+                wavenumber_rad_per_m,
+                amplitude_m,
+                phase_rad,
+            } => wavenumber_rad_per_m
+                .iter()
+                .zip(amplitude_m)
+                .zip(phase_rad)
+                .map(|((w, a), p)| a * (w * x + p).cos())
+                .sum(),
+        }
+    }
+}
+
+/// All irregularities of a run, superposed.
+#[derive(Clone, Debug, Default)]
+pub struct RailProfile {
+    /// The parts.
+    pub parts: Vec<Profile>,
+}
+
+impl RailProfile {
+    /// Total irregularity at `x`.
+    pub fn at(&self, x: f64) -> f64 {
+        self.parts.iter().map(|p| p.at(x)).sum()
+    }
+
+    /// Converts the scenario's list (reads measured files).
+    pub fn from_scenario(list: &[Irregularity]) -> Result<Self, ScenarioError> {
+        let mut parts = Vec::with_capacity(list.len());
+        for (i, irr) in list.iter().enumerate() {
+            parts.push(match irr {
+                Irregularity::VDip { x_m, depth_mm, length_m } => Profile::VDip {
+                    x_m: *x_m,
+                    depth_m: depth_mm * 1e-3,
+                    half_length_m: 0.5 * length_m,
+                },
+                Irregularity::CosineDip { x_m, depth_mm, length_m } => Profile::CosineDip {
+                    x_m: *x_m,
+                    depth_m: depth_mm * 1e-3,
+                    length_m: *length_m,
+                },
+                Irregularity::Measured { path, offset_m } => read_measured(path, *offset_m, i)?,
+                Irregularity::Random {
+                    spectrum,
+                    seed,
+                    min_wavelength_m,
+                    max_wavelength_m,
+                    harmonics,
+                } => random_profile(*spectrum, *seed, *min_wavelength_m, *max_wavelength_m, *harmonics),
+            });
+        }
+        Ok(Self { parts })
+    }
+}
+
+/// Reads `x_m, r_mm` rows (comma, semicolon or whitespace separated; `#` comments
+/// and one header line allowed).
+fn read_measured(path: &str, offset_m: f64, index: usize) -> Result<Profile, ScenarioError> {
+    let field = format!("irregularity.{index}.path");
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ScenarioError::invalid(&field, path, format!("a readable CSV file ({e})")))?;
+    let mut xs = Vec::new();
+    let mut rs = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let cols: Vec<&str> = line
+            .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
+            .filter(|c| !c.is_empty())
+            .collect();
+        let parsed = (cols.len() >= 2)
+            .then(|| Some((cols[0].parse::<f64>().ok()?, cols[1].parse::<f64>().ok()?)))
+            .flatten();
+        match parsed {
+            Some((x, r)) if x.is_finite() && r.is_finite() => {
+                if let Some(&last) = xs.last() {
+                    if x + offset_m <= last {
+                        return Err(ScenarioError::invalid(
+                            &field,
+                            path,
+                            format!("x values increasing (line {} has x = {x} after {})", n + 1, last - offset_m),
+                        ));
+                    }
+                }
+                xs.push(x + offset_m);
+                rs.push(r * 1e-3);
+            }
+            _ if xs.is_empty() && n == 0 => {} // header
+            _ => {
+                return Err(ScenarioError::invalid(
+                    &field,
+                    path,
+                    format!("rows of two numbers `x_m, r_mm` (line {} is `{line}`)", n + 1),
+                ));
+            }
+        }
+    }
+    if xs.len() < 2 {
+        return Err(ScenarioError::invalid(&field, path, "at least two rows `x_m, r_mm`"));
+    }
+    Ok(Profile::Measured { x_m: xs, r_m: rs })
+}
+
+/// One-sided PSD `S(Omega)` in m^2/(rad/m) of the standard vertical spectra.
+///
+/// German (ORE B176): `S = A_v Omega_c^2 / ((Omega^2 + Omega_r^2)(Omega^2 + Omega_c^2))`,
+/// `Omega_c = 0.8246`, `Omega_r = 0.0206` rad/m, `A_v = 4.032e-7` (low) or
+/// `1.080e-6` (high) m rad. FRA: `S = k A_v Omega_c^2 / (Omega^2 (Omega^2 + Omega_c^2))`,
+/// `k = 0.25`, `Omega_c = 0.8245` rad/m, `A_v = 0.5376e-4` (class 4) or
+/// `0.0339e-4` (class 6) m^2 rad/m.
+pub fn spectrum_psd(spectrum: Spectrum, omega: f64) -> f64 {
+    let w2 = omega * omega;
+    match spectrum {
+        Spectrum::GermanLow | Spectrum::GermanHigh => {
+            let av = if spectrum == Spectrum::GermanLow { 4.032e-7 } else { 1.080e-6 };
+            let (wc, wr) = (0.8246f64, 0.0206f64);
+            av * wc * wc / ((w2 + wr * wr) * (w2 + wc * wc))
+        }
+        Spectrum::FraClass4 | Spectrum::FraClass6 => {
+            let av = if spectrum == Spectrum::FraClass4 { 0.5376e-4 } else { 0.0339e-4 };
+            let wc = 0.8245f64;
+            0.25 * av * wc * wc / (w2 * (w2 + wc * wc))
+        }
+    }
+}
+
+/// A deterministic random profile: `harmonics` log-spaced wavenumbers between the
+/// wavelength limits, amplitudes `sqrt(2 S dOmega)`, phases uniform from `seed`.
+pub fn random_profile(spectrum: Spectrum, seed: u64, min_wavelength_m: f64, max_wavelength_m: f64, harmonics: usize) -> Profile {
+    let (w_lo, w_hi) = (2.0 * PI / max_wavelength_m, 2.0 * PI / min_wavelength_m);
+    let ratio = (w_hi / w_lo).ln();
+    let mut rng = SplitMix64(seed ^ 0x9E37_79B9_7F4A_7C15);
+    let mut wavenumber = Vec::with_capacity(harmonics);
+    let mut amplitude = Vec::with_capacity(harmonics);
+    let mut phase = Vec::with_capacity(harmonics);
+    for k in 0..harmonics {
+        // centre and width of the k-th log-spaced band
+        let a = w_lo * (ratio * k as f64 / harmonics as f64).exp();
+        let b = w_lo * (ratio * (k + 1) as f64 / harmonics as f64).exp();
+        let w = (a * b).sqrt();
+        wavenumber.push(w);
+        amplitude.push((2.0 * spectrum_psd(spectrum, w) * (b - a)).sqrt());
+        phase.push(2.0 * PI * rng.next_f64());
+    }
+    Profile::Harmonics {
+        wavenumber_rad_per_m: wavenumber,
+        amplitude_m: amplitude,
+        phase_rad: phase,
+    }
+}
+
+/// SplitMix64: a small, well-known generator, enough for random phases.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn v_dip_shape() {
+        let p = Profile::VDip {
+            x_m: 10.0,
+            depth_m: 0.002,
+            half_length_m: 0.5,
+        };
+        assert_eq!(p.at(10.0), 0.002);
+        assert!((p.at(10.25) - 0.001).abs() < 1e-15);
+        assert_eq!(p.at(10.6), 0.0);
+    }
+
+    #[test]
+    fn random_profile_variance_matches_spectrum() {
+        // variance of a sum of cosines = sum A^2/2 = integral of S over the band
+        let p = random_profile(Spectrum::GermanHigh, 7, 1.0, 30.0, 2000);
+        let Profile::Harmonics { amplitude_m, .. } = &p else { panic!() };
+        let var: f64 = amplitude_m.iter().map(|a| a * a / 2.0).sum();
+        let (lo, hi) = (2.0 * PI / 30.0, 2.0 * PI);
+        let n = 200_000;
+        let h = (hi - lo) / n as f64;
+        let integral: f64 = (0..n).map(|i| spectrum_psd(Spectrum::GermanHigh, lo + (i as f64 + 0.5) * h) * h).sum();
+        assert!((var - integral).abs() / integral < 1e-3, "{var} vs {integral}");
+        // same seed, same profile
+        let q = random_profile(Spectrum::GermanHigh, 7, 1.0, 30.0, 2000);
+        assert_eq!(p.at(3.3), q.at(3.3));
+    }
+}
