@@ -255,7 +255,7 @@ impl Default for Vehicle {
         Self {
             kind: VehicleKind::Car,
             speed_kmh: 160.0,
-            start_m: 25.0,
+            start_m: 25.5,
             end_m: 35.0,
             car: Car::default(),
             cars: 1,

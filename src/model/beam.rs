@@ -29,6 +29,17 @@ pub fn shape_slope(x: f64, l: f64) -> [f64; 4] {
     ]
 }
 
+/// Second derivatives `d2N/dx2` of the shape functions (the rail curvature).
+pub fn shape_curvature(x: f64, l: f64) -> [f64; 4] {
+    let s = x / l;
+    [
+        (-6.0 + 12.0 * s) / (l * l),
+        (-4.0 + 6.0 * s) / l,
+        (6.0 - 12.0 * s) / (l * l),
+        (6.0 * s - 2.0) / l,
+    ]
+}
+
 /// Bending stiffness of eq. 5: `EI/L^3 [...]`.
 pub fn bending_stiffness(ei: f64, l: f64) -> ElementMatrix {
     let c = ei / (l * l * l);

@@ -132,6 +132,25 @@ impl TrackLayout {
             .sum()
     }
 
+    /// Rail curvature `d2w/dx2` at node `i`, the mean of the two adjacent elements.
+    pub fn node_curvature(&self, u: &[f64], i: usize) -> f64 {
+        let l = self.element_length_m;
+        let mut sum = 0.0;
+        let mut count = 0.0;
+        for (e, local) in [(i.wrapping_sub(1), l), (i, 0.0)] {
+            if e < self.elements {
+                let n = beam::shape_curvature(local, l);
+                sum += self.element_dofs(e)
+                    .iter()
+                    .zip(n)
+                    .map(|(d, w)| d.map_or(0.0, |k| u[k] * w))
+                    .sum::<f64>();
+                count += 1.0;
+            }
+        }
+        sum / count
+    }
+
     /// Nodal rail deflection of node `i` (0 where fixed).
     pub fn node_w(&self, u: &[f64], i: usize) -> f64 {
         self.node_dofs[i][0].map_or(0.0, |d| u[d])

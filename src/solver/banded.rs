@@ -90,20 +90,14 @@ impl SymBanded {
 
     /// `y += A x`.
     pub fn mul_add_vec(&self, x: &[f64], y: &mut [f64]) {
-        let b = self.half_bandwidth;
-        let w = b + 1;
-        for i in 0..self.n {
-            let row = &self.band[i * w..(i + 1) * w];
-            let j0 = i.saturating_sub(b);
-            let off = b - (i - j0);
-            let mut acc = row[b] * x[i];
-            let xi = x[i];
-            for (k, j) in (j0..i).enumerate() {
-                let a = row[off + k];
-                acc += a * x[j];
-                y[j] += a * xi;
-            }
-            y[i] += acc;
+        assert!(x.len() == self.n && y.len() == self.n);
+        match self.half_bandwidth {
+            1 => sym_mul_add::<2>(&self.band, x, y),
+            2 => sym_mul_add::<3>(&self.band, x, y),
+            3 => sym_mul_add::<4>(&self.band, x, y),
+            4 => sym_mul_add::<5>(&self.band, x, y),
+            5 => sym_mul_add::<6>(&self.band, x, y),
+            _ => sym_mul_add_any(&self.band, self.half_bandwidth, x, y),
         }
     }
 
@@ -123,10 +117,12 @@ pub struct NotPositiveDefinite {
     pub pivot: f64,
 }
 
-/// Banded Cholesky factor `L` with `A = L L^T`, same storage as [`SymBanded`].
+/// Banded Cholesky factor `L` with `A = L L^T`, same storage as [`SymBanded`],
+/// plus the reciprocals of its diagonal (the solves multiply, never divide).
 #[derive(Clone, Debug)]
 pub struct BandedCholesky {
     l: SymBanded,
+    inv_diag: Vec<f64>,
 }
 
 impl BandedCholesky {
@@ -139,7 +135,7 @@ impl BandedCholesky {
         for i in 0..n {
             let j0 = i.saturating_sub(b);
             for j in j0..=i {
-                // L[i][j] = (A[i][j] - sum_k L[i][k] L[j][k]) / L[j][j], k in max(i,j)-b..j
+                // L[i][j] = (A[i][j] - sum_k L[i][k] L[j][k]) / L[j][j], k in i-b..j
                 let k0 = i.saturating_sub(b);
                 let mut s = l.band[i * w + b - (i - j)];
                 for k in k0..j {
@@ -155,7 +151,8 @@ impl BandedCholesky {
                 }
             }
         }
-        Ok(Self { l })
+        let inv_diag = (0..n).map(|i| 1.0 / l.band[i * w + b]).collect();
+        Ok(Self { l, inv_diag })
     }
 
     /// Number of rows.
@@ -165,24 +162,62 @@ impl BandedCholesky {
 
     /// In place `x <- L^{-1} x` (forward substitution), full length.
     pub fn forward(&self, x: &mut [f64]) {
-        self.forward_from(x, 0, x.len());
+        assert_eq!(x.len(), self.l.n);
+        let (band, d) = (&self.l.band, &self.inv_diag);
+        match self.l.half_bandwidth {
+            1 => forward_kernel::<2>(band, d, x),
+            2 => forward_kernel::<3>(band, d, x),
+            3 => forward_kernel::<4>(band, d, x),
+            4 => forward_kernel::<5>(band, d, x),
+            5 => forward_kernel::<6>(band, d, x),
+            _ => {
+                for i in 0..x.len() {
+                    x[i] = self.forward_row(x, i, 0);
+                }
+            }
+        }
     }
 
-    /// Forward substitution on `x`, assuming `x[..start] == 0`, over rows
-    /// `start..end`; rows past `end` are left untouched.
-    pub fn forward_from(&self, x: &mut [f64], start: usize, end: usize) {
+    /// Forward substitution of a right-hand side that is zero outside
+    /// `start..=last`, stopped once `quiet` consecutive rows past `last` are
+    /// below `cutoff` times the largest entry; returns the end of the computed
+    /// range (`x[start..end]` holds the result, entries past `last` are written).
+    pub fn forward_local(&self, x: &mut [f64], start: usize, last: usize, cutoff: f64, quiet: usize) -> usize {
+        let n = self.l.n;
         let b = self.l.half_bandwidth;
+        let mut max_abs: f64 = 0.0;
+        let mut calm = 0;
+        // rows up to `last` (and the first b rows after `start`) take the general path
+        let general_end = (last + 1).max(start + b).min(n);
+        for i in start..general_end {
+            if i > last {
+                x[i] = 0.0;
+            }
+            let y = self.forward_row(x, i, start);
+            x[i] = y;
+            max_abs = max_abs.max(y.abs());
+        }
         let w = b + 1;
         let band = &self.l.band;
-        for i in start..end {
-            let j0 = i.saturating_sub(b).max(start);
+        for i in general_end..n {
             let row = &band[i * w..(i + 1) * w];
-            let mut s = x[i];
-            for j in j0..i {
-                s -= row[b - (i - j)] * x[j];
+            let mut s = 0.0;
+            for (l, xv) in row[..b].iter().zip(&x[i - b..i]) {
+                s -= l * xv;
             }
-            x[i] = s / row[b];
+            let y = s * self.inv_diag[i];
+            x[i] = y;
+            if y.abs() <= cutoff * max_abs {
+                calm += 1;
+                if calm >= quiet {
+                    return i + 1;
+                }
+            } else {
+                calm = 0;
+                max_abs = max_abs.max(y.abs());
+            }
         }
+        n
     }
 
     /// One row of forward substitution (used by the localized solves): returns
@@ -197,23 +232,20 @@ impl BandedCholesky {
         for j in j0..i {
             s -= row[b - (i - j)] * x[j];
         }
-        s / row[b]
+        s * self.inv_diag[i]
     }
 
     /// In place `x <- L^{-T} x` (backward substitution).
     pub fn backward(&self, x: &mut [f64]) {
-        let b = self.l.half_bandwidth;
-        let w = b + 1;
-        let band = &self.l.band;
-        for i in (0..self.l.n).rev() {
-            let xi = x[i] / band[i * w + b];
-            x[i] = xi;
-            // column i of L^T above the diagonal = row i of L left of the diagonal
-            let j0 = i.saturating_sub(b);
-            let row = &band[i * w..(i + 1) * w];
-            for j in j0..i {
-                x[j] -= row[b - (i - j)] * xi;
-            }
+        assert_eq!(x.len(), self.l.n);
+        let (band, d) = (&self.l.band, &self.inv_diag);
+        match self.l.half_bandwidth {
+            1 => backward_kernel::<2>(band, d, x),
+            2 => backward_kernel::<3>(band, d, x),
+            3 => backward_kernel::<4>(band, d, x),
+            4 => backward_kernel::<5>(band, d, x),
+            5 => backward_kernel::<6>(band, d, x),
+            _ => backward_any(band, self.l.half_bandwidth, d, x),
         }
     }
 
@@ -221,6 +253,176 @@ impl BandedCholesky {
     pub fn solve(&self, x: &mut [f64]) {
         self.forward(x);
         self.backward(x);
+    }
+}
+
+// Kernels with the band width `W = b + 1` known at compile time, so the inner
+// loops unroll and the bounds checks go; the first `b` rows take the general path.
+
+fn sym_mul_add<const W: usize>(band: &[f64], x: &[f64], y: &mut [f64]) {
+    sym_mul_add_any(&band[..(W - 1).min(x.len()) * W], W - 1, &x[..(W - 1).min(x.len())], &mut y[..(W - 1).min(x.len())]);
+    let b = W - 1;
+    for i in b..x.len() {
+        let row: &[f64; W] = band[i * W..i * W + W].try_into().expect("row of width W");
+        let xi = x[i];
+        let (yl, yr) = y.split_at_mut(i);
+        let yw: &mut [f64] = &mut yl[i - b..];
+        let xw = &x[i - b..i];
+        let mut acc = row[b] * xi;
+        for k in 0..b {
+            acc += row[k] * xw[k];
+            yw[k] += row[k] * xi;
+        }
+        yr[0] += acc;
+    }
+}
+
+fn sym_mul_add_any(band: &[f64], b: usize, x: &[f64], y: &mut [f64]) {
+    let w = b + 1;
+    for i in 0..x.len() {
+        let row = &band[i * w..(i + 1) * w];
+        let j0 = i.saturating_sub(b);
+        let off = b - (i - j0);
+        let xi = x[i];
+        let mut acc = row[b] * xi;
+        for (k, j) in (j0..i).enumerate() {
+            let a = row[off + k];
+            acc += a * x[j];
+            y[j] += a * xi;
+        }
+        y[i] += acc;
+    }
+}
+
+fn forward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]) {
+    let b = W - 1;
+    let n = x.len();
+    for i in 0..b.min(n) {
+        let mut s = x[i];
+        for j in 0..i {
+            s -= band[i * W + b - (i - j)] * x[j];
+        }
+        x[i] = s * inv_diag[i];
+    }
+    for i in b..n {
+        let row: &[f64; W] = band[i * W..i * W + W].try_into().expect("row of width W");
+        let (done, rest) = x.split_at_mut(i);
+        let xw = &done[i - b..];
+        let mut s = rest[0];
+        for k in 0..b {
+            s -= row[k] * xw[k];
+        }
+        rest[0] = s * inv_diag[i];
+    }
+}
+
+fn backward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]) {
+    let b = W - 1;
+    let n = x.len();
+    for i in (b..n).rev() {
+        let row: &[f64; W] = band[i * W..i * W + W].try_into().expect("row of width W");
+        let xi = x[i] * inv_diag[i];
+        x[i] = xi;
+        let xw = &mut x[i - b..i];
+        for k in 0..b {
+            xw[k] -= row[k] * xi;
+        }
+    }
+    backward_any(&band[..b.min(n) * W], b, &inv_diag[..b.min(n)], &mut x[..b.min(n)]);
+}
+
+fn backward_any(band: &[f64], b: usize, inv_diag: &[f64], x: &mut [f64]) {
+    let w = b + 1;
+    for i in (0..x.len()).rev() {
+        let xi = x[i] * inv_diag[i];
+        x[i] = xi;
+        let j0 = i.saturating_sub(b);
+        let row = &band[i * w..(i + 1) * w];
+        for j in j0..i {
+            x[j] -= row[b - (i - j)] * xi;
+        }
+    }
+}
+
+/// Two banded matrices stored by full rows (`2b + 1` entries, the diagonal in the
+/// middle), for the fused product `y = A p + B q` of the Newmark predictor
+/// (`A = M`, `B = C`): plain dot products per row, no scatter.
+#[derive(Clone, Debug)]
+pub struct BandPair {
+    n: usize,
+    half_bandwidth: usize,
+    rows: Vec<f64>,
+}
+
+impl BandPair {
+    /// Full-row copy of `a` and `b` (same size and bandwidth), interleaved per row.
+    pub fn new(a: &SymBanded, b: &SymBanded) -> Self {
+        assert_eq!(a.n, b.n);
+        assert_eq!(a.half_bandwidth, b.half_bandwidth);
+        let (n, hb) = (a.n, a.half_bandwidth);
+        let w = 2 * hb + 1;
+        let mut rows = vec![0.0; n * 2 * w];
+        for i in 0..n {
+            for k in 0..w {
+                let j = i as isize + k as isize - hb as isize;
+                if j >= 0 && (j as usize) < n {
+                    rows[i * 2 * w + k] = a.get(i, j as usize);
+                    rows[i * 2 * w + w + k] = b.get(i, j as usize);
+                }
+            }
+        }
+        Self { n, half_bandwidth: hb, rows }
+    }
+
+    /// `y = A p + B q`.
+    pub fn mul2(&self, p: &[f64], q: &[f64], y: &mut [f64]) {
+        assert!(p.len() == self.n && q.len() == self.n && y.len() == self.n);
+        match self.half_bandwidth {
+            1 => self.mul2_kernel::<3>(p, q, y),
+            2 => self.mul2_kernel::<5>(p, q, y),
+            3 => self.mul2_kernel::<7>(p, q, y),
+            4 => self.mul2_kernel::<9>(p, q, y),
+            5 => self.mul2_kernel::<11>(p, q, y),
+            _ => self.mul2_edges(p, q, y, 0..self.n),
+        }
+    }
+
+    fn mul2_edges(&self, p: &[f64], q: &[f64], y: &mut [f64], range: std::ops::Range<usize>) {
+        let hb = self.half_bandwidth as isize;
+        let w = 2 * self.half_bandwidth + 1;
+        for i in range {
+            let row = &self.rows[i * 2 * w..(i + 1) * 2 * w];
+            let mut acc = 0.0;
+            for k in 0..w {
+                let j = i as isize + k as isize - hb;
+                if j >= 0 && (j as usize) < self.n {
+                    acc += row[k] * p[j as usize] + row[w + k] * q[j as usize];
+                }
+            }
+            y[i] = acc;
+        }
+    }
+
+    fn mul2_kernel<const W: usize>(&self, p: &[f64], q: &[f64], y: &mut [f64]) {
+        let hb = self.half_bandwidth;
+        let n = self.n;
+        if n <= 2 * hb {
+            return self.mul2_edges(p, q, y, 0..n);
+        }
+        self.mul2_edges(p, q, y, 0..hb);
+        for i in hb..n - hb {
+            let row = &self.rows[i * 2 * W..(i + 1) * 2 * W];
+            let a: &[f64; W] = row[..W].try_into().expect("row of width W");
+            let b: &[f64; W] = row[W..].try_into().expect("row of width W");
+            let pw: &[f64; W] = p[i - hb..i - hb + W].try_into().expect("window of width W");
+            let qw: &[f64; W] = q[i - hb..i - hb + W].try_into().expect("window of width W");
+            let mut acc = 0.0;
+            for k in 0..W {
+                acc += a[k] * pw[k] + b[k] * qw[k];
+            }
+            y[i] = acc;
+        }
+        self.mul2_edges(p, q, y, n - hb..n);
     }
 }
 
@@ -240,21 +442,50 @@ mod tests {
     }
 
     #[test]
-    fn solve_matches_dense() {
-        let a = sample(40, 4);
-        let chol = BandedCholesky::factor(&a).unwrap();
-        let rhs: Vec<f64> = (0..40).map(|i| (i as f64).sin()).collect();
-        let mut x = rhs.clone();
-        chol.solve(&mut x);
-        let mut ax = vec![0.0; 40];
-        a.mul_vec(&x, &mut ax);
-        for (u, v) in ax.iter().zip(&rhs) {
-            assert!((u - v).abs() < 1e-12, "{u} vs {v}");
+    fn solve_and_product_match_dense_for_all_bandwidths() {
+        for b in 1..=7 {
+            for n in [3, 5, 40] {
+                let a = sample(n, b);
+                let dense = a.to_dense();
+                let chol = BandedCholesky::factor(&a).unwrap();
+                let rhs: Vec<f64> = (0..n).map(|i| (i as f64).sin() + 0.5).collect();
+                let mut ax = vec![0.0; n];
+                a.mul_vec(&rhs, &mut ax);
+                let ad = &dense * nalgebra::DVector::from_vec(rhs.clone());
+                for (u, v) in ax.iter().zip(ad.iter()) {
+                    assert!((u - v).abs() < 1e-12, "b={b} n={n}: product {u} vs {v}");
+                }
+                let mut x = rhs.clone();
+                chol.solve(&mut x);
+                let xd = dense.clone().lu().solve(&nalgebra::DVector::from_vec(rhs)).unwrap();
+                for (u, v) in x.iter().zip(xd.iter()) {
+                    assert!((u - v).abs() < 1e-12, "b={b} n={n}: solve {u} vs {v}");
+                }
+            }
         }
-        let dense = a.to_dense();
-        let xd = dense.lu().solve(&nalgebra::DVector::from_vec(rhs)).unwrap();
-        for (u, v) in x.iter().zip(xd.iter()) {
-            assert!((u - v).abs() < 1e-12);
+    }
+
+    #[test]
+    fn band_pair_product_matches_dense() {
+        for b in 1..=7 {
+            for n in [2, 5, 40] {
+                let (a, c) = (sample(n, b), sample(n, b).to_dense() * 0.5);
+                let mut cb = SymBanded::zeros(n, b);
+                for i in 0..n {
+                    for j in i.saturating_sub(b)..=i {
+                        cb.add(i, j, c[(i, j)]);
+                    }
+                }
+                let pair = BandPair::new(&a, &cb);
+                let p: Vec<f64> = (0..n).map(|i| (i as f64).cos()).collect();
+                let q: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).sin()).collect();
+                let mut y = vec![0.0; n];
+                pair.mul2(&p, &q, &mut y);
+                let yd = a.to_dense() * nalgebra::DVector::from_vec(p) + &c * nalgebra::DVector::from_vec(q);
+                for (u, v) in y.iter().zip(yd.iter()) {
+                    assert!((u - v).abs() < 1e-12, "b={b} n={n}: {u} vs {v}");
+                }
+            }
         }
     }
 

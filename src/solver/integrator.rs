@@ -11,7 +11,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::banded::BandedCholesky;
+use super::banded::{BandPair, BandedCholesky};
 use super::dense::solve_in_place;
 use super::newmark::Newmark;
 use crate::model::Model;
@@ -129,6 +129,8 @@ pub struct Integrator<'m> {
     model: &'m Model,
     nm: Newmark,
     chol: BandedCholesky,
+    /// `M` and `C` of the track by full rows, for the predictor.
+    mass_damping: BandPair,
     /// `K^_v^-1` of the vehicle.
     hv: DMatrix<f64>,
     /// Vehicle flexibility at the wheels `e_i^T K^_v^-1 e_j` (0 for moving forces).
@@ -190,6 +192,7 @@ impl<'m> Integrator<'m> {
             model,
             nm,
             chol,
+            mass_damping: BandPair::new(&model.track.mass, &model.track.damping),
             hv,
             yv,
             p: vec![0.0; n],
@@ -241,28 +244,8 @@ impl<'m> Integrator<'m> {
                 lv.values[*i] += w;
             }
         }
-        let n = self.chol.size();
         let hb = self.model.track.mass.half_bandwidth();
-        let mut max_abs: f64 = 0.0;
-        let mut quiet = 0;
-        let mut end = n;
-        for i in start..n {
-            if i > last {
-                lv.values[i] = 0.0;
-            }
-            let y = self.chol.forward_row(&lv.values, i, start);
-            lv.values[i] = y;
-            max_abs = max_abs.max(y.abs());
-            if i >= last && y.abs() <= LOCAL_CUTOFF * max_abs {
-                quiet += 1;
-                if quiet > hb {
-                    end = i + 1;
-                    break;
-                }
-            } else {
-                quiet = 0;
-            }
-        }
+        let end = self.chol.forward_local(&mut lv.values, start, last, LOCAL_CUTOFF, hb + 1);
         lv.start = start;
         lv.end = end;
     }
@@ -280,13 +263,11 @@ impl<'m> Integrator<'m> {
         let model = self.model;
         let n = model.layout.dofs;
         // (1) track predictor: R = M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a)
-        for i in 0..n {
-            let (u, v, a) = (track.u[i], track.v[i], track.a[i]);
-            self.p[i] = nm.a0 * u + nm.a2 * v + nm.a3 * a;
-            self.u_new[i] = nm.a1 * u + nm.a4 * v + nm.a5 * a;
+        for ((((p, q), u), v), a) in self.p.iter_mut().zip(self.u_new.iter_mut()).zip(&track.u).zip(&track.v).zip(&track.a) {
+            *p = nm.a0 * u + nm.a2 * v + nm.a3 * a;
+            *q = nm.a1 * u + nm.a4 * v + nm.a5 * a;
         }
-        model.track.mass.mul_vec(&self.p, &mut self.rhs);
-        model.track.damping.mul_add_vec(&self.u_new, &mut self.rhs);
+        self.mass_damping.mul2(&self.p, &self.u_new, &mut self.rhs);
         self.chol.forward(&mut self.rhs); // rhs = y*
         // (2) wheels' local load vectors and the rail flexibility between wheels
         let veh = &model.vehicle;
@@ -341,16 +322,18 @@ impl<'m> Integrator<'m> {
             }
         }
         self.chol.backward(&mut self.u_new);
-        let mut check = 0.0;
-        for i in 0..n {
-            let un = self.u_new[i];
-            let an = nm.a0 * (un - track.u[i]) - nm.a2 * track.v[i] - nm.a3 * track.a[i];
-            track.v[i] += nm.a6 * track.a[i] + nm.a7 * an;
-            track.a[i] = an;
-            track.u[i] = un;
-            check += an;
+        // a NaN anywhere reaches every entry through the forward and backward
+        // solves, so the two ends tell whether the whole vector is finite
+        if !(self.u_new[0].is_finite() && self.u_new[n - 1].is_finite()) {
+            return Err(StepFailure::NonFinite("the rail displacement"));
         }
-        if !check.is_finite() {
+        for (((u, v), a), &un) in track.u.iter_mut().zip(track.v.iter_mut()).zip(track.a.iter_mut()).zip(&self.u_new) {
+            let an = nm.a0 * (un - *u) - nm.a2 * *v - nm.a3 * *a;
+            *v += nm.a6 * *a + nm.a7 * an;
+            *a = an;
+            *u = un;
+        }
+        if !(track.a[0].is_finite() && track.a[n - 1].is_finite()) {
             return Err(StepFailure::NonFinite("the track acceleration"));
         }
         if nv > 0 {

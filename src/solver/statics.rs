@@ -22,7 +22,46 @@ pub enum StaticError {
     Vehicle(String),
 }
 
-/// Static state at the start: track, vehicle and wheels.
+/// Rail velocities of the static deflection bowl carried along at the vehicle's
+/// speed, `dw/dt = -V dw/dx` (so `dtheta/dt = -V d2w/dx2`), and the accelerations
+/// that satisfy the equations of motion with them, `M a = -C v` (since `K u = F`).
+/// Starting the rail at rest instead would shake it as the bowl starts to move.
+fn convected_rates(model: &Model, u: &[f64]) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
+    let layout = &model.layout;
+    let speed = model.speed_m_per_s;
+    let mut v = vec![0.0; u.len()];
+    for i in 0..layout.node_dofs.len() {
+        let [w, theta] = layout.node_dofs[i];
+        if let Some(d) = w {
+            v[d] = -speed * layout.node_theta(u, i);
+        }
+        if let Some(d) = theta {
+            v[d] = -speed * layout.node_curvature(u, i);
+        }
+    }
+    // sleepers follow their rail seat statically: u_s = k_p w / (k_p + k_b)
+    if let crate::model::support::SupportModel::Discrete {
+        pad_stiffness_n_per_m: kp,
+        ballast_stiffness_n_per_m: kb,
+        ..
+    } = model.support
+    {
+        for s in &layout.sleepers {
+            if let Some(w) = layout.node_dofs[s.node][0] {
+                v[s.dof] = v[w] * kp / (kp + kb);
+            }
+        }
+    }
+    let mut a = vec![0.0; u.len()];
+    model.track.damping.mul_vec(&v, &mut a);
+    a.iter_mut().for_each(|x| *x = -*x);
+    let mass = BandedCholesky::factor(&model.track.mass).map_err(|e| StaticError::Track(format!("mass matrix: {e}")))?;
+    mass.solve(&mut a);
+    Ok((v, a))
+}
+
+/// Static state at the start: track, vehicle and wheels (the rail's rates are
+/// those of the deflection bowl moving with the vehicle).
 pub struct StaticState {
     /// Track displacements (velocities and accelerations zero).
     pub track: TrackState,
@@ -144,6 +183,7 @@ pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, 
             *a += f[j] * b;
         }
     }
+    let (v, a) = convected_rates(model, &u)?;
     let wheel_states = (0..nw)
         .map(|i| {
             let rail = model.layout.rail_value_at(&u, xs[i]);
@@ -163,11 +203,7 @@ pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, 
         })
         .collect();
     Ok(StaticState {
-        track: TrackState {
-            u,
-            v: vec![0.0; n],
-            a: vec![0.0; n],
-        },
+        track: TrackState { u, v, a },
         vehicle: VehicleState {
             u: uv,
             v: DVector::zeros(nv),

@@ -1,0 +1,109 @@
+//! The one error type of the log boundary: every message names the file and
+//! says what was found and what was expected.
+
+use std::path::PathBuf;
+
+/// An error writing, reading or recovering a railvti MCAP log.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    /// The output exists and `--force` was not given.
+    #[error("{} already exists; pass --force to replace it (it stays untouched until the new log is complete)", .path.display())]
+    Exists {
+        /// The existing output.
+        path: PathBuf,
+    },
+    /// A `.partial` log of an earlier (killed) run is in the way.
+    #[error(
+        "{} exists: a log of an earlier run that did not finish. Recover it with `railvti recover {}`, or pass --force to discard it",
+        .path.display(), .path.display()
+    )]
+    PartialExists {
+        /// The stale partial file.
+        path: PathBuf,
+    },
+    /// A file could not be created, opened, renamed or written.
+    #[error("{}: {action}: {source}", .path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What was being done (`cannot create`, `cannot rename to run.mcap`).
+        action: String,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The MCAP writer or reader failed.
+    #[error("{}: {action}: {source}", .path.display())]
+    Mcap {
+        /// The file (or `<memory>`).
+        path: PathBuf,
+        /// What was being done.
+        action: String,
+        /// The MCAP error.
+        #[source]
+        source: mcap::McapError,
+    },
+    /// A message could not be encoded or decoded as JSON.
+    #[error("{}: message on {topic}: {source}", .path.display())]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// The channel.
+        topic: String,
+        /// The JSON error.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// A value to be logged is NaN or infinite (JSON cannot hold it).
+    #[error("{}: {topic} at step {step}: a value is NaN or infinite; JSON cannot hold it", .path.display())]
+    NonFinite {
+        /// The file.
+        path: PathBuf,
+        /// The channel.
+        topic: String,
+        /// The step.
+        step: usize,
+    },
+    /// The file is not what a railvti log should be.
+    #[error("{}: {message}", .path.display())]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What was found and what was expected.
+        message: String,
+    },
+}
+
+impl LogError {
+    /// An [`LogError::Io`] error.
+    pub(crate) fn io(path: impl Into<PathBuf>, action: impl Into<String>, source: std::io::Error) -> Self {
+        Self::Io {
+            path: path.into(),
+            action: action.into(),
+            source,
+        }
+    }
+
+    /// An [`LogError::Mcap`] error.
+    pub(crate) fn mcap(path: impl Into<PathBuf>, action: impl Into<String>, source: mcap::McapError) -> Self {
+        Self::Mcap {
+            path: path.into(),
+            action: action.into(),
+            source,
+        }
+    }
+
+    /// An [`LogError::Invalid`] error.
+    pub(crate) fn invalid(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Self::Invalid {
+            path: path.into(),
+            message: message.into(),
+        }
+    }
+
+    /// Whether this error is the user's to fix (an existing output, a file that
+    /// is not a log) rather than a failure of the run.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(self, Self::Exists { .. } | Self::PartialExists { .. } | Self::Invalid { .. })
+    }
+}
