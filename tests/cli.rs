@@ -1,0 +1,156 @@
+//! The command line as a user meets it: the summary, `--json`, `--set`,
+//! `scenario show`, and clear errors with exit code 2 for bad input.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn railvti(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_railvti"))
+        .args(args)
+        .output()
+        .expect("the railvti binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("railvti-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A short run of the built-in baseline (0.5 m of travel).
+const SHORT: &[&str] = &["--set", "vehicle.end_m=26.0"];
+
+#[test]
+fn json_summary_has_the_documented_keys_and_sane_values() {
+    let mut args = vec!["simulate", "--json"];
+    args.extend_from_slice(SHORT);
+    let o = railvti(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("stdout is one JSON object");
+    for key in [
+        "max_rail_deflection_mm",
+        "max_contact_force_kn",
+        "min_contact_force_kn",
+        "dynamic_factor",
+        "separations",
+        "dofs",
+        "steps",
+        "wall_s",
+    ] {
+        assert!(v.get(key).is_some(), "missing key {key} in {v}");
+    }
+    // four 97.85 kN wheels on 62.3 MPa: Hetényi superposition gives 0.938 mm
+    let w = v["max_rail_deflection_mm"].as_f64().unwrap();
+    assert!((w - 0.938).abs() < 0.02, "max deflection {w}");
+    assert_eq!(v["dofs"].as_u64(), Some(790));
+    assert_eq!(v["separations"].as_u64(), Some(0));
+    let f = v["max_contact_force_kn"].as_f64().unwrap();
+    assert!(f > 97.85 && f < 100.0, "max contact force {f}");
+}
+
+#[test]
+fn human_summary_names_the_peaks() {
+    let mut args = vec!["simulate"];
+    args.extend_from_slice(SHORT);
+    let o = railvti(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    for word in ["max rail deflection", "contact force", "dynamic factor", "separations", "DOFs"] {
+        assert!(text.contains(word), "summary lacks `{word}`:\n{text}");
+    }
+}
+
+#[test]
+fn sample_baseline_file_is_the_built_in_default() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/paper-baseline.toml");
+    let from_file = railvti(&["scenario", "show", file]);
+    let built_in = railvti(&["scenario", "show"]);
+    assert!(from_file.status.success(), "{}", stderr(&from_file));
+    assert_eq!(from_file.stdout, built_in.stdout);
+}
+
+#[test]
+fn scenario_show_round_trips_and_reflects_overrides() {
+    let o = railvti(&["scenario", "show", "--set", "track.support.modulus_mpa=10", "--set", "track.support.kind=discrete"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let s = railvti::Scenario::from_toml(&text, "shown").expect("shown scenario parses back");
+    assert_eq!(s.track.support.modulus_mpa, 10.0);
+    assert_eq!(s.track.support.kind, railvti::scenario::SupportKind::Discrete);
+    assert_eq!(s.to_toml(), text);
+}
+
+/// Runs `simulate` with a scenario file and expects exit code 2 with an error
+/// that names every one of `words`.
+fn expect_bad_input(name: &str, toml: &str, extra: &[&str], words: &[&str]) {
+    let dir = temp_dir(name);
+    let path = dir.join("s.toml");
+    std::fs::write(&path, toml).unwrap();
+    let mut args = vec!["simulate", path.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = railvti(&args);
+    assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+    let e = stderr(&o);
+    for w in words {
+        assert!(e.contains(w), "{name}: error lacks `{w}`: {e}");
+    }
+    assert!(!e.contains("panicked"), "{name}: {e}");
+}
+
+#[test]
+fn bad_input_is_named_with_exit_code_2() {
+    expect_bad_input("negative-mass", "[vehicle.car]\ncarbody_mass_kg = -100.0\n", &[], &["vehicle.car.carbody_mass_kg", "-100", "> 0"]);
+    expect_bad_input("zero-element", "[track]\nelement_length_m = 0.0\n", &[], &["track.element_length_m", "0"]);
+    expect_bad_input("wheels-off", "[vehicle]\nstart_m = 10.0\n", &[], &["vehicle.start_m", "10", "on the track"]);
+    expect_bad_input("dt-too-large", "[solver]\ndt_s = 1e-3\n", &[], &["solver.dt_s", "0.001", "contact"]);
+    expect_bad_input(
+        "sleeper-spacing",
+        "[track]\nelement_length_m = 0.13\n[track.support]\nkind = \"discrete\"\n",
+        &[],
+        &["track.element_length_m", "0.13", "sleeper_spacing_m"],
+    );
+    expect_bad_input("unknown-key", "[track]\nlenght_m = 39.0\n", &[], &["s.toml", "unknown field", "lenght_m"]);
+    expect_bad_input("malformed", "[track\nlength_m = 39\n", &[], &["s.toml"]);
+    expect_bad_input("bad-set", "", &["--set", "track.length_m=-3"], &["track.length_m", "-3"]);
+    expect_bad_input("bad-kind", "", &["--set", "track.support.kind=floating"], &["floating"]);
+    expect_bad_input(
+        "both-axial",
+        "[track.axial]\ntemperature_change_c = 30.0\nforce_kn = 10.0\n",
+        &[],
+        &["track.axial", "at most one"],
+    );
+    expect_bad_input(
+        "missing-profile",
+        "[[irregularity]]\nkind = \"measured\"\npath = \"/nonexistent/profile.csv\"\n",
+        &[],
+        &["irregularity.0.path", "/nonexistent/profile.csv"],
+    );
+}
+
+#[test]
+fn missing_scenario_file_is_bad_input() {
+    let o = railvti(&["simulate", "/nonexistent/scenario.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("/nonexistent/scenario.toml"));
+}
+
+#[test]
+fn divergence_stops_with_time_and_reason_and_exit_code_1() {
+    // a 2 mm dip with a penetration limit below what the dip causes
+    let o = railvti(&[
+        "simulate",
+        "--set",
+        "irregularity=[{kind=\"v_dip\",x_m=30.0,depth_mm=2.0}]",
+        "--set",
+        "solver.max_penetration_mm=0.15",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("diverged at t = 0.10"), "{e}");
+    assert!(e.contains("penetrat"), "{e}");
+}
