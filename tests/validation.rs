@@ -325,3 +325,101 @@ fn temperature_rise_compresses_the_restrained_rail() {
     s.track.axial.temperature_change_c = Some(-30.0);
     assert!(Model::build(&s).unwrap().rail.axial_force_n > 0.0);
 }
+
+#[test]
+fn other_vehicles_carry_their_weight() {
+    // quarter car: the wheel carries sprung + unsprung weight
+    let mut s = Scenario::default();
+    s.vehicle.kind = VehicleKind::QuarterCar;
+    s.vehicle.start_m = 20.0;
+    s.vehicle.end_m = 20.5;
+    let model = Model::build(&s).unwrap();
+    let st = static_equilibrium(&model, 20.0).unwrap();
+    let q = &s.vehicle.quarter_car;
+    let w = (q.sprung_mass_kg + q.wheel_mass_kg) * 9.81;
+    assert!((st.wheels[0].force_n - w).abs() < 1e-6 * w);
+    // a quarter car on the rail: static deflection = Hetényi's under its weight
+    let exact = hetenyi(w, 62.3e6, 0.0);
+    assert!((st.wheels[0].rail_w_m - exact).abs() < 0.01 * exact, "{} vs {exact}", st.wheels[0].rail_w_m);
+    assert_eq!(peaks(&s).status, "complete");
+
+    // a train of two cars: 8 wheels of 97.85 kN, 20 DOFs
+    let mut s = Scenario::default();
+    s.track.length_m = 80.0;
+    s.vehicle.cars = 2;
+    s.vehicle.car_spacing_m = 24.0;
+    s.vehicle.start_m = 60.0;
+    s.vehicle.end_m = 61.0;
+    let model = Model::build(&s).unwrap();
+    assert_eq!(model.vehicle.wheels.len(), 8);
+    assert_eq!(model.vehicle.dof_names.len(), 20);
+    let st = static_equilibrium(&model, 60.0).unwrap();
+    let wheel_load = 79_800.0 / 2.0 / 4.0 * 9.81;
+    for w in &st.wheels {
+        assert!((w.force_n - wheel_load).abs() < 1e-6 * wheel_load, "{}", w.force_n);
+    }
+    assert_eq!(peaks(&s).status, "complete");
+}
+
+#[test]
+fn target_axle_load_scales_the_car() {
+    // the light car: every mass and inertia scaled to a 4 t axle load
+    let mut s = Scenario::default();
+    s.vehicle.car.target_axle_load_t = Some(4.0);
+    let model = Model::build(&s).unwrap();
+    let st = static_equilibrium(&model, s.vehicle.start_m).unwrap();
+    let expected = 4000.0 * 9.81 / 2.0; // per wheel of the half car
+    for w in &st.wheels {
+        assert!((w.force_n - expected).abs() < 1e-6 * expected, "{}", w.force_n);
+    }
+    assert!((model.vehicle.axle_load_t - 4.0).abs() < 1e-12);
+    let p = peaks(&s);
+    // same support: the ratio of deflection to axle load is that of the heavy car
+    let heavy = peaks(&Scenario::default());
+    assert!((p.rd_mm_per_t - heavy.rd_mm_per_t).abs() < 0.01 * heavy.rd_mm_per_t);
+}
+
+#[test]
+fn linear_contact_uses_the_hertz_tangent_at_static_load() {
+    let mut s = Scenario::default();
+    s.contact.model = railvti::scenario::ContactModel::Linear;
+    let model = Model::build(&s).unwrap();
+    let st = static_equilibrium(&model, s.vehicle.start_m).unwrap();
+    let f = st.wheels[0].force_n;
+    let k = 1.5 * 1e11f64.powf(2.0 / 3.0) * f.powf(1.0 / 3.0);
+    assert!((st.wheels[0].penetration_m - f / k).abs() < 1e-9 * f / k);
+    assert_eq!(peaks(&s).status, "complete");
+}
+
+#[test]
+fn measured_and_random_profiles_drive_the_contact() {
+    let dir = std::env::temp_dir().join(format!("railvti-profile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("weld.csv");
+    // a measured 1 mm dip, 0.5 m long, as x_m, r_mm rows
+    std::fs::write(&csv, "x_m,r_mm\n29.75,0\n30.0,1.0\n30.25,0\n").unwrap();
+    let mut s = Scenario::default();
+    s.irregularity = vec![Irregularity::Measured {
+        path: csv.to_string_lossy().into_owned(),
+        offset_m: 0.0,
+    }];
+    let measured = peaks(&s);
+    s.irregularity = vec![Irregularity::VDip {
+        x_m: 30.0,
+        depth_mm: 1.0,
+        length_m: 0.5,
+    }];
+    let v_dip = peaks(&s);
+    // the same geometry given two ways gives the same run
+    assert!((measured.max_contact_force_kn - v_dip.max_contact_force_kn).abs() < 1e-9 * v_dip.max_contact_force_kn);
+    assert!(v_dip.dynamic_factor > 1.2);
+    s.irregularity = vec![Irregularity::Random {
+        spectrum: railvti::scenario::Spectrum::GermanHigh,
+        seed: 3,
+        min_wavelength_m: 1.0,
+        max_wavelength_m: 30.0,
+        harmonics: 200,
+    }];
+    let random = peaks(&s);
+    assert!(random.dynamic_factor > 1.01 && random.dynamic_factor < 3.0, "{}", random.dynamic_factor);
+}
