@@ -66,6 +66,7 @@ fn static_error_vs_hetenyi(modulus_mpa: f64, forces: &[(f64, f64)]) -> f64 {
 fn static_single_load_matches_hetenyi_within_1_percent() {
     for m in [10.0, 200.0] {
         let e = static_error_vs_hetenyi(m, &[(0.0, 100.0)]);
+        println!("single load, {m} MPa: max error {:.4} % of the peak", e * 100.0);
         assert!(e < 0.01, "single load at {m} MPa: error {:.4} %", e * 100.0);
     }
 }
@@ -75,6 +76,7 @@ fn static_four_wheel_group_matches_hetenyi_within_1_percent() {
     let group = [(0.0, 97.85), (2.5, 97.85), (19.0, 97.85), (21.5, 97.85)];
     for m in [10.0, 200.0] {
         let e = static_error_vs_hetenyi(m, &group);
+        println!("4-wheel group, {m} MPa: max error {:.4} % of the peak", e * 100.0);
         assert!(e < 0.01, "4-wheel group at {m} MPa: error {:.4} %", e * 100.0);
     }
 }
@@ -121,6 +123,7 @@ fn moving_load_at_half_critical_speed_matches_steady_state_within_2_percent() {
     let mean = obs.samples.iter().sum::<f64>() / obs.samples.len() as f64;
     let expected = hetenyi(100e3, k, 0.0) / (1.0f64 - 0.25).sqrt();
     let err = (mean - expected).abs() / expected;
+    println!("moving load at v_cr/2: {mean:.6e} m vs {expected:.6e} m, error {:.3} %", err * 100.0);
     assert!(err < 0.02, "mean {mean:.6e} vs steady state {expected:.6e}: {:.3} %", err * 100.0);
     // and the amplification is really seen (not the static value)
     assert!(mean > 1.1 * hetenyi(100e3, k, 0.0));
@@ -156,6 +159,7 @@ fn pinned_beam_on_foundation_natural_frequencies_within_half_percent() {
             let q = (i + 1) as f64 * std::f64::consts::PI / length;
             let exact = ((EI * q.powi(4) + axial_kn * 1e3 * q * q + k) / MASS_PER_M).sqrt();
             let err = (w - exact).abs() / exact;
+            println!("mode {} N = {axial_kn} kN: {w:.4} vs {exact:.4} rad/s, error {:.4} %", i + 1, err * 100.0);
             assert!(
                 err < 0.005,
                 "mode {} with N = {axial_kn} kN: {w:.3} vs {exact:.3} rad/s ({:.3} %)",
@@ -240,6 +244,12 @@ fn discrete_supports_match_equivalent_continuous_support_within_2_percent() {
     s.track.support.kind = SupportKind::Discrete;
     let disc = peaks(&s);
     let diff = (disc.max_rail_deflection_mm - cont.max_rail_deflection_mm).abs() / cont.max_rail_deflection_mm;
+    println!(
+        "discrete {:.4} mm vs continuous {:.4} mm: {:.3} %",
+        disc.max_rail_deflection_mm,
+        cont.max_rail_deflection_mm,
+        diff * 100.0
+    );
     assert!(
         diff < 0.02,
         "discrete {:.4} mm vs continuous {:.4} mm: {:.2} %",
@@ -266,6 +276,15 @@ fn halving_dt_and_element_length_changes_peaks_over_a_2mm_dip_by_less_than_1_per
         let p = peaks(&s);
         let dw = (p.max_rail_deflection_mm - reference.max_rail_deflection_mm).abs() / reference.max_rail_deflection_mm;
         let df = (p.max_contact_force_kn - reference.max_contact_force_kn).abs() / reference.max_contact_force_kn;
+        println!(
+            "{label}: peak deflection {:.4} -> {:.4} mm ({:.3} %), peak force {:.2} -> {:.2} kN ({:.3} %)",
+            reference.max_rail_deflection_mm,
+            p.max_rail_deflection_mm,
+            dw * 100.0,
+            reference.max_contact_force_kn,
+            p.max_contact_force_kn,
+            df * 100.0
+        );
         assert!(dw < 0.01, "{label}: peak deflection changes by {:.3} %", dw * 100.0);
         assert!(df < 0.01, "{label}: peak contact force changes by {:.3} %", df * 100.0);
     }
@@ -304,6 +323,7 @@ fn axial_force_changes_static_deflection_as_the_beam_column_solution() {
             let exact = beam_column_fourier(100e3, k, force_kn * 1e3, dx);
             let fe = model.layout.rail_value_at(&st.track.u, st.wheels[0].x_m + dx);
             let err = (fe - exact).abs() / peak;
+            println!("beam-column N = {force_kn} kN, x = {dx} m: {fe:.6e} vs {exact:.6e} m, error {:.4} %", err * 100.0);
             assert!(err < 0.01, "N = {force_kn} kN, x = {dx} m: {fe:.6e} vs {exact:.6e} ({:.3} %)", err * 100.0);
         }
         by_force.push(w0);
