@@ -47,8 +47,12 @@ fn factorization(c: &mut Criterion) {
     let rhs: Vec<f64> = (0..n).map(|i| ((i % 17) as f64 - 8.0) * 1e-3).collect();
     let mut group = c.benchmark_group("track_2km");
     group.sample_size(20);
-    group.bench_function("banded_factor", |b| b.iter(|| BandedCholesky::factor(&a).expect("SPD")));
-    group.bench_function("sparse_factor", |b| b.iter(|| CscCholesky::factor(&csc).expect("SPD")));
+    group.bench_function("banded_factor", |b| {
+        b.iter(|| BandedCholesky::factor(&a).expect("SPD"))
+    });
+    group.bench_function("sparse_factor", |b| {
+        b.iter(|| CscCholesky::factor(&csc).expect("SPD"))
+    });
     let banded = BandedCholesky::factor(&a).expect("SPD");
     let sparse = CscCholesky::factor(&csc).expect("SPD");
     group.bench_function("banded_solve", |b| {
@@ -70,9 +74,16 @@ fn factorization(c: &mut Criterion) {
     let mut x = rhs.clone();
     banded.solve(&mut x);
     let y = sparse.solve(&DMatrix::from_column_slice(n, 1, &rhs));
-    let diff = x.iter().zip(y.iter()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let diff = x
+        .iter()
+        .zip(y.iter())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     let scale = x.iter().map(|v| v.abs()).fold(0.0, f64::max);
-    assert!(diff <= 1e-9 * scale, "banded and sparse solutions differ by {diff}");
+    assert!(
+        diff <= 1e-9 * scale,
+        "banded and sparse solutions differ by {diff}"
+    );
 }
 
 criterion_group!(benches, factorization);

@@ -3,8 +3,8 @@
 //! summary, the MCAP log and tests are observers; the solver knows none of them.
 
 use crate::model::Model;
-use crate::solver::integrator::{TrackState, VehicleState, WheelState};
 use crate::solver::RunOutcome;
+use crate::solver::integrator::{TrackState, VehicleState, WheelState};
 
 /// An error raised by an observer (an I/O error of a log, say); it stops the run.
 pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;

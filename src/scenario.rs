@@ -560,10 +560,12 @@ impl Scenario {
         source: &str,
         overrides: &[(String, toml::Value)],
     ) -> Result<Self, ScenarioError> {
-        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| ScenarioError::Parse {
-            source_name: source.into(),
-            message: e.to_string(),
-        })?;
+        let mut table: toml::Table =
+            text.parse()
+                .map_err(|e: toml::de::Error| ScenarioError::Parse {
+                    source_name: source.into(),
+                    message: e.to_string(),
+                })?;
         for (key, value) in overrides {
             apply_override(&mut table, key, value.clone()).map_err(|message| {
                 ScenarioError::Override {

@@ -31,7 +31,8 @@ fn json_summary_has_the_documented_keys_and_sane_values() {
     args.extend_from_slice(SHORT);
     let o = railvti(&args);
     assert!(o.status.success(), "{}", stderr(&o));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("stdout is one JSON object");
+    let v: serde_json::Value =
+        serde_json::from_slice(&o.stdout).expect("stdout is one JSON object");
     for key in [
         "max_rail_deflection_mm",
         "max_contact_force_kn",
@@ -60,7 +61,13 @@ fn human_summary_names_the_peaks() {
     let o = railvti(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
-    for word in ["max rail deflection", "contact force", "dynamic factor", "separations", "DOFs"] {
+    for word in [
+        "max rail deflection",
+        "contact force",
+        "dynamic factor",
+        "separations",
+        "DOFs",
+    ] {
         assert!(text.contains(word), "summary lacks `{word}`:\n{text}");
     }
 }
@@ -76,12 +83,22 @@ fn sample_baseline_file_is_the_built_in_default() {
 
 #[test]
 fn scenario_show_round_trips_and_reflects_overrides() {
-    let o = railvti(&["scenario", "show", "--set", "track.support.modulus_mpa=10", "--set", "track.support.kind=discrete"]);
+    let o = railvti(&[
+        "scenario",
+        "show",
+        "--set",
+        "track.support.modulus_mpa=10",
+        "--set",
+        "track.support.kind=discrete",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8(o.stdout).unwrap();
     let s = railvti::Scenario::from_toml(&text, "shown").expect("shown scenario parses back");
     assert_eq!(s.track.support.modulus_mpa, 10.0);
-    assert_eq!(s.track.support.kind, railvti::scenario::SupportKind::Discrete);
+    assert_eq!(
+        s.track.support.kind,
+        railvti::scenario::SupportKind::Discrete
+    );
     assert_eq!(s.to_toml(), text);
 }
 
@@ -104,20 +121,55 @@ fn expect_bad_input(name: &str, toml: &str, extra: &[&str], words: &[&str]) {
 
 #[test]
 fn bad_input_is_named_with_exit_code_2() {
-    expect_bad_input("negative-mass", "[vehicle.car]\ncarbody_mass_kg = -100.0\n", &[], &["vehicle.car.carbody_mass_kg", "-100", "> 0"]);
-    expect_bad_input("zero-element", "[track]\nelement_length_m = 0.0\n", &[], &["track.element_length_m", "0"]);
-    expect_bad_input("wheels-off", "[vehicle]\nstart_m = 10.0\n", &[], &["vehicle.start_m", "10", "on the track"]);
-    expect_bad_input("dt-too-large", "[solver]\ndt_s = 1e-3\n", &[], &["solver.dt_s", "0.001", "contact"]);
+    expect_bad_input(
+        "negative-mass",
+        "[vehicle.car]\ncarbody_mass_kg = -100.0\n",
+        &[],
+        &["vehicle.car.carbody_mass_kg", "-100", "> 0"],
+    );
+    expect_bad_input(
+        "zero-element",
+        "[track]\nelement_length_m = 0.0\n",
+        &[],
+        &["track.element_length_m", "0"],
+    );
+    expect_bad_input(
+        "wheels-off",
+        "[vehicle]\nstart_m = 10.0\n",
+        &[],
+        &["vehicle.start_m", "10", "on the track"],
+    );
+    expect_bad_input(
+        "dt-too-large",
+        "[solver]\ndt_s = 1e-3\n",
+        &[],
+        &["solver.dt_s", "0.001", "contact"],
+    );
     expect_bad_input(
         "sleeper-spacing",
         "[track]\nelement_length_m = 0.13\n[track.support]\nkind = \"discrete\"\n",
         &[],
         &["track.element_length_m", "0.13", "sleeper_spacing_m"],
     );
-    expect_bad_input("unknown-key", "[track]\nlenght_m = 39.0\n", &[], &["s.toml", "unknown field", "lenght_m"]);
+    expect_bad_input(
+        "unknown-key",
+        "[track]\nlenght_m = 39.0\n",
+        &[],
+        &["s.toml", "unknown field", "lenght_m"],
+    );
     expect_bad_input("malformed", "[track\nlength_m = 39\n", &[], &["s.toml"]);
-    expect_bad_input("bad-set", "", &["--set", "track.length_m=-3"], &["track.length_m", "-3"]);
-    expect_bad_input("bad-kind", "", &["--set", "track.support.kind=floating"], &["floating"]);
+    expect_bad_input(
+        "bad-set",
+        "",
+        &["--set", "track.length_m=-3"],
+        &["track.length_m", "-3"],
+    );
+    expect_bad_input(
+        "bad-kind",
+        "",
+        &["--set", "track.support.kind=floating"],
+        &["floating"],
+    );
     expect_bad_input(
         "both-axial",
         "[track.axial]\ntemperature_change_c = 30.0\nforce_kn = 10.0\n",

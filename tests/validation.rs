@@ -48,7 +48,9 @@ fn static_error_vs_hetenyi(modulus_mpa: f64, forces: &[(f64, f64)]) -> f64 {
             .map(|&(off, f_kn)| hetenyi(f_kn * 1e3, k, x - (s.vehicle.start_m - off)))
             .sum()
     };
-    let peak = (0..=1200).map(|i| exact(i as f64 * 0.1)).fold(0.0, f64::max);
+    let peak = (0..=1200)
+        .map(|i| exact(i as f64 * 0.1))
+        .fold(0.0, f64::max);
     let mut worst: f64 = 0.0;
     for i in 300..=900 {
         let x = i as f64 * 0.1;
@@ -66,7 +68,10 @@ fn static_error_vs_hetenyi(modulus_mpa: f64, forces: &[(f64, f64)]) -> f64 {
 fn static_single_load_matches_hetenyi_within_1_percent() {
     for m in [10.0, 200.0] {
         let e = static_error_vs_hetenyi(m, &[(0.0, 100.0)]);
-        println!("single load, {m} MPa: max error {:.4} % of the peak", e * 100.0);
+        println!(
+            "single load, {m} MPa: max error {:.4} % of the peak",
+            e * 100.0
+        );
         assert!(e < 0.01, "single load at {m} MPa: error {:.4} %", e * 100.0);
     }
 }
@@ -76,8 +81,15 @@ fn static_four_wheel_group_matches_hetenyi_within_1_percent() {
     let group = [(0.0, 97.85), (2.5, 97.85), (19.0, 97.85), (21.5, 97.85)];
     for m in [10.0, 200.0] {
         let e = static_error_vs_hetenyi(m, &group);
-        println!("4-wheel group, {m} MPa: max error {:.4} % of the peak", e * 100.0);
-        assert!(e < 0.01, "4-wheel group at {m} MPa: error {:.4} %", e * 100.0);
+        println!(
+            "4-wheel group, {m} MPa: max error {:.4} % of the peak",
+            e * 100.0
+        );
+        assert!(
+            e < 0.01,
+            "4-wheel group at {m} MPa: error {:.4} %",
+            e * 100.0
+        );
     }
 }
 
@@ -123,8 +135,15 @@ fn moving_load_at_half_critical_speed_matches_steady_state_within_2_percent() {
     let mean = obs.samples.iter().sum::<f64>() / obs.samples.len() as f64;
     let expected = hetenyi(100e3, k, 0.0) / (1.0f64 - 0.25).sqrt();
     let err = (mean - expected).abs() / expected;
-    println!("moving load at v_cr/2: {mean:.6e} m vs {expected:.6e} m, error {:.3} %", err * 100.0);
-    assert!(err < 0.02, "mean {mean:.6e} vs steady state {expected:.6e}: {:.3} %", err * 100.0);
+    println!(
+        "moving load at v_cr/2: {mean:.6e} m vs {expected:.6e} m, error {:.3} %",
+        err * 100.0
+    );
+    assert!(
+        err < 0.02,
+        "mean {mean:.6e} vs steady state {expected:.6e}: {:.3} %",
+        err * 100.0
+    );
     // and the amplification is really seen (not the static value)
     assert!(mean > 1.1 * hetenyi(100e3, k, 0.0));
 }
@@ -137,7 +156,11 @@ fn lowest_omegas(model: &Model, count: usize) -> Vec<f64> {
     let l_inv = l.clone().try_inverse().unwrap();
     let a: DMatrix<f64> = &l_inv * k * l_inv.transpose();
     let a = (&a + a.transpose()) * 0.5;
-    let mut ev: Vec<f64> = SymmetricEigen::new(a).eigenvalues.iter().map(|x| x.sqrt()).collect();
+    let mut ev: Vec<f64> = SymmetricEigen::new(a)
+        .eigenvalues
+        .iter()
+        .map(|x| x.sqrt())
+        .collect();
     ev.sort_by(|a, b| a.partial_cmp(b).unwrap());
     ev.truncate(count);
     ev
@@ -159,7 +182,11 @@ fn pinned_beam_on_foundation_natural_frequencies_within_half_percent() {
             let q = (i + 1) as f64 * std::f64::consts::PI / length;
             let exact = ((EI * q.powi(4) + axial_kn * 1e3 * q * q + k) / MASS_PER_M).sqrt();
             let err = (w - exact).abs() / exact;
-            println!("mode {} N = {axial_kn} kN: {w:.4} vs {exact:.4} rad/s, error {:.4} %", i + 1, err * 100.0);
+            println!(
+                "mode {} N = {axial_kn} kN: {w:.4} vs {exact:.4} rad/s, error {:.4} %",
+                i + 1,
+                err * 100.0
+            );
             assert!(
                 err < 0.005,
                 "mode {} with N = {axial_kn} kN: {w:.3} vs {exact:.3} rad/s ({:.3} %)",
@@ -192,8 +219,14 @@ fn car_matrices_static_loads_and_rigid_body_modes() {
             pitch[p] = 1.0;
         }
     }
-    assert!((&v.stiffness * &bounce).amax() <= 1e-9 * scale, "bounce is not a rigid-body mode");
-    assert!((&v.stiffness * &pitch).amax() <= 1e-9 * scale, "pitch is not a rigid-body mode");
+    assert!(
+        (&v.stiffness * &bounce).amax() <= 1e-9 * scale,
+        "bounce is not a rigid-body mode"
+    );
+    assert!(
+        (&v.stiffness * &pitch).amax() <= 1e-9 * scale,
+        "pitch is not a rigid-body mode"
+    );
     // off the rail, each bogie can also pitch freely with its two wheels following
     // (z_w = +-L_t theta_b): four rigid-body modes in all, so K has rank 6
     for bogie in v.bodies.iter().filter(|b| b.name.contains("bogie")) {
@@ -204,7 +237,11 @@ fn car_matrices_static_loads_and_rigid_body_modes() {
                 m[w.bounce_dof] = bogie.offset_m - w.offset_m;
             }
         }
-        assert!((&v.stiffness * &m).amax() <= 1e-9 * scale, "{} pitch is not a rigid-body mode", bogie.name);
+        assert!(
+            (&v.stiffness * &m).amax() <= 1e-9 * scale,
+            "{} pitch is not a rigid-body mode",
+            bogie.name
+        );
     }
     let ev = SymmetricEigen::new(v.stiffness.clone()).eigenvalues;
     let zero = ev.iter().filter(|e| e.abs() < 1e-9 * scale).count();
@@ -214,7 +251,11 @@ fn car_matrices_static_loads_and_rigid_body_modes() {
     let expected: f64 = (49500.0 + 2.0 * 10750.0 + 4.0 * 2200.0) / 2.0 * 9.81 / 4.0;
     assert!((expected - 97_850.0).abs() < 10.0);
     for w in &st.wheels {
-        assert!((w.force_n - expected).abs() < 1e-6 * expected, "wheel load {} vs {expected}", w.force_n);
+        assert!(
+            (w.force_n - expected).abs() < 1e-6 * expected,
+            "wheel load {} vs {expected}",
+            w.force_n
+        );
     }
 }
 
@@ -243,7 +284,8 @@ fn discrete_supports_match_equivalent_continuous_support_within_2_percent() {
     let mut s = car_on_long_track();
     s.track.support.kind = SupportKind::Discrete;
     let disc = peaks(&s);
-    let diff = (disc.max_rail_deflection_mm - cont.max_rail_deflection_mm).abs() / cont.max_rail_deflection_mm;
+    let diff = (disc.max_rail_deflection_mm - cont.max_rail_deflection_mm).abs()
+        / cont.max_rail_deflection_mm;
     println!(
         "discrete {:.4} mm vs continuous {:.4} mm: {:.3} %",
         disc.max_rail_deflection_mm,
@@ -274,8 +316,10 @@ fn halving_dt_and_element_length_changes_peaks_over_a_2mm_dip_by_less_than_1_per
     half_dx.track.element_length_m /= 2.0;
     for (label, s) in [("dt/2", half_dt), ("dx/2", half_dx)] {
         let p = peaks(&s);
-        let dw = (p.max_rail_deflection_mm - reference.max_rail_deflection_mm).abs() / reference.max_rail_deflection_mm;
-        let df = (p.max_contact_force_kn - reference.max_contact_force_kn).abs() / reference.max_contact_force_kn;
+        let dw = (p.max_rail_deflection_mm - reference.max_rail_deflection_mm).abs()
+            / reference.max_rail_deflection_mm;
+        let df = (p.max_contact_force_kn - reference.max_contact_force_kn).abs()
+            / reference.max_contact_force_kn;
         println!(
             "{label}: peak deflection {:.4} -> {:.4} mm ({:.3} %), peak force {:.2} -> {:.2} kN ({:.3} %)",
             reference.max_rail_deflection_mm,
@@ -285,11 +329,23 @@ fn halving_dt_and_element_length_changes_peaks_over_a_2mm_dip_by_less_than_1_per
             p.max_contact_force_kn,
             df * 100.0
         );
-        assert!(dw < 0.01, "{label}: peak deflection changes by {:.3} %", dw * 100.0);
-        assert!(df < 0.01, "{label}: peak contact force changes by {:.3} %", df * 100.0);
+        assert!(
+            dw < 0.01,
+            "{label}: peak deflection changes by {:.3} %",
+            dw * 100.0
+        );
+        assert!(
+            df < 0.01,
+            "{label}: peak contact force changes by {:.3} %",
+            df * 100.0
+        );
     }
     // the dip really excites the contact force
-    assert!(reference.dynamic_factor > 1.3, "dynamic factor {}", reference.dynamic_factor);
+    assert!(
+        reference.dynamic_factor > 1.3,
+        "dynamic factor {}",
+        reference.dynamic_factor
+    );
 }
 
 /// Beam-column on elastic foundation under a point load (tension `n` positive):
@@ -321,15 +377,27 @@ fn axial_force_changes_static_deflection_as_the_beam_column_solution() {
         let peak = beam_column_fourier(100e3, k, force_kn * 1e3, 0.0);
         for dx in [0.0, 1.0, 2.5] {
             let exact = beam_column_fourier(100e3, k, force_kn * 1e3, dx);
-            let fe = model.layout.rail_value_at(&st.track.u, st.wheels[0].x_m + dx);
+            let fe = model
+                .layout
+                .rail_value_at(&st.track.u, st.wheels[0].x_m + dx);
             let err = (fe - exact).abs() / peak;
-            println!("beam-column N = {force_kn} kN, x = {dx} m: {fe:.6e} vs {exact:.6e} m, error {:.4} %", err * 100.0);
-            assert!(err < 0.01, "N = {force_kn} kN, x = {dx} m: {fe:.6e} vs {exact:.6e} ({:.3} %)", err * 100.0);
+            println!(
+                "beam-column N = {force_kn} kN, x = {dx} m: {fe:.6e} vs {exact:.6e} m, error {:.4} %",
+                err * 100.0
+            );
+            assert!(
+                err < 0.01,
+                "N = {force_kn} kN, x = {dx} m: {fe:.6e} vs {exact:.6e} ({:.3} %)",
+                err * 100.0
+            );
         }
         by_force.push(w0);
     }
     // compression increases, tension decreases the deflection
-    assert!(by_force[0] > by_force[1] * 1.01, "compression: {by_force:?}");
+    assert!(
+        by_force[0] > by_force[1] * 1.01,
+        "compression: {by_force:?}"
+    );
     assert!(by_force[2] < by_force[1] * 0.99, "tension: {by_force:?}");
 }
 
@@ -360,7 +428,11 @@ fn other_vehicles_carry_their_weight() {
     assert!((st.wheels[0].force_n - w).abs() < 1e-6 * w);
     // a quarter car on the rail: static deflection = Hetényi's under its weight
     let exact = hetenyi(w, 62.3e6, 0.0);
-    assert!((st.wheels[0].rail_w_m - exact).abs() < 0.01 * exact, "{} vs {exact}", st.wheels[0].rail_w_m);
+    assert!(
+        (st.wheels[0].rail_w_m - exact).abs() < 0.01 * exact,
+        "{} vs {exact}",
+        st.wheels[0].rail_w_m
+    );
     assert_eq!(peaks(&s).status, "complete");
 
     // a train of two cars: 8 wheels of 97.85 kN, 20 DOFs
@@ -376,7 +448,11 @@ fn other_vehicles_carry_their_weight() {
     let st = static_equilibrium(&model, 60.0).unwrap();
     let wheel_load = 79_800.0 / 2.0 / 4.0 * 9.81;
     for w in &st.wheels {
-        assert!((w.force_n - wheel_load).abs() < 1e-6 * wheel_load, "{}", w.force_n);
+        assert!(
+            (w.force_n - wheel_load).abs() < 1e-6 * wheel_load,
+            "{}",
+            w.force_n
+        );
     }
     assert_eq!(peaks(&s).status, "complete");
 }
@@ -390,7 +466,11 @@ fn target_axle_load_scales_the_car() {
     let st = static_equilibrium(&model, s.vehicle.start_m).unwrap();
     let expected = 4000.0 * 9.81 / 2.0; // per wheel of the half car
     for w in &st.wheels {
-        assert!((w.force_n - expected).abs() < 1e-6 * expected, "{}", w.force_n);
+        assert!(
+            (w.force_n - expected).abs() < 1e-6 * expected,
+            "{}",
+            w.force_n
+        );
     }
     assert!((model.vehicle.axle_load_t - 4.0).abs() < 1e-12);
     let p = peaks(&s);
@@ -431,7 +511,10 @@ fn measured_and_random_profiles_drive_the_contact() {
     }];
     let v_dip = peaks(&s);
     // the same geometry given two ways gives the same run
-    assert!((measured.max_contact_force_kn - v_dip.max_contact_force_kn).abs() < 1e-9 * v_dip.max_contact_force_kn);
+    assert!(
+        (measured.max_contact_force_kn - v_dip.max_contact_force_kn).abs()
+            < 1e-9 * v_dip.max_contact_force_kn
+    );
     assert!(v_dip.dynamic_factor > 1.2);
     s.irregularity = vec![Irregularity::Random {
         spectrum: railvti::scenario::Spectrum::GermanHigh,
@@ -441,5 +524,9 @@ fn measured_and_random_profiles_drive_the_contact() {
         harmonics: 200,
     }];
     let random = peaks(&s);
-    assert!(random.dynamic_factor > 1.01 && random.dynamic_factor < 3.0, "{}", random.dynamic_factor);
+    assert!(
+        random.dynamic_factor > 1.01 && random.dynamic_factor < 3.0,
+        "{}",
+        random.dynamic_factor
+    );
 }

@@ -88,7 +88,12 @@ mod tests {
         let l = 0.6;
         assert_eq!(shape(0.0, l), [1.0, 0.0, 0.0, 0.0]);
         let e = shape(l, l);
-        assert!((e[2] - 1.0).abs() < 1e-15 && e[0].abs() < 1e-15 && e[1].abs() < 1e-15 && e[3].abs() < 1e-15);
+        assert!(
+            (e[2] - 1.0).abs() < 1e-15
+                && e[0].abs() < 1e-15
+                && e[1].abs() < 1e-15
+                && e[3].abs() < 1e-15
+        );
         // rigid translation and rotation are reproduced
         for x in [0.1, 0.3, 0.55] {
             let n = shape(x, l);

@@ -30,11 +30,15 @@ impl ContactLaw {
             return (0.0, 0.0);
         }
         match *self {
-            Self::Hertz { constant_n_per_m1_5: c } => {
+            Self::Hertz {
+                constant_n_per_m1_5: c,
+            } => {
                 let s = d.sqrt();
                 (c * d * s, 1.5 * c * s)
             }
-            Self::Linear { stiffness_n_per_m: k } => (k * d, k),
+            Self::Linear {
+                stiffness_n_per_m: k,
+            } => (k * d, k),
         }
     }
 
@@ -44,8 +48,12 @@ impl ContactLaw {
             return 0.0;
         }
         match *self {
-            Self::Hertz { constant_n_per_m1_5: c } => (f / c).powf(2.0 / 3.0),
-            Self::Linear { stiffness_n_per_m: k } => f / k,
+            Self::Hertz {
+                constant_n_per_m1_5: c,
+            } => (f / c).powf(2.0 / 3.0),
+            Self::Linear {
+                stiffness_n_per_m: k,
+            } => f / k,
         }
     }
 }
@@ -56,7 +64,9 @@ mod tests {
 
     #[test]
     fn hertz_static_penetration() {
-        let law = ContactLaw::Hertz { constant_n_per_m1_5: 1e11 };
+        let law = ContactLaw::Hertz {
+            constant_n_per_m1_5: 1e11,
+        };
         let d = law.penetration_m(97_850.0);
         let (f, k) = law.force_and_slope(d);
         assert!((f - 97_850.0).abs() < 1e-6);

@@ -55,7 +55,11 @@ impl Profile {
                 let s = (x - x_m).abs() / half_length_m;
                 if s < 1.0 { depth_m * (1.0 - s) } else { 0.0 }
             }
-            Self::CosineDip { x_m, depth_m, length_m } => {
+            Self::CosineDip {
+                x_m,
+                depth_m,
+                length_m,
+            } => {
                 let s = x - x_m;
                 if s.abs() < 0.5 * length_m {
                     0.5 * depth_m * (1.0 + (2.0 * PI * s / length_m).cos())
@@ -106,12 +110,20 @@ impl RailProfile {
         let mut parts = Vec::with_capacity(list.len());
         for (i, irr) in list.iter().enumerate() {
             parts.push(match irr {
-                Irregularity::VDip { x_m, depth_mm, length_m } => Profile::VDip {
+                Irregularity::VDip {
+                    x_m,
+                    depth_mm,
+                    length_m,
+                } => Profile::VDip {
                     x_m: *x_m,
                     depth_m: depth_mm * 1e-3,
                     half_length_m: 0.5 * length_m,
                 },
-                Irregularity::CosineDip { x_m, depth_mm, length_m } => Profile::CosineDip {
+                Irregularity::CosineDip {
+                    x_m,
+                    depth_mm,
+                    length_m,
+                } => Profile::CosineDip {
                     x_m: *x_m,
                     depth_m: depth_mm * 1e-3,
                     length_m: *length_m,
@@ -123,7 +135,13 @@ impl RailProfile {
                     min_wavelength_m,
                     max_wavelength_m,
                     harmonics,
-                } => random_profile(*spectrum, *seed, *min_wavelength_m, *max_wavelength_m, *harmonics),
+                } => random_profile(
+                    *spectrum,
+                    *seed,
+                    *min_wavelength_m,
+                    *max_wavelength_m,
+                    *harmonics,
+                ),
             });
         }
         Ok(Self { parts })
@@ -152,14 +170,18 @@ fn read_measured(path: &str, offset_m: f64, index: usize) -> Result<Profile, Sce
             .flatten();
         match parsed {
             Some((x, r)) if x.is_finite() && r.is_finite() => {
-                if let Some(&last) = xs.last() {
-                    if x + offset_m <= last {
-                        return Err(ScenarioError::invalid(
-                            &field,
-                            path,
-                            format!("x values increasing (line {} has x = {x} after {})", n + 1, last - offset_m),
-                        ));
-                    }
+                if let Some(&last) = xs.last()
+                    && x + offset_m <= last
+                {
+                    return Err(ScenarioError::invalid(
+                        &field,
+                        path,
+                        format!(
+                            "x values increasing (line {} has x = {x} after {})",
+                            n + 1,
+                            last - offset_m
+                        ),
+                    ));
                 }
                 xs.push(x + offset_m);
                 rs.push(r * 1e-3);
@@ -169,13 +191,20 @@ fn read_measured(path: &str, offset_m: f64, index: usize) -> Result<Profile, Sce
                 return Err(ScenarioError::invalid(
                     &field,
                     path,
-                    format!("rows of two numbers `x_m, r_mm` (line {} is `{line}`)", n + 1),
+                    format!(
+                        "rows of two numbers `x_m, r_mm` (line {} is `{line}`)",
+                        n + 1
+                    ),
                 ));
             }
         }
     }
     if xs.len() < 2 {
-        return Err(ScenarioError::invalid(&field, path, "at least two rows `x_m, r_mm`"));
+        return Err(ScenarioError::invalid(
+            &field,
+            path,
+            "at least two rows `x_m, r_mm`",
+        ));
     }
     Ok(Profile::Measured { x_m: xs, r_m: rs })
 }
@@ -191,12 +220,20 @@ pub fn spectrum_psd(spectrum: Spectrum, omega: f64) -> f64 {
     let w2 = omega * omega;
     match spectrum {
         Spectrum::GermanLow | Spectrum::GermanHigh => {
-            let av = if spectrum == Spectrum::GermanLow { 4.032e-7 } else { 1.080e-6 };
+            let av = if spectrum == Spectrum::GermanLow {
+                4.032e-7
+            } else {
+                1.080e-6
+            };
             let (wc, wr) = (0.8246f64, 0.0206f64);
             av * wc * wc / ((w2 + wr * wr) * (w2 + wc * wc))
         }
         Spectrum::FraClass4 | Spectrum::FraClass6 => {
-            let av = if spectrum == Spectrum::FraClass4 { 0.5376e-4 } else { 0.0339e-4 };
+            let av = if spectrum == Spectrum::FraClass4 {
+                0.5376e-4
+            } else {
+                0.0339e-4
+            };
             let wc = 0.8245f64;
             0.25 * av * wc * wc / (w2 * (w2 + wc * wc))
         }
@@ -205,7 +242,13 @@ pub fn spectrum_psd(spectrum: Spectrum, omega: f64) -> f64 {
 
 /// A deterministic random profile: `harmonics` log-spaced wavenumbers between the
 /// wavelength limits, amplitudes `sqrt(2 S dOmega)`, phases uniform from `seed`.
-pub fn random_profile(spectrum: Spectrum, seed: u64, min_wavelength_m: f64, max_wavelength_m: f64, harmonics: usize) -> Profile {
+pub fn random_profile(
+    spectrum: Spectrum,
+    seed: u64,
+    min_wavelength_m: f64,
+    max_wavelength_m: f64,
+    harmonics: usize,
+) -> Profile {
     let (w_lo, w_hi) = (2.0 * PI / max_wavelength_m, 2.0 * PI / min_wavelength_m);
     let ratio = (w_hi / w_lo).ln();
     let mut rng = SplitMix64(seed ^ 0x9E37_79B9_7F4A_7C15);
@@ -262,13 +305,20 @@ mod tests {
     fn random_profile_variance_matches_spectrum() {
         // variance of a sum of cosines = sum A^2/2 = integral of S over the band
         let p = random_profile(Spectrum::GermanHigh, 7, 1.0, 30.0, 2000);
-        let Profile::Harmonics { amplitude_m, .. } = &p else { panic!() };
+        let Profile::Harmonics { amplitude_m, .. } = &p else {
+            panic!()
+        };
         let var: f64 = amplitude_m.iter().map(|a| a * a / 2.0).sum();
         let (lo, hi) = (2.0 * PI / 30.0, 2.0 * PI);
         let n = 200_000;
         let h = (hi - lo) / n as f64;
-        let integral: f64 = (0..n).map(|i| spectrum_psd(Spectrum::GermanHigh, lo + (i as f64 + 0.5) * h) * h).sum();
-        assert!((var - integral).abs() / integral < 1e-3, "{var} vs {integral}");
+        let integral: f64 = (0..n)
+            .map(|i| spectrum_psd(Spectrum::GermanHigh, lo + (i as f64 + 0.5) * h) * h)
+            .sum();
+        assert!(
+            (var - integral).abs() / integral < 1e-3,
+            "{var} vs {integral}"
+        );
         // same seed, same profile
         let q = random_profile(Spectrum::GermanHigh, 7, 1.0, 30.0, 2000);
         assert_eq!(p.at(3.3), q.at(3.3));

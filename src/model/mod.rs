@@ -19,7 +19,12 @@ use vehicle::VehicleModel;
 /// of the restrained rail `N = -E A alpha_0 dT` (eq. 23; a rise compresses) or given.
 pub fn axial_force_n(track: &Track) -> f64 {
     match (track.axial.temperature_change_c, track.axial.force_kn) {
-        (Some(dt), _) => -track.rail.youngs_modulus_pa * track.rail.area_m2 * track.rail.thermal_expansion_per_c * dt,
+        (Some(dt), _) => {
+            -track.rail.youngs_modulus_pa
+                * track.rail.area_m2
+                * track.rail.thermal_expansion_per_c
+                * dt
+        }
         (None, Some(f)) => f * 1e3,
         (None, None) => 0.0,
     }
@@ -89,7 +94,12 @@ impl Model {
                 },
                 ContactModel::Linear => ContactLaw::Linear {
                     stiffness_n_per_m: c.linear_stiffness_mn_per_m.map_or_else(
-                        || ContactLaw::hertz_tangent_n_per_m(c.hertz_constant_n_per_m1_5, w.static_load_n),
+                        || {
+                            ContactLaw::hertz_tangent_n_per_m(
+                                c.hertz_constant_n_per_m1_5,
+                                w.static_load_n,
+                            )
+                        },
                         |k| k * 1e6,
                     ),
                 },
@@ -129,7 +139,11 @@ impl Model {
 
     /// Static load of the heaviest wheel.
     pub fn static_wheel_load_n(&self) -> f64 {
-        self.vehicle.wheels.iter().map(|w| w.static_load_n).fold(0.0, f64::max)
+        self.vehicle
+            .wheels
+            .iter()
+            .map(|w| w.static_load_n)
+            .fold(0.0, f64::max)
     }
 }
 
@@ -139,11 +153,17 @@ pub const MIN_STEPS_PER_CONTACT_PERIOD: f64 = 20.0;
 
 /// The time step must resolve the wheel-on-contact-spring vibration: at least
 /// [`MIN_STEPS_PER_CONTACT_PERIOD`] steps per period `2 pi sqrt(m_w / k_H)`.
-fn check_time_step(vehicle: &VehicleModel, contact: &[ContactLaw], dt: f64) -> Result<(), ScenarioError> {
+fn check_time_step(
+    vehicle: &VehicleModel,
+    contact: &[ContactLaw],
+    dt: f64,
+) -> Result<(), ScenarioError> {
     for (w, law) in vehicle.wheels.iter().zip(contact) {
         let Some(dof) = w.dof else { continue };
         let k = match *law {
-            ContactLaw::Hertz { constant_n_per_m1_5 } => ContactLaw::hertz_tangent_n_per_m(constant_n_per_m1_5, w.static_load_n),
+            ContactLaw::Hertz {
+                constant_n_per_m1_5,
+            } => ContactLaw::hertz_tangent_n_per_m(constant_n_per_m1_5, w.static_load_n),
             ContactLaw::Linear { stiffness_n_per_m } => stiffness_n_per_m,
         };
         let m = vehicle.mass[(dof, dof)];

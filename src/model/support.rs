@@ -57,7 +57,9 @@ impl SupportModel {
     /// ((200*46/246)/0.6 = 62.3 MPa with Table 1).
     pub fn equivalent_modulus_n_per_m2(&self) -> f64 {
         match self {
-            Self::Continuous { modulus_n_per_m2, .. } => *modulus_n_per_m2,
+            Self::Continuous {
+                modulus_n_per_m2, ..
+            } => *modulus_n_per_m2,
             Self::Discrete {
                 spacing_m,
                 pad_stiffness_n_per_m: kp,
@@ -71,7 +73,9 @@ impl SupportModel {
     pub fn sleeper_nodes(&self, elements: usize, l: f64) -> Vec<usize> {
         match self {
             Self::Continuous { .. } => Vec::new(),
-            Self::Discrete { spacing_m, first_m, .. } => {
+            Self::Discrete {
+                spacing_m, first_m, ..
+            } => {
                 let step = (spacing_m / l).round() as usize;
                 let first = (first_m / l).round() as usize;
                 (first..=elements).step_by(step.max(1)).collect()

@@ -36,7 +36,12 @@ pub struct TrackLayout {
 impl TrackLayout {
     /// Numbers the DOFs node by node (w, theta, then the sleeper under the node),
     /// which keeps the half-bandwidth at 3 (continuous) or 4 (discrete).
-    pub fn new(length_m: f64, element_length_m: f64, boundary: Boundary, sleeper_nodes: &[usize]) -> Self {
+    pub fn new(
+        length_m: f64,
+        element_length_m: f64,
+        boundary: Boundary,
+        sleeper_nodes: &[usize],
+    ) -> Self {
         let elements = (length_m / element_length_m).round() as usize;
         let mut node_dofs = Vec::with_capacity(elements + 1);
         let mut sleepers = Vec::with_capacity(sleeper_nodes.len());
@@ -109,7 +114,10 @@ impl TrackLayout {
     /// DOFs with the same weights.
     pub fn interpolation(&self, x_m: f64) -> ([Option<usize>; 4], [f64; 4]) {
         let (e, local) = self.locate(x_m);
-        (self.element_dofs(e), beam::shape(local, self.element_length_m))
+        (
+            self.element_dofs(e),
+            beam::shape(local, self.element_length_m),
+        )
     }
 
     /// Rail deflection at `x` from the track displacement vector `u`.
@@ -140,7 +148,8 @@ impl TrackLayout {
         for (e, local) in [(i.wrapping_sub(1), l), (i, 0.0)] {
             if e < self.elements {
                 let n = beam::shape_curvature(local, l);
-                sum += self.element_dofs(e)
+                sum += self
+                    .element_dofs(e)
                     .iter()
                     .zip(n)
                     .map(|(d, w)| d.map_or(0.0, |k| u[k] * w))
@@ -222,7 +231,11 @@ fn add_element(m: &mut SymBanded, dofs: &[Option<usize>; 4], ke: &beam::ElementM
 /// with `K_R = K_B + K_F` for continuous support and `K_B` for discrete support
 /// (whose pads and ballast carry their own dampers); the geometric stiffness is
 /// left out of `C` so the axial force does not change the damping.
-pub fn assemble(layout: &TrackLayout, rail: &RailProperties, support: &SupportModel) -> TrackMatrices {
+pub fn assemble(
+    layout: &TrackLayout,
+    rail: &RailProperties,
+    support: &SupportModel,
+) -> TrackMatrices {
     let n = layout.dofs;
     let hb = layout.half_bandwidth();
     let mut mass = SymBanded::zeros(n, hb);
@@ -258,7 +271,8 @@ pub fn assemble(layout: &TrackLayout, rail: &RailProperties, support: &SupportMo
         for a in 0..4 {
             for b in 0..4 {
                 k_total[a][b] += kg[a][b];
-                c[a][b] = alpha * me[a][b] + beta * k_rail[a][b] + cf.as_ref().map_or(0.0, |cf| cf[a][b]);
+                c[a][b] =
+                    alpha * me[a][b] + beta * k_rail[a][b] + cf.as_ref().map_or(0.0, |cf| cf[a][b]);
             }
         }
         add_element(&mut mass, &dofs, &me);

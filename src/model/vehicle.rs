@@ -69,12 +69,16 @@ pub struct VehicleModel {
     pub axle_load_t: f64,
 }
 
+/// A spring-damper: the relative displacement `sum c_k u_k` over `(dof, c_k)`,
+/// its stiffness and its damping.
+type Spring = (Vec<(usize, f64)>, f64, f64);
+
 /// Builds a vehicle body by body and spring by spring.
 #[derive(Default)]
 struct Builder {
     names: Vec<String>,
     masses: Vec<f64>,
-    springs: Vec<(Vec<(usize, f64)>, f64, f64)>,
+    springs: Vec<Spring>,
     bodies: Vec<Body>,
     wheels: Vec<Wheel>,
     gravity: Vec<f64>,
@@ -89,7 +93,15 @@ impl Builder {
     }
 
     /// A body with bounce (mass) and, if `inertia` is given, pitch.
-    fn body(&mut self, name: &str, car: usize, offset_m: f64, length_m: f64, mass: f64, inertia: Option<f64>) -> (usize, Option<usize>) {
+    fn body(
+        &mut self,
+        name: &str,
+        car: usize,
+        offset_m: f64,
+        length_m: f64,
+        mass: f64,
+        inertia: Option<f64>,
+    ) -> (usize, Option<usize>) {
         let z = self.dof(format!("{name}.bounce_m"), mass, mass * GRAVITY_M_PER_S2);
         let p = inertia.map(|j| self.dof(format!("{name}.pitch_rad"), j, 0.0));
         self.bodies.push(Body {
@@ -105,7 +117,15 @@ impl Builder {
 
     /// A spring-damper from point `a` of body `upper` to point `b` of body `lower`;
     /// a body is `(bounce, pitch)` and the point its lever arm (forward positive).
-    fn connect(&mut self, upper: (usize, Option<usize>), lever_upper: f64, lower: (usize, Option<usize>), lever_lower: f64, k: f64, c: f64) {
+    fn connect(
+        &mut self,
+        upper: (usize, Option<usize>),
+        lever_upper: f64,
+        lower: (usize, Option<usize>),
+        lever_lower: f64,
+        k: f64,
+        c: f64,
+    ) {
         let mut b = vec![(upper.0, 1.0), (lower.0, -1.0)];
         if let Some(p) = upper.1 {
             b.push((p, lever_upper));
@@ -160,8 +180,14 @@ pub fn car_train(car: &Car, cars: usize, car_spacing_m: f64) -> VehicleModel {
     let wheel_mass = car.wheelset_mass_kg * mass_scale;
     let total_kg = car.carbody_mass_kg + 2.0 * car.bogie_mass_kg + 4.0 * car.wheelset_mass_kg;
     let wheel_load = total_kg * mass_scale * GRAVITY_M_PER_S2 / 4.0;
-    let (ks, cs) = (car.secondary_stiffness_mn_per_m * 1e6 * share, car.secondary_damping_kns_per_m * 1e3 * share);
-    let (kp, cp) = (car.primary_stiffness_mn_per_m * 1e6 * share, car.primary_damping_kns_per_m * 1e3 * share);
+    let (ks, cs) = (
+        car.secondary_stiffness_mn_per_m * 1e6 * share,
+        car.secondary_damping_kns_per_m * 1e3 * share,
+    );
+    let (kp, cp) = (
+        car.primary_stiffness_mn_per_m * 1e6 * share,
+        car.primary_damping_kns_per_m * 1e3 * share,
+    );
     for c in 0..cars {
         let front = c as f64 * car_spacing_m;
         let centre = front + lc + lt;
@@ -226,7 +252,14 @@ pub fn quarter_car(q: &QuarterCar) -> VehicleModel {
     let mut b = Builder::default();
     let body = b.body("sprung", 0, 0.0, 2.0, q.sprung_mass_kg, None);
     let wheel = b.body("wheel1", 0, 0.0, 0.9, q.wheel_mass_kg, None);
-    b.connect(body, 0.0, wheel, 0.0, q.stiffness_mn_per_m * 1e6, q.damping_kns_per_m * 1e3);
+    b.connect(
+        body,
+        0.0,
+        wheel,
+        0.0,
+        q.stiffness_mn_per_m * 1e6,
+        q.damping_kns_per_m * 1e3,
+    );
     b.wheels.push(Wheel {
         name: "wheel1".into(),
         car: 0,

@@ -22,7 +22,11 @@ pub fn parse_override(text: &str) -> Result<(String, toml::Value), String> {
 
 /// Sets `key` (dotted; numeric parts index arrays) in `table` to `value`,
 /// creating intermediate tables.
-pub fn apply_override(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
+pub fn apply_override(
+    table: &mut toml::Table,
+    key: &str,
+    value: toml::Value,
+) -> Result<(), String> {
     let parts: Vec<&str> = key.split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
         return Err(format!("`{key}` is not a dotted key"));
@@ -30,7 +34,12 @@ pub fn apply_override(table: &mut toml::Table, key: &str, value: toml::Value) ->
     set_in_table(table, &parts, value, key)
 }
 
-fn set_in_table(table: &mut toml::Table, parts: &[&str], value: toml::Value, key: &str) -> Result<(), String> {
+fn set_in_table(
+    table: &mut toml::Table,
+    parts: &[&str],
+    value: toml::Value,
+    key: &str,
+) -> Result<(), String> {
     let (head, rest) = (parts[0], &parts[1..]);
     if rest.is_empty() {
         table.insert(head.to_string(), value);
@@ -42,7 +51,12 @@ fn set_in_table(table: &mut toml::Table, parts: &[&str], value: toml::Value, key
     set_in_value(entry, rest, value, key)
 }
 
-fn set_in_value(target: &mut toml::Value, parts: &[&str], value: toml::Value, key: &str) -> Result<(), String> {
+fn set_in_value(
+    target: &mut toml::Value,
+    parts: &[&str],
+    value: toml::Value,
+    key: &str,
+) -> Result<(), String> {
     match target {
         toml::Value::Table(t) => set_in_table(t, parts, value, key),
         toml::Value::Array(a) => {
@@ -50,9 +64,9 @@ fn set_in_value(target: &mut toml::Value, parts: &[&str], value: toml::Value, ke
                 .parse()
                 .map_err(|_| format!("`{}` in `{key}` should be an array index", parts[0]))?;
             let len = a.len();
-            let slot = a
-                .get_mut(index)
-                .ok_or_else(|| format!("index {index} in `{key}` is out of range (array has {len})"))?;
+            let slot = a.get_mut(index).ok_or_else(|| {
+                format!("index {index} in `{key}` is out of range (array has {len})")
+            })?;
             if parts.len() == 1 {
                 *slot = value;
                 Ok(())
@@ -70,7 +84,10 @@ mod tests {
 
     #[test]
     fn values_are_typed() {
-        assert_eq!(parse_override("a.b=10").unwrap().1, toml::Value::Integer(10));
+        assert_eq!(
+            parse_override("a.b=10").unwrap().1,
+            toml::Value::Integer(10)
+        );
         assert_eq!(parse_override("a=2.5").unwrap().1, toml::Value::Float(2.5));
         assert_eq!(
             parse_override("k=discrete").unwrap().1,
@@ -81,11 +98,20 @@ mod tests {
 
     #[test]
     fn nested_tables_and_arrays() {
-        let mut t: toml::Table = "[[irregularity]]\nkind='v_dip'\nx_m=1.0\ndepth_mm=2.0\n".parse().unwrap();
-        apply_override(&mut t, "track.support.modulus_mpa", toml::Value::Float(10.0)).unwrap();
+        let mut t: toml::Table = "[[irregularity]]\nkind='v_dip'\nx_m=1.0\ndepth_mm=2.0\n"
+            .parse()
+            .unwrap();
+        apply_override(
+            &mut t,
+            "track.support.modulus_mpa",
+            toml::Value::Float(10.0),
+        )
+        .unwrap();
         apply_override(&mut t, "irregularity.0.depth_mm", toml::Value::Float(1.0)).unwrap();
         assert_eq!(t["track"]["support"]["modulus_mpa"].as_float(), Some(10.0));
         assert_eq!(t["irregularity"][0]["depth_mm"].as_float(), Some(1.0));
-        assert!(apply_override(&mut t, "irregularity.3.depth_mm", toml::Value::Float(1.0)).is_err());
+        assert!(
+            apply_override(&mut t, "irregularity.3.depth_mm", toml::Value::Float(1.0)).is_err()
+        );
     }
 }

@@ -37,7 +37,11 @@ pub enum ScenarioError {
 
 impl ScenarioError {
     /// An `Invalid` error.
-    pub fn invalid(field: impl Into<String>, value: impl ToString, expected: impl Into<String>) -> Self {
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl ToString,
+        expected: impl Into<String>,
+    ) -> Self {
         Self::Invalid {
             field: field.into(),
             value: value.to_string(),
@@ -103,11 +107,14 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         return Err(ScenarioError::invalid(
             "track.element_length_m",
             t.element_length_m,
-            format!("a length that divides track.length_m = {} into whole elements", t.length_m),
+            format!(
+                "a length that divides track.length_m = {} into whole elements",
+                t.length_m
+            ),
         ));
     }
     let elements = (t.length_m / t.element_length_m).round();
-    if elements < 2.0 || elements > 2.0e6 {
+    if !(2.0..=2.0e6).contains(&elements) {
         return Err(ScenarioError::invalid(
             "track.element_length_m",
             t.element_length_m,
@@ -118,7 +125,10 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     positive("track.rail.second_moment_m4", t.rail.second_moment_m4)?;
     positive("track.rail.area_m2", t.rail.area_m2)?;
     positive("track.rail.density_kg_m3", t.rail.density_kg_m3)?;
-    non_negative("track.rail.thermal_expansion_per_c", t.rail.thermal_expansion_per_c)?;
+    non_negative(
+        "track.rail.thermal_expansion_per_c",
+        t.rail.thermal_expansion_per_c,
+    )?;
     non_negative("track.damping.alpha_per_s", t.damping.alpha_per_s)?;
     non_negative("track.damping.beta_s", t.damping.beta_s)?;
 
@@ -143,7 +153,9 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
             }
             non_negative("track.support.first_sleeper_m", sp.first_sleeper_m)?;
             let on_node = (sp.first_sleeper_m / t.element_length_m).round() * t.element_length_m;
-            if sp.first_sleeper_m > t.length_m || (on_node - sp.first_sleeper_m).abs() > 1e-6 * t.element_length_m.max(1.0) {
+            if sp.first_sleeper_m > t.length_m
+                || (on_node - sp.first_sleeper_m).abs() > 1e-6 * t.element_length_m.max(1.0)
+            {
                 return Err(ScenarioError::invalid(
                     "track.support.first_sleeper_m",
                     sp.first_sleeper_m,
@@ -153,11 +165,23 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
                     ),
                 ));
             }
-            positive("track.support.pad_stiffness_mn_per_m", sp.pad_stiffness_mn_per_m)?;
-            positive("track.support.ballast_stiffness_mn_per_m", sp.ballast_stiffness_mn_per_m)?;
+            positive(
+                "track.support.pad_stiffness_mn_per_m",
+                sp.pad_stiffness_mn_per_m,
+            )?;
+            positive(
+                "track.support.ballast_stiffness_mn_per_m",
+                sp.ballast_stiffness_mn_per_m,
+            )?;
             positive("track.support.sleeper_mass_kg", sp.sleeper_mass_kg)?;
-            non_negative("track.support.pad_damping_kns_per_m", sp.pad_damping_kns_per_m)?;
-            non_negative("track.support.ballast_damping_kns_per_m", sp.ballast_damping_kns_per_m)?;
+            non_negative(
+                "track.support.pad_damping_kns_per_m",
+                sp.pad_damping_kns_per_m,
+            )?;
+            non_negative(
+                "track.support.ballast_damping_kns_per_m",
+                sp.ballast_damping_kns_per_m,
+            )?;
             let kp = sp.pad_stiffness_mn_per_m;
             let kb = sp.ballast_stiffness_mn_per_m;
             kp * kb / (kp + kb) / sp.sleeper_spacing_m * 1e6
@@ -212,33 +236,65 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         VehicleKind::Car => {
             let c = &v.car;
             positive("vehicle.car.carbody_mass_kg", c.carbody_mass_kg)?;
-            positive("vehicle.car.carbody_pitch_inertia_t_m2", c.carbody_pitch_inertia_t_m2)?;
+            positive(
+                "vehicle.car.carbody_pitch_inertia_t_m2",
+                c.carbody_pitch_inertia_t_m2,
+            )?;
             positive("vehicle.car.bogie_mass_kg", c.bogie_mass_kg)?;
-            positive("vehicle.car.bogie_pitch_inertia_t_m2", c.bogie_pitch_inertia_t_m2)?;
+            positive(
+                "vehicle.car.bogie_pitch_inertia_t_m2",
+                c.bogie_pitch_inertia_t_m2,
+            )?;
             positive("vehicle.car.wheelset_mass_kg", c.wheelset_mass_kg)?;
-            positive("vehicle.car.secondary_stiffness_mn_per_m", c.secondary_stiffness_mn_per_m)?;
-            positive("vehicle.car.primary_stiffness_mn_per_m", c.primary_stiffness_mn_per_m)?;
-            non_negative("vehicle.car.secondary_damping_kns_per_m", c.secondary_damping_kns_per_m)?;
-            non_negative("vehicle.car.primary_damping_kns_per_m", c.primary_damping_kns_per_m)?;
+            positive(
+                "vehicle.car.secondary_stiffness_mn_per_m",
+                c.secondary_stiffness_mn_per_m,
+            )?;
+            positive(
+                "vehicle.car.primary_stiffness_mn_per_m",
+                c.primary_stiffness_mn_per_m,
+            )?;
+            non_negative(
+                "vehicle.car.secondary_damping_kns_per_m",
+                c.secondary_damping_kns_per_m,
+            )?;
+            non_negative(
+                "vehicle.car.primary_damping_kns_per_m",
+                c.primary_damping_kns_per_m,
+            )?;
             positive("vehicle.car.axle_half_spacing_m", c.axle_half_spacing_m)?;
-            if !(c.bogie_half_spacing_m.is_finite() && c.bogie_half_spacing_m > c.axle_half_spacing_m) {
+            if !(c.bogie_half_spacing_m.is_finite()
+                && c.bogie_half_spacing_m > c.axle_half_spacing_m)
+            {
                 return Err(ScenarioError::invalid(
                     "vehicle.car.bogie_half_spacing_m",
                     c.bogie_half_spacing_m,
-                    format!("more than vehicle.car.axle_half_spacing_m = {}", c.axle_half_spacing_m),
+                    format!(
+                        "more than vehicle.car.axle_half_spacing_m = {}",
+                        c.axle_half_spacing_m
+                    ),
                 ));
             }
             if !(c.rail_share > 0.0 && c.rail_share <= 1.0) {
-                return Err(ScenarioError::invalid("vehicle.car.rail_share", c.rail_share, "a share in (0, 1]"));
+                return Err(ScenarioError::invalid(
+                    "vehicle.car.rail_share",
+                    c.rail_share,
+                    "a share in (0, 1]",
+                ));
             }
             if let Some(a) = c.target_axle_load_t {
                 positive("vehicle.car.target_axle_load_t", a)?;
             }
             if v.cars == 0 || v.cars > 100 {
-                return Err(ScenarioError::invalid("vehicle.cars", v.cars, "1 to 100 cars"));
+                return Err(ScenarioError::invalid(
+                    "vehicle.cars",
+                    v.cars,
+                    "1 to 100 cars",
+                ));
             }
             let span = 2.0 * (c.bogie_half_spacing_m + c.axle_half_spacing_m);
-            if v.cars > 1 && !(v.car_spacing_m > span) {
+            if v.cars > 1 && v.car_spacing_m.partial_cmp(&span) != Some(std::cmp::Ordering::Greater)
+            {
                 return Err(ScenarioError::invalid(
                     "vehicle.car_spacing_m",
                     v.car_spacing_m,
@@ -248,7 +304,11 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         }
         VehicleKind::MovingForces => {
             if v.forces.is_empty() {
-                return Err(ScenarioError::invalid("vehicle.forces", "[]", "at least one moving force"));
+                return Err(ScenarioError::invalid(
+                    "vehicle.forces",
+                    "[]",
+                    "at least one moving force",
+                ));
             }
             for (i, f) in v.forces.iter().enumerate() {
                 non_negative(&format!("vehicle.forces.{i}.offset_m"), f.offset_m)?;
@@ -259,7 +319,10 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
             let q = &v.quarter_car;
             positive("vehicle.quarter_car.sprung_mass_kg", q.sprung_mass_kg)?;
             positive("vehicle.quarter_car.wheel_mass_kg", q.wheel_mass_kg)?;
-            positive("vehicle.quarter_car.stiffness_mn_per_m", q.stiffness_mn_per_m)?;
+            positive(
+                "vehicle.quarter_car.stiffness_mn_per_m",
+                q.stiffness_mn_per_m,
+            )?;
             non_negative("vehicle.quarter_car.damping_kns_per_m", q.damping_kns_per_m)?;
         }
     }
@@ -281,7 +344,10 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         }
     }
 
-    positive("contact.hertz_constant_n_per_m1_5", s.contact.hertz_constant_n_per_m1_5)?;
+    positive(
+        "contact.hertz_constant_n_per_m1_5",
+        s.contact.hertz_constant_n_per_m1_5,
+    )?;
     if let Some(k) = s.contact.linear_stiffness_mn_per_m {
         positive("contact.linear_stiffness_mn_per_m", k)?;
     }
@@ -289,7 +355,16 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     for (i, irr) in s.irregularity.iter().enumerate() {
         let p = format!("irregularity.{i}");
         match irr {
-            Irregularity::VDip { x_m, depth_mm, length_m } | Irregularity::CosineDip { x_m, depth_mm, length_m } => {
+            Irregularity::VDip {
+                x_m,
+                depth_mm,
+                length_m,
+            }
+            | Irregularity::CosineDip {
+                x_m,
+                depth_mm,
+                length_m,
+            } => {
                 finite(&format!("{p}.x_m"), *x_m)?;
                 finite(&format!("{p}.depth_mm"), *depth_mm)?;
                 positive(&format!("{p}.length_m"), *length_m)?;
@@ -297,7 +372,11 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
             Irregularity::Measured { path, offset_m } => {
                 finite(&format!("{p}.offset_m"), *offset_m)?;
                 if path.is_empty() {
-                    return Err(ScenarioError::invalid(format!("{p}.path"), "\"\"", "a CSV file path"));
+                    return Err(ScenarioError::invalid(
+                        format!("{p}.path"),
+                        "\"\"",
+                        "a CSV file path",
+                    ));
                 }
             }
             Irregularity::Random {
@@ -315,7 +394,11 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
                     ));
                 }
                 if *harmonics == 0 || *harmonics > 100_000 {
-                    return Err(ScenarioError::invalid(format!("{p}.harmonics"), harmonics, "1 to 100000"));
+                    return Err(ScenarioError::invalid(
+                        format!("{p}.harmonics"),
+                        harmonics,
+                        "1 to 100000",
+                    ));
                 }
             }
         }
@@ -324,7 +407,11 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     let so = &s.solver;
     positive("solver.dt_s", so.dt_s)?;
     if !(so.newmark_gamma >= 0.5 && so.newmark_gamma.is_finite()) {
-        return Err(ScenarioError::invalid("solver.newmark_gamma", so.newmark_gamma, "gamma >= 0.5"));
+        return Err(ScenarioError::invalid(
+            "solver.newmark_gamma",
+            so.newmark_gamma,
+            "gamma >= 0.5",
+        ));
     }
     let beta_min = 0.25 * (0.5 + so.newmark_gamma).powi(2);
     if !(so.newmark_beta >= beta_min - 1e-12 && so.newmark_beta.is_finite()) {
@@ -335,10 +422,18 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         ));
     }
     if !(so.contact_tolerance > 0.0 && so.contact_tolerance < 1e-2) {
-        return Err(ScenarioError::invalid("solver.contact_tolerance", so.contact_tolerance, "a value in (0, 0.01)"));
+        return Err(ScenarioError::invalid(
+            "solver.contact_tolerance",
+            so.contact_tolerance,
+            "a value in (0, 0.01)",
+        ));
     }
     if so.max_newton_iterations == 0 || so.max_newton_iterations > 10_000 {
-        return Err(ScenarioError::invalid("solver.max_newton_iterations", so.max_newton_iterations, "1 to 10000"));
+        return Err(ScenarioError::invalid(
+            "solver.max_newton_iterations",
+            so.max_newton_iterations,
+            "1 to 10000",
+        ));
     }
     positive("solver.max_penetration_mm", so.max_penetration_mm)?;
     let steps = (v.end_m - v.start_m) / (v.speed_kmh / 3.6) / so.dt_s;
@@ -392,12 +487,18 @@ mod tests {
         let mut s = Scenario::default();
         s.vehicle.car.bogie_mass_kg = -5.0;
         let e = validate(&s).unwrap_err().to_string();
-        assert!(e.contains("vehicle.car.bogie_mass_kg") && e.contains("-5"), "{e}");
+        assert!(
+            e.contains("vehicle.car.bogie_mass_kg") && e.contains("-5"),
+            "{e}"
+        );
 
         let mut s = Scenario::default();
         s.vehicle.start_m = 10.0;
         let e = validate(&s).unwrap_err().to_string();
-        assert!(e.contains("vehicle.start_m") && e.contains("on the track"), "{e}");
+        assert!(
+            e.contains("vehicle.start_m") && e.contains("on the track"),
+            "{e}"
+        );
 
         let mut s = Scenario::default();
         s.track.support.kind = SupportKind::Discrete;

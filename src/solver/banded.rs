@@ -182,7 +182,14 @@ impl BandedCholesky {
     /// `start..=last`, stopped once `quiet` consecutive rows past `last` are
     /// below `cutoff` times the largest entry; returns the end of the computed
     /// range (`x[start..end]` holds the result, entries past `last` are written).
-    pub fn forward_local(&self, x: &mut [f64], start: usize, last: usize, cutoff: f64, quiet: usize) -> usize {
+    pub fn forward_local(
+        &self,
+        x: &mut [f64],
+        start: usize,
+        last: usize,
+        cutoff: f64,
+        quiet: usize,
+    ) -> usize {
         let n = self.l.n;
         let b = self.l.half_bandwidth;
         let mut max_abs: f64 = 0.0;
@@ -260,7 +267,12 @@ impl BandedCholesky {
 // loops unroll and the bounds checks go; the first `b` rows take the general path.
 
 fn sym_mul_add<const W: usize>(band: &[f64], x: &[f64], y: &mut [f64]) {
-    sym_mul_add_any(&band[..(W - 1).min(x.len()) * W], W - 1, &x[..(W - 1).min(x.len())], &mut y[..(W - 1).min(x.len())]);
+    sym_mul_add_any(
+        &band[..(W - 1).min(x.len()) * W],
+        W - 1,
+        &x[..(W - 1).min(x.len())],
+        &mut y[..(W - 1).min(x.len())],
+    );
     let b = W - 1;
     for i in b..x.len() {
         let row: &[f64; W] = band[i * W..i * W + W].try_into().expect("row of width W");
@@ -328,7 +340,12 @@ fn backward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]
             xw[k] -= row[k] * xi;
         }
     }
-    backward_any(&band[..b.min(n) * W], b, &inv_diag[..b.min(n)], &mut x[..b.min(n)]);
+    backward_any(
+        &band[..b.min(n) * W],
+        b,
+        &inv_diag[..b.min(n)],
+        &mut x[..b.min(n)],
+    );
 }
 
 fn backward_any(band: &[f64], b: usize, inv_diag: &[f64], x: &mut [f64]) {
@@ -371,7 +388,11 @@ impl BandPair {
                 }
             }
         }
-        Self { n, half_bandwidth: hb, rows }
+        Self {
+            n,
+            half_bandwidth: hb,
+            rows,
+        }
     }
 
     /// `y = A p + B q`.
@@ -435,7 +456,11 @@ mod tests {
         for i in 0..n {
             a.add(i, i, 10.0 + i as f64 * 0.1);
             for d in 1..=b.min(i) {
-                a.add(i, i - d, 1.0 / (1.0 + d as f64) * if i % 2 == 0 { 1.0 } else { -0.7 });
+                a.add(
+                    i,
+                    i - d,
+                    1.0 / (1.0 + d as f64) * if i % 2 == 0 { 1.0 } else { -0.7 },
+                );
             }
         }
         a
@@ -457,7 +482,11 @@ mod tests {
                 }
                 let mut x = rhs.clone();
                 chol.solve(&mut x);
-                let xd = dense.clone().lu().solve(&nalgebra::DVector::from_vec(rhs)).unwrap();
+                let xd = dense
+                    .clone()
+                    .lu()
+                    .solve(&nalgebra::DVector::from_vec(rhs))
+                    .unwrap();
                 for (u, v) in x.iter().zip(xd.iter()) {
                     assert!((u - v).abs() < 1e-12, "b={b} n={n}: solve {u} vs {v}");
                 }
@@ -481,7 +510,8 @@ mod tests {
                 let q: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).sin()).collect();
                 let mut y = vec![0.0; n];
                 pair.mul2(&p, &q, &mut y);
-                let yd = a.to_dense() * nalgebra::DVector::from_vec(p) + &c * nalgebra::DVector::from_vec(q);
+                let yd = a.to_dense() * nalgebra::DVector::from_vec(p)
+                    + &c * nalgebra::DVector::from_vec(q);
                 for (u, v) in y.iter().zip(yd.iter()) {
                     assert!((u - v).abs() < 1e-12, "b={b} n={n}: {u} vs {v}");
                 }

@@ -81,12 +81,18 @@ pub enum StepFailure {
 impl std::fmt::Display for StepFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Self::Newton { iterations, residual_n } => write!(
+            Self::Newton {
+                iterations,
+                residual_n,
+            } => write!(
                 f,
                 "the contact Newton iteration did not converge in {iterations} iterations (residual {residual_n:.3e} N)"
             ),
             Self::NonFinite(what) => write!(f, "{what} became NaN or infinite"),
-            Self::Penetration { wheel, penetration_m } => write!(
+            Self::Penetration {
+                wheel,
+                penetration_m,
+            } => write!(
                 f,
                 "runaway penetration: {wheel} penetrates the rail by {:.3} mm (limit solver.max_penetration_mm)",
                 penetration_m * 1e3
@@ -116,7 +122,11 @@ impl LocalVector {
         if s >= e {
             return 0.0;
         }
-        self.values[s..e].iter().zip(&other.values[s..e]).map(|(a, b)| a * b).sum()
+        self.values[s..e]
+            .iter()
+            .zip(&other.values[s..e])
+            .map(|(a, b)| a * b)
+            .sum()
     }
 }
 
@@ -172,19 +182,23 @@ impl<'m> Integrator<'m> {
         let mut keff = model.track.stiffness.clone();
         keff.add_scaled(nm.a0, &model.track.mass);
         keff.add_scaled(nm.a1, &model.track.damping);
-        let chol = BandedCholesky::factor(&keff).map_err(|e| format!("effective track matrix: {e}"))?;
+        let chol =
+            BandedCholesky::factor(&keff).map_err(|e| format!("effective track matrix: {e}"))?;
         let veh = &model.vehicle;
         let nv = veh.dof_names.len();
         let kv = &veh.stiffness + &veh.mass * nm.a0 + &veh.damping * nm.a1;
         let hv = if nv > 0 {
-            kv.try_inverse().ok_or("effective vehicle matrix is singular")?
+            kv.try_inverse()
+                .ok_or("effective vehicle matrix is singular")?
         } else {
             DMatrix::zeros(0, 0)
         };
         let nw = veh.wheels.len();
-        let yv = DMatrix::from_fn(nw, nw, |i, j| match (veh.wheels[i].dof, veh.wheels[j].dof) {
-            (Some(a), Some(b)) => hv[(a, b)],
-            _ => 0.0,
+        let yv = DMatrix::from_fn(nw, nw, |i, j| {
+            match (veh.wheels[i].dof, veh.wheels[j].dof) {
+                (Some(a), Some(b)) => hv[(a, b)],
+                _ => 0.0,
+            }
         });
         let n = model.layout.dofs;
         let active: Vec<usize> = (0..nw).filter(|&i| veh.wheels[i].dof.is_some()).collect();
@@ -245,7 +259,9 @@ impl<'m> Integrator<'m> {
             }
         }
         let hb = self.model.track.mass.half_bandwidth();
-        let end = self.chol.forward_local(&mut lv.values, start, last, LOCAL_CUTOFF, hb + 1);
+        let end = self
+            .chol
+            .forward_local(&mut lv.values, start, last, LOCAL_CUTOFF, hb + 1);
         lv.start = start;
         lv.end = end;
     }
@@ -263,7 +279,14 @@ impl<'m> Integrator<'m> {
         let model = self.model;
         let n = model.layout.dofs;
         // (1) track predictor: R = M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a)
-        for ((((p, q), u), v), a) in self.p.iter_mut().zip(self.u_new.iter_mut()).zip(&track.u).zip(&track.v).zip(&track.a) {
+        for ((((p, q), u), v), a) in self
+            .p
+            .iter_mut()
+            .zip(self.u_new.iter_mut())
+            .zip(&track.u)
+            .zip(&track.v)
+            .zip(&track.a)
+        {
             *p = nm.a0 * u + nm.a2 * v + nm.a3 * a;
             *q = nm.a1 * u + nm.a4 * v + nm.a5 * a;
         }
@@ -272,10 +295,10 @@ impl<'m> Integrator<'m> {
         // (2) wheels' local load vectors and the rail flexibility between wheels
         let veh = &model.vehicle;
         let nw = veh.wheels.len();
-        for j in 0..nw {
-            let x = front_x_m - veh.wheels[j].offset_m;
-            wheels[j].x_m = x;
-            wheels[j].irregularity_m = model.profile.at(x);
+        for (j, (state, wheel)) in wheels.iter_mut().zip(&veh.wheels).enumerate() {
+            let x = front_x_m - wheel.offset_m;
+            state.x_m = x;
+            state.irregularity_m = model.profile.at(x);
             self.local_forward(j, x);
         }
         for i in 0..nw {
@@ -302,14 +325,14 @@ impl<'m> Integrator<'m> {
             self.uv_star.gemv(1.0, &self.hv, &self.rhs_v, 0.0);
         }
         // (3) contact: d_i = c_i - sum_j A_ij F_j, A = Y_v + G, F_i = h_i(d_i)
-        for i in 0..nw {
+        for (i, (state, wheel)) in wheels.iter().zip(&veh.wheels).enumerate() {
             self.w_star[i] = self.local[i].dot_full(&self.rhs);
-            let z_star = veh.wheels[i].dof.map_or(0.0, |d| self.uv_star[d]);
-            self.c[i] = z_star - self.w_star[i] - wheels[i].irregularity_m;
-            self.f[i] = if veh.wheels[i].dof.is_some() {
-                wheels[i].force_n
+            let z_star = wheel.dof.map_or(0.0, |d| self.uv_star[d]);
+            self.c[i] = z_star - self.w_star[i] - state.irregularity_m;
+            self.f[i] = if wheel.dof.is_some() {
+                state.force_n
             } else {
-                veh.wheels[i].static_load_n
+                wheel.static_load_n
             };
         }
         let report = self.solve_contact()?;
@@ -317,7 +340,10 @@ impl<'m> Integrator<'m> {
         self.u_new.copy_from_slice(&self.rhs);
         for (j, lv) in self.local.iter().enumerate() {
             let fj = self.f[j];
-            for (a, b) in self.u_new[lv.start..lv.end].iter_mut().zip(&lv.values[lv.start..lv.end]) {
+            for (a, b) in self.u_new[lv.start..lv.end]
+                .iter_mut()
+                .zip(&lv.values[lv.start..lv.end])
+            {
                 *a += fj * b;
             }
         }
@@ -327,7 +353,13 @@ impl<'m> Integrator<'m> {
         if !(self.u_new[0].is_finite() && self.u_new[n - 1].is_finite()) {
             return Err(StepFailure::NonFinite("the rail displacement"));
         }
-        for (((u, v), a), &un) in track.u.iter_mut().zip(track.v.iter_mut()).zip(track.a.iter_mut()).zip(&self.u_new) {
+        for (((u, v), a), &un) in track
+            .u
+            .iter_mut()
+            .zip(track.v.iter_mut())
+            .zip(track.a.iter_mut())
+            .zip(&self.u_new)
+        {
             let an = nm.a0 * (un - *u) - nm.a2 * *v - nm.a3 * *a;
             *v += nm.a6 * *a + nm.a7 * an;
             *a = an;
@@ -355,18 +387,17 @@ impl<'m> Integrator<'m> {
             }
         }
         let max_pen = model.scenario.solver.max_penetration_mm * 1e-3;
-        for i in 0..nw {
-            let w = &mut wheels[i];
+        for (i, (w, wheel)) in wheels.iter_mut().zip(&veh.wheels).enumerate() {
             w.force_n = self.f[i];
             w.rail_w_m = self.w_star[i] + (0..nw).map(|j| self.g[(i, j)] * self.f[j]).sum::<f64>();
-            match veh.wheels[i].dof {
+            match wheel.dof {
                 Some(d) => {
                     w.wheel_z_m = vehicle.u[d];
                     w.penetration_m = self.d[i];
                     w.in_contact = self.d[i] > 0.0;
                     if self.d[i] > max_pen {
                         return Err(StepFailure::Penetration {
-                            wheel: veh.wheels[i].name.clone(),
+                            wheel: wheel.name.clone(),
                             penetration_m: self.d[i],
                         });
                     }
@@ -408,7 +439,8 @@ impl<'m> Integrator<'m> {
                 residual = f64::max(residual, phi.abs());
                 self.step_f[a] = -phi;
                 for (b, &k) in self.active.iter().enumerate() {
-                    self.jac[a * na + b] = if a == b { 1.0 } else { 0.0 } + slope * (self.yv[(i, k)] + self.g[(i, k)]);
+                    self.jac[a * na + b] =
+                        if a == b { 1.0 } else { 0.0 } + slope * (self.yv[(i, k)] + self.g[(i, k)]);
                 }
             }
             if !residual.is_finite() {

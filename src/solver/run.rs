@@ -75,7 +75,11 @@ pub enum RunError {
 /// Runs `model`, showing every step to `observers`. `stop` ends the run at the
 /// current step (status `Interrupted`). Divergence is a status, not an error, so
 /// observers can still close their logs.
-pub fn simulate(model: &Model, observers: &mut [&mut dyn Observer], stop: Option<&AtomicBool>) -> Result<RunOutcome, RunError> {
+pub fn simulate(
+    model: &Model,
+    observers: &mut [&mut dyn Observer],
+    stop: Option<&AtomicBool>,
+) -> Result<RunOutcome, RunError> {
     let started = Instant::now();
     let st = static_equilibrium(model, model.start_m)?;
     let mut integrator = Integrator::new(model).map_err(RunError::Setup)?;
@@ -106,16 +110,17 @@ pub fn simulate(model: &Model, observers: &mut [&mut dyn Observer], stop: Option
             break;
         }
         let t = step as f64 * model.dt_s;
-        let report = match integrator.step(&mut track, &mut vehicle, &mut wheels, model.front_x_m(t)) {
-            Ok(r) => r,
-            Err(failure) => {
-                status = RunStatus::Diverged {
-                    t_s: t,
-                    reason: failure.to_string(),
-                };
-                break;
-            }
-        };
+        let report =
+            match integrator.step(&mut track, &mut vehicle, &mut wheels, model.front_x_m(t)) {
+                Ok(r) => r,
+                Err(failure) => {
+                    status = RunStatus::Diverged {
+                        t_s: t,
+                        reason: failure.to_string(),
+                    };
+                    break;
+                }
+            };
         for (was, w) in in_contact.iter_mut().zip(&wheels) {
             if *was && !w.in_contact {
                 separations += 1;

@@ -55,7 +55,8 @@ fn convected_rates(model: &Model, u: &[f64]) -> Result<(Vec<f64>, Vec<f64>), Sta
     let mut a = vec![0.0; u.len()];
     model.track.damping.mul_vec(&v, &mut a);
     a.iter_mut().for_each(|x| *x = -*x);
-    let mass = BandedCholesky::factor(&model.track.mass).map_err(|e| StaticError::Track(format!("mass matrix: {e}")))?;
+    let mass = BandedCholesky::factor(&model.track.mass)
+        .map_err(|e| StaticError::Track(format!("mass matrix: {e}")))?;
     mass.solve(&mut a);
     Ok((v, a))
 }
@@ -76,7 +77,8 @@ pub struct StaticState {
 /// Computes the static equilibrium with the leading wheel at `front_x_m`.
 pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, StaticError> {
     let n = model.layout.dofs;
-    let chol = BandedCholesky::factor(&model.track.stiffness).map_err(|e| StaticError::Track(e.to_string()))?;
+    let chol = BandedCholesky::factor(&model.track.stiffness)
+        .map_err(|e| StaticError::Track(e.to_string()))?;
     let wheels = &model.vehicle.wheels;
     let nw = wheels.len();
     let xs: Vec<f64> = wheels.iter().map(|w| front_x_m - w.offset_m).collect();
@@ -148,10 +150,9 @@ pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, 
                     jac[(nv + a, nv + b)] = if a == b { 1.0 } else { 0.0 } + slope * g[(i, k)];
                 }
             }
-            let step = jac
-                .lu()
-                .solve(&(-&res))
-                .ok_or_else(|| StaticError::Vehicle("singular Jacobian (a wheel without load path)".into()))?;
+            let step = jac.lu().solve(&(-&res)).ok_or_else(|| {
+                StaticError::Vehicle("singular Jacobian (a wheel without load path)".into())
+            })?;
             let norm0 = res.norm();
             let mut t = 1.0;
             let (mut uv_new, mut f_new);
@@ -169,7 +170,10 @@ pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, 
                 }
                 t *= 0.5;
             }
-            let df = active.iter().map(|&i| (f_new[i] - f[i]).abs()).fold(0.0, f64::max);
+            let df = active
+                .iter()
+                .map(|&i| (f_new[i] - f[i]).abs())
+                .fold(0.0, f64::max);
             uv = uv_new;
             f = f_new;
             if df <= tol && res.amax() <= tol {
