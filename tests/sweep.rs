@@ -1,0 +1,361 @@
+//! `railvti sweep` through the library: a small study runs into the right
+//! files and manifest, resumes without redoing anything, redoes deleted,
+//! truncated, partial and mismatched outputs; a failing combination fails
+//! alone; shards cover every run exactly once and merge back.
+
+use std::collections::BTreeSet;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use clap::Parser;
+use proptest::prelude::*;
+use railvti::sweep::{
+    Manifest, Plan, RunState, Shard, Study, SweepArgs, SweepError, SweepOptions, merge_dirs,
+    run_sweep, shard_indices,
+};
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("railvti-sweep-{name}-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&d);
+    fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A 3 x 2 study of very short runs (1 m of travel, about 450 steps each).
+const SMALL: &str = r#"
+name = "tiny"
+[scenario.vehicle]
+start_m = 25.5
+end_m = 26.5
+[[scenario.irregularity]]
+kind = "v_dip"
+x_m = 26.0
+depth_mm = 0.0
+[[axis]]
+key = "track.support.modulus_mpa"
+values = [10, 62.3, 200]
+[[axis]]
+key = "irregularity.0.depth_mm"
+values = [0, 2]
+"#;
+
+fn study(text: &str) -> Study {
+    Study::from_toml(text, Path::new("tiny.toml"), Path::new(".")).unwrap()
+}
+
+fn options(out: &Path) -> SweepOptions {
+    SweepOptions {
+        jobs: 2,
+        ..SweepOptions::new(out)
+    }
+}
+
+fn mtime(p: &Path) -> std::time::SystemTime {
+    fs::metadata(p).unwrap().modified().unwrap()
+}
+
+#[test]
+fn a_small_study_runs_resumes_and_redoes_damaged_outputs() {
+    let dir = temp_dir("small");
+    let s = study(SMALL);
+    let r = run_sweep(&s, &options(&dir)).unwrap();
+    assert_eq!(
+        (r.planned, r.ran, r.skipped, r.ok, r.failed),
+        (6, 6, 0, 6, 0),
+        "{r:?}"
+    );
+    assert_eq!(r.exit_code(), 0);
+    let m = Manifest::read(&dir.join("manifest.csv")).unwrap();
+    assert_eq!(m.parameters, ["modulus_mpa", "depth_mm"]);
+    let files: Vec<&str> = m.rows.iter().map(|r| r.file.as_str()).collect();
+    assert_eq!(
+        files,
+        [
+            "modulus_mpa=10__depth_mm=0.mcap",
+            "modulus_mpa=10__depth_mm=2.mcap",
+            "modulus_mpa=62.3__depth_mm=0.mcap",
+            "modulus_mpa=62.3__depth_mm=2.mcap",
+            "modulus_mpa=200__depth_mm=0.mcap",
+            "modulus_mpa=200__depth_mm=2.mcap",
+        ]
+    );
+    for row in &m.rows {
+        assert_eq!(row.status, RunState::Ok, "{row:?}");
+        let path = dir.join(&row.file);
+        let info = railvti::log::read_info(&path).unwrap();
+        assert_eq!(info.status, railvti::log::LogStatus::Complete);
+        let logged = railvti::log::read_scenario(&path).unwrap();
+        assert_eq!(logged.name, row.run, "the run's scenario is named after it");
+        assert!(row.peak("max_rail_deflection_mm").unwrap() > 0.0);
+        assert!(row.wall_s.parse::<f64>().unwrap() > 0.0);
+    }
+    let defl = |i: usize| m.rows[i].peak("max_rail_deflection_mm").unwrap();
+    assert!(
+        defl(0) > defl(2) && defl(2) > defl(4),
+        "a softer support deflects more"
+    );
+    assert!(
+        m.rows[1].peak("max_contact_force_kn").unwrap()
+            > m.rows[0].peak("max_contact_force_kn").unwrap(),
+        "the dip raises the contact force"
+    );
+    let resolved = Study::from_path(&dir.join("study.toml")).unwrap();
+    assert_eq!(
+        Plan::new(&resolved),
+        Plan::new(&s),
+        "study.toml plans the same runs"
+    );
+
+    // Resume: nothing is redone, no file is touched, the manifest is the same.
+    let before: Vec<_> = m.rows.iter().map(|r| mtime(&dir.join(&r.file))).collect();
+    let r = run_sweep(&s, &options(&dir)).unwrap();
+    assert_eq!((r.ran, r.skipped, r.ok), (0, 6, 6), "{r:?}");
+    let after: Vec<_> = m.rows.iter().map(|r| mtime(&dir.join(&r.file))).collect();
+    assert_eq!(before, after);
+    let again = Manifest::read(&dir.join("manifest.csv")).unwrap();
+    assert_eq!(again.rows.len(), 6);
+    for (a, b) in again.rows.iter().zip(&m.rows) {
+        assert_eq!(
+            (&a.run, &a.file, a.status, &a.peaks),
+            (&b.run, &b.file, b.status, &b.peaks)
+        );
+    }
+
+    // A deleted, a truncated and a half-written output are redone; the rest not.
+    fs::remove_file(dir.join(&m.rows[0].file)).unwrap();
+    let truncated = dir.join(&m.rows[3].file);
+    let len = fs::metadata(&truncated).unwrap().len();
+    fs::OpenOptions::new()
+        .write(true)
+        .open(&truncated)
+        .unwrap()
+        .set_len(len / 2)
+        .unwrap();
+    let partial = dir.join(format!("{}.partial", m.rows[5].file));
+    fs::rename(dir.join(&m.rows[5].file), &partial).unwrap();
+    let r = run_sweep(&s, &options(&dir)).unwrap();
+    assert_eq!((r.ran, r.skipped, r.ok, r.failed), (3, 3, 6, 0), "{r:?}");
+    assert!(!partial.exists(), "the stale .partial is replaced");
+    assert_eq!(
+        railvti::log::read_info(&truncated).unwrap().status,
+        railvti::log::LogStatus::Complete
+    );
+    assert_eq!(mtime(&dir.join(&m.rows[1].file)), before[1], "untouched");
+
+    // A changed base scenario makes every output a mismatch: all are redone.
+    let changed = study(&SMALL.replace("end_m = 26.5", "end_m = 26.4"));
+    let r = run_sweep(&changed, &options(&dir)).unwrap();
+    assert_eq!((r.ran, r.skipped, r.ok), (6, 0, 6), "{r:?}");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn an_impossible_combination_fails_alone_and_all_impossible_is_a_bad_study() {
+    let dir = temp_dir("fail");
+    let text = r#"
+[scenario.vehicle]
+start_m = 25.5
+end_m = 25.7
+[[axis]]
+key = "track.support.modulus_mpa"
+values = [-1, 62.3]
+"#;
+    let s = study(text);
+    let r = run_sweep(&s, &options(&dir)).unwrap();
+    assert_eq!((r.ok, r.failed, r.exit_code()), (1, 1, 1), "{r:?}");
+    let m = Manifest::read(&dir.join("manifest.csv")).unwrap();
+    assert_eq!(m.rows[0].status, RunState::Failed);
+    assert!(
+        m.rows[0].error.contains("track.support.modulus_mpa = -1"),
+        "{}",
+        m.rows[0].error
+    );
+    assert!(m.rows[0].file.is_empty());
+    assert_eq!(m.rows[1].status, RunState::Ok);
+
+    let e = run_sweep(
+        &study(&text.replace("[-1, 62.3]", "[-1, -2]")),
+        &options(&dir),
+    )
+    .unwrap_err();
+    assert!(matches!(e, SweepError::NoValidCombination { .. }), "{e}");
+    assert_eq!(e.exit_code(), 2);
+    let e = run_sweep(
+        &study(&text.replace("modulus_mpa\"", "modulus_mp\"")),
+        &options(&dir),
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("modulus_mp"),
+        "a misspelt key names itself: {e}"
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn shards_run_into_one_folder_and_merge_back() {
+    let dir = temp_dir("shards");
+    let s = study(&SMALL.replace("end_m = 26.5", "end_m = 25.8"));
+    let shard = |i| SweepOptions {
+        jobs: 1,
+        shard: Shard::new(i, 2).unwrap(),
+        ..SweepOptions::new(&dir)
+    };
+    let r0 = run_sweep(&s, &shard(0)).unwrap();
+    assert_eq!((r0.planned, r0.ok), (3, 3));
+    assert!(r0.manifest.ends_with("manifest-shard-0-of-2.csv"));
+    // Only shard 0 so far: the merge marks the other half missing.
+    let m = merge_dirs(std::slice::from_ref(&dir), None).unwrap();
+    assert_eq!((m.ok, m.missing, m.exit_code()), (3, 3, 1), "{m:?}");
+    run_sweep(&s, &shard(1)).unwrap();
+    let m = merge_dirs(std::slice::from_ref(&dir), None).unwrap();
+    assert_eq!((m.ok, m.missing, m.exit_code()), (6, 0, 0), "{m:?}");
+    let merged = Manifest::read(&dir.join("manifest.csv")).unwrap();
+    assert_eq!(
+        merged.rows.iter().map(|r| r.index).collect::<Vec<_>>(),
+        [0, 1, 2, 3, 4, 5]
+    );
+    assert!(merged.rows.iter().all(|r| dir.join(&r.file).is_file()));
+
+    // Merged into another folder, the file paths point back to the shards' folder.
+    let other = dir.join("merged");
+    let m = merge_dirs(std::slice::from_ref(&dir), Some(&other)).unwrap();
+    assert_eq!(m.ok, 6);
+    let moved = Manifest::read(&other.join("manifest.csv")).unwrap();
+    assert!(
+        moved
+            .rows
+            .iter()
+            .all(|r| r.file.starts_with("..") && other.join(&r.file).is_file())
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_stopped_sweep_starts_nothing_and_leaves_a_manifest() {
+    let dir = temp_dir("stop");
+    let stop = Arc::new(AtomicBool::new(true));
+    let r = run_sweep(
+        &study(SMALL),
+        &SweepOptions {
+            stop: Some(stop),
+            ..options(&dir)
+        },
+    )
+    .unwrap();
+    assert_eq!((r.ran, r.ok, r.stopped, r.exit_code()), (0, 0, true, 130));
+    assert!(Manifest::read(&r.manifest).unwrap().rows.is_empty());
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[derive(Parser)]
+struct Cli {
+    #[command(flatten)]
+    sweep: SweepArgs,
+}
+
+#[test]
+fn command_line_arguments() {
+    let parse =
+        |args: &[&str]| Cli::try_parse_from(std::iter::once("sweep").chain(args.iter().copied()));
+    let e = parse(&["s.toml", "--out", "d", "--shard", "4/4"])
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("0-based") && e.contains("--array=0-3"), "{e}");
+    assert!(parse(&["s.toml"]).is_err(), "--out is needed to run");
+    assert!(parse(&["s.toml", "--dry-run"]).is_ok());
+    assert!(parse(&["--merge", "a", "b"]).is_ok());
+    assert!(parse(&["s.toml", "--merge", "a"]).is_err());
+    assert!(parse(&["s.toml", "--out", "d", "-j", "0"]).is_err());
+    let ok = parse(&[
+        "s.toml", "--out", "d", "-j", "2", "--shard", "1/3", "--quiet",
+    ])
+    .ok()
+    .unwrap()
+    .sweep;
+    assert_eq!(ok.shard, Some(Shard::new(1, 3).unwrap()));
+    assert_eq!(ok.jobs.map(|j| j.get()), Some(2));
+
+    // A bad study is exit code 2 with the file, field and value named.
+    let dir = temp_dir("args");
+    let path = dir.join("bad.toml");
+    fs::write(
+        &path,
+        "[[axis]]\nkey = 'track.support.modulus_mpa'\nfrom = 10\nto = 200\ncount = 0\n",
+    )
+    .unwrap();
+    let args = parse(&[path.to_str().unwrap(), "--dry-run"])
+        .ok()
+        .unwrap()
+        .sweep;
+    let e = railvti::sweep::run(&args).unwrap_err();
+    assert_eq!(e.exit_code(), 2);
+    assert!(
+        e.to_string().contains("bad.toml") && e.to_string().contains("axis[0].count = 0"),
+        "{e}"
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_sample_study_plans_six_runs() {
+    let s = Study::from_path(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/samples/studies/small.toml"
+    )))
+    .unwrap();
+    let plan = Plan::new(&s);
+    assert_eq!(plan.runs.len(), 6);
+    assert!(
+        railvti::sweep::runner::resolve_all(&s, &plan)
+            .unwrap()
+            .iter()
+            .all(Result::is_ok)
+    );
+}
+
+/// A study of label axes (no scenario needed) with the given axis sizes, the
+/// first `zipped` + 1 axes zipped together (all of the first one's size).
+fn label_study(sizes: &[usize], zipped: usize) -> Study {
+    let mut text = String::new();
+    for (i, &n) in sizes.iter().enumerate() {
+        let n = if i <= zipped { sizes[0] } else { n };
+        let values: Vec<String> = (0..n).map(|k| format!("'v{k}'")).collect();
+        text.push_str(&format!(
+            "[[axis]]\nname = 'a{i}'\nvalues = [{}]\n",
+            values.join(", ")
+        ));
+        if zipped > 0 && i <= zipped {
+            text.push_str("zip = 'z'\n");
+        }
+    }
+    Study::from_toml(&text, Path::new("p.toml"), Path::new(".")).unwrap()
+}
+
+proptest! {
+    #[test]
+    fn shards_cover_every_run_exactly_once(
+        sizes in prop::collection::vec(1usize..6, 0..4),
+        zipped in 0usize..3,
+        n in 1usize..12,
+    ) {
+        let zipped = zipped.min(sizes.len().saturating_sub(1));
+        let plan = Plan::new(&label_study(&sizes, zipped));
+        let mut seen = vec![0; plan.runs.len()];
+        for i in 0..n {
+            let shard = Shard::new(i, n).unwrap();
+            let runs = plan.shard(shard);
+            prop_assert_eq!(runs.iter().map(|r| r.index).collect::<Vec<_>>(), shard_indices(plan.runs.len(), shard));
+            for r in runs {
+                seen[r.index] += 1;
+            }
+        }
+        prop_assert!(seen.iter().all(|&c| c == 1), "{:?}", seen);
+        let names: BTreeSet<String> = plan.runs.iter().map(|r| r.name.to_lowercase()).collect();
+        prop_assert_eq!(names.len(), plan.runs.len(), "names are unique");
+        prop_assert!(Shard::new(n, n).is_err());
+    }
+}
