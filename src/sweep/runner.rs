@@ -260,7 +260,7 @@ pub fn run_sweep(study: &Study, options: &SweepOptions) -> Result<SweepReport, S
         format!(", shard {} has {}", options.shard, mine.len())
     };
     progress.println(&format!(
-        "study `{}`: {} runs{shard_text}; {} already complete, {} failed to resolve, {} to run on {} thread(s) into {}",
+        "study `{}`: {} runs{shard_text}; {} already complete, {} impossible, {} to run on {} thread(s) into {}",
         study.name,
         plan.runs.len(),
         skipped,
