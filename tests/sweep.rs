@@ -301,20 +301,21 @@ fn command_line_arguments() {
 }
 
 #[test]
-fn the_sample_study_plans_six_runs() {
-    let s = Study::from_path(Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/samples/studies/small.toml"
-    )))
-    .unwrap();
-    let plan = Plan::new(&s);
-    assert_eq!(plan.runs.len(), 6);
-    assert!(
-        railvti::sweep::runner::resolve_all(&s, &plan)
-            .unwrap()
-            .iter()
-            .all(Result::is_ok)
-    );
+fn the_sample_studies_plan_valid_runs() {
+    for (file, runs) in [
+        ("small.toml", 6),
+        ("paper-modulus-dip.toml", 120),
+        ("paper-temperature.toml", 100),
+    ] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("samples/studies")
+            .join(file);
+        let s = Study::from_path(&path).unwrap();
+        let plan = Plan::new(&s);
+        assert_eq!(plan.runs.len(), runs, "{file}");
+        let scenarios = railvti::sweep::runner::resolve_all(&s, &plan).unwrap();
+        assert!(scenarios.iter().all(Result::is_ok), "{file}");
+    }
 }
 
 /// A study of label axes (no scenario needed) with the given axis sizes, the
