@@ -1,5 +1,6 @@
-//! The command line: `simulate` and `scenario show`. Thin: parse, call the
-//! library, map errors to exit codes (0 ok, 1 run failed, 2 bad input, 130 interrupted).
+//! The command line: `simulate`, `recover` and `scenario show`. Thin: parse,
+//! call the library, map errors to exit codes (0 ok, 1 run failed, 2 bad input,
+//! 130 interrupted).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -9,6 +10,8 @@ use clap::{Parser, Subcommand};
 use railvti::Scenario;
 use railvti::scenario::parse_override;
 
+mod recover;
+mod signals;
 mod simulate;
 
 /// Exit code: the run failed (diverged, I/O).
@@ -30,6 +33,8 @@ pub struct Cli {
 enum Command {
     /// Run a scenario (the built-in paper baseline if none is given).
     Simulate(simulate::SimulateArgs),
+    /// Rewrite the readable part of a killed run's `.partial` log into a valid MCAP file.
+    Recover(recover::RecoverArgs),
     /// Work with scenario files.
     Scenario {
         #[command(subcommand)]
@@ -78,13 +83,26 @@ impl Failure {
     }
 }
 
+impl From<railvti::log::LogError> for Failure {
+    /// A log error: bad input (exit 2) for an existing output or a file that is
+    /// not a log, a run failure (exit 1) otherwise.
+    fn from(e: railvti::log::LogError) -> Self {
+        if e.is_bad_input() {
+            Self::bad_input(e.to_string())
+        } else {
+            Self::run_failed(e.to_string())
+        }
+    }
+}
+
 impl ScenarioInput {
     /// Reads, overrides and validates the scenario. Returns it with the text as given.
     pub fn load(&self) -> Result<(Scenario, String, String), Failure> {
         let (text, source) = match &self.scenario {
             Some(p) => (
-                std::fs::read_to_string(p)
-                    .map_err(|e| Failure::bad_input(format!("cannot read scenario {}: {e}", p.display())))?,
+                std::fs::read_to_string(p).map_err(|e| {
+                    Failure::bad_input(format!("cannot read scenario {}: {e}", p.display()))
+                })?,
                 p.display().to_string(),
             ),
             None => (String::new(), "<built-in paper baseline>".to_string()),
@@ -95,8 +113,8 @@ impl ScenarioInput {
             .map(|s| parse_override(s))
             .collect::<Result<Vec<_>, _>>()
             .map_err(Failure::bad_input)?;
-        let scenario =
-            Scenario::from_toml_with_overrides(&text, &source, &overrides).map_err(|e| Failure::bad_input(format!("invalid scenario: {e}")))?;
+        let scenario = Scenario::from_toml_with_overrides(&text, &source, &overrides)
+            .map_err(|e| Failure::bad_input(format!("invalid scenario: {e}")))?;
         Ok((scenario, text, source))
     }
 }
@@ -113,6 +131,7 @@ pub fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(&args),
+        Command::Recover(args) => recover::run(&args),
         Command::Scenario {
             action: ScenarioAction::Show(input),
         } => input.load().map(|(s, _, _)| {

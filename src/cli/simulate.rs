@@ -1,8 +1,25 @@
-//! `railvti simulate`: run one scenario, print its peaks.
+//! `railvti simulate`: run one scenario, print its peaks, optionally log every
+//! channel to an MCAP file (`-o run.mcap`).
 
-use railvti::{Model, RunStatus, Summary, SummaryObserver, simulate};
+use std::path::{Path, PathBuf};
 
-use super::{EXIT_INTERRUPTED, Failure, ScenarioInput};
+use railvti::log::{self, LogOptions, McapObserver, OutputFile, ScenarioSource};
+use railvti::solver::run::RunError;
+use railvti::{Model, RunOutcome, RunStatus, Summary, SummaryObserver, simulate};
+
+use super::{EXIT_INTERRUPTED, Failure, ScenarioInput, signals};
+
+/// Chunk compression of the log.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CompressionArg {
+    /// Uncompressed chunks.
+    None,
+    /// LZ4: fastest.
+    Lz4,
+    /// Zstandard: smallest (default).
+    #[default]
+    Zstd,
+}
 
 /// Arguments of `simulate`.
 #[derive(clap::Args, Debug)]
@@ -12,38 +29,195 @@ pub struct SimulateArgs {
     /// Print the summary as one JSON object instead of text.
     #[arg(long)]
     json: bool,
+    /// Log every channel of the run to this MCAP file (written as FILE.partial, renamed when done).
+    #[arg(short, long, value_name = "FILE.mcap")]
+    output: Option<PathBuf>,
+    /// Replace an existing output file (and discard a stale FILE.partial).
+    #[arg(long, requires = "output")]
+    force: bool,
+    /// Chunk compression of the log.
+    #[arg(long, value_enum, default_value_t = CompressionArg::Zstd, requires = "output")]
+    compression: CompressionArg,
+}
+
+/// Where the log went.
+struct Logged {
+    path: PathBuf,
+    messages: u64,
+    bytes: u64,
 }
 
 /// Runs the scenario and prints the summary; returns the exit code.
 pub fn run(args: &SimulateArgs) -> Result<u8, Failure> {
-    let (scenario, _text, _source) = args.input.load()?;
-    let model = Model::build(&scenario).map_err(|e| Failure::bad_input(format!("invalid scenario: {e}")))?;
-    let mut peaks = SummaryObserver::new();
-    let outcome = simulate(&model, &mut [&mut peaks], None).map_err(|e| Failure::run_failed(e.to_string()))?;
-    let summary = peaks.summary;
+    let (scenario, text, source) = args.input.load()?;
+    let model = Model::build(&scenario)
+        .map_err(|e| Failure::bad_input(format!("invalid scenario: {e}")))?;
+    let stop = signals::stop_flag()?;
+    let (outcome, summary, logged) = match &args.output {
+        None => {
+            let mut peaks = SummaryObserver::new();
+            let outcome = simulate(&model, &mut [&mut peaks], Some(&stop))
+                .map_err(|e| Failure::run_failed(e.to_string()))?;
+            (outcome, peaks.summary, None)
+        }
+        Some(path) => {
+            let source = ScenarioSource {
+                text,
+                source,
+                overrides: args.input.set.clone(),
+            };
+            let (outcome, summary, logged) = run_logged(&model, path, args, &source, &stop)?;
+            (outcome, summary, Some(logged))
+        }
+    };
     if args.json {
-        println!("{}", serde_json::to_string(&summary).map_err(|e| Failure::run_failed(e.to_string()))?);
+        println!(
+            "{}",
+            serde_json::to_string(&summary).map_err(|e| Failure::run_failed(e.to_string()))?
+        );
+        if let Some(l) = &logged {
+            eprintln!(
+                "log: {} ({} messages, {})",
+                l.path.display(),
+                l.messages,
+                megabytes(l.bytes)
+            );
+        }
     } else {
         print_human(&summary);
+        if let Some(l) = &logged {
+            println!(
+                "  log                  {} ({} messages, {})",
+                l.path.display(),
+                l.messages,
+                megabytes(l.bytes)
+            );
+        }
+        if let Some(kb) = peak_resident_kb() {
+            println!("  peak memory          {:.1} MB resident", kb as f64 / 1e3);
+        }
     }
     match outcome.status {
         RunStatus::Complete => Ok(0),
         RunStatus::Interrupted => Ok(EXIT_INTERRUPTED),
-        RunStatus::Diverged { t_s, reason } => Err(Failure::run_failed(format!("the run diverged at t = {t_s:.6} s: {reason}"))),
+        RunStatus::Diverged { t_s, reason } => {
+            let kept = logged.map_or(String::new(), |l| {
+                format!(
+                    "; the log up to the failure is kept in {}",
+                    l.path.display()
+                )
+            });
+            Err(Failure::run_failed(format!(
+                "the run diverged at t = {t_s:.6} s: {reason}{kept}"
+            )))
+        }
     }
 }
 
+/// Runs with the MCAP observer, then renames the finished `.partial`.
+fn run_logged(
+    model: &Model,
+    path: &Path,
+    args: &SimulateArgs,
+    source: &ScenarioSource,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<(RunOutcome, Summary, Logged), Failure> {
+    let compression = match args.compression {
+        CompressionArg::None => log::Compression::None,
+        CompressionArg::Lz4 => log::Compression::Lz4,
+        CompressionArg::Zstd => log::Compression::Zstd,
+    };
+    let (out, sink) = OutputFile::create(path, args.force)?;
+    let mut logger = match McapObserver::new(
+        sink,
+        out.partial(),
+        model,
+        source,
+        &LogOptions::with_compression(compression),
+    ) {
+        Ok(l) => l,
+        Err(e) => {
+            let _ = out.discard();
+            return Err(e.into());
+        }
+    };
+    let result = simulate(model, &mut [&mut logger], Some(stop));
+    match result {
+        Ok(outcome) => {
+            let summary = logger.summary().clone();
+            let messages = logger.messages();
+            let sink = logger.into_inner().ok_or_else(|| {
+                Failure::run_failed(format!(
+                    "{}: the log was not finished",
+                    out.partial().display()
+                ))
+            })?;
+            let path = out.commit(sink)?;
+            let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+            Ok((
+                outcome,
+                summary,
+                Logged {
+                    path,
+                    messages,
+                    bytes,
+                },
+            ))
+        }
+        Err(RunError::Observer(e)) => {
+            drop(logger);
+            Err(Failure::run_failed(format!(
+                "{e}; what was written is in {} (`railvti recover` rescues its complete chunks)",
+                out.partial().display()
+            )))
+        }
+        Err(e) => {
+            // Nothing was logged but the header: the run never started.
+            drop(logger);
+            let _ = out.discard();
+            Err(Failure::run_failed(e.to_string()))
+        }
+    }
+}
+
+/// Peak resident memory of this process (Linux `VmHWM`), in kB.
+fn peak_resident_kb() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+fn megabytes(bytes: u64) -> String {
+    format!("{:.2} MB", bytes as f64 / 1e6)
+}
+
 fn print_human(s: &Summary) {
-    println!("railvti {}  scenario `{}`: {}", env!("CARGO_PKG_VERSION"), s.name, s.status);
+    println!(
+        "railvti {}  scenario `{}`: {}",
+        env!("CARGO_PKG_VERSION"),
+        s.name,
+        s.status
+    );
     println!(
         "  max rail deflection  {:8.4} mm  at x = {:.2} m, t = {:.4} s   (RD = {:.4} mm/t at {:.2} t axle load)",
-        s.max_rail_deflection_mm, s.max_rail_deflection_x_m, s.max_rail_deflection_t_s, s.rd_mm_per_t, s.axle_load_t
+        s.max_rail_deflection_mm,
+        s.max_rail_deflection_x_m,
+        s.max_rail_deflection_t_s,
+        s.rd_mm_per_t,
+        s.axle_load_t
     );
     println!(
         "  contact force        max {:8.2} kN ({} at t = {:.4} s), min {:.2} kN; static {:.2} kN",
-        s.max_contact_force_kn, s.max_contact_force_wheel, s.max_contact_force_t_s, s.min_contact_force_kn, s.static_wheel_load_kn
+        s.max_contact_force_kn,
+        s.max_contact_force_wheel,
+        s.max_contact_force_t_s,
+        s.min_contact_force_kn,
+        s.static_wheel_load_kn
     );
-    println!("  dynamic factor       {:8.4}      separations {}", s.dynamic_factor, s.separations);
+    println!(
+        "  dynamic factor       {:8.4}      separations {}",
+        s.dynamic_factor, s.separations
+    );
     println!(
         "  {} DOFs x {} steps in {:.3} s ({:.1} M DOF-steps/s)",
         s.dofs,

@@ -75,8 +75,8 @@ impl Capture {
                             BodyState {
                                 name: body.name.clone(),
                                 pitch_rad: pitch,
-                                pitch_velocity_rad_per_s: pitch,
-                                pitch_acceleration_rad_per_s2: pitch,
+                                pitch_rad_per_s: pitch,
+                                pitch_rad_per_s2: pitch,
                                 ..BodyState::default()
                             }
                         })
@@ -97,11 +97,12 @@ impl Capture {
             ..WheelRailContact::default()
         };
         let axial_setting = &model.scenario.track.axial;
-        let (origin, temperature_change_c) = match (axial_setting.temperature_change_c, axial_setting.force_kn) {
-            (Some(dt), _) => (AxialOrigin::TemperatureChange, Some(dt)),
-            (None, Some(_)) => (AxialOrigin::GivenForce, None),
-            (None, None) => (AxialOrigin::None, None),
-        };
+        let (origin, temperature_change_c) =
+            match (axial_setting.temperature_change_c, axial_setting.force_kn) {
+                (Some(dt), _) => (AxialOrigin::TemperatureChange, Some(dt)),
+                (None, Some(_)) => (AxialOrigin::GivenForce, None),
+                (None, None) => (AxialOrigin::None, None),
+            };
         let axial = AxialForce {
             origin,
             temperature_change_c,
@@ -111,10 +112,10 @@ impl Capture {
         let layout = &model.layout;
         let nodes = layout.node_dofs.len();
         let deflection = RailDeflection {
-            x_m: (0..nodes).map(|i| layout.node_x_m(i)).collect(),
+            x_m: (0..nodes).map(|i| grid_m(layout.node_x_m(i))).collect(),
             w_m: vec![0.0; nodes],
             theta_rad: vec![0.0; nodes],
-            sleeper_x_m: layout.sleepers.iter().map(|s| s.x_m).collect(),
+            sleeper_x_m: layout.sleepers.iter().map(|s| grid_m(s.x_m)).collect(),
             sleeper_w_m: vec![0.0; layout.sleepers.len()],
             ..RailDeflection::default()
         };
@@ -139,12 +140,17 @@ impl Capture {
                 .iter()
                 .zip(&probe_sleeper)
                 .map(|(p, s)| {
-                    let (d, c) = (s.filter(|_| discrete).map(|_| 0.0), (!discrete).then_some(0.0));
+                    let (d, c) = (
+                        s.filter(|_| discrete).map(|_| 0.0),
+                        (!discrete).then_some(0.0),
+                    );
                     ProbeSample {
                         name: p.name.clone(),
                         x_m: p.x_m,
                         foundation_pressure_n_per_m: c,
-                        sleeper_x_m: s.filter(|_| discrete).map(|i| layout.sleepers[i].x_m),
+                        sleeper_x_m: s
+                            .filter(|_| discrete)
+                            .map(|i| grid_m(layout.sleepers[i].x_m)),
                         sleeper_displacement_m: d,
                         pad_force_n: d,
                         ballast_force_n: d,
@@ -175,16 +181,22 @@ impl Capture {
         let (u, vel, acc) = (&v.vehicle.u, &v.vehicle.v, &v.vehicle.a);
         let bodies = &v.model.vehicle.bodies;
         let mut finite = true;
-        for ((car, idx), offset) in m.cars.iter_mut().zip(&self.car_bodies).zip(&self.car_offset_m) {
+        for ((car, idx), offset) in m
+            .cars
+            .iter_mut()
+            .zip(&self.car_bodies)
+            .zip(&self.car_offset_m)
+        {
             car.x_m = v.front_x_m - offset;
             for (b, &i) in car.bodies.iter_mut().zip(idx) {
                 let body = &bodies[i];
                 let z = body.bounce_dof;
                 b.x_m = v.front_x_m - body.offset_m;
-                (b.bounce_m, b.bounce_velocity_m_per_s, b.bounce_acceleration_m_per_s2) = (u[z], vel[z], acc[z]);
+                (b.bounce_m, b.bounce_m_per_s, b.bounce_m_per_s2) = (u[z], vel[z], acc[z]);
                 finite &= u[z].is_finite() && vel[z].is_finite() && acc[z].is_finite();
                 if let Some(p) = body.pitch_dof {
-                    (b.pitch_rad, b.pitch_velocity_rad_per_s, b.pitch_acceleration_rad_per_s2) = (Some(u[p]), Some(vel[p]), Some(acc[p]));
+                    (b.pitch_rad, b.pitch_rad_per_s, b.pitch_rad_per_s2) =
+                        (Some(u[p]), Some(vel[p]), Some(acc[p]));
                     finite &= u[p].is_finite() && vel[p].is_finite() && acc[p].is_finite();
                 }
             }
@@ -205,9 +217,16 @@ impl Capture {
             c.irregularity_m = w.irregularity_m;
             c.wheel_z_m = w.wheel_z_m;
             c.in_contact = w.in_contact;
-            finite &= [w.x_m, w.force_n, w.penetration_m, w.rail_w_m, w.irregularity_m, w.wheel_z_m]
-                .iter()
-                .all(|x| x.is_finite());
+            finite &= [
+                w.x_m,
+                w.force_n,
+                w.penetration_m,
+                w.rail_w_m,
+                w.irregularity_m,
+                w.wheel_z_m,
+            ]
+            .iter()
+            .all(|x| x.is_finite());
         }
         finite
     }
@@ -247,7 +266,10 @@ impl Capture {
         let tr = v.track;
         let mut finite = true;
         for (p, sleeper) in m.probes.iter_mut().zip(&self.probe_sleeper) {
-            let (w, wv) = (layout.rail_value_at(&tr.u, p.x_m), layout.rail_value_at(&tr.v, p.x_m));
+            let (w, wv) = (
+                layout.rail_value_at(&tr.u, p.x_m),
+                layout.rail_value_at(&tr.v, p.x_m),
+            );
             p.displacement_m = w;
             p.velocity_m_per_s = wv;
             p.acceleration_m_per_s2 = layout.rail_value_at(&tr.a, p.x_m);

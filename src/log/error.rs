@@ -76,7 +76,11 @@ pub enum LogError {
 
 impl LogError {
     /// An [`LogError::Io`] error.
-    pub(crate) fn io(path: impl Into<PathBuf>, action: impl Into<String>, source: std::io::Error) -> Self {
+    pub(crate) fn io(
+        path: impl Into<PathBuf>,
+        action: impl Into<String>,
+        source: std::io::Error,
+    ) -> Self {
         Self::Io {
             path: path.into(),
             action: action.into(),
@@ -85,7 +89,11 @@ impl LogError {
     }
 
     /// An [`LogError::Mcap`] error.
-    pub(crate) fn mcap(path: impl Into<PathBuf>, action: impl Into<String>, source: mcap::McapError) -> Self {
+    pub(crate) fn mcap(
+        path: impl Into<PathBuf>,
+        action: impl Into<String>,
+        source: mcap::McapError,
+    ) -> Self {
         Self::Mcap {
             path: path.into(),
             action: action.into(),
@@ -104,6 +112,9 @@ impl LogError {
     /// Whether this error is the user's to fix (an existing output, a file that
     /// is not a log) rather than a failure of the run.
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, Self::Exists { .. } | Self::PartialExists { .. } | Self::Invalid { .. })
+        matches!(
+            self,
+            Self::Exists { .. } | Self::PartialExists { .. } | Self::Invalid { .. }
+        )
     }
 }

@@ -37,6 +37,12 @@ pub fn time_ns(t_s: f64) -> u64 {
     (t_s * 1e9).round().max(0.0) as u64
 }
 
+/// A grid position (node, sleeper) rounded to the nanometre, so that `i * 0.1`
+/// is written as `0.3`, not `0.30000000000000004`.
+pub fn grid_m(x_m: f64) -> f64 {
+    (x_m * 1e9).round() / 1e9
+}
+
 /// `/vehicle/state` (`railvti.VehicleState`).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -74,18 +80,18 @@ pub struct BodyState {
     /// Bounce, positive downward (m).
     pub bounce_m: f64,
     /// Bounce velocity (m/s).
-    pub bounce_velocity_m_per_s: f64,
+    pub bounce_m_per_s: f64,
     /// Bounce acceleration (m/s^2).
-    pub bounce_acceleration_m_per_s2: f64,
+    pub bounce_m_per_s2: f64,
     /// Pitch, positive nose-down (rad); None for a body without pitch.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pitch_rad: Option<f64>,
     /// Pitch rate (rad/s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pitch_velocity_rad_per_s: Option<f64>,
+    pub pitch_rad_per_s: Option<f64>,
     /// Pitch acceleration (rad/s^2).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pitch_acceleration_rad_per_s2: Option<f64>,
+    pub pitch_rad_per_s2: Option<f64>,
 }
 
 /// `/contact/wheel_rail` (`railvti.WheelRailContact`).

@@ -45,7 +45,9 @@ pub fn scenario_metadata(model: &Model) -> BTreeMap<String, String> {
 
 /// Wall-clock time now, as (nanoseconds since the Unix epoch, RFC 3339 UTC text).
 pub fn now_utc() -> (u64, String) {
-    let d = SystemTime::now().duration_since(UNIX_EPOCH).unwrap_or_default();
+    let d = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .unwrap_or_default();
     (d.as_nanos() as u64, rfc3339_utc(d.as_secs()))
 }
 
@@ -82,7 +84,13 @@ pub struct LogSettings {
 }
 
 /// `railvti.run`: program, start time, solver settings, size of the run, log settings.
-pub fn run_metadata(model: &Model, source: &ScenarioSource, start: &str, rates: &Rates, log: &LogSettings) -> BTreeMap<String, String> {
+pub fn run_metadata(
+    model: &Model,
+    source: &ScenarioSource,
+    start: &str,
+    rates: &Rates,
+    log: &LogSettings,
+) -> BTreeMap<String, String> {
     let s = &model.scenario.solver;
     let mut m = BTreeMap::new();
     let mut put = |k: &str, v: String| {
@@ -96,12 +104,18 @@ pub fn run_metadata(model: &Model, source: &ScenarioSource, start: &str, rates: 
     put("scenario_name", model.scenario.name.clone());
     put("scenario_source", source.source.clone());
     put("scenario_overrides", source.overrides.join(" "));
-    put("solver.method", "newmark + exact condensed Hertz contact (Newton)".into());
+    put(
+        "solver.method",
+        "newmark + exact condensed Hertz contact (Newton)".into(),
+    );
     put("solver.dt_s", s.dt_s.to_string());
     put("solver.newmark_gamma", s.newmark_gamma.to_string());
     put("solver.newmark_beta", s.newmark_beta.to_string());
     put("solver.contact_tolerance", s.contact_tolerance.to_string());
-    put("solver.max_newton_iterations", s.max_newton_iterations.to_string());
+    put(
+        "solver.max_newton_iterations",
+        s.max_newton_iterations.to_string(),
+    );
     put("dofs", model.dofs().to_string());
     put("track_dofs", model.layout.dofs.to_string());
     put("vehicle_dofs", model.vehicle.dof_names.len().to_string());
@@ -186,6 +200,9 @@ mod tests {
         let back = summary_from_metadata(&summary_metadata(&s)).unwrap();
         assert_eq!(back, s);
         let plain = Summary::default();
-        assert_eq!(summary_from_metadata(&summary_metadata(&plain)).unwrap(), plain);
+        assert_eq!(
+            summary_from_metadata(&summary_metadata(&plain)).unwrap(),
+            plain
+        );
     }
 }

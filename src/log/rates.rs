@@ -52,13 +52,17 @@ impl Rates {
 /// Whole steps between messages at `rate_hz` (at least 1).
 pub fn steps_for_rate(rate_hz: f64, dt_s: f64) -> usize {
     let n = (1.0 / (rate_hz * dt_s)).round();
-    if n.is_finite() && n >= 1.0 { n as usize } else { 1 }
+    if n.is_finite() && n >= 1.0 {
+        n as usize
+    } else {
+        1
+    }
 }
 
 /// Whether a channel with period `every` is written at `step`.
 #[inline]
 pub fn due(step: usize, every: usize) -> bool {
-    step % every == 0
+    step.is_multiple_of(every)
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::messages::{Timestamp, time_ns};
+use super::messages::{Timestamp, grid_m, time_ns};
 use crate::model::Model;
 use crate::observer::StepView;
 
@@ -215,7 +215,15 @@ const FORCE_COLOR: Color = Color {
 fn body_shape(name: &str, length_m: f64) -> (f64, Vector3, Color) {
     let last = name.rsplit('.').next().unwrap_or(name);
     if last.starts_with("wheel") {
-        (0.45, Vector3 { x: 0.9, y: 0.25, z: 0.9 }, WHEEL_COLOR)
+        (
+            0.45,
+            Vector3 {
+                x: 0.9,
+                y: 0.25,
+                z: 0.9,
+            },
+            WHEEL_COLOR,
+        )
     } else if last.starts_with("bogie") {
         (
             0.85,
@@ -288,13 +296,17 @@ impl SceneBuilder {
                 .map(|s| CubePrimitive {
                     pose: Pose {
                         position: Vector3 {
-                            x: s.x_m,
+                            x: grid_m(s.x_m),
                             y: 0.0,
                             z: -0.2,
                         },
                         ..Pose::default()
                     },
-                    size: Vector3 { x: 0.26, y: 2.6, z: 0.22 },
+                    size: Vector3 {
+                        x: 0.26,
+                        y: 2.6,
+                        z: 0.22,
+                    },
                     color: SLEEPER_COLOR,
                 })
                 .collect();
@@ -304,7 +316,9 @@ impl SceneBuilder {
         let first_car = entities.len();
         let cars = super::capture::car_count(model);
         let mut car_cubes = vec![Vec::new(); cars];
-        let mut car_entities: Vec<SceneEntity> = (0..cars).map(|c| entity(&format!("car{}", c + 1))).collect();
+        let mut car_entities: Vec<SceneEntity> = (0..cars)
+            .map(|c| entity(&format!("car{}", c + 1)))
+            .collect();
         for (i, b) in model.vehicle.bodies.iter().enumerate() {
             let (height, size, color) = body_shape(&b.name, b.length_m);
             car_cubes[b.car].push((i, height));
@@ -323,7 +337,11 @@ impl SceneBuilder {
             e.cubes = force_wheels
                 .iter()
                 .map(|_| CubePrimitive {
-                    size: Vector3 { x: 0.3, y: 0.3, z: 0.3 },
+                    size: Vector3 {
+                        x: 0.3,
+                        y: 0.3,
+                        z: 0.3,
+                    },
                     color: FORCE_COLOR,
                     ..CubePrimitive::default()
                 })
@@ -359,13 +377,21 @@ impl SceneBuilder {
         }
         let layout = &model.layout;
         let u = &v.track.u;
-        for (i, p) in self.update.entities[self.rail].lines[0].points.iter_mut().enumerate() {
-            p.x = layout.node_x_m(i);
+        for (i, p) in self.update.entities[self.rail].lines[0]
+            .points
+            .iter_mut()
+            .enumerate()
+        {
+            p.x = grid_m(layout.node_x_m(i));
             p.z = -ex * layout.node_w(u, i);
             finite &= p.z.is_finite();
         }
         if let Some(s) = self.sleepers {
-            for (c, s) in self.update.entities[s].cubes.iter_mut().zip(&layout.sleepers) {
+            for (c, s) in self.update.entities[s]
+                .cubes
+                .iter_mut()
+                .zip(&layout.sleepers)
+            {
                 c.pose.position.z = -0.2 - ex * u[s.dof];
                 finite &= c.pose.position.z.is_finite();
             }
@@ -384,7 +410,11 @@ impl SceneBuilder {
             }
         }
         if let Some(f) = self.forces {
-            for (cube, &w) in self.update.entities[f].cubes.iter_mut().zip(&self.force_wheels) {
+            for (cube, &w) in self.update.entities[f]
+                .cubes
+                .iter_mut()
+                .zip(&self.force_wheels)
+            {
                 let wheel = &v.wheels[w];
                 cube.pose.position.x = wheel.x_m;
                 cube.pose.position.z = 0.15 - ex * wheel.rail_w_m;

@@ -84,7 +84,8 @@ mod tests {
     #[test]
     fn every_schema_is_json_titled_with_its_name() {
         for c in &CHANNELS {
-            let v: serde_json::Value = serde_json::from_str(c.schema).unwrap_or_else(|e| panic!("{}: {e}", c.schema_name));
+            let v: serde_json::Value =
+                serde_json::from_str(c.schema).unwrap_or_else(|e| panic!("{}: {e}", c.schema_name));
             assert_eq!(v["title"], c.schema_name, "{}", c.topic);
             assert_eq!(v["type"], "object");
         }
@@ -97,9 +98,17 @@ mod tests {
                 for (k, p) in props {
                     let d = p.get("description").and_then(|d| d.as_str()).unwrap_or("");
                     assert!(!d.is_empty(), "{name}.{k} has no description");
-                    let numeric = |t: &serde_json::Value| matches!(t.get("type").and_then(|t| t.as_str()), Some("number" | "integer"));
+                    let numeric = |t: &serde_json::Value| {
+                        matches!(
+                            t.get("type").and_then(|t| t.as_str()),
+                            Some("number" | "integer")
+                        )
+                    };
                     if numeric(p) || p.get("items").is_some_and(numeric) {
-                        assert!(d.contains('(') && d.contains(')'), "{name}.{k}: no (unit) in `{d}`");
+                        assert!(
+                            d.contains('(') && d.contains(')'),
+                            "{name}.{k}: no (unit) in `{d}`"
+                        );
                     }
                     walk(&format!("{name}.{k}"), p);
                 }
@@ -108,7 +117,10 @@ mod tests {
                 walk(name, items);
             }
         }
-        for c in CHANNELS.iter().filter(|c| c.schema_name.starts_with("railvti.")) {
+        for c in CHANNELS
+            .iter()
+            .filter(|c| c.schema_name.starts_with("railvti."))
+        {
             walk(c.schema_name, &serde_json::from_str(c.schema).unwrap());
         }
     }

@@ -1,0 +1,799 @@
+//! The MCAP log: round trip against the in-memory run, schemas, file-level
+//! content, the committed sample, overwrite protection, divergence, SIGINT,
+//! SIGKILL + `recover`, and bounded memory.
+//!
+//! The sample log is made with [`SAMPLE_ARGS`] (see `docs/mcap.md`):
+//! `railvti simulate samples/paper-baseline.toml -o samples/paper-baseline.mcap --force <SAMPLE_ARGS>`.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fs::{self, File};
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use railvti::log::messages::{
+    AxialForce, RailDeflection, SolverStep, TrackProbes, VehicleState, WheelRailContact,
+};
+use railvti::log::metadata::{RUN, SCENARIO, SCENARIO_GIVEN, SCENARIO_RESOLVED, SUMMARY};
+use railvti::log::rates::Rates;
+use railvti::log::scene::SceneUpdate;
+use railvti::log::schemas::*;
+use railvti::log::{LogOptions, LogStatus, McapObserver, ScenarioSource, read_info, read_messages};
+use railvti::observer::ObserverError;
+use railvti::{Model, Observer, Scenario, StepView, simulate};
+
+/// Overrides that make the committed sample log (under 2 MB).
+const SAMPLE_ARGS: &[&str] = &[
+    "--set",
+    "output.vehicle_every_n_steps=4",
+    "--set",
+    "output.contact_every_n_steps=2",
+    "--set",
+    "output.probes_every_n_steps=2",
+    "--set",
+    "output.solver_every_n_steps=10",
+    "--set",
+    "output.deflection_rate_hz=250",
+];
+const SAMPLE: &str = "samples/paper-baseline.mcap";
+const SAMPLE_SCENARIO: &str = "samples/paper-baseline.toml";
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_railvti"))
+}
+
+fn railvti(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the railvti binary runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("railvti-mcap-{name}-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&d);
+    fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Every message of a file: (topic, log_time, JSON).
+fn all_messages(path: &Path) -> Vec<(String, u64, serde_json::Value)> {
+    let bytes = fs::read(path).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| {
+            let m = m.unwrap();
+            (
+                m.channel.topic.clone(),
+                m.log_time,
+                serde_json::from_slice(&m.data).unwrap(),
+            )
+        })
+        .collect()
+}
+
+fn messages<T: serde::de::DeserializeOwned>(path: &Path, topic: &str) -> Vec<T> {
+    read_messages::<T>(path, topic)
+        .unwrap()
+        .map(|m| m.unwrap().1)
+        .collect()
+}
+
+/// What the run looked like in memory, recorded beside the log.
+#[derive(Default)]
+struct Recorder {
+    steps: Vec<usize>,
+    t_s: Vec<f64>,
+    forces_n: Vec<Vec<f64>>,
+    rail_w_m: Vec<Vec<f64>>,
+    vehicle_u: Vec<Vec<f64>>,
+    probe_w_m: Vec<f64>,
+    newton_iterations: Vec<usize>,
+    deflection: Vec<(usize, Vec<f64>)>,
+    deflection_every: usize,
+}
+
+impl Observer for Recorder {
+    fn observe(&mut self, v: &StepView<'_>) -> Result<(), ObserverError> {
+        self.steps.push(v.step);
+        self.t_s.push(v.t_s);
+        self.forces_n
+            .push(v.wheels.iter().map(|w| w.force_n).collect());
+        self.rail_w_m
+            .push(v.wheels.iter().map(|w| w.rail_w_m).collect());
+        self.vehicle_u.push(v.vehicle.u.iter().copied().collect());
+        let x = v.model.scenario.probes[0].x_m;
+        self.probe_w_m
+            .push(v.model.layout.rail_value_at(&v.track.u, x));
+        self.newton_iterations.push(v.newton_iterations);
+        if v.step.is_multiple_of(self.deflection_every) {
+            let l = &v.model.layout;
+            let w = (0..l.node_dofs.len())
+                .map(|i| l.node_w(&v.track.u, i))
+                .collect();
+            self.deflection.push((v.step, w));
+        }
+        Ok(())
+    }
+}
+
+fn short_scenario() -> Scenario {
+    let mut sc = Scenario::default();
+    sc.vehicle.end_m = sc.vehicle.start_m + 1.0;
+    sc.irregularity = vec![railvti::scenario::Irregularity::VDip {
+        x_m: sc.vehicle.start_m + 0.6,
+        depth_mm: 0.5,
+        length_m: 1.0,
+    }];
+    sc.output.contact_every_n_steps = 1;
+    sc.output.vehicle_every_n_steps = 2;
+    sc.output.probes_every_n_steps = 3;
+    sc.output.deflection_rate_hz = 1000.0;
+    sc
+}
+
+fn close(a: f64, b: f64) -> bool {
+    a == b || (a - b).abs() <= 1e-14 * a.abs().max(b.abs())
+}
+
+#[test]
+fn round_trip_every_channel_matches_the_in_memory_run() {
+    let dir = temp_dir("roundtrip");
+    let path = dir.join("run.mcap");
+    let model = Model::build(&short_scenario()).unwrap();
+    let rates = Rates::new(&model.scenario.output, model.dt_s);
+    let mut rec = Recorder {
+        deflection_every: rates.deflection,
+        ..Recorder::default()
+    };
+    let sink = BufWriter::new(File::create(&path).unwrap());
+    let mut log = McapObserver::new(
+        sink,
+        &path,
+        &model,
+        &ScenarioSource::default(),
+        &LogOptions::default(),
+    )
+    .unwrap();
+    let outcome = simulate(&model, &mut [&mut rec, &mut log], None).unwrap();
+    let summary = log.summary().clone();
+    drop(log.into_inner().unwrap().into_inner().unwrap());
+    assert_eq!(outcome.steps, model.steps);
+    let n = model.steps + 1;
+    let expect = |every: usize| (0..n).filter(|s| s % every == 0).count();
+
+    // contact, every step: counts, first/last values, peak
+    let contact: Vec<WheelRailContact> = messages(&path, WHEEL_RAIL);
+    assert_eq!(contact.len(), expect(rates.contact));
+    for (m, i) in [(&contact[0], 0), (contact.last().unwrap(), n - 1)] {
+        assert_eq!(m.step as usize, rec.steps[i]);
+        assert!(close(m.t_s, rec.t_s[i]));
+        for (j, w) in m.wheels.iter().enumerate() {
+            assert!(
+                close(w.force_n, rec.forces_n[i][j]),
+                "{} vs {}",
+                w.force_n,
+                rec.forces_n[i][j]
+            );
+            assert!(close(w.rail_w_m, rec.rail_w_m[i][j]));
+        }
+    }
+    let peak_file = contact
+        .iter()
+        .flat_map(|m| m.wheels.iter().map(|w| w.force_n))
+        .fold(f64::MIN, f64::max);
+    let peak_mem = rec
+        .forces_n
+        .iter()
+        .flatten()
+        .copied()
+        .fold(f64::MIN, f64::max);
+    assert!(close(peak_file, peak_mem));
+    assert!(
+        close(peak_file / 1e3, summary.max_contact_force_kn),
+        "{peak_file} vs {}",
+        summary.max_contact_force_kn
+    );
+    assert_eq!(contact[0].wheels.len(), 4);
+    assert_eq!(contact[0].wheels[0].wheel, "car1.wheel1");
+
+    // vehicle, every 2nd step: every DOF in dof_names order, by body
+    let vehicle: Vec<VehicleState> = messages(&path, VEHICLE_STATE);
+    assert_eq!(vehicle.len(), expect(rates.vehicle));
+    let names = &model.vehicle.dof_names;
+    for m in [&vehicle[0], vehicle.last().unwrap()] {
+        let i = m.step as usize;
+        let mut got = BTreeMap::new();
+        for b in &m.cars[0].bodies {
+            got.insert(format!("{}.bounce_m", b.name), b.bounce_m);
+            if let Some(p) = b.pitch_rad {
+                got.insert(format!("{}.pitch_rad", b.name), p);
+            }
+        }
+        assert_eq!(got.len(), names.len());
+        for (d, name) in names.iter().enumerate() {
+            assert!(close(got[name], rec.vehicle_u[i][d]), "{name}");
+        }
+    }
+    let peak_file = vehicle
+        .iter()
+        .map(|m| m.cars[0].bodies[0].bounce_m)
+        .fold(f64::MIN, f64::max);
+    let peak_mem = rec
+        .vehicle_u
+        .iter()
+        .step_by(rates.vehicle)
+        .map(|u| u[0])
+        .fold(f64::MIN, f64::max);
+    assert!(close(peak_file, peak_mem));
+
+    // probes, every 3rd step
+    let probes: Vec<TrackProbes> = messages(&path, TRACK_PROBES);
+    assert_eq!(probes.len(), expect(rates.probes));
+    let last = probes.last().unwrap();
+    assert!(close(
+        last.probes[0].displacement_m,
+        rec.probe_w_m[last.step as usize]
+    ));
+    assert!(
+        last.probes[0].foundation_pressure_n_per_m.is_some()
+            && last.probes[0].pad_force_n.is_none()
+    );
+
+    // solver, every step
+    let solver: Vec<SolverStep> = messages(&path, SOLVER_STEP);
+    assert_eq!(solver.len(), expect(rates.solver));
+    let iters: usize = solver.iter().map(|m| m.newton_iterations as usize).sum();
+    assert_eq!(iters, rec.newton_iterations.iter().sum::<usize>());
+
+    // deflection profile at its rate, whole arrays
+    let defl: Vec<RailDeflection> = messages(&path, RAIL_DEFLECTION);
+    assert_eq!(defl.len(), rec.deflection.len());
+    for (m, (step, w)) in defl.iter().zip(&rec.deflection) {
+        assert_eq!(m.step as usize, *step);
+        assert_eq!(m.x_m.len(), w.len());
+        assert!(m.w_m.iter().zip(w).all(|(a, b)| close(*a, *b)));
+    }
+    assert!((defl[0].x_m[3] - 0.3).abs() < 1e-12);
+
+    // axial force once, scene at its rate
+    let axial: Vec<AxialForce> = messages(&path, AXIAL_FORCE);
+    assert_eq!(axial.len(), 1);
+    assert_eq!(axial[0].sign_convention, "tension positive");
+    let scene: Vec<SceneUpdate> = messages(&path, SCENE);
+    assert_eq!(scene.len(), expect(rates.scene));
+    let rail = &scene[0].entities[0];
+    assert_eq!(
+        (rail.id.as_str(), rail.lines[0].points.len()),
+        ("rail", model.layout.node_dofs.len())
+    );
+    assert_eq!(scene[0].entities[1].cubes.len(), model.vehicle.bodies.len());
+
+    // timestamps: log_time = publish_time = t_s in ns = timestamp, never decreasing
+    let bytes = fs::read(&path).unwrap();
+    let mut last_t = 0;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        assert_eq!(m.log_time, m.publish_time);
+        assert!(
+            m.log_time >= last_t,
+            "log_time decreases on {}",
+            m.channel.topic
+        );
+        last_t = m.log_time;
+        let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        if m.channel.topic != SCENE {
+            let ts = &v["timestamp"];
+            let ns = ts["sec"].as_u64().unwrap() * 1_000_000_000 + ts["nsec"].as_u64().unwrap();
+            assert_eq!(ns, m.log_time);
+            assert_eq!(ns, (v["t_s"].as_f64().unwrap() * 1e9).round() as u64);
+        }
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Compiles every schema of `path` and validates every message against its own.
+fn validate_all(path: &Path) -> usize {
+    let bytes = fs::read(path).unwrap();
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("a summary section");
+    let mut validators = BTreeMap::new();
+    for c in summary.channels.values() {
+        let schema = c.schema.as_ref().expect("every channel has a schema");
+        assert_eq!(schema.encoding, "jsonschema", "{}", c.topic);
+        assert_eq!(c.message_encoding, "json", "{}", c.topic);
+        let v: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+        validators.insert(c.topic.clone(), jsonschema::validator_for(&v).unwrap());
+    }
+    let mut n = 0;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        let val = &validators[&m.channel.topic];
+        if let Err(e) = val.validate(&v) {
+            panic!(
+                "{}: message on {} does not match its schema: {e}\n{v}",
+                path.display(),
+                m.channel.topic
+            );
+        }
+        n += 1;
+    }
+    n
+}
+
+#[test]
+fn every_message_validates_against_its_embedded_schema() {
+    let dir = temp_dir("schemas");
+    // the baseline, and the other vehicles and supports (optional fields)
+    let cases: &[(&str, &[&str])] = &[
+        ("baseline.mcap", &["--set", "vehicle.end_m=26"]),
+        (
+            "discrete-train.mcap",
+            &[
+                "--set",
+                "track.support.kind=\"discrete\"",
+                "--set",
+                "vehicle.cars=2",
+                "--set",
+                "track.length_m=80",
+                "--set",
+                "vehicle.start_m=60",
+                "--set",
+                "vehicle.end_m=60.3",
+                "--set",
+                "track.axial.temperature_change_c=30.0",
+                "--set",
+                "probes=[{name=\"a\",x_m=40.1},{name=\"b\",x_m=50.0}]",
+            ],
+        ),
+        (
+            "forces.mcap",
+            &[
+                "--set",
+                "vehicle.kind=\"moving_forces\"",
+                "--set",
+                "vehicle.end_m=26",
+            ],
+        ),
+        (
+            "quarter.mcap",
+            &[
+                "--set",
+                "vehicle.kind=\"quarter_car\"",
+                "--set",
+                "vehicle.end_m=26",
+                "--set",
+                "track.axial.force_kn=-500",
+            ],
+        ),
+    ];
+    for (name, extra) in cases {
+        let path = dir.join(name);
+        let mut args = vec!["simulate", "-o", s(&path)];
+        args.extend_from_slice(extra);
+        let o = railvti(&args);
+        assert!(o.status.success(), "{name}: {}", text(&o));
+        let n = validate_all(&path);
+        assert!(n > 100, "{name}: {n} messages");
+    }
+    // the discrete run carries pad and ballast forces and sleepers
+    let probes: Vec<TrackProbes> = messages(&dir.join("discrete-train.mcap"), TRACK_PROBES);
+    let p = &probes[0].probes[0];
+    assert!(
+        p.pad_force_n.is_some()
+            && p.ballast_force_n.is_some()
+            && p.sleeper_displacement_m.is_some()
+    );
+    assert!(p.foundation_pressure_n_per_m.is_none());
+    let d: Vec<RailDeflection> = messages(&dir.join("discrete-train.mcap"), RAIL_DEFLECTION);
+    assert!(!d[0].sleeper_x_m.is_empty() && d[0].sleeper_x_m.len() == d[0].sleeper_w_m.len());
+    let v: Vec<VehicleState> = messages(&dir.join("discrete-train.mcap"), VEHICLE_STATE);
+    assert_eq!(v[0].cars.len(), 2);
+    let a: Vec<AxialForce> = messages(&dir.join("discrete-train.mcap"), AXIAL_FORCE);
+    assert!(a[0].force_n < 0.0 && a[0].temperature_change_c == Some(30.0));
+    let a: Vec<AxialForce> = messages(&dir.join("quarter.mcap"), AXIAL_FORCE);
+    assert_eq!(a[0].force_n, -500e3);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_file_explains_itself() {
+    let dir = temp_dir("content");
+    let path = dir.join("run.mcap");
+    let o = railvti(&[
+        "simulate",
+        SAMPLE_SCENARIO,
+        "--json",
+        "-o",
+        s(&path),
+        "--set",
+        "vehicle.end_m=26",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let printed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(!path.with_extension("mcap.partial").exists());
+
+    let info = read_info(&path).unwrap();
+    assert_eq!(
+        info.library,
+        format!("railvti {}", env!("CARGO_PKG_VERSION"))
+    );
+    assert!(info.finished_file);
+    assert_eq!(info.status, LogStatus::Complete);
+    let topics: BTreeSet<&str> = info.channels.iter().map(|c| c.topic.as_str()).collect();
+    let expected: BTreeSet<&str> = CHANNELS.iter().map(|c| c.topic).collect();
+    assert_eq!(topics, expected);
+    assert_eq!(
+        info.channel(SCENE).unwrap().schema_name,
+        "foxglove.SceneUpdate"
+    );
+
+    // the summary is what --json printed
+    let summary = serde_json::to_value(info.summary.as_ref().unwrap()).unwrap();
+    assert_eq!(summary, printed);
+    // every resolved parameter, flattened
+    let scenario = railvti::log::read_scenario(&path).unwrap();
+    let flat: BTreeMap<String, String> = scenario.flatten().into_iter().collect();
+    assert_eq!(info.metadata[SCENARIO], flat);
+    assert_eq!(
+        info.meta(SCENARIO, "track.support.modulus_mpa"),
+        Some("62.3")
+    );
+    assert_eq!(info.meta(SCENARIO, "vehicle.end_m"), Some("26.0"));
+    for key in [
+        "version",
+        "start_time_utc",
+        "solver.dt_s",
+        "solver.newmark_beta",
+        "dofs",
+        "steps_planned",
+        "scenario_overrides",
+    ] {
+        assert!(
+            info.meta(RUN, key).is_some_and(|v| !v.is_empty()),
+            "railvti.run lacks {key}"
+        );
+    }
+    assert_eq!(info.meta(RUN, "dofs"), Some("790"));
+    assert_eq!(
+        info.meta(RUN, "scenario_overrides"),
+        Some("vehicle.end_m=26")
+    );
+    assert!(info.metadata.contains_key(SUMMARY));
+    // both scenario files attached
+    assert_eq!(
+        info.attachments,
+        vec![SCENARIO_GIVEN.to_string(), SCENARIO_RESOLVED.to_string()]
+    );
+    let given = railvti::log::read::read_attachment(&path, SCENARIO_GIVEN).unwrap();
+    assert_eq!(given, fs::read(SAMPLE_SCENARIO).unwrap());
+
+    // zstd chunks with indexes by default; metadata and attachments outside chunks
+    let bytes = fs::read(&path).unwrap();
+    let sum = mcap::Summary::read(&bytes).unwrap().unwrap();
+    assert!(!sum.chunk_indexes.is_empty());
+    assert!(sum.chunk_indexes.iter().all(|c| c.compression == "zstd"));
+    assert_eq!(sum.metadata_indexes.len(), 3);
+    assert_eq!(sum.attachment_indexes.len(), 2);
+    let first_chunk = sum
+        .chunk_indexes
+        .iter()
+        .map(|c| c.chunk_start_offset)
+        .min()
+        .unwrap();
+    assert!(
+        sum.attachment_indexes
+            .iter()
+            .all(|a| a.offset < first_chunk)
+    );
+
+    for (c, label) in [("none", ""), ("lz4", "lz4")] {
+        let p = dir.join(format!("{c}.mcap"));
+        let o = railvti(&[
+            "simulate",
+            "-o",
+            s(&p),
+            "--compression",
+            c,
+            "--set",
+            "vehicle.end_m=25.7",
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        let bytes = fs::read(&p).unwrap();
+        let sum = mcap::Summary::read(&bytes).unwrap().unwrap();
+        assert!(
+            sum.chunk_indexes.iter().all(|i| i.compression == label),
+            "{c}"
+        );
+        assert_eq!(read_info(&p).unwrap().meta(RUN, "compression"), Some(c));
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn existing_outputs_are_never_damaged() {
+    let dir = temp_dir("overwrite");
+    let path = dir.join("run.mcap");
+    fs::write(&path, b"precious").unwrap();
+    let o = railvti(&["simulate", "-o", s(&path), "--set", "vehicle.end_m=25.7"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("--force"), "{}", text(&o));
+    assert_eq!(fs::read(&path).unwrap(), b"precious");
+    assert!(!dir.join("run.mcap.partial").exists());
+
+    let o = railvti(&[
+        "simulate",
+        "-o",
+        s(&path),
+        "--force",
+        "--set",
+        "vehicle.end_m=25.7",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(read_info(&path).unwrap().status, LogStatus::Complete);
+
+    // a stale .partial of a killed run is not silently thrown away
+    let other = dir.join("other.mcap");
+    fs::write(dir.join("other.mcap.partial"), b"killed run").unwrap();
+    let o = railvti(&["simulate", "-o", s(&other), "--set", "vehicle.end_m=25.7"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("recover"), "{}", text(&o));
+    assert_eq!(
+        fs::read(dir.join("other.mcap.partial")).unwrap(),
+        b"killed run"
+    );
+
+    // recover refuses what is not MCAP, and an existing output
+    let o = railvti(&[
+        "recover",
+        s(&dir.join("other.mcap.partial")),
+        "-o",
+        s(&other),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(!other.exists());
+    let o = railvti(&["recover", s(&path), "-o", s(&path)]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_diverged_run_keeps_its_log() {
+    let dir = temp_dir("diverged");
+    let path = dir.join("run.mcap");
+    let o = railvti(&[
+        "simulate",
+        "-o",
+        s(&path),
+        "--set",
+        "irregularity=[{kind=\"v_dip\",x_m=30.0,depth_mm=2.0}]",
+        "--set",
+        "solver.max_penetration_mm=0.15",
+        "--set",
+        "vehicle.end_m=31",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        text(&o).contains("diverged") && text(&o).contains(s(&path)),
+        "{}",
+        text(&o)
+    );
+    let info = read_info(&path).unwrap();
+    assert_eq!(info.status, LogStatus::Diverged);
+    let summary = info.summary.unwrap();
+    assert!(summary.diverged_reason.unwrap().contains("penetrat"));
+    let contact: Vec<WheelRailContact> = messages(&path, WHEEL_RAIL);
+    assert_eq!(contact.len(), summary.steps + 1);
+    validate_all(&path);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A run long enough to be stopped: the baseline at 4 km/h (~170 000 steps).
+const LONG: &[&str] = &[
+    "--set",
+    "vehicle.speed_kmh=4",
+    "--set",
+    "output.flush_interval_s=0.1",
+];
+
+fn spawn_long(path: &Path) -> Child {
+    bin()
+        .args(["simulate", "-o", s(path)])
+        .args(LONG)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits until `path` holds at least `bytes` (chunks have been flushed).
+fn wait_for_size(path: &Path, bytes: u64) {
+    let start = Instant::now();
+    while fs::metadata(path).map_or(0, |m| m.len()) < bytes {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "{} did not grow",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn sigint_finishes_the_log_as_interrupted() {
+    let dir = temp_dir("sigint");
+    let path = dir.join("run.mcap");
+    let child = spawn_long(&path);
+    wait_for_size(&dir.join("run.mcap.partial"), 200_000);
+    assert!(!path.exists(), "written as .partial while running");
+    // SAFETY: sending a signal to our own child process.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", text(&o));
+    assert!(!dir.join("run.mcap.partial").exists());
+    let info = read_info(&path).unwrap();
+    assert_eq!(info.status, LogStatus::Interrupted);
+    let summary = info.summary.clone().unwrap();
+    assert_eq!(summary.status, "interrupted");
+    let planned: usize = info.meta(RUN, "steps_planned").unwrap().parse().unwrap();
+    assert!(summary.steps > 0 && summary.steps < planned);
+    let contact = info.channel(WHEEL_RAIL).unwrap().messages;
+    assert_eq!(
+        contact as usize,
+        summary.steps + 1,
+        "every step up to the interrupt"
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn sigkill_then_recover_keeps_every_flushed_chunk() {
+    let dir = temp_dir("sigkill");
+    let path = dir.join("run.mcap");
+    let partial = dir.join("run.mcap.partial");
+    let mut child = spawn_long(&path);
+    wait_for_size(&partial, 500_000);
+    child.kill().unwrap();
+    let _ = child.wait();
+    assert!(!path.exists());
+    let killed = fs::read(&partial).unwrap();
+
+    // what an independent reader gets out of the partial file before it breaks off
+    let readable: Vec<_> = mcap::io::MessageReader::new_with_options(
+        std::io::Cursor::new(&killed),
+        mcap::sans_io::LinearReaderOptions::default().with_skip_end_magic(true),
+    )
+    .map_while(Result::ok)
+    .map(|m| (m.channel.topic.clone(), m.log_time))
+    .collect();
+    assert!(readable.len() > 100, "{} messages readable", readable.len());
+
+    let o = railvti(&["recover", s(&partial), "-o", s(&path)]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        fs::read(&partial).unwrap(),
+        killed,
+        "the input is left as it was"
+    );
+    let info = read_info(&path).unwrap();
+    assert!(info.finished_file);
+    assert_eq!(info.status, LogStatus::Recovered);
+    assert_eq!(info.messages as usize, readable.len());
+    let recovered: Vec<_> = all_messages(&path)
+        .into_iter()
+        .map(|(t, l, _)| (t, l))
+        .collect();
+    assert_eq!(recovered, readable);
+    // no gaps: every step from the start to the last kept one
+    let steps: Vec<u64> = messages::<WheelRailContact>(&path, WHEEL_RAIL)
+        .iter()
+        .map(|m| m.step)
+        .collect();
+    assert!(steps.iter().enumerate().all(|(i, s)| *s == i as u64));
+    assert!(info.metadata.contains_key(SCENARIO) && info.metadata.contains_key(RUN));
+    assert_eq!(info.attachments.len(), 2);
+    validate_all(&path);
+
+    // and the default output name drops `.partial`
+    fs::remove_file(&path).unwrap();
+    let o = railvti(&["recover", s(&partial)]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(read_info(&path).unwrap().messages as usize, readable.len());
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Peak resident memory (MB) of a logged run, as `simulate` reports it (Linux
+/// `VmHWM` of the process itself; the kernel's rusage of a child would also
+/// count the test process it was forked from).
+fn peak_rss_mb(args: &[&str]) -> f64 {
+    let o = railvti(args);
+    assert!(o.status.success(), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let line = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("peak memory"))
+        .expect("a peak memory line");
+    line.split_whitespace().nth(2).unwrap().parse().unwrap()
+}
+
+#[test]
+fn memory_stays_bounded_when_the_run_is_ten_times_longer() {
+    let dir = temp_dir("memory");
+    let (a, b) = (dir.join("n.mcap"), dir.join("10n.mcap"));
+    // same model, 10x the steps (a tenth of the speed): 4275 and 42750 steps
+    let n = peak_rss_mb(&["simulate", "-o", s(&a)]);
+    let n10 = peak_rss_mb(&["simulate", "-o", s(&b), "--set", "vehicle.speed_kmh=16"]);
+    let (sa, sb) = (
+        fs::metadata(&a).unwrap().len(),
+        fs::metadata(&b).unwrap().len(),
+    );
+    eprintln!(
+        "peak RSS {n} MB for {sa} B of log, {n10} MB for {sb} B (ratio {:.3})",
+        n10 / n
+    );
+    assert!(
+        sb > 8 * sa,
+        "the long run logs ~10x more ({sa} vs {sb} bytes)"
+    );
+    assert!(n10 < 1.5 * n, "peak RSS {n} MB -> {n10} MB");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// (topic, schema name, schema encoding, schema text, message encoding) of every channel.
+fn channel_set(path: &Path) -> BTreeSet<(String, String, String, String, String)> {
+    read_info(path)
+        .unwrap()
+        .channels
+        .into_iter()
+        .map(|c| {
+            (
+                c.topic,
+                c.schema_name,
+                c.schema_encoding,
+                c.schema,
+                c.message_encoding,
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn the_committed_sample_is_current_and_small() {
+    let dir = temp_dir("sample");
+    let fresh = dir.join("paper-baseline.mcap");
+    let mut args = vec!["simulate", SAMPLE_SCENARIO, "-o", s(&fresh)];
+    args.extend_from_slice(SAMPLE_ARGS);
+    let o = railvti(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    let committed = Path::new(SAMPLE);
+    let size = fs::metadata(committed)
+        .expect("samples/paper-baseline.mcap is committed")
+        .len();
+    assert!(size < 2_000_000, "the sample is {size} bytes");
+    let stale = "samples/paper-baseline.mcap is stale (channels or schemas changed): regenerate it with \
+                 the command at the top of tests/mcap.rs";
+    assert_eq!(channel_set(committed), channel_set(&fresh), "{stale}");
+    let (old, new) = (read_info(committed).unwrap(), read_info(&fresh).unwrap());
+    assert_eq!(
+        old.metadata.keys().collect::<Vec<_>>(),
+        new.metadata.keys().collect::<Vec<_>>(),
+        "{stale}"
+    );
+    assert_eq!(old.attachments, new.attachments, "{stale}");
+    assert_eq!(old.status, LogStatus::Complete);
+    validate_all(committed);
+    fs::remove_dir_all(&dir).unwrap();
+}
