@@ -47,6 +47,22 @@ fn load_average() -> String {
         .unwrap_or_else(|_| "?".into())
 }
 
+/// CPU time (user + system, all threads) of this process so far, s (Linux).
+fn cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // fields after the command name in parentheses: state is field 3, utime 14, stime 15
+    let after = stat.rsplit_once(')').map_or("", |(_, rest)| rest);
+    let f: Vec<f64> = after
+        .split_whitespace()
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    // `after` starts at field 3 (state, not a number, dropped); utime/stime are fields 14/15
+    match (f.get(10), f.get(11)) {
+        (Some(u), Some(s)) => (u + s) / 100.0, // USER_HZ is 100 on Linux
+        _ => f64::NAN,
+    }
+}
+
 fn median(xs: &mut [f64]) -> f64 {
     xs.sort_by(f64::total_cmp);
     let n = xs.len();
@@ -75,27 +91,33 @@ fn main() {
                 force: true,
                 ..SweepOptions::new(&dir)
             };
-            let t = Instant::now();
+            let (t, cpu0) = (Instant::now(), cpu_s());
             let r = run_sweep(&study, &options).expect("the bench sweep runs");
             let wall = t.elapsed().as_secs_f64();
+            let cpu = cpu_s() - cpu0;
             assert_eq!(r.ok, 24, "every bench run completes: {r:?}");
             println!(
-                "  repeat {rep}: -j {j}: {wall:7.3} s  ({:.3} s/run; load average before: {load})",
-                wall / 24.0
+                "  repeat {rep}: -j {j}: {wall:7.3} s wall, {cpu:6.2} s CPU ({:.2} cores busy); load average before: {load}",
+                cpu / wall
             );
             if j == 1 {
-                one.push(wall)
+                one.push((wall, cpu))
             } else {
-                many.push(wall)
+                many.push((wall, cpu))
             }
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
-    let (m1, mj) = (median(&mut one), median(&mut many));
+    let wall = |v: &[(f64, f64)]| median(&mut v.iter().map(|x| x.0).collect::<Vec<_>>());
+    let cpu = |v: &[(f64, f64)]| median(&mut v.iter().map(|x| x.1).collect::<Vec<_>>());
+    let (m1, mj) = (wall(&one), wall(&many));
+    let used = jobs.min(cores) as f64;
     println!(
-        "median: -j 1 {m1:.3} s, -j {jobs} {mj:.3} s: speed-up {:.2} (efficiency {:.0} %); load average after: {}",
+        "median: -j 1 {m1:.3} s, -j {jobs} {mj:.3} s: speed-up {:.2}; -j 1 keeps {:.2} cores busy (a run logs on a second thread); \
+         -j {jobs} reaches {:.0} % of the CPU-bound limit (CPU time / {used} cores); load average after: {}",
         m1 / mj,
-        100.0 * m1 / mj / jobs as f64,
+        cpu(&one) / m1,
+        100.0 * (cpu(&many) / used) / mj,
         load_average()
     );
 }
