@@ -152,7 +152,7 @@ fn a_small_study_runs_resumes_and_redoes_damaged_outputs() {
 }
 
 #[test]
-fn an_impossible_combination_fails_alone_and_all_impossible_is_a_bad_study() {
+fn an_impossible_or_diverging_combination_fails_alone_and_all_impossible_is_a_bad_study() {
     let dir = temp_dir("fail");
     let text = r#"
 [scenario.vehicle]
@@ -174,6 +174,29 @@ values = [-1, 62.3]
     );
     assert!(m.rows[0].file.is_empty());
     assert_eq!(m.rows[1].status, RunState::Ok);
+
+    // A run that diverges is failed too; its log is kept, and a resume redoes it.
+    let diverging = text.replace(
+        "key = \"track.support.modulus_mpa\"\nvalues = [-1, 62.3]",
+        "key = \"solver.max_penetration_mm\"\nvalues = [0.05, 5]",
+    );
+    let r = run_sweep(&study(&diverging), &options(&dir)).unwrap();
+    assert_eq!((r.ok, r.failed, r.exit_code()), (1, 1, 1), "{r:?}");
+    let m = Manifest::read(&dir.join("manifest.csv")).unwrap();
+    assert_eq!(m.rows[0].status, RunState::Failed);
+    assert!(
+        m.rows[0].error.starts_with("diverged at t ="),
+        "{}",
+        m.rows[0].error
+    );
+    assert_eq!(
+        railvti::log::read_info(&dir.join(&m.rows[0].file))
+            .unwrap()
+            .status,
+        railvti::log::LogStatus::Diverged
+    );
+    let r = run_sweep(&study(&diverging), &options(&dir)).unwrap();
+    assert_eq!((r.ran, r.skipped), (1, 1), "{r:?}");
 
     let e = run_sweep(
         &study(&text.replace("[-1, 62.3]", "[-1, -2]")),
