@@ -22,6 +22,7 @@ pub mod observer;
 pub mod scenario;
 pub mod solver;
 pub mod summary;
+pub mod sweep;
 
 pub use model::Model;
 pub use observer::{Observer, StepView};

@@ -35,6 +35,8 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Rewrite the readable part of a killed run's `.partial` log into a valid MCAP file.
     Recover(recover::RecoverArgs),
+    /// Run a parameter study: every combination of a study file, in parallel, resumable, shardable.
+    Sweep(railvti::sweep::SweepArgs),
     /// Work with scenario files.
     Scenario {
         #[command(subcommand)]
@@ -132,6 +134,10 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(&args),
         Command::Recover(args) => recover::run(&args),
+        Command::Sweep(args) => railvti::sweep::run(&args).map_err(|e| Failure {
+            code: e.exit_code(),
+            message: e.to_string(),
+        }),
         Command::Scenario {
             action: ScenarioAction::Show(input),
         } => input.load().map(|(s, _, _)| {
