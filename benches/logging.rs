@@ -29,25 +29,19 @@ fn out_path(label: &str) -> PathBuf {
 }
 
 /// One run; returns the log size in bytes (0 without logging).
-fn run(model: &Model, compression: Option<Compression>) -> u64 {
-    match compression {
+fn run(model: &Model, options: Option<LogOptions>) -> u64 {
+    match options {
         None => {
             let mut peaks = SummaryObserver::new();
             simulate(model, &mut [&mut peaks], None).expect("baseline run");
             0
         }
-        Some(c) => {
-            let path = out_path(c.label());
+        Some(opts) => {
+            let path = out_path(opts.compression.label());
             let sink =
                 BufWriter::with_capacity(256 * 1024, File::create(&path).expect("temp file"));
-            let mut log = McapObserver::new(
-                sink,
-                &path,
-                model,
-                &ScenarioSource::default(),
-                &LogOptions::with_compression(c),
-            )
-            .expect("log");
+            let mut log = McapObserver::new(sink, &path, model, &ScenarioSource::default(), &opts)
+                .expect("log");
             simulate(model, &mut [&mut log], None).expect("logged run");
             let sink = log.into_inner().expect("finished log");
             drop(sink.into_inner().expect("flushed"));
@@ -58,21 +52,32 @@ fn run(model: &Model, compression: Option<Compression>) -> u64 {
     }
 }
 
-const CASES: [(&str, Option<Compression>); 4] = [
-    ("off", None),
-    ("zstd", Some(Compression::Zstd)),
-    ("lz4", Some(Compression::Lz4)),
-    ("none", Some(Compression::None)),
-];
+/// The cases: label and log options (None: logging off).
+fn cases() -> Vec<(&'static str, Option<LogOptions>)> {
+    let zstd3 = LogOptions {
+        compression_level: 3,
+        ..LogOptions::default()
+    };
+    vec![
+        ("off", None),
+        ("zstd", Some(LogOptions::default())),
+        ("zstd-3", Some(zstd3)),
+        ("lz4", Some(LogOptions::with_compression(Compression::Lz4))),
+        (
+            "none",
+            Some(LogOptions::with_compression(Compression::None)),
+        ),
+    ]
+}
 
 fn bench_logging(c: &mut Criterion) {
     let model = model();
     let mut group = c.benchmark_group("logging");
     group
         .sample_size(10)
-        .measurement_time(Duration::from_secs(8));
-    for (label, compression) in CASES {
-        group.bench_function(label, |b| b.iter(|| run(&model, compression)));
+        .measurement_time(Duration::from_secs(5));
+    for (label, options) in cases() {
+        group.bench_function(label, |b| b.iter(|| run(&model, options.clone())));
     }
     group.finish();
 }
@@ -90,11 +95,11 @@ fn ratio_table() {
     let model = model();
     let repeats = 7;
     let mut rows = Vec::new();
-    for (label, compression) in CASES {
+    for (label, options) in cases() {
         let (mut wall, mut cpu, mut bytes) = (Duration::MAX, Duration::MAX, 0);
         for _ in 0..repeats {
             let (t0, c0) = (Instant::now(), cpu_time());
-            bytes = run(&model, compression);
+            bytes = run(&model, options.clone());
             wall = wall.min(t0.elapsed());
             cpu = cpu.min(cpu_time() - c0);
         }

@@ -680,6 +680,12 @@ fn sigkill_then_recover_keeps_every_flushed_chunk() {
     .map(|m| (m.channel.topic.clone(), m.log_time))
     .collect();
     assert!(readable.len() > 100, "{} messages readable", readable.len());
+    // read_info reads an unfinished file linearly
+    let info = read_info(&partial).unwrap();
+    assert!(!info.finished_file);
+    assert_eq!(info.status, LogStatus::Unfinished);
+    assert_eq!(info.messages as usize, readable.len());
+    assert!(info.metadata.contains_key(RUN) && !info.metadata.contains_key(SUMMARY));
 
     let o = railvti(&["recover", s(&partial), "-o", s(&path)]);
     assert!(o.status.success(), "{}", text(&o));
@@ -752,8 +758,8 @@ fn memory_stays_bounded_when_the_run_is_ten_times_longer() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
-/// (topic, schema name, schema encoding, schema text, message encoding) of every channel.
-fn channel_set(path: &Path) -> BTreeSet<(String, String, String, String, String)> {
+/// topic -> (schema name, schema encoding, schema text, message encoding).
+fn channel_map(path: &Path) -> BTreeMap<String, (String, String, String, String)> {
     read_info(path)
         .unwrap()
         .channels
@@ -761,10 +767,12 @@ fn channel_set(path: &Path) -> BTreeSet<(String, String, String, String, String)
         .map(|c| {
             (
                 c.topic,
-                c.schema_name,
-                c.schema_encoding,
-                c.schema,
-                c.message_encoding,
+                (
+                    c.schema_name,
+                    c.schema_encoding,
+                    c.schema,
+                    c.message_encoding,
+                ),
             )
         })
         .collect()
@@ -785,7 +793,23 @@ fn the_committed_sample_is_current_and_small() {
     assert!(size < 2_000_000, "the sample is {size} bytes");
     let stale = "samples/paper-baseline.mcap is stale (channels or schemas changed): regenerate it with \
                  the command at the top of tests/mcap.rs";
-    assert_eq!(channel_set(committed), channel_set(&fresh), "{stale}");
+    let (old_ch, new_ch) = (channel_map(committed), channel_map(&fresh));
+    assert_eq!(
+        old_ch.keys().collect::<Vec<_>>(),
+        new_ch.keys().collect::<Vec<_>>(),
+        "{stale}"
+    );
+    for (topic, (name, enc, schema, msg_enc)) in &old_ch {
+        let (n2, e2, s2, m2) = &new_ch[topic];
+        assert!(
+            name == n2 && enc == e2 && msg_enc == m2,
+            "{stale}: {topic} is now {n2} ({e2}, {m2})"
+        );
+        assert!(
+            schema == s2,
+            "{stale}: the schema text of {topic} ({name}) changed"
+        );
+    }
     let (old, new) = (read_info(committed).unwrap(), read_info(&fresh).unwrap());
     assert_eq!(
         old.metadata.keys().collect::<Vec<_>>(),
@@ -796,4 +820,103 @@ fn the_committed_sample_is_current_and_small() {
     assert_eq!(old.status, LogStatus::Complete);
     validate_all(committed);
     fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The field names of a JSON Schema, as `a.b[].c` paths.
+fn schema_fields(v: &serde_json::Value, prefix: &str, out: &mut BTreeSet<String>) {
+    if let Some(props) = v.get("properties").and_then(|p| p.as_object()) {
+        for (k, p) in props {
+            let name = format!("{prefix}{k}");
+            match p.get("items") {
+                Some(items) if items.get("properties").is_some() => {
+                    out.insert(format!("{name}[]"));
+                    schema_fields(items, &format!("{name}[]."), out);
+                }
+                _ => {
+                    out.insert(name.clone());
+                    if k != "timestamp" {
+                        schema_fields(p, &format!("{name}."), out);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn schemas_readme_documents_every_channel_and_field() {
+    let readme = fs::read_to_string("schemas/README.md").unwrap();
+    for c in &CHANNELS {
+        assert!(
+            readme.contains(&format!("`{}`", c.topic)),
+            "README lacks {}",
+            c.topic
+        );
+        assert!(
+            readme.contains(c.schema_name),
+            "README lacks {}",
+            c.schema_name
+        );
+        if c.schema_name.starts_with("railvti.") {
+            let mut fields = BTreeSet::new();
+            schema_fields(&serde_json::from_str(c.schema).unwrap(), "", &mut fields);
+            for f in fields {
+                assert!(
+                    readme.contains(&format!("| `{f}` |")),
+                    "README lacks field {f} of {}",
+                    c.schema_name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_foxglove_layout_plots_fields_that_exist() {
+    let layout: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string("samples/foxglove-layout.json").unwrap()).unwrap();
+    let mut paths = Vec::new();
+    for (id, panel) in layout["configById"].as_object().unwrap() {
+        if id.starts_with("Plot!") {
+            for p in panel["paths"].as_array().unwrap() {
+                paths.push(p["value"].as_str().unwrap().to_string());
+            }
+            if let Some(x) = panel.get("xAxisPath") {
+                paths.push(x["value"].as_str().unwrap().to_string());
+            }
+        } else if id.starts_with("3D!") {
+            for topic in panel["topics"].as_object().unwrap().keys() {
+                assert!(
+                    channel(topic).is_some(),
+                    "3D panel shows unknown topic {topic}"
+                );
+            }
+        }
+    }
+    assert!(paths.len() >= 9, "{paths:?}");
+    for p in paths {
+        let (topic, rest) = p.split_at(p.find('.').unwrap());
+        let spec = channel(topic).unwrap_or_else(|| panic!("layout path {p}: no channel {topic}"));
+        let mut fields = BTreeSet::new();
+        schema_fields(&serde_json::from_str(spec.schema).unwrap(), "", &mut fields);
+        // `.wheels[0].force_n` / `.bodies[:]{name=="x"}.bounce_m` -> `wheels[].force_n`
+        let mut field = String::new();
+        let mut depth = 0;
+        for ch in rest[1..].chars() {
+            match ch {
+                '[' | '{' => {
+                    if depth == 0 && ch == '[' {
+                        field.push_str("[]");
+                    }
+                    depth += 1;
+                }
+                ']' | '}' => depth -= 1,
+                c if depth == 0 => field.push(c),
+                _ => {}
+            }
+        }
+        let field = field.trim_end_matches("[]").to_string();
+        let known = fields.contains(&field) || fields.contains(&format!("{field}[]"));
+        assert!(known, "layout path {p}: {topic} has no field {field}");
+    }
 }

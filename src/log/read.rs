@@ -378,7 +378,9 @@ fn channel_info(c: &mcap::Channel<'_>, messages: u64) -> ChannelInfo {
     }
 }
 
-fn info_from_scan(path: &Path, file: File) -> Result<LogInfo, LogError> {
+fn info_from_scan(path: &Path, mut file: File) -> Result<LogInfo, LogError> {
+    file.seek(SeekFrom::Start(0))
+        .map_err(|e| LogError::io(path, "cannot seek", e))?;
     let mut info = LogInfo {
         path: path.into(),
         library: String::new(),

@@ -102,10 +102,7 @@ impl Default for LogOptions {
             compression_level: 1,
             chunk_size_bytes: WriteOptions::DEFAULT_CHUNK_SIZE,
             flush_interval_s: None,
-            compression_threads: std::env::var("RAILVTI_ZSTD_THREADS")
-                .ok()
-                .and_then(|s| s.parse().ok())
-                .unwrap_or(0),
+            compression_threads: 0,
         }
     }
 }
