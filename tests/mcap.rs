@@ -633,29 +633,32 @@ fn wait_for_size(path: &Path, bytes: u64) {
 }
 
 #[test]
-fn sigint_finishes_the_log_as_interrupted() {
+fn sigint_and_sigterm_finish_the_log_as_interrupted() {
     let dir = temp_dir("sigint");
-    let path = dir.join("run.mcap");
-    let child = spawn_long(&path);
-    wait_for_size(&dir.join("run.mcap.partial"), 200_000);
-    assert!(!path.exists(), "written as .partial while running");
-    // SAFETY: sending a signal to our own child process.
-    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
-    let o = child.wait_with_output().unwrap();
-    assert_eq!(o.status.code(), Some(130), "{}", text(&o));
-    assert!(!dir.join("run.mcap.partial").exists());
-    let info = read_info(&path).unwrap();
-    assert_eq!(info.status, LogStatus::Interrupted);
-    let summary = info.summary.clone().unwrap();
-    assert_eq!(summary.status, "interrupted");
-    let planned: usize = info.meta(RUN, "steps_planned").unwrap().parse().unwrap();
-    assert!(summary.steps > 0 && summary.steps < planned);
-    let contact = info.channel(WHEEL_RAIL).unwrap().messages;
-    assert_eq!(
-        contact as usize,
-        summary.steps + 1,
-        "every step up to the interrupt"
-    );
+    for (sig, name) in [(libc::SIGINT, "int"), (libc::SIGTERM, "term")] {
+        let path = dir.join(format!("{name}.mcap"));
+        let partial = dir.join(format!("{name}.mcap.partial"));
+        let child = spawn_long(&path);
+        wait_for_size(&partial, 200_000);
+        assert!(!path.exists(), "written as .partial while running");
+        // SAFETY: sending a signal to our own child process.
+        assert_eq!(unsafe { libc::kill(child.id() as i32, sig) }, 0);
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(130), "SIG{name}: {}", text(&o));
+        assert!(!partial.exists());
+        let info = read_info(&path).unwrap();
+        assert_eq!(info.status, LogStatus::Interrupted, "SIG{name}");
+        let summary = info.summary.clone().unwrap();
+        assert_eq!(summary.status, "interrupted");
+        let planned: usize = info.meta(RUN, "steps_planned").unwrap().parse().unwrap();
+        assert!(summary.steps > 0 && summary.steps < planned);
+        let contact = info.channel(WHEEL_RAIL).unwrap().messages;
+        assert_eq!(
+            contact as usize,
+            summary.steps + 1,
+            "every step up to the interrupt"
+        );
+    }
     fs::remove_dir_all(&dir).unwrap();
 }
 

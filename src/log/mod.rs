@@ -27,6 +27,8 @@
 //! run has finished; [`recover`] rescues a killed run's `.partial`; [`read_info`]
 //! and [`read_messages`] read logs back.
 
+#![warn(missing_docs)]
+
 pub mod capture;
 pub mod error;
 pub mod messages;

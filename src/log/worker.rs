@@ -152,3 +152,43 @@ fn write_batch<W: Write + Seek>(writer: &mut Writer<W>, mut bytes: &[u8]) -> mca
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn batches_carry_messages_through_the_thread() {
+        let mut w = Writer::new(std::io::Cursor::new(Vec::new())).unwrap();
+        let schema = w.add_schema("s", "jsonschema", b"{}").unwrap();
+        let id = w
+            .add_channel(schema, "/t", "json", &BTreeMap::new())
+            .unwrap();
+        let worker = spawn(w, "<memory>".into()).unwrap();
+        let mut batch = Batch { bytes: Vec::new() };
+        for (seq, body) in [(1u32, &b"{\"a\":1}"[..]), (2, b"{}"), (3, b"[1,2,3]")] {
+            let at = batch.begin_message(id, seq, u64::from(seq) * 10);
+            batch.bytes.extend_from_slice(body);
+            batch.end_message(at);
+        }
+        let at = batch.begin_message(id, 4, 40);
+        batch.cancel_message(at);
+        worker.tx.send(Command::Batch(batch.bytes)).unwrap();
+        worker.tx.send(Command::Finish(BTreeMap::new())).unwrap();
+        let bytes = worker.handle.join().unwrap().unwrap().into_inner();
+        let got: Vec<(u32, u64, Vec<u8>)> = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(|m| m.unwrap())
+            .map(|m| (m.sequence, m.log_time, m.data.into_owned()))
+            .collect();
+        assert_eq!(
+            got,
+            vec![
+                (1, 10, b"{\"a\":1}".to_vec()),
+                (2, 20, b"{}".to_vec()),
+                (3, 30, b"[1,2,3]".to_vec())
+            ]
+        );
+        assert_eq!(worker.recycled.try_recv().map(|b| b.is_empty()), Ok(true));
+    }
+}

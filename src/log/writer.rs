@@ -469,3 +469,37 @@ impl<W: Write + Seek + Send + 'static> Observer for McapObserver<W> {
         Ok(self.close()?)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::log::schemas::*;
+
+    #[test]
+    fn channel_indices_match_the_channel_table() {
+        for (i, topic) in [
+            (ch::VEHICLE, VEHICLE_STATE),
+            (ch::CONTACT, WHEEL_RAIL),
+            (ch::AXIAL, AXIAL_FORCE),
+            (ch::DEFLECTION, RAIL_DEFLECTION),
+            (ch::PROBES, TRACK_PROBES),
+            (ch::SOLVER, SOLVER_STEP),
+            (ch::SCENE, SCENE),
+        ] {
+            assert_eq!(CHANNELS[i].topic, topic);
+        }
+    }
+
+    #[test]
+    fn compression_parses_its_labels() {
+        for c in [Compression::None, Compression::Lz4, Compression::Zstd] {
+            assert_eq!(c.label().parse::<Compression>(), Ok(c));
+        }
+        assert!(
+            "brotli"
+                .parse::<Compression>()
+                .unwrap_err()
+                .contains("none, lz4 or zstd")
+        );
+    }
+}
