@@ -93,19 +93,21 @@ fn cpu_time() -> Duration {
 
 fn ratio_table() {
     let model = model();
-    let repeats = 7;
-    let mut rows = Vec::new();
-    for (label, options) in cases() {
-        let (mut wall, mut cpu, mut bytes) = (Duration::MAX, Duration::MAX, 0);
-        for _ in 0..repeats {
+    let repeats = 15;
+    let cases = cases();
+    // best of `repeats`, the cases interleaved so that a burst of load elsewhere
+    // on the machine does not fall on one case only
+    let mut best = vec![(Duration::MAX, Duration::MAX, 0u64); cases.len()];
+    for _ in 0..repeats {
+        for ((_, options), b) in cases.iter().zip(best.iter_mut()) {
             let (t0, c0) = (Instant::now(), cpu_time());
-            bytes = run(&model, options.clone());
-            wall = wall.min(t0.elapsed());
-            cpu = cpu.min(cpu_time() - c0);
+            let bytes = run(&model, options.clone());
+            b.0 = b.0.min(t0.elapsed());
+            b.1 = b.1.min(cpu_time() - c0);
+            b.2 = bytes;
         }
-        rows.push((label, wall, cpu, bytes));
     }
-    let (w0, c0) = (rows[0].1.as_secs_f64(), rows[0].2.as_secs_f64());
+    let (w0, c0) = (best[0].0.as_secs_f64(), best[0].1.as_secs_f64());
     println!(
         "\nlogging overhead, paper baseline ({} DOFs x {} steps), best of {repeats}:",
         model.dofs(),
@@ -115,7 +117,7 @@ fn ratio_table() {
         "  {:<6} {:>9} {:>7} {:>9} {:>7} {:>10}",
         "log", "wall ms", "ratio", "CPU ms", "ratio", "file MB"
     );
-    for (label, wall, cpu, bytes) in rows {
+    for ((label, _), (wall, cpu, bytes)) in cases.iter().zip(best) {
         println!(
             "  {:<6} {:>9.1} {:>7.2} {:>9.1} {:>7.2} {:>10.2}",
             label,

@@ -33,6 +33,7 @@ pub mod capture;
 pub mod error;
 pub mod messages;
 pub mod metadata;
+pub mod numbers;
 pub mod output;
 pub mod rates;
 pub mod read;

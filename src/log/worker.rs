@@ -1,7 +1,9 @@
-//! The thread that owns the MCAP writer. The observer encodes messages into
-//! batches (a few tens of kB each) and hands them over a bounded channel; this
-//! thread compresses them into chunks and writes them out, so the simulation
-//! does not wait for zstd or the disk. Memory stays bounded: at most
+//! The thread that owns the MCAP writer. The simulation thread copies the
+//! numbers of each due message into a batch (see [`super::numbers`]) and hands
+//! full batches over a bounded channel; this thread puts the numbers back into
+//! its own copy of each message, encodes it as JSON into one reused buffer and
+//! writes it into the open chunk, so the simulation waits neither for JSON,
+//! nor for zstd, nor for the disk. Memory stays bounded: at most
 //! [`QUEUE_BATCHES`] batches are in flight, and used batches come back for reuse.
 
 use std::collections::BTreeMap;
@@ -15,17 +17,19 @@ use mcap::records::{MessageHeader, Metadata};
 
 use super::error::LogError;
 use super::metadata;
+use super::numbers::Numbers;
 
 /// Batches that may wait in the queue before the observer blocks.
 pub const QUEUE_BATCHES: usize = 4;
 /// A batch is sent once it holds this many bytes.
 pub const BATCH_BYTES: usize = 64 * 1024;
-/// Bytes of a message's header inside a batch: channel u16, sequence u32, log time u64, length u32.
-const ENTRY_HEADER: usize = 2 + 4 + 8 + 4;
+/// Bytes of a message's header inside a batch: channel index u8, sequence u32,
+/// log time u64, number count u32.
+const ENTRY_HEADER: usize = 1 + 4 + 8 + 4;
 
 /// Work for the writer thread.
 pub enum Command {
-    /// Encoded messages (see [`Batch`]).
+    /// Messages as numbers (see [`Batch`]).
     Batch(Vec<u8>),
     /// Close the open chunk and flush the file.
     Flush,
@@ -33,32 +37,60 @@ pub enum Command {
     Finish(BTreeMap<String, String>),
 }
 
-/// Messages encoded back to back: an entry header, then the JSON bytes.
+/// Messages back to back: an entry header, then the message's numbers as
+/// little-endian `f64`s.
 pub struct Batch {
     /// The bytes.
     pub bytes: Vec<u8>,
 }
 
 impl Batch {
-    /// Starts a message; returns the position to pass to [`Self::end_message`].
-    pub fn begin_message(&mut self, channel_id: u16, sequence: u32, log_time_ns: u64) -> usize {
+    /// Appends message `msg` of channel `index` (into the writer's channel list).
+    pub fn push<T: Numbers>(&mut self, index: u8, sequence: u32, log_time_ns: u64, msg: &mut T) {
         let at = self.bytes.len();
-        self.bytes.extend_from_slice(&channel_id.to_le_bytes());
+        self.bytes.push(index);
         self.bytes.extend_from_slice(&sequence.to_le_bytes());
         self.bytes.extend_from_slice(&log_time_ns.to_le_bytes());
         self.bytes.extend_from_slice(&0u32.to_le_bytes());
-        at
+        let mut n = 0u32;
+        let bytes = &mut self.bytes;
+        msg.numbers(&mut |x| {
+            bytes.extend_from_slice(&x.to_le_bytes());
+            n += 1;
+        });
+        self.bytes[at + 13..at + 17].copy_from_slice(&n.to_le_bytes());
+    }
+}
+
+/// The writer thread's copy of one channel: its id and message template.
+pub struct Slot {
+    /// MCAP channel id.
+    pub channel_id: u16,
+    /// Topic, for error messages.
+    pub topic: &'static str,
+    /// The message, refilled from each batch entry.
+    pub template: Box<dyn Template>,
+}
+
+/// A message the writer thread can refill and encode.
+pub trait Template: Send {
+    /// Takes the numbers back in the order [`Numbers`] visits them.
+    fn refill(&mut self, values: &mut dyn Iterator<Item = f64>);
+    /// Appends the JSON of the message to `out`.
+    fn encode(&self, out: &mut Vec<u8>) -> serde_json::Result<()>;
+}
+
+impl<T: Numbers + serde::Serialize + Send> Template for T {
+    fn refill(&mut self, values: &mut dyn Iterator<Item = f64>) {
+        self.numbers(&mut |x| {
+            if let Some(v) = values.next() {
+                *x = v;
+            }
+        });
     }
 
-    /// Ends the message started at `at`, after its JSON was appended.
-    pub fn end_message(&mut self, at: usize) {
-        let len = (self.bytes.len() - at - ENTRY_HEADER) as u32;
-        self.bytes[at + 14..at + 18].copy_from_slice(&len.to_le_bytes());
-    }
-
-    /// Drops a message started at `at` (its encoding failed).
-    pub fn cancel_message(&mut self, at: usize) {
-        self.bytes.truncate(at);
+    fn encode(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+        serde_json::to_writer(out, self)
     }
 }
 
@@ -72,9 +104,11 @@ pub struct Worker<W> {
     pub handle: JoinHandle<Result<W, LogError>>,
 }
 
-/// Starts the thread that writes into `writer`.
+/// Starts the thread that writes into `writer`; `slots[i]` is the channel of
+/// batch entries with index `i`.
 pub fn spawn<W: Write + Seek + Send + 'static>(
     writer: Writer<W>,
+    slots: Vec<Slot>,
     path: PathBuf,
 ) -> Result<Worker<W>, LogError> {
     let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE_BATCHES);
@@ -82,7 +116,7 @@ pub fn spawn<W: Write + Seek + Send + 'static>(
     let p = path.clone();
     let handle = std::thread::Builder::new()
         .name("railvti-mcap".into())
-        .spawn(move || run(writer, rx, back_tx, p))
+        .spawn(move || run(writer, slots, rx, back_tx, p))
         .map_err(|e| LogError::io(path, "cannot start the log writer thread", e))?;
     Ok(Worker {
         tx,
@@ -93,6 +127,7 @@ pub fn spawn<W: Write + Seek + Send + 'static>(
 
 fn run<W: Write + Seek>(
     mut writer: Writer<W>,
+    mut slots: Vec<Slot>,
     rx: Receiver<Command>,
     back: Sender<Vec<u8>>,
     path: PathBuf,
@@ -101,10 +136,11 @@ fn run<W: Write + Seek>(
         let path = path.clone();
         move |e| LogError::mcap(path, action, e)
     };
+    let mut json = Vec::with_capacity(64 * 1024);
     while let Ok(cmd) = rx.recv() {
         match cmd {
             Command::Batch(mut bytes) => {
-                write_batch(&mut writer, &bytes).map_err(err("cannot write a message"))?;
+                write_batch(&mut writer, &mut slots, &bytes, &mut json, &path)?;
                 bytes.clear();
                 let _ = back.send(bytes);
             }
@@ -131,24 +167,49 @@ fn run<W: Write + Seek>(
     ))
 }
 
-fn write_batch<W: Write + Seek>(writer: &mut Writer<W>, mut bytes: &[u8]) -> mcap::McapResult<()> {
+/// Refills, encodes and writes every message of a batch.
+fn write_batch<W: Write + Seek>(
+    writer: &mut Writer<W>,
+    slots: &mut [Slot],
+    mut bytes: &[u8],
+    json: &mut Vec<u8>,
+    path: &std::path::Path,
+) -> Result<(), LogError> {
     while bytes.len() >= ENTRY_HEADER {
         let (head, rest) = bytes.split_at(ENTRY_HEADER);
-        let u16_at = |i: usize| u16::from_le_bytes([head[i], head[i + 1]]);
         let u32_at =
             |i: usize| u32::from_le_bytes([head[i], head[i + 1], head[i + 2], head[i + 3]]);
         let mut t = [0u8; 8];
-        t.copy_from_slice(&head[6..14]);
+        t.copy_from_slice(&head[5..13]);
         let log_time = u64::from_le_bytes(t);
-        let len = (u32_at(14) as usize).min(rest.len());
+        let n = (u32_at(13) as usize).min(rest.len() / 8);
+        let (numbers, next) = rest.split_at(n * 8);
+        let slot = slots
+            .get_mut(usize::from(head[0]))
+            .ok_or_else(|| LogError::invalid(path, format!("no channel {} in the log", head[0])))?;
+        slot.template.refill(&mut numbers.chunks_exact(8).map(|c| {
+            let mut b = [0u8; 8];
+            b.copy_from_slice(c);
+            f64::from_le_bytes(b)
+        }));
+        json.clear();
+        slot.template
+            .encode(json)
+            .map_err(|source| LogError::Json {
+                path: path.into(),
+                topic: slot.topic.into(),
+                source,
+            })?;
         let header = MessageHeader {
-            channel_id: u16_at(0),
-            sequence: u32_at(2),
+            channel_id: slot.channel_id,
+            sequence: u32_at(1),
             log_time,
             publish_time: log_time,
         };
-        writer.write_to_known_channel(&header, &rest[..len])?;
-        bytes = &rest[len..];
+        writer.write_to_known_channel(&header, json).map_err(|e| {
+            LogError::mcap(path, format!("cannot write a message on {}", slot.topic), e)
+        })?;
+        bytes = next;
     }
     Ok(())
 }
@@ -156,6 +217,7 @@ fn write_batch<W: Write + Seek>(writer: &mut Writer<W>, mut bytes: &[u8]) -> mca
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::log::messages::{SolverStep, Timestamp};
 
     #[test]
     fn batches_carry_messages_through_the_thread() {
@@ -164,31 +226,41 @@ mod tests {
         let id = w
             .add_channel(schema, "/t", "json", &BTreeMap::new())
             .unwrap();
-        let worker = spawn(w, "<memory>".into()).unwrap();
+        let slots = vec![Slot {
+            channel_id: id,
+            topic: "/t",
+            template: Box::new(SolverStep::default()),
+        }];
+        let worker = spawn(w, slots, "<memory>".into()).unwrap();
         let mut batch = Batch { bytes: Vec::new() };
-        for (seq, body) in [(1u32, &b"{\"a\":1}"[..]), (2, b"{}"), (3, b"[1,2,3]")] {
-            let at = batch.begin_message(id, seq, u64::from(seq) * 10);
-            batch.bytes.extend_from_slice(body);
-            batch.end_message(at);
+        let mut sent = Vec::new();
+        for step in 1..=3u64 {
+            let mut m = SolverStep {
+                timestamp: Timestamp::from_ns(step * 10),
+                t_s: step as f64 * 1e-8,
+                step,
+                newton_iterations: step + 1,
+                newton_residual_n: 0.5 / step as f64,
+                ..SolverStep::default()
+            };
+            batch.push(0, step as u32, step * 10, &mut m);
+            sent.push((step as u32, step * 10, m));
         }
-        let at = batch.begin_message(id, 4, 40);
-        batch.cancel_message(at);
         worker.tx.send(Command::Batch(batch.bytes)).unwrap();
         worker.tx.send(Command::Finish(BTreeMap::new())).unwrap();
         let bytes = worker.handle.join().unwrap().unwrap().into_inner();
-        let got: Vec<(u32, u64, Vec<u8>)> = mcap::MessageStream::new(&bytes)
+        let got: Vec<(u32, u64, SolverStep)> = mcap::MessageStream::new(&bytes)
             .unwrap()
             .map(|m| m.unwrap())
-            .map(|m| (m.sequence, m.log_time, m.data.into_owned()))
+            .map(|m| {
+                (
+                    m.sequence,
+                    m.log_time,
+                    serde_json::from_slice(&m.data).unwrap(),
+                )
+            })
             .collect();
-        assert_eq!(
-            got,
-            vec![
-                (1, 10, b"{\"a\":1}".to_vec()),
-                (2, 20, b"{}".to_vec()),
-                (3, 30, b"[1,2,3]".to_vec())
-            ]
-        );
+        assert_eq!(got, sent);
         assert_eq!(worker.recycled.try_recv().map(|b| b.is_empty()), Ok(true));
     }
 }

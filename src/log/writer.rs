@@ -1,8 +1,9 @@
 //! [`McapObserver`]: an [`Observer`] that streams every channel of a run into
 //! an MCAP file as the steps are produced. Nothing is collected for the end:
-//! each message is encoded straight into a reused batch buffer, and full batches
-//! go to the writer thread ([`super::worker`]), which compresses them into the
-//! open chunk. A chunk is closed when it reaches the chunk size or when
+//! each due message is filled (no allocation), its numbers are copied into a
+//! reused batch buffer, and full batches go to the writer thread
+//! ([`super::worker`]), which encodes the JSON and compresses it into the open
+//! chunk. A chunk is closed when it reaches the chunk size or when
 //! `flush_interval_s` of wall time has passed, so a killed run loses at most that
 //! much.
 //!
@@ -20,7 +21,6 @@ use std::time::{Duration, Instant};
 
 use mcap::records::Metadata;
 use mcap::{Attachment, WriteOptions, Writer};
-use serde::Serialize;
 
 use super::capture::Capture;
 use super::error::LogError;
@@ -29,7 +29,7 @@ use super::metadata::{self, LogSettings, ScenarioSource};
 use super::rates::{Rates, due};
 use super::scene::SceneBuilder;
 use super::schemas::{CHANNELS, MESSAGE_ENCODING, SCHEMA_ENCODING};
-use super::worker::{self, BATCH_BYTES, Batch, Command, Worker};
+use super::worker::{self, BATCH_BYTES, Batch, Command, Slot, Worker};
 use crate::model::Model;
 use crate::observer::{Observer, ObserverError, StepView};
 use crate::solver::RunOutcome;
@@ -138,7 +138,6 @@ pub struct McapObserver<W: Write + Seek + Send + 'static> {
     worker: Option<Worker<W>>,
     finished: Option<W>,
     path: PathBuf,
-    ids: [u16; CHANNELS.len()],
     sequence: [u32; CHANNELS.len()],
     capture: Capture,
     scene: SceneBuilder,
@@ -244,15 +243,34 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         writer
             .flush()
             .map_err(err("cannot flush the file header"))?;
-        let worker = worker::spawn(writer, path.clone())?;
+        let (capture, scene) = (Capture::new(model), SceneBuilder::new(model));
+        let templates: [Box<dyn worker::Template>; CHANNELS.len()] = [
+            Box::new(capture.vehicle.clone()),
+            Box::new(capture.contact.clone()),
+            Box::new(capture.axial.clone()),
+            Box::new(capture.deflection.clone()),
+            Box::new(capture.probes.clone()),
+            Box::new(capture.solver.clone()),
+            Box::new(scene.update.clone()),
+        ];
+        let slots = templates
+            .into_iter()
+            .zip(ids)
+            .zip(&CHANNELS)
+            .map(|((template, channel_id), c)| Slot {
+                channel_id,
+                topic: c.topic,
+                template,
+            })
+            .collect();
+        let worker = worker::spawn(writer, slots, path.clone())?;
         Ok(Self {
             worker: Some(worker),
             finished: None,
             path,
-            ids,
             sequence: [0; CHANNELS.len()],
-            capture: Capture::new(model),
-            scene: SceneBuilder::new(model),
+            capture,
+            scene,
             rates,
             batch: Batch {
                 bytes: Vec::with_capacity(BATCH_BYTES + 64 * 1024),
@@ -329,29 +347,6 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         self.send(Command::Batch(full))
     }
 
-    /// Encodes `msg` into the batch as a message on channel `c` at `t_s`.
-    fn encode<T: Serialize>(
-        batch: &mut Batch,
-        path: &std::path::Path,
-        (id, sequence): (u16, &mut u32),
-        topic: &str,
-        t_s: f64,
-        msg: &T,
-    ) -> Result<(), LogError> {
-        *sequence += 1;
-        let at = batch.begin_message(id, *sequence, time_ns(t_s));
-        if let Err(source) = serde_json::to_writer(&mut batch.bytes, msg) {
-            batch.cancel_message(at);
-            return Err(LogError::Json {
-                path: path.into(),
-                topic: topic.into(),
-                source,
-            });
-        }
-        batch.end_message(at);
-        Ok(())
-    }
-
     fn observe_step(&mut self, v: &StepView<'_>) -> Result<(), LogError> {
         if self.worker.is_none() {
             return Err(LogError::invalid(
@@ -364,7 +359,6 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         let axial_changed = self.last_axial_n != Some(v.model.rail.axial_force_n);
         let Self {
             path,
-            ids,
             sequence,
             capture,
             scene,
@@ -372,51 +366,45 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
             messages,
             ..
         } = self;
+        let log_time = time_ns(v.t_s);
         macro_rules! emit {
             ($c:expr, $ok:expr, $msg:expr) => {{
-                let topic = CHANNELS[$c].topic;
                 if !$ok {
                     return Err(LogError::NonFinite {
                         path: path.clone(),
-                        topic: topic.into(),
+                        topic: CHANNELS[$c].topic.into(),
                         step,
                     });
                 }
-                Self::encode(
-                    batch,
-                    path,
-                    (ids[$c], &mut sequence[$c]),
-                    topic,
-                    v.t_s,
-                    $msg,
-                )?;
+                sequence[$c] += 1;
+                batch.push($c as u8, sequence[$c], log_time, $msg);
                 *messages += 1;
             }};
         }
         if due(step, r.vehicle) {
-            emit!(ch::VEHICLE, capture.fill_vehicle(v), &capture.vehicle);
+            emit!(ch::VEHICLE, capture.fill_vehicle(v), &mut capture.vehicle);
         }
         if due(step, r.contact) {
-            emit!(ch::CONTACT, capture.fill_contact(v), &capture.contact);
+            emit!(ch::CONTACT, capture.fill_contact(v), &mut capture.contact);
         }
         if axial_changed {
-            emit!(ch::AXIAL, capture.fill_axial(v), &capture.axial);
+            emit!(ch::AXIAL, capture.fill_axial(v), &mut capture.axial);
         }
         if due(step, r.probes) {
-            emit!(ch::PROBES, capture.fill_probes(v), &capture.probes);
+            emit!(ch::PROBES, capture.fill_probes(v), &mut capture.probes);
         }
         if due(step, r.solver) {
-            emit!(ch::SOLVER, capture.fill_solver(v), &capture.solver);
+            emit!(ch::SOLVER, capture.fill_solver(v), &mut capture.solver);
         }
         if due(step, r.deflection) {
             emit!(
                 ch::DEFLECTION,
                 capture.fill_deflection(v),
-                &capture.deflection
+                &mut capture.deflection
             );
         }
         if due(step, r.scene) {
-            emit!(ch::SCENE, scene.fill(v), &scene.update);
+            emit!(ch::SCENE, scene.fill(v), &mut scene.update);
         }
         self.last_axial_n = Some(v.model.rail.axial_force_n);
         if self.batch.bytes.len() >= BATCH_BYTES {
