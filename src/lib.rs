@@ -16,6 +16,7 @@
 //! assert!(peaks.summary.max_rail_deflection_mm > 0.5);
 //! ```
 
+pub mod analyze;
 pub mod model;
 pub mod observer;
 pub mod scenario;

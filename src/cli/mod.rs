@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 use railvti::Scenario;
 use railvti::scenario::parse_override;
 
+mod analyze;
 mod simulate;
 
 /// Exit code: the run failed (diverged, I/O).
@@ -30,6 +31,8 @@ pub struct Cli {
 enum Command {
     /// Run a scenario (the built-in paper baseline if none is given).
     Simulate(simulate::SimulateArgs),
+    /// Peaks and fits from MCAP logs (never re-runs a simulation).
+    Analyze(analyze::AnalyzeArgs),
     /// Work with scenario files.
     Scenario {
         #[command(subcommand)]
@@ -113,6 +116,7 @@ pub fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(&args),
+        Command::Analyze(args) => analyze::run(&args),
         Command::Scenario {
             action: ScenarioAction::Show(input),
         } => input.load().map(|(s, _, _)| {

@@ -1,0 +1,136 @@
+//! Many logs at once: each file is read, reduced to its runs row and peaks row
+//! and dropped, in parallel across files (rayon), so memory is bounded by the
+//! few files being read at a time (one per thread), never by their number.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use polars::prelude::DataFrame;
+use rayon::prelude::*;
+
+use super::error::AnalyzeError;
+use super::fields;
+use super::load::{ChannelFilter, Damage, read_log};
+use super::peaks::{channels_for, peaks};
+use super::runs::run_row;
+use super::table::{Cell, TableBuilder};
+
+/// How to run a batch.
+#[derive(Clone, Debug, Default)]
+pub struct BatchOptions {
+    /// Peak columns that must be computable in every file (from `--fit`):
+    /// a file lacking their channel is an error.
+    pub required_peaks: Vec<String>,
+    /// Worker threads (0: one per core).
+    pub threads: usize,
+}
+
+/// What one file gave.
+#[derive(Debug)]
+pub struct FileResult {
+    /// The file.
+    pub path: PathBuf,
+    /// Its size.
+    pub bytes: u64,
+    /// Its runs row.
+    pub run: Vec<(String, Cell)>,
+    /// Its peaks row.
+    pub peaks: Vec<(String, Cell)>,
+    /// Notes on peaks that could not be computed.
+    pub notes: Vec<String>,
+    /// Set if the file was damaged (and read up to its last complete chunk).
+    pub damage: Option<Damage>,
+}
+
+/// The outcome of a batch.
+#[derive(Debug)]
+pub struct Batch {
+    /// One row per file read.
+    pub runs: DataFrame,
+    /// One row per file read.
+    pub peaks: DataFrame,
+    /// Files read, with their damage and notes.
+    pub files: Vec<FileResult>,
+    /// Files that could not be analyzed.
+    pub failed: Vec<(PathBuf, AnalyzeError)>,
+    /// Bytes of the files read.
+    pub bytes: u64,
+    /// Wall time of reading and reducing, s.
+    pub wall_s: f64,
+}
+
+/// The topics the peaks read (the others, e.g. `/foxglove/scene`, are skipped undecoded).
+pub fn peak_topics() -> ChannelFilter {
+    ChannelFilter::Only(
+        [
+            fields::contact::TOPIC,
+            fields::deflection::TOPIC,
+            fields::probes::TOPIC,
+            fields::vehicle::TOPIC,
+            fields::axial::TOPIC,
+        ]
+        .into_iter()
+        .map(String::from)
+        .collect(),
+    )
+}
+
+/// Reads one file and reduces it to its rows.
+pub fn analyze_file(path: &Path, options: &BatchOptions) -> Result<FileResult, AnalyzeError> {
+    let log = read_log(path, &peak_topics())?;
+    let run = run_row(&log)?;
+    for peak in &options.required_peaks {
+        if let Some(needs) = channels_for(peak)
+            && !needs.iter().any(|t| log.channels.contains_key(*t))
+        {
+            return Err(AnalyzeError::MissingChannel {
+                path: log.path.clone(),
+                peak: peak.clone(),
+                channel: needs.join("` or `"),
+                present: log.topics(),
+            });
+        }
+    }
+    let p = peaks(&log)?;
+    Ok(FileResult { path: log.path.clone(), bytes: log.bytes, run, peaks: p.cells, notes: p.notes, damage: log.damage })
+}
+
+/// Analyzes `files`. With `keep_going`, a file that fails is recorded in
+/// [`Batch::failed`]; without, the first failure (in file order) is returned.
+pub fn analyze_files(files: &[PathBuf], options: &BatchOptions, keep_going: bool) -> Result<Batch, AnalyzeError> {
+    let started = Instant::now();
+    let work = || -> Vec<Result<FileResult, AnalyzeError>> { files.par_iter().map(|p| analyze_file(p, options)).collect() };
+    let results = if options.threads > 0 {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(options.threads)
+            .build()
+            .map_err(|e| AnalyzeError::Usage { option: "--jobs".into(), message: e.to_string() })?;
+        pool.install(work)
+    } else {
+        work()
+    };
+    let mut ok = Vec::new();
+    let mut failed = Vec::new();
+    for (path, r) in files.iter().zip(results) {
+        match r {
+            Ok(f) => ok.push(f),
+            Err(e) if keep_going && e.is_per_file() => failed.push((path.clone(), e)),
+            Err(e) => return Err(e),
+        }
+    }
+    let mut runs = TableBuilder::new();
+    let mut peaks = TableBuilder::new();
+    for f in &ok {
+        runs.push_row(f.run.iter().map(|(n, c)| (n.as_str(), c.clone())));
+        peaks.push_row(f.peaks.iter().map(|(n, c)| (n.as_str(), c.clone())));
+    }
+    let bytes = ok.iter().map(|f| f.bytes).sum();
+    Ok(Batch {
+        runs: runs.finish("runs")?,
+        peaks: peaks.finish("peaks")?,
+        files: ok,
+        failed,
+        bytes,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}

@@ -1,0 +1,156 @@
+//! Typed access to the columns of a channel table: numbers (any numeric
+//! type, scaled), text, booleans, lists of numbers, the time of each row and
+//! the element (wheel, probe, body) each row belongs to.
+
+use polars::prelude::*;
+
+use super::error::{AnalyzeError, polars_err};
+use super::fields::{self, Field};
+use super::flatten::INDEX_SUFFIX;
+use super::load::LOG_TIME_COLUMN;
+
+/// A channel table with the helpers the peaks need.
+pub struct Channel<'a> {
+    /// The table.
+    pub df: &'a DataFrame,
+    /// Its topic (for messages).
+    pub topic: &'a str,
+    names: Vec<&'a str>,
+}
+
+impl<'a> Channel<'a> {
+    /// Wraps a table.
+    pub fn new(df: &'a DataFrame, topic: &'a str) -> Self {
+        let names = df.get_column_names().into_iter().map(|s| s.as_str()).collect();
+        Self { df, topic, names }
+    }
+
+    /// Column names.
+    pub fn names(&self) -> &[&'a str] {
+        &self.names
+    }
+
+    /// The column holding `field`, and its factor.
+    pub fn find(&self, field: &Field) -> Option<(&'a str, f64)> {
+        field.find(&self.names)
+    }
+
+    fn err(&self, what: &str) -> impl FnOnce(PolarsError) -> AnalyzeError {
+        polars_err(format!("reading `{what}` of channel `{}`", self.topic))
+    }
+
+    /// A numeric (or boolean) column as scaled f64, nulls as `None`.
+    pub fn f64s(&self, name: &str, scale: f64) -> Result<Vec<Option<f64>>, AnalyzeError> {
+        let s = self.df.column(name).map_err(self.err(name))?.as_materialized_series();
+        let s = s.cast(&DataType::Float64).map_err(self.err(name))?;
+        Ok(s.f64().map_err(self.err(name))?.iter().map(|v| v.map(|v| v * scale)).collect())
+    }
+
+    /// A column as text, nulls as `None`.
+    pub fn texts(&self, name: &str) -> Result<Vec<Option<String>>, AnalyzeError> {
+        let s = self.df.column(name).map_err(self.err(name))?.as_materialized_series();
+        let s = s.cast(&DataType::String).map_err(self.err(name))?;
+        Ok(s.str().map_err(self.err(name))?.iter().map(|v| v.map(str::to_string)).collect())
+    }
+
+    /// A boolean column (numbers: non-zero is true), nulls as `None`.
+    pub fn bools(&self, name: &str) -> Result<Vec<Option<bool>>, AnalyzeError> {
+        let s = self.df.column(name).map_err(self.err(name))?.as_materialized_series();
+        let s = s.cast(&DataType::Boolean).map_err(self.err(name))?;
+        Ok(s.bool().map_err(self.err(name))?.iter().collect())
+    }
+
+    /// A list-of-numbers column, each row scaled (`None` for a null row).
+    pub fn lists(&self, name: &str, scale: f64) -> Result<Vec<Option<Vec<f64>>>, AnalyzeError> {
+        let c = self.df.column(name).map_err(self.err(name))?;
+        let l = c.list().map_err(self.err(name))?;
+        let mut out = Vec::with_capacity(l.len());
+        for s in l.amortized_iter() {
+            out.push(match s {
+                None => None,
+                Some(s) => {
+                    let s = s.as_ref().cast(&DataType::Float64).map_err(self.err(name))?;
+                    Some(s.f64().map_err(self.err(name))?.iter().map(|v| v.map_or(f64::NAN, |v| v * scale)).collect())
+                }
+            });
+        }
+        Ok(out)
+    }
+
+    /// Whether the column is a list.
+    pub fn is_list(&self, name: &str) -> bool {
+        self.df.column(name).is_ok_and(|c| matches!(c.dtype(), DataType::List(_)))
+    }
+
+    /// Whether the column is numeric.
+    pub fn is_numeric(&self, name: &str) -> bool {
+        self.df.column(name).is_ok_and(|c| c.dtype().is_primitive_numeric())
+    }
+
+    /// The simulated time of each row, s: the `t_s` field, else the log time.
+    pub fn times(&self) -> Result<Vec<f64>, AnalyzeError> {
+        let (name, scale) = match self.find(&fields::TIME) {
+            Some(found) => found,
+            None => (LOG_TIME_COLUMN, 1e-9),
+        };
+        if !self.names.contains(&name) {
+            return Ok(vec![f64::NAN; self.df.height()]);
+        }
+        Ok(self.f64s(name, scale)?.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+    }
+
+    /// The array (dotted prefix) a column belongs to: `wheels` for
+    /// `wheels.force_n` if `wheels.index` exists; `""` for message fields.
+    pub fn array_of(&self, column: &str) -> String {
+        let mut best = String::new();
+        let mut prefix = String::new();
+        for part in column.split('.') {
+            if !prefix.is_empty() && self.names.contains(&format!("{prefix}.{INDEX_SUFFIX}").as_str()) {
+                best = prefix.clone();
+            }
+            if !prefix.is_empty() {
+                prefix.push('.');
+            }
+            prefix.push_str(part);
+        }
+        best
+    }
+
+    /// The element each row belongs to within `array` (its name, else its
+    /// index), `None` for rows of other arrays. For `array == ""`, every row is
+    /// the single element `""`.
+    pub fn elements(&self, array: &str) -> Result<Vec<Option<String>>, AnalyzeError> {
+        if array.is_empty() {
+            return Ok(vec![Some(String::new()); self.df.height()]);
+        }
+        let index = format!("{array}.{INDEX_SUFFIX}");
+        let idx = self.texts(&index)?;
+        for candidate in fields::ELEMENT_NAME {
+            let name = format!("{array}.{candidate}");
+            if self.names.contains(&name.as_str()) {
+                let names = self.texts(&name)?;
+                return Ok(names.into_iter().zip(idx).map(|(n, i)| i.map(|i| n.unwrap_or(i))).collect());
+            }
+        }
+        Ok(idx)
+    }
+
+    /// A position per row for `column`: the `x_m` of the same element (or of the message).
+    pub fn positions_for(&self, column: &str) -> Result<Vec<Option<f64>>, AnalyzeError> {
+        let array = self.array_of(column);
+        let candidates: Vec<&str> = self
+            .names
+            .iter()
+            .copied()
+            .filter(|n| self.array_of(n) == array && !self.is_list(n))
+            .map(|n| n.rsplit('.').next().unwrap_or(n))
+            .collect();
+        match fields::X_M.find(&candidates) {
+            Some((last, scale)) => {
+                let full = if array.is_empty() { last.to_string() } else { format!("{array}.{last}") };
+                if self.names.contains(&full.as_str()) { self.f64s(&full, scale) } else { Ok(vec![None; self.df.height()]) }
+            }
+            None => Ok(vec![None; self.df.height()]),
+        }
+    }
+}

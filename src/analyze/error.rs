@@ -1,0 +1,132 @@
+//! What can go wrong while analyzing logs. Every message names the file (or
+//! the option) and says what was found and what was expected.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+/// An error of `railvti analyze`.
+#[derive(Debug, Error)]
+pub enum AnalyzeError {
+    /// A path given on the command line does not exist or cannot be listed.
+    #[error("{path}: {message}")]
+    Path {
+        /// The path.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// No `*.mcap` file was found under the given paths.
+    #[error("no .mcap file found in {0}")]
+    NoFiles(String),
+    /// The file does not start with the MCAP magic.
+    #[error("{path}: not an MCAP file ({reason})")]
+    NotMcap {
+        /// The file.
+        path: PathBuf,
+        /// What was found instead.
+        reason: String,
+    },
+    /// The file cannot be read at all.
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The file holds no `railvti.scenario` metadata record.
+    #[error("{path}: no `{record}` metadata record: not a railvti log, or the run was killed before it was written")]
+    MissingScenario {
+        /// The file.
+        path: PathBuf,
+        /// The record name looked for.
+        record: String,
+    },
+    /// A peak that was asked for needs a channel the file does not have.
+    #[error("{path}: `{peak}` needs channel `{channel}`, which the file does not have (channels: {present})")]
+    MissingChannel {
+        /// The file.
+        path: PathBuf,
+        /// The requested peak (column) name.
+        peak: String,
+        /// The channel it needs.
+        channel: String,
+        /// The channels the file has.
+        present: String,
+    },
+    /// A message of a `json` channel is not valid JSON.
+    #[error("{path}: message {index} on `{topic}` is not valid JSON: {reason}")]
+    BadMessage {
+        /// The file.
+        path: PathBuf,
+        /// The channel topic.
+        topic: String,
+        /// The message's position in the channel (0-based).
+        index: usize,
+        /// The parser's message.
+        reason: String,
+    },
+    /// A column named on the command line does not exist.
+    #[error("{option}: no column `{name}` in the {table} table{hint}")]
+    UnknownColumn {
+        /// The option that named it (`--fit`, `--by`).
+        option: String,
+        /// The name given.
+        name: String,
+        /// The table searched.
+        table: String,
+        /// Close matches, formatted (may be empty).
+        hint: String,
+    },
+    /// A command-line value is malformed.
+    #[error("{option}: {message}")]
+    Usage {
+        /// The option.
+        option: String,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+    /// polars refused an operation (a bug or an unexpected column type).
+    #[error("{context}: {source}")]
+    Polars {
+        /// What was being done.
+        context: String,
+        /// polars' error.
+        source: polars::error::PolarsError,
+    },
+    /// Writing an output file failed.
+    #[error("cannot write {path}: {message}")]
+    Write {
+        /// The output file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+impl AnalyzeError {
+    /// Whether the error is the user's input (exit code 2) rather than a failure
+    /// of the machine (exit code 1).
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, AnalyzeError::Polars { .. } | AnalyzeError::Write { .. })
+    }
+
+    /// Whether the error concerns one input file, so `--keep-going` may skip it.
+    pub fn is_per_file(&self) -> bool {
+        matches!(
+            self,
+            AnalyzeError::NotMcap { .. }
+                | AnalyzeError::Io { .. }
+                | AnalyzeError::MissingScenario { .. }
+                | AnalyzeError::MissingChannel { .. }
+                | AnalyzeError::BadMessage { .. }
+        )
+    }
+}
+
+/// Wraps a polars error with what was being done.
+pub(crate) fn polars_err(context: impl Into<String>) -> impl FnOnce(polars::error::PolarsError) -> AnalyzeError {
+    let context = context.into();
+    move |source| AnalyzeError::Polars { context, source }
+}

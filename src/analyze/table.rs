@@ -1,0 +1,254 @@
+//! A row-wise builder of a polars [`DataFrame`] whose columns are discovered
+//! as rows arrive: a row may lack columns (they become null) or bring new
+//! ones (earlier rows get null). Each column keeps the narrowest type that
+//! holds all its values: bool, i64, f64 (an integer column widens when a
+//! float arrives), list of f64, and text for anything mixed.
+
+use std::collections::HashMap;
+
+use polars::prelude::*;
+
+use super::error::{AnalyzeError, polars_err};
+
+/// One value of a row.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Cell {
+    /// Missing.
+    Null,
+    /// A boolean.
+    Bool(bool),
+    /// An integer.
+    Int(i64),
+    /// A number.
+    Float(f64),
+    /// Text.
+    Str(String),
+    /// A list of numbers (`x_m[]`).
+    List(Vec<f64>),
+}
+
+impl Cell {
+    /// The value as a number, if it is one.
+    pub fn as_f64(&self) -> Option<f64> {
+        match self {
+            Cell::Int(i) => Some(*i as f64),
+            Cell::Float(f) => Some(*f),
+            _ => None,
+        }
+    }
+
+    /// The value as text (how a mixed column shows it).
+    pub fn to_text(&self) -> Option<String> {
+        match self {
+            Cell::Null => None,
+            Cell::Bool(b) => Some(b.to_string()),
+            Cell::Int(i) => Some(i.to_string()),
+            Cell::Float(f) => Some(f.to_string()),
+            Cell::Str(s) => Some(s.clone()),
+            Cell::List(l) => Some(format!("{l:?}")),
+        }
+    }
+
+    /// Reads a polars value back into a cell (lists of numbers are kept, other
+    /// nested values become text).
+    pub fn from_any(v: &AnyValue<'_>) -> Cell {
+        match v {
+            AnyValue::Null => Cell::Null,
+            AnyValue::Boolean(b) => Cell::Bool(*b),
+            AnyValue::String(s) => Cell::Str(s.to_string()),
+            AnyValue::StringOwned(s) => Cell::Str(s.to_string()),
+            AnyValue::Float64(f) => Cell::Float(*f),
+            AnyValue::Float32(f) => Cell::Float(*f as f64),
+            AnyValue::Int64(i) => Cell::Int(*i),
+            AnyValue::Int32(i) => Cell::Int(*i as i64),
+            AnyValue::UInt32(i) => Cell::Int(*i as i64),
+            AnyValue::UInt64(i) => Cell::Int(*i as i64),
+            AnyValue::List(s) => match s.cast(&DataType::Float64) {
+                Ok(s) => Cell::List(s.f64().map(|c| c.iter().map(|v| v.unwrap_or(f64::NAN)).collect()).unwrap_or_default()),
+                Err(_) => Cell::Str(format!("{s:?}")),
+            },
+            other => Cell::Str(format!("{other}")),
+        }
+    }
+}
+
+/// The storage of one column.
+#[derive(Debug)]
+enum Values {
+    /// Only nulls so far (the count).
+    Null(usize),
+    Bool(Vec<Option<bool>>),
+    Int(Vec<Option<i64>>),
+    Float(Vec<Option<f64>>),
+    Str(Vec<Option<String>>),
+    List(Vec<Option<Vec<f64>>>),
+}
+
+impl Values {
+    fn len(&self) -> usize {
+        match self {
+            Values::Null(n) => *n,
+            Values::Bool(v) => v.len(),
+            Values::Int(v) => v.len(),
+            Values::Float(v) => v.len(),
+            Values::Str(v) => v.len(),
+            Values::List(v) => v.len(),
+        }
+    }
+
+    fn push_null(&mut self) {
+        match self {
+            Values::Null(n) => *n += 1,
+            Values::Bool(v) => v.push(None),
+            Values::Int(v) => v.push(None),
+            Values::Float(v) => v.push(None),
+            Values::Str(v) => v.push(None),
+            Values::List(v) => v.push(None),
+        }
+    }
+
+    /// Turns the column into text (the type of a mixed column).
+    fn to_text(&mut self) {
+        let texts: Vec<Option<String>> = match std::mem::replace(self, Values::Null(0)) {
+            Values::Null(n) => vec![None; n],
+            Values::Bool(v) => v.into_iter().map(|x| x.map(|b| b.to_string())).collect(),
+            Values::Int(v) => v.into_iter().map(|x| x.map(|i| i.to_string())).collect(),
+            Values::Float(v) => v.into_iter().map(|x| x.map(|f| f.to_string())).collect(),
+            Values::Str(v) => v,
+            Values::List(v) => v.into_iter().map(|x| x.map(|l| format!("{l:?}"))).collect(),
+        };
+        *self = Values::Str(texts);
+    }
+
+    fn push(&mut self, cell: Cell) {
+        match (&mut *self, cell) {
+            (_, Cell::Null) => self.push_null(),
+            (Values::Null(n), cell) => {
+                let n = *n;
+                *self = match cell {
+                    Cell::Bool(b) => Values::Bool(with_last(n, b)),
+                    Cell::Int(i) => Values::Int(with_last(n, i)),
+                    Cell::Float(f) => Values::Float(with_last(n, f)),
+                    Cell::Str(s) => Values::Str(with_last(n, s)),
+                    Cell::List(l) => Values::List(with_last(n, l)),
+                    Cell::Null => unreachable!("handled above"),
+                };
+            }
+            (Values::Bool(v), Cell::Bool(b)) => v.push(Some(b)),
+            (Values::Int(v), Cell::Int(i)) => v.push(Some(i)),
+            (Values::Float(v), Cell::Float(f)) => v.push(Some(f)),
+            (Values::Float(v), Cell::Int(i)) => v.push(Some(i as f64)),
+            (Values::Int(v), Cell::Float(f)) => {
+                let mut widened: Vec<Option<f64>> = v.iter().map(|x| x.map(|i| i as f64)).collect();
+                widened.push(Some(f));
+                *self = Values::Float(widened);
+            }
+            (Values::Str(v), cell) => v.push(cell.to_text()),
+            (Values::List(v), Cell::List(l)) => v.push(Some(l)),
+            (_, cell) => {
+                self.to_text();
+                if let Values::Str(v) = self {
+                    v.push(cell.to_text());
+                }
+            }
+        }
+    }
+
+    fn into_column(self, name: &str) -> PolarsResult<Column> {
+        let name = PlSmallStr::from(name);
+        Ok(match self {
+            Values::Null(n) => Column::full_null(name, n, &DataType::Null),
+            Values::Bool(v) => Column::new(name, v),
+            Values::Int(v) => Column::new(name, v),
+            Values::Float(v) => Column::new(name, v),
+            Values::Str(v) => Column::new(name, v),
+            Values::List(v) => {
+                let values: usize = v.iter().map(|l| l.as_ref().map_or(0, Vec::len)).sum();
+                let mut b = ListPrimitiveChunkedBuilder::<Float64Type>::new(name, v.len(), values, DataType::Float64);
+                for l in &v {
+                    match l {
+                        Some(l) => b.append_slice(l),
+                        None => b.append_null(),
+                    }
+                }
+                b.finish().into_series().into_column()
+            }
+        })
+    }
+}
+
+fn with_last<T: Clone>(nulls: usize, value: T) -> Vec<Option<T>> {
+    let mut v = vec![None; nulls];
+    v.push(Some(value));
+    v
+}
+
+/// Builds a [`DataFrame`] row by row.
+#[derive(Debug, Default)]
+pub struct TableBuilder {
+    names: Vec<String>,
+    index: HashMap<String, usize>,
+    columns: Vec<Values>,
+    rows: usize,
+}
+
+impl TableBuilder {
+    /// An empty table.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Rows so far.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Sets `name` in the row being built (call [`TableBuilder::end_row`] after
+    /// the row's cells). A name set twice in one row keeps the first value.
+    pub fn set(&mut self, name: &str, cell: Cell) {
+        let i = match self.index.get(name) {
+            Some(&i) => i,
+            None => {
+                self.names.push(name.to_string());
+                self.columns.push(Values::Null(self.rows));
+                self.index.insert(name.to_string(), self.columns.len() - 1);
+                self.columns.len() - 1
+            }
+        };
+        let col = &mut self.columns[i];
+        if col.len() == self.rows {
+            col.push(cell);
+        }
+    }
+
+    /// Closes the row: columns it did not set get null.
+    pub fn end_row(&mut self) {
+        self.rows += 1;
+        for c in &mut self.columns {
+            if c.len() < self.rows {
+                c.push_null();
+            }
+        }
+    }
+
+    /// Adds a whole row.
+    pub fn push_row<'a>(&mut self, cells: impl IntoIterator<Item = (&'a str, Cell)>) {
+        for (name, cell) in cells {
+            self.set(name, cell);
+        }
+        self.end_row();
+    }
+
+    /// The finished frame, columns in order of first appearance.
+    pub fn finish(self, what: &str) -> Result<DataFrame, AnalyzeError> {
+        let rows = self.rows;
+        let columns = self
+            .names
+            .iter()
+            .zip(self.columns)
+            .map(|(n, v)| v.into_column(n))
+            .collect::<PolarsResult<Vec<_>>>()
+            .map_err(polars_err(format!("building the {what} table")))?;
+        DataFrame::new(rows, columns).map_err(polars_err(format!("building the {what} table")))
+    }
+}
