@@ -44,7 +44,7 @@ pub enum AnalyzeError {
         record: String,
     },
     /// A peak that was asked for needs a channel the file does not have.
-    #[error("{path}: `{peak}` needs channel `{channel}`, which the file does not have (channels: {present})")]
+    #[error("{path}: `{peak}` needs channel `{channel}`, which has no messages in the file (channels with messages: {present})")]
     MissingChannel {
         /// The file.
         path: PathBuf,

@@ -82,14 +82,16 @@ pub struct RunLog {
 }
 
 impl RunLog {
-    /// The channel's table, if the file has it.
+    /// The channel's table, if the file has messages on it (a channel declared
+    /// without messages counts as missing).
     pub fn frame(&self, topic: &str) -> Option<&DataFrame> {
-        self.channels.get(topic).map(|c| &c.frame)
+        self.channels.get(topic).filter(|c| c.messages > 0).map(|c| &c.frame)
     }
 
-    /// All topics of the file, decoded or not, comma-separated (for messages).
+    /// The topics of the file that have messages, decoded or not, comma-separated (for messages).
     pub fn topics(&self) -> String {
-        let all: BTreeSet<&str> = self.channels.keys().chain(self.skipped.keys()).map(String::as_str).collect();
+        let decoded = self.channels.iter().filter(|(_, c)| c.messages > 0).map(|(t, _)| t);
+        let all: BTreeSet<&str> = decoded.chain(self.skipped.keys()).map(String::as_str).collect();
         if all.is_empty() { "none".into() } else { all.into_iter().collect::<Vec<_>>().join(", ") }
     }
 }

@@ -13,6 +13,7 @@ use plotters::prelude::*;
 
 use super::error::AnalyzeError;
 use super::fit::{FitModel, FitResult};
+use super::report::significant;
 
 /// DejaVu Sans 2.37 (Bitstream Vera licence, see `font/LICENSE`).
 static FONT: &[u8] = include_bytes!("font/DejaVuSans.ttf");
@@ -56,8 +57,13 @@ fn drawable(model: FitModel, points: &[(f64, f64)]) -> Vec<(f64, f64)> {
 
 fn padded(lo: f64, hi: f64, log: bool) -> Range<f64> {
     if log {
-        let (lo, hi) = if lo == hi { (lo / 2.0, hi * 2.0) } else { (lo, hi) };
-        lo / 1.15..hi * 1.15
+        let (lo, hi) = if lo == hi { (lo / 2.0, hi * 2.0) } else { (lo / 1.1, hi * 1.1) };
+        // plotters labels a log axis from its first power of ten on: extend the
+        // axis down to the power of ten below when that one is far above.
+        let decade = 10f64.powf(lo.log10().ceil());
+        // (a hair below it: plotters rounds log10(0.01) = -1.99.. up to -1).
+        let lo = if decade / lo > 3.2 { decade / 10.0 * 0.999 } else { lo };
+        lo..hi
     } else {
         let span = if hi > lo { hi - lo } else { lo.abs().max(1.0) };
         lo - 0.06 * span..hi + 0.06 * span
@@ -83,9 +89,9 @@ pub fn plot_fit(fit: &FitResult, dir: &Path) -> Result<Vec<PathBuf>, AnalyzeErro
         FitModel::Linear => (false, false),
     };
     let (xr, yr) = (padded(x0, x1, log_x), padded(y0, y1, log_y));
-    let base = dir.join(format!("{}_vs_{}", stem(&fit.spec.y), stem(&fit.spec.x)));
-    let png = base.with_extension("png");
-    let svg = base.with_extension("svg");
+    let base = format!("{}_vs_{}", stem(&fit.spec.y), stem(&fit.spec.x));
+    let png = dir.join(format!("{base}.png"));
+    let svg = dir.join(format!("{base}.svg"));
     let size = (960, 640);
     for path in [&png, &svg] {
         let err = |message: String| AnalyzeError::Write { path: path.clone(), message };
@@ -139,18 +145,24 @@ where
         .y_label_area_size(70)
         .build_cartesian_2d(xs, ys)
         .map_err(e)?;
+    let label = |v: &f64| significant(*v, 3);
     chart
         .configure_mesh()
         .x_desc(fit.spec.x.as_str())
         .y_desc(fit.spec.y.as_str())
-        .label_style(("sans-serif", 14))
+        .x_labels(12)
+        .y_labels(12)
+        .x_label_formatter(&label)
+        .y_label_formatter(&label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 16))
         .draw()
         .map_err(e)?;
     for (i, g) in fit.groups.iter().enumerate() {
         let colour = COLOURS[i % COLOURS.len()];
         let points = drawable(fit.model, &g.points);
         let label = match &g.outcome {
-            Ok(f) => format!("{}: a = {:.4e}, b = {:.4}, R² = {:.4}, n = {}", g.label, f.a, f.b, f.r2, f.n),
+            Ok(f) => format!("{}: a = {}, b = {}, R² = {:.4}, n = {}", g.label, significant(f.a, 4), significant(f.b, 4), f.r2, f.n),
             Err(why) => format!("{}: no fit ({why})", g.label),
         };
         chart
@@ -173,7 +185,7 @@ where
         .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .label_font(("sans-serif", 13))
+        .label_font(("sans-serif", 15))
         .draw()
         .map_err(e)?;
     Ok(())

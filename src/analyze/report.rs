@@ -24,8 +24,14 @@ const MAIN_PEAKS: &[&str] = &[
 /// Fit columns shown on stdout.
 const FIT_COLUMNS: &[&str] = &["y", "x", "model", "group", "n", "a", "b", "r2", "se_b", "x_min", "x_max", "status"];
 
-/// Formats a number readably: 5 significant digits, scientific when very large or small.
+/// Formats a number readably: 5 significant digits without trailing zeros,
+/// scientific when very large or small.
 pub fn number(v: f64) -> String {
+    significant(v, 5)
+}
+
+/// `v` with `digits` significant digits, trailing zeros dropped.
+pub fn significant(v: f64, digits: i32) -> String {
     if v == 0.0 {
         return "0".into();
     }
@@ -34,10 +40,15 @@ pub fn number(v: f64) -> String {
     }
     let mag = v.abs().log10().floor() as i32;
     if !(-3..6).contains(&mag) {
-        format!("{v:.4e}")
+        let s = format!("{v:.p$e}", p = (digits - 1).max(0) as usize);
+        match s.split_once('e') {
+            Some((m, e)) if m.contains('.') => format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.')),
+            _ => s,
+        }
     } else {
-        let decimals = (4 - mag).max(0) as usize;
-        format!("{v:.decimals$}")
+        let decimals = (digits - 1 - mag).max(0) as usize;
+        let s = format!("{v:.decimals$}");
+        if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
     }
 }
 
@@ -155,7 +166,10 @@ mod tests {
     fn numbers_are_readable() {
         assert_eq!(number(1.23456789), "1.2346");
         assert_eq!(number(123.456), "123.46");
-        assert_eq!(number(0.000012), "1.2000e-5");
+        assert_eq!(number(10.0), "10");
+        assert_eq!(number(0.005), "0.005");
+        assert_eq!(number(0.000012), "1.2e-5");
+        assert_eq!(number(-1.0e7), "-1e7");
         assert_eq!(number(0.0), "0");
     }
 
