@@ -24,7 +24,11 @@ fn logs() -> (Vec<PathBuf>, u64) {
                 let path = dir.join(format!("run-{i:03}.mcap"));
                 if !path.exists() {
                     let m = 10.0 * 1.03_f64.powi(i);
-                    let run = FixtureRun { modulus_mpa: m, peak_w_mm: 10.0 * m.powf(-0.6), ..FixtureRun::paper_baseline_size() };
+                    let run = FixtureRun {
+                        modulus_mpa: m,
+                        peak_w_mm: 10.0 * m.powf(-0.6),
+                        ..FixtureRun::paper_baseline_size()
+                    };
                     std::fs::write(&path, run.write()).expect("write a bench log");
                 }
             }
@@ -32,13 +36,18 @@ fn logs() -> (Vec<PathBuf>, u64) {
         }
     };
     let files = analyze::discover(&[dir]).expect("bench logs");
-    let bytes = files.iter().map(|f| std::fs::metadata(f).map_or(0, |m| m.len())).sum();
+    let bytes = files
+        .iter()
+        .map(|f| std::fs::metadata(f).map_or(0, |m| m.len()))
+        .sum();
     (files, bytes)
 }
 
 fn bench(c: &mut Criterion) {
     let (files, bytes) = logs();
-    let spec: FitSpec = "max_rail_deflection_mm:track.support.modulus_mpa".parse().expect("spec");
+    let spec: FitSpec = "max_rail_deflection_mm:track.support.modulus_mpa"
+        .parse()
+        .expect("spec");
     let run = |files: &[PathBuf]| {
         let b = analyze::analyze_files(files, &BatchOptions::default(), false).expect("analyze");
         let t = analyze::join_runs_peaks(&b.runs, &b.peaks).expect("join");
@@ -47,9 +56,13 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("analyze");
     g.sample_size(10);
     g.throughput(Throughput::Bytes(bytes));
-    g.bench_function(format!("{} files, bytes", files.len()), |b| b.iter(|| run(&files)));
+    g.bench_function(format!("{} files, bytes", files.len()), |b| {
+        b.iter(|| run(&files))
+    });
     g.throughput(Throughput::Elements(files.len() as u64));
-    g.bench_function(format!("{} files, files", files.len()), |b| b.iter(|| run(&files)));
+    g.bench_function(format!("{} files, files", files.len()), |b| {
+        b.iter(|| run(&files))
+    });
     g.finish();
 }
 

@@ -92,19 +92,35 @@ pub fn analyze_file(path: &Path, options: &BatchOptions) -> Result<FileResult, A
         }
     }
     let p = peaks(&log)?;
-    Ok(FileResult { path: log.path.clone(), bytes: log.bytes, run, peaks: p.cells, notes: p.notes, damage: log.damage })
+    Ok(FileResult {
+        path: log.path.clone(),
+        bytes: log.bytes,
+        run,
+        peaks: p.cells,
+        notes: p.notes,
+        damage: log.damage,
+    })
 }
 
 /// Analyzes `files`. With `keep_going`, a file that fails is recorded in
 /// [`Batch::failed`]; without, the first failure (in file order) is returned.
-pub fn analyze_files(files: &[PathBuf], options: &BatchOptions, keep_going: bool) -> Result<Batch, AnalyzeError> {
+pub fn analyze_files(
+    files: &[PathBuf],
+    options: &BatchOptions,
+    keep_going: bool,
+) -> Result<Batch, AnalyzeError> {
     let started = Instant::now();
-    let work = || -> Vec<Result<FileResult, AnalyzeError>> { files.par_iter().map(|p| analyze_file(p, options)).collect() };
+    let work = || -> Vec<Result<FileResult, AnalyzeError>> {
+        files.par_iter().map(|p| analyze_file(p, options)).collect()
+    };
     let results = if options.threads > 0 {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(options.threads)
             .build()
-            .map_err(|e| AnalyzeError::Usage { option: "--jobs".into(), message: e.to_string() })?;
+            .map_err(|e| AnalyzeError::Usage {
+                option: "--jobs".into(),
+                message: e.to_string(),
+            })?;
         pool.install(work)
     } else {
         work()

@@ -21,7 +21,11 @@ pub struct Channel<'a> {
 impl<'a> Channel<'a> {
     /// Wraps a table.
     pub fn new(df: &'a DataFrame, topic: &'a str) -> Self {
-        let names = df.get_column_names().into_iter().map(|s| s.as_str()).collect();
+        let names = df
+            .get_column_names()
+            .into_iter()
+            .map(|s| s.as_str())
+            .collect();
         Self { df, topic, names }
     }
 
@@ -41,21 +45,41 @@ impl<'a> Channel<'a> {
 
     /// A numeric (or boolean) column as scaled f64, nulls as `None`.
     pub fn f64s(&self, name: &str, scale: f64) -> Result<Vec<Option<f64>>, AnalyzeError> {
-        let s = self.df.column(name).map_err(self.err(name))?.as_materialized_series();
+        let s = self
+            .df
+            .column(name)
+            .map_err(self.err(name))?
+            .as_materialized_series();
         let s = s.cast(&DataType::Float64).map_err(self.err(name))?;
-        Ok(s.f64().map_err(self.err(name))?.iter().map(|v| v.map(|v| v * scale)).collect())
+        Ok(s.f64()
+            .map_err(self.err(name))?
+            .iter()
+            .map(|v| v.map(|v| v * scale))
+            .collect())
     }
 
     /// A column as text, nulls as `None`.
     pub fn texts(&self, name: &str) -> Result<Vec<Option<String>>, AnalyzeError> {
-        let s = self.df.column(name).map_err(self.err(name))?.as_materialized_series();
+        let s = self
+            .df
+            .column(name)
+            .map_err(self.err(name))?
+            .as_materialized_series();
         let s = s.cast(&DataType::String).map_err(self.err(name))?;
-        Ok(s.str().map_err(self.err(name))?.iter().map(|v| v.map(str::to_string)).collect())
+        Ok(s.str()
+            .map_err(self.err(name))?
+            .iter()
+            .map(|v| v.map(str::to_string))
+            .collect())
     }
 
     /// A boolean column (numbers: non-zero is true), nulls as `None`.
     pub fn bools(&self, name: &str) -> Result<Vec<Option<bool>>, AnalyzeError> {
-        let s = self.df.column(name).map_err(self.err(name))?.as_materialized_series();
+        let s = self
+            .df
+            .column(name)
+            .map_err(self.err(name))?
+            .as_materialized_series();
         let s = s.cast(&DataType::Boolean).map_err(self.err(name))?;
         Ok(s.bool().map_err(self.err(name))?.iter().collect())
     }
@@ -69,8 +93,17 @@ impl<'a> Channel<'a> {
             out.push(match s {
                 None => None,
                 Some(s) => {
-                    let s = s.as_ref().cast(&DataType::Float64).map_err(self.err(name))?;
-                    Some(s.f64().map_err(self.err(name))?.iter().map(|v| v.map_or(f64::NAN, |v| v * scale)).collect())
+                    let s = s
+                        .as_ref()
+                        .cast(&DataType::Float64)
+                        .map_err(self.err(name))?;
+                    Some(
+                        s.f64()
+                            .map_err(self.err(name))?
+                            .iter()
+                            .map(|v| v.map_or(f64::NAN, |v| v * scale))
+                            .collect(),
+                    )
                 }
             });
         }
@@ -79,12 +112,16 @@ impl<'a> Channel<'a> {
 
     /// Whether the column is a list.
     pub fn is_list(&self, name: &str) -> bool {
-        self.df.column(name).is_ok_and(|c| matches!(c.dtype(), DataType::List(_)))
+        self.df
+            .column(name)
+            .is_ok_and(|c| matches!(c.dtype(), DataType::List(_)))
     }
 
     /// Whether the column is numeric.
     pub fn is_numeric(&self, name: &str) -> bool {
-        self.df.column(name).is_ok_and(|c| c.dtype().is_primitive_numeric())
+        self.df
+            .column(name)
+            .is_ok_and(|c| c.dtype().is_primitive_numeric())
     }
 
     /// The simulated time of each row, s: the `t_s` field, else the log time.
@@ -96,7 +133,11 @@ impl<'a> Channel<'a> {
         if !self.names.contains(&name) {
             return Ok(vec![f64::NAN; self.df.height()]);
         }
-        Ok(self.f64s(name, scale)?.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+        Ok(self
+            .f64s(name, scale)?
+            .into_iter()
+            .map(|v| v.unwrap_or(f64::NAN))
+            .collect())
     }
 
     /// The array (dotted prefix) a column belongs to: `wheels` for
@@ -105,7 +146,11 @@ impl<'a> Channel<'a> {
         let mut best = String::new();
         let mut prefix = String::new();
         for part in column.split('.') {
-            if !prefix.is_empty() && self.names.contains(&format!("{prefix}.{INDEX_SUFFIX}").as_str()) {
+            if !prefix.is_empty()
+                && self
+                    .names
+                    .contains(&format!("{prefix}.{INDEX_SUFFIX}").as_str())
+            {
                 best = prefix.clone();
             }
             if !prefix.is_empty() {
@@ -129,7 +174,11 @@ impl<'a> Channel<'a> {
             let name = format!("{array}.{candidate}");
             if self.names.contains(&name.as_str()) {
                 let names = self.texts(&name)?;
-                return Ok(names.into_iter().zip(idx).map(|(n, i)| i.map(|i| n.unwrap_or(i))).collect());
+                return Ok(names
+                    .into_iter()
+                    .zip(idx)
+                    .map(|(n, i)| i.map(|i| n.unwrap_or(i)))
+                    .collect());
             }
         }
         Ok(idx)
@@ -147,8 +196,16 @@ impl<'a> Channel<'a> {
             .collect();
         match fields::X_M.find(&candidates) {
             Some((last, scale)) => {
-                let full = if array.is_empty() { last.to_string() } else { format!("{array}.{last}") };
-                if self.names.contains(&full.as_str()) { self.f64s(&full, scale) } else { Ok(vec![None; self.df.height()]) }
+                let full = if array.is_empty() {
+                    last.to_string()
+                } else {
+                    format!("{array}.{last}")
+                };
+                if self.names.contains(&full.as_str()) {
+                    self.f64s(&full, scale)
+                } else {
+                    Ok(vec![None; self.df.height()])
+                }
             }
             None => Ok(vec![None; self.df.height()]),
         }

@@ -36,7 +36,9 @@ pub enum AnalyzeError {
         source: std::io::Error,
     },
     /// The file holds no `railvti.scenario` metadata record.
-    #[error("{path}: no `{record}` metadata record: not a railvti log, or the run was killed before it was written")]
+    #[error(
+        "{path}: no `{record}` metadata record: not a railvti log, or the run was killed before it was written"
+    )]
     MissingScenario {
         /// The file.
         path: PathBuf,
@@ -44,7 +46,9 @@ pub enum AnalyzeError {
         record: String,
     },
     /// A peak that was asked for needs a channel the file does not have.
-    #[error("{path}: `{peak}` needs channel `{channel}`, which has no messages in the file (channels with messages: {present})")]
+    #[error(
+        "{path}: `{peak}` needs channel `{channel}`, which has no messages in the file (channels with messages: {present})"
+    )]
     MissingChannel {
         /// The file.
         path: PathBuf,
@@ -109,7 +113,10 @@ impl AnalyzeError {
     /// Whether the error is the user's input (exit code 2) rather than a failure
     /// of the machine (exit code 1).
     pub fn is_bad_input(&self) -> bool {
-        !matches!(self, AnalyzeError::Polars { .. } | AnalyzeError::Write { .. })
+        !matches!(
+            self,
+            AnalyzeError::Polars { .. } | AnalyzeError::Write { .. }
+        )
     }
 
     /// Whether the error concerns one input file, so `--keep-going` may skip it.
@@ -126,7 +133,9 @@ impl AnalyzeError {
 }
 
 /// Wraps a polars error with what was being done.
-pub(crate) fn polars_err(context: impl Into<String>) -> impl FnOnce(polars::error::PolarsError) -> AnalyzeError {
+pub(crate) fn polars_err(
+    context: impl Into<String>,
+) -> impl FnOnce(polars::error::PolarsError) -> AnalyzeError {
     let context = context.into();
     move |source| AnalyzeError::Polars { context, source }
 }

@@ -40,17 +40,25 @@ impl Format {
 }
 
 fn write_err(path: &Path) -> impl Fn(String) -> AnalyzeError + '_ {
-    move |message| AnalyzeError::Write { path: path.to_path_buf(), message }
+    move |message| AnalyzeError::Write {
+        path: path.to_path_buf(),
+        message,
+    }
 }
 
 /// A copy whose all-null columns are text (CSV and Parquet want a real type).
 fn writable(df: &DataFrame) -> Result<DataFrame, AnalyzeError> {
     let mut out = df.clone();
     for name in df.get_column_names_owned() {
-        let c = df.column(&name).map_err(super::error::polars_err("preparing a table for writing"))?;
+        let c = df
+            .column(&name)
+            .map_err(super::error::polars_err("preparing a table for writing"))?;
         if c.dtype() == &DataType::Null {
-            let cast = c.cast(&DataType::String).map_err(super::error::polars_err("preparing a table for writing"))?;
-            out.with_column(cast).map_err(super::error::polars_err("preparing a table for writing"))?;
+            let cast = c
+                .cast(&DataType::String)
+                .map_err(super::error::polars_err("preparing a table for writing"))?;
+            out.with_column(cast)
+                .map_err(super::error::polars_err("preparing a table for writing"))?;
         }
     }
     Ok(out)
@@ -63,16 +71,24 @@ pub fn write_table(df: &DataFrame, path: &Path, format: Format) -> Result<(), An
     let file = File::create(path).map_err(|e| err(e.to_string()))?;
     let mut w = BufWriter::new(file);
     match format {
-        Format::Csv => CsvWriter::new(&mut w).finish(&mut df).map_err(|e| err(e.to_string()))?,
+        Format::Csv => CsvWriter::new(&mut w)
+            .finish(&mut df)
+            .map_err(|e| err(e.to_string()))?,
         Format::Parquet => {
-            ParquetWriter::new(&mut w).finish(&mut df).map_err(|e| err(e.to_string()))?;
+            ParquetWriter::new(&mut w)
+                .finish(&mut df)
+                .map_err(|e| err(e.to_string()))?;
         }
         Format::Json => {
             let rows = to_json_rows(&df);
             serde_json::to_writer_pretty(&mut w, &rows).map_err(|e| err(e.to_string()))?;
             w.write_all(b"\n").map_err(|e| err(e.to_string()))?;
         }
-        Format::Table => return Err(err("the table format prints to stdout; choose csv, json or parquet".into())),
+        Format::Table => {
+            return Err(err(
+                "the table format prints to stdout; choose csv, json or parquet".into(),
+            ));
+        }
     }
     w.flush().map_err(|e| err(e.to_string()))
 }
@@ -99,17 +115,31 @@ fn any_to_json(v: &AnyValue<'_>) -> serde_json::Value {
         super::table::Cell::Null => Value::Null,
         super::table::Cell::Bool(b) => Value::Bool(b),
         super::table::Cell::Int(i) => Value::from(i),
-        super::table::Cell::Float(f) => serde_json::Number::from_f64(f).map_or(Value::Null, Value::Number),
-        super::table::Cell::Str(s) => Value::String(s),
-        super::table::Cell::List(l) => {
-            Value::Array(l.into_iter().map(|f| serde_json::Number::from_f64(f).map_or(Value::Null, Value::Number)).collect())
+        super::table::Cell::Float(f) => {
+            serde_json::Number::from_f64(f).map_or(Value::Null, Value::Number)
         }
+        super::table::Cell::Str(s) => Value::String(s),
+        super::table::Cell::List(l) => Value::Array(
+            l.into_iter()
+                .map(|f| serde_json::Number::from_f64(f).map_or(Value::Null, Value::Number))
+                .collect(),
+        ),
     }
 }
 
 /// The file name of a channel's table: `/contact/wheel_rail` -> `contact_wheel_rail`.
 pub fn channel_file_stem(topic: &str) -> String {
-    let s: String = topic.trim_start_matches('/').chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect();
+    let s: String = topic
+        .trim_start_matches('/')
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
     if s.is_empty() { "channel".into() } else { s }
 }
 
@@ -144,8 +174,13 @@ pub fn export_log(log: &Path, out: &Path) -> Result<Exported, AnalyzeError> {
         files.push((path, 1));
     }
     let path = out.join("metadata.json");
-    let text = serde_json::to_string_pretty(&run.metadata).map_err(|e| write_err(&path)(e.to_string()))?;
+    let text =
+        serde_json::to_string_pretty(&run.metadata).map_err(|e| write_err(&path)(e.to_string()))?;
     std::fs::write(&path, text + "\n").map_err(|e| write_err(&path)(e.to_string()))?;
     files.push((path, run.metadata.len()));
-    Ok(Exported { files, damage: run.damage, skipped: run.skipped.into_iter().collect() })
+    Ok(Exported {
+        files,
+        damage: run.damage,
+        skipped: run.skipped.into_iter().collect(),
+    })
 }

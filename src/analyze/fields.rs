@@ -39,7 +39,12 @@ pub mod contact {
     /// Topic.
     pub const TOPIC: &str = "/contact/wheel_rail";
     /// Contact force, kN.
-    pub const FORCE_KN: Field = Field(&[("force_n", 1e-3), ("contact_force_n", 1e-3), ("force_kn", 1.0), ("contact_force_kn", 1.0)]);
+    pub const FORCE_KN: Field = Field(&[
+        ("force_n", 1e-3),
+        ("contact_force_n", 1e-3),
+        ("force_kn", 1.0),
+        ("contact_force_kn", 1.0),
+    ]);
     /// Rail deflection under the wheel, mm (positive downward).
     pub const RAIL_W_MM: Field = Field(&[
         ("rail_w_m", 1e3),
@@ -126,7 +131,10 @@ impl Field {
 
 /// Whether `column` is `name` or ends with `.name`.
 pub fn ends_with_part(column: &str, name: &str) -> bool {
-    column == name || column.strip_suffix(name).is_some_and(|head| head.ends_with('.'))
+    column == name
+        || column
+            .strip_suffix(name)
+            .is_some_and(|head| head.ends_with('.'))
 }
 
 /// The peak's unit for a raw field: `_n` becomes kN (`_n_per_m` kN/m), `_m`
@@ -150,8 +158,17 @@ mod tests {
 
     #[test]
     fn fields_are_found_by_last_part() {
-        let cols = ["log_time_ns", "t_s", "wheels.index", "wheels.force_n", "wheels.x_m"];
-        assert_eq!(contact::FORCE_KN.find(&cols), Some(("wheels.force_n", 1e-3)));
+        let cols = [
+            "log_time_ns",
+            "t_s",
+            "wheels.index",
+            "wheels.force_n",
+            "wheels.x_m",
+        ];
+        assert_eq!(
+            contact::FORCE_KN.find(&cols),
+            Some(("wheels.force_n", 1e-3))
+        );
         assert_eq!(TIME.find(&cols), Some(("t_s", 1.0)));
         assert_eq!(contact::RAIL_W_MM.find(&cols), None);
         assert!(!ends_with_part("wheels.xforce_n", "force_n"));
@@ -159,9 +176,18 @@ mod tests {
 
     #[test]
     fn units_are_converted_for_display() {
-        assert_eq!(display_unit("probes.pad_force_n"), ("pad_force_kn".into(), 1e-3));
+        assert_eq!(
+            display_unit("probes.pad_force_n"),
+            ("pad_force_kn".into(), 1e-3)
+        );
         assert_eq!(display_unit("w_m"), ("w_mm".into(), 1e3));
-        assert_eq!(display_unit("acceleration_m_per_s2"), ("acceleration_m_per_s2".into(), 1.0));
-        assert_eq!(display_unit("foundation_pressure_n_per_m"), ("foundation_pressure_kn_per_m".into(), 1e-3));
+        assert_eq!(
+            display_unit("acceleration_m_per_s2"),
+            ("acceleration_m_per_s2".into(), 1.0)
+        );
+        assert_eq!(
+            display_unit("foundation_pressure_n_per_m"),
+            ("foundation_pressure_kn_per_m".into(), 1e-3)
+        );
     }
 }

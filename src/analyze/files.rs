@@ -11,7 +11,10 @@ use super::error::AnalyzeError;
 pub fn discover(paths: &[PathBuf]) -> Result<Vec<PathBuf>, AnalyzeError> {
     let mut out = Vec::new();
     for p in paths {
-        let meta = std::fs::metadata(p).map_err(|e| AnalyzeError::Path { path: p.clone(), message: e.to_string() })?;
+        let meta = std::fs::metadata(p).map_err(|e| AnalyzeError::Path {
+            path: p.clone(),
+            message: e.to_string(),
+        })?;
         if meta.is_dir() {
             let mut found = Vec::new();
             walk(p, &mut found)?;
@@ -31,14 +34,26 @@ pub fn discover(paths: &[PathBuf]) -> Result<Vec<PathBuf>, AnalyzeError> {
 }
 
 fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), AnalyzeError> {
-    let entries = std::fs::read_dir(dir).map_err(|e| AnalyzeError::Path { path: dir.to_path_buf(), message: e.to_string() })?;
+    let entries = std::fs::read_dir(dir).map_err(|e| AnalyzeError::Path {
+        path: dir.to_path_buf(),
+        message: e.to_string(),
+    })?;
     for entry in entries {
-        let entry = entry.map_err(|e| AnalyzeError::Path { path: dir.to_path_buf(), message: e.to_string() })?;
+        let entry = entry.map_err(|e| AnalyzeError::Path {
+            path: dir.to_path_buf(),
+            message: e.to_string(),
+        })?;
         let path = entry.path();
-        let kind = entry.file_type().map_err(|e| AnalyzeError::Path { path: path.clone(), message: e.to_string() })?;
+        let kind = entry.file_type().map_err(|e| AnalyzeError::Path {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
         if kind.is_dir() {
             walk(&path, out)?;
-        } else if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap")) {
+        } else if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
+        {
             out.push(path);
         }
     }

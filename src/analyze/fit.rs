@@ -82,7 +82,10 @@ impl FromStr for FitSpec {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s.split_once(':') {
-            Some((y, x)) if !y.trim().is_empty() && !x.trim().is_empty() => Ok(FitSpec { y: y.trim().into(), x: x.trim().into() }),
+            Some((y, x)) if !y.trim().is_empty() && !x.trim().is_empty() => Ok(FitSpec {
+                y: y.trim().into(),
+                x: x.trim().into(),
+            }),
             _ => Err(format!("expected Y:X (two column names), got `{s}`")),
         }
     }
@@ -140,7 +143,10 @@ impl fmt::Display for Unfit {
         match self {
             Unfit::TooFewPoints { usable } => write!(f, "fewer than 2 usable points ({usable})"),
             Unfit::NonPositive { count, of } => {
-                write!(f, "non-positive values: {count} of {of} points have X or Y <= 0, which the log of this model cannot take")
+                write!(
+                    f,
+                    "non-positive values: {count} of {of} points have X or Y <= 0, which the log of this model cannot take"
+                )
             }
             Unfit::NoSpread { x } => write!(f, "every point has X = {x}: no slope to fit"),
         }
@@ -150,10 +156,17 @@ impl fmt::Display for Unfit {
 /// Least squares of `model` through the points (non-finite points are not
 /// usable and are skipped; values a log cannot take make the group unfit).
 pub fn least_squares(model: FitModel, points: &[(f64, f64)]) -> Result<Fit, Unfit> {
-    let usable: Vec<(f64, f64)> = points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite()).collect();
+    let usable: Vec<(f64, f64)> = points
+        .iter()
+        .copied()
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .collect();
     let bad = usable.iter().filter(|(x, y)| !model.admits(*x, *y)).count();
     if bad > 0 {
-        return Err(Unfit::NonPositive { count: bad, of: usable.len() });
+        return Err(Unfit::NonPositive {
+            count: bad,
+            of: usable.len(),
+        });
     }
     let n = usable.len();
     if n < 2 {
@@ -182,14 +195,26 @@ pub fn least_squares(model: FitModel, points: &[(f64, f64)]) -> Result<Fit, Unfi
     }
     let b = sxy / sxx;
     let c = mv - b * mu;
-    let sse: f64 = u.iter().zip(&v).map(|(ui, vi)| (vi - c - b * ui).powi(2)).sum();
+    let sse: f64 = u
+        .iter()
+        .zip(&v)
+        .map(|(ui, vi)| (vi - c - b * ui).powi(2))
+        .sum();
     let r2 = if syy > 0.0 { 1.0 - sse / syy } else { 1.0 };
     let se_b = (n > 2).then(|| (sse / (nf - 2.0) / sxx).sqrt());
     let a = match model {
         FitModel::Linear => c,
         FitModel::Power | FitModel::Exp => c.exp(),
     };
-    Ok(Fit { a, b, r2, n, se_b, x_min, x_max })
+    Ok(Fit {
+        a,
+        b,
+        r2,
+        n,
+        se_b,
+        x_min,
+        x_max,
+    })
 }
 
 /// The fit of one group of runs.
@@ -224,38 +249,73 @@ pub fn join_runs_peaks(runs: &DataFrame, peaks: &DataFrame) -> Result<DataFrame,
     if peaks.width() == 0 {
         return Ok(runs.clone());
     }
-    runs.left_join(peaks, [FILE_COLUMN], [FILE_COLUMN]).map_err(polars_err("joining runs and peaks"))
+    runs.left_join(peaks, [FILE_COLUMN], [FILE_COLUMN])
+        .map_err(polars_err("joining runs and peaks"))
 }
 
 fn check_column(table: &DataFrame, option: &str, name: &str) -> Result<(), AnalyzeError> {
     if table.column(name).is_ok() {
         return Ok(());
     }
-    let names: Vec<String> = table.get_column_names().iter().map(|s| s.to_string()).collect();
+    let names: Vec<String> = table
+        .get_column_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     let last = name.rsplit('.').next().unwrap_or(name);
-    let close: Vec<&String> = names.iter().filter(|n| n.contains(last) || name.contains(n.as_str())).take(6).collect();
+    let close: Vec<&String> = names
+        .iter()
+        .filter(|n| n.contains(last) || name.contains(n.as_str()))
+        .take(6)
+        .collect();
     let hint = if close.is_empty() {
         String::new()
     } else {
-        format!("; did you mean {}?", close.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", "))
+        format!(
+            "; did you mean {}?",
+            close
+                .iter()
+                .map(|s| format!("`{s}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
     };
-    Err(AnalyzeError::UnknownColumn { option: option.into(), name: name.into(), table: "runs + peaks".into(), hint })
+    Err(AnalyzeError::UnknownColumn {
+        option: option.into(),
+        name: name.into(),
+        table: "runs + peaks".into(),
+        hint,
+    })
 }
 
 fn numbers(df: &DataFrame, option: &str, name: &str) -> Result<Vec<f64>, AnalyzeError> {
-    let c = df.column(name).map_err(polars_err(format!("reading `{name}`")))?;
+    let c = df
+        .column(name)
+        .map_err(polars_err(format!("reading `{name}`")))?;
     if !(c.dtype().is_primitive_numeric() || c.dtype() == &DataType::Null) {
         return Err(AnalyzeError::Usage {
             option: option.into(),
             message: format!("column `{name}` holds {}, not numbers", c.dtype()),
         });
     }
-    let s = c.as_materialized_series().cast(&DataType::Float64).map_err(polars_err(format!("reading `{name}`")))?;
-    Ok(s.f64().map_err(polars_err(format!("reading `{name}`")))?.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+    let s = c
+        .as_materialized_series()
+        .cast(&DataType::Float64)
+        .map_err(polars_err(format!("reading `{name}`")))?;
+    Ok(s.f64()
+        .map_err(polars_err(format!("reading `{name}`")))?
+        .iter()
+        .map(|v| v.unwrap_or(f64::NAN))
+        .collect())
 }
 
 /// Fits `spec` per group of `by` columns of `table` (the joined runs and peaks).
-pub fn fit_groups(table: &DataFrame, spec: &FitSpec, by: &[String], model: FitModel) -> Result<FitResult, AnalyzeError> {
+pub fn fit_groups(
+    table: &DataFrame,
+    spec: &FitSpec,
+    by: &[String],
+    model: FitModel,
+) -> Result<FitResult, AnalyzeError> {
     check_column(table, "--fit", &spec.y)?;
     check_column(table, "--fit", &spec.x)?;
     for b in by {
@@ -264,27 +324,50 @@ pub fn fit_groups(table: &DataFrame, spec: &FitSpec, by: &[String], model: FitMo
     let parts = if by.is_empty() || table.height() == 0 {
         vec![table.clone()]
     } else {
-        table.partition_by_stable(by.iter().map(String::as_str), true).map_err(polars_err("grouping runs by --by"))?
+        table
+            .partition_by_stable(by.iter().map(String::as_str), true)
+            .map_err(polars_err("grouping runs by --by"))?
     };
     let mut groups = Vec::with_capacity(parts.len());
     for part in parts {
         let xs = numbers(&part, "--fit", &spec.x)?;
         let ys = numbers(&part, "--fit", &spec.y)?;
-        let points: Vec<(f64, f64)> = xs.into_iter().zip(ys).filter(|(x, y)| x.is_finite() && y.is_finite()).collect();
+        let points: Vec<(f64, f64)> = xs
+            .into_iter()
+            .zip(ys)
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect();
         let mut key = Vec::new();
         for b in by {
-            let v = part.column(b).map_err(polars_err("reading a --by column"))?.get(0).map_err(polars_err("reading a --by column"))?;
+            let v = part
+                .column(b)
+                .map_err(polars_err("reading a --by column"))?
+                .get(0)
+                .map_err(polars_err("reading a --by column"))?;
             key.push((b.clone(), Cell::from_any(&v)));
         }
         let label = if key.is_empty() {
             "all".to_string()
         } else {
-            key.iter().map(|(k, v)| format!("{k}={}", v.to_text().unwrap_or_else(|| "null".into()))).collect::<Vec<_>>().join(", ")
+            key.iter()
+                .map(|(k, v)| format!("{k}={}", v.to_text().unwrap_or_else(|| "null".into())))
+                .collect::<Vec<_>>()
+                .join(", ")
         };
         let outcome = least_squares(model, &points);
-        groups.push(GroupFit { key, label, points, rows: part.height(), outcome });
+        groups.push(GroupFit {
+            key,
+            label,
+            points,
+            rows: part.height(),
+            outcome,
+        });
     }
-    Ok(FitResult { spec: spec.clone(), model, groups })
+    Ok(FitResult {
+        spec: spec.clone(),
+        model,
+        groups,
+    })
 }
 
 /// The `fits` table: one row per fit and group.
@@ -309,10 +392,13 @@ pub fn fits_table(results: &[FitResult]) -> Result<DataFrame, AnalyzeError> {
             t.set("se_b", num(f.and_then(|f| f.se_b)));
             t.set("x_min", num(f.map(|f| f.x_min)));
             t.set("x_max", num(f.map(|f| f.x_max)));
-            t.set("status", Cell::Str(match &g.outcome {
-                Ok(_) => "ok".into(),
-                Err(u) => u.to_string(),
-            }));
+            t.set(
+                "status",
+                Cell::Str(match &g.outcome {
+                    Ok(_) => "ok".into(),
+                    Err(u) => u.to_string(),
+                }),
+            );
             t.end_row();
         }
     }
@@ -327,23 +413,38 @@ mod tests {
     fn exact_linear_and_exp_laws_are_recovered() {
         let pts: Vec<(f64, f64)> = (0..6).map(|i| (i as f64, 2.0 - 0.5 * i as f64)).collect();
         let f = least_squares(FitModel::Linear, &pts).unwrap();
-        assert!((f.a - 2.0).abs() < 1e-12 && (f.b + 0.5).abs() < 1e-12 && (f.r2 - 1.0).abs() < 1e-12);
-        let pts: Vec<(f64, f64)> = (0..6).map(|i| (i as f64, 3.0 * (0.2 * i as f64).exp())).collect();
+        assert!(
+            (f.a - 2.0).abs() < 1e-12 && (f.b + 0.5).abs() < 1e-12 && (f.r2 - 1.0).abs() < 1e-12
+        );
+        let pts: Vec<(f64, f64)> = (0..6)
+            .map(|i| (i as f64, 3.0 * (0.2 * i as f64).exp()))
+            .collect();
         let f = least_squares(FitModel::Exp, &pts).unwrap();
         assert!((f.a - 3.0).abs() < 1e-12 && (f.b - 0.2).abs() < 1e-12);
     }
 
     #[test]
     fn unfit_groups_say_why() {
-        assert_eq!(least_squares(FitModel::Power, &[(1.0, 2.0)]), Err(Unfit::TooFewPoints { usable: 1 }));
-        assert_eq!(least_squares(FitModel::Power, &[(1.0, 2.0), (0.0, 1.0), (2.0, -1.0)]), Err(Unfit::NonPositive { count: 2, of: 3 }));
-        assert_eq!(least_squares(FitModel::Linear, &[(1.0, 2.0), (1.0, 3.0)]), Err(Unfit::NoSpread { x: 1.0 }));
+        assert_eq!(
+            least_squares(FitModel::Power, &[(1.0, 2.0)]),
+            Err(Unfit::TooFewPoints { usable: 1 })
+        );
+        assert_eq!(
+            least_squares(FitModel::Power, &[(1.0, 2.0), (0.0, 1.0), (2.0, -1.0)]),
+            Err(Unfit::NonPositive { count: 2, of: 3 })
+        );
+        assert_eq!(
+            least_squares(FitModel::Linear, &[(1.0, 2.0), (1.0, 3.0)]),
+            Err(Unfit::NoSpread { x: 1.0 })
+        );
         assert!(least_squares(FitModel::Linear, &[(0.0, -2.0), (1.0, -3.0)]).is_ok());
     }
 
     #[test]
     fn fit_spec_parses() {
-        let s: FitSpec = "max_rail_deflection_mm:track.support.modulus_mpa".parse().unwrap();
+        let s: FitSpec = "max_rail_deflection_mm:track.support.modulus_mpa"
+            .parse()
+            .unwrap();
         assert_eq!(s.y, "max_rail_deflection_mm");
         assert_eq!(s.x, "track.support.modulus_mpa");
         assert!("nocolon".parse::<FitSpec>().is_err());

@@ -22,7 +22,10 @@ pub const INDEX_SUFFIX: &str = "index";
 /// Appends the rows of `message` to `table`; `fixed` cells (the log time) go
 /// on every row first. Returns the number of rows added.
 pub fn push_message(table: &mut TableBuilder, message: &Value, fixed: &[(&str, Cell)]) -> usize {
-    let mut row: Vec<(String, Cell)> = fixed.iter().map(|(n, c)| (n.to_string(), c.clone())).collect();
+    let mut row: Vec<(String, Cell)> = fixed
+        .iter()
+        .map(|(n, c)| (n.to_string(), c.clone()))
+        .collect();
     let mut added = 0;
     emit(message, "", &mut row, &mut |r| {
         table.push_row(r.iter().map(|(n, c)| (n.as_str(), c.clone())));
@@ -32,7 +35,12 @@ pub fn push_message(table: &mut TableBuilder, message: &Value, fixed: &[(&str, C
 }
 
 /// Emits the rows of `value` under `prefix`, each extending `row`.
-fn emit(value: &Value, prefix: &str, row: &mut Vec<(String, Cell)>, out: &mut dyn FnMut(&[(String, Cell)])) {
+fn emit(
+    value: &Value,
+    prefix: &str,
+    row: &mut Vec<(String, Cell)>,
+    out: &mut dyn FnMut(&[(String, Cell)]),
+) {
     let base = row.len();
     let mut arrays: Vec<(String, &Vec<Value>)> = Vec::new();
     collect(value, prefix, row, &mut arrays);
@@ -54,7 +62,12 @@ fn emit(value: &Value, prefix: &str, row: &mut Vec<(String, Cell)>, out: &mut dy
 
 /// Collects the scalar fields of `value` into `row` and its non-empty arrays
 /// of objects into `arrays`.
-fn collect<'v>(value: &'v Value, prefix: &str, row: &mut Vec<(String, Cell)>, arrays: &mut Vec<(String, &'v Vec<Value>)>) {
+fn collect<'v>(
+    value: &'v Value,
+    prefix: &str,
+    row: &mut Vec<(String, Cell)>,
+    arrays: &mut Vec<(String, &'v Vec<Value>)>,
+) {
     match value {
         Value::Object(map) => {
             for (k, v) in map {
@@ -67,7 +80,10 @@ fn collect<'v>(value: &'v Value, prefix: &str, row: &mut Vec<(String, Cell)>, ar
             } else if items.iter().all(Value::is_object) {
                 arrays.push((prefix.to_string(), items));
             } else if items.iter().all(|v| v.is_number() || v.is_null()) {
-                let list = items.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect();
+                let list = items
+                    .iter()
+                    .map(|v| v.as_f64().unwrap_or(f64::NAN))
+                    .collect();
                 row.push((prefix.to_string(), Cell::List(list)));
             } else {
                 row.push((prefix.to_string(), Cell::Str(value.to_string())));
@@ -92,7 +108,11 @@ fn scalar_cell(v: &Value) -> Cell {
 }
 
 fn join(prefix: &str, name: &str) -> String {
-    if prefix.is_empty() { name.to_string() } else { format!("{prefix}.{name}") }
+    if prefix.is_empty() {
+        name.to_string()
+    } else {
+        format!("{prefix}.{name}")
+    }
 }
 
 #[cfg(test)]
@@ -101,7 +121,11 @@ mod tests {
 
     fn rows(json: &str) -> polars::prelude::DataFrame {
         let mut t = TableBuilder::new();
-        push_message(&mut t, &serde_json::from_str(json).unwrap(), &[("log_time_ns", Cell::Int(7))]);
+        push_message(
+            &mut t,
+            &serde_json::from_str(json).unwrap(),
+            &[("log_time_ns", Cell::Int(7))],
+        );
         t.finish("test").unwrap()
     }
 
@@ -109,13 +133,28 @@ mod tests {
     fn nested_objects_become_dotted_columns() {
         let df = rows(r#"{"t_s": 0.5, "carbody": {"bounce_m": 0.001, "ok": true}, "tag": "a"}"#);
         assert_eq!(df.height(), 1);
-        let names: Vec<String> = df.get_column_names().iter().map(|s| s.to_string()).collect();
-        assert_eq!(names, ["log_time_ns", "carbody.bounce_m", "carbody.ok", "t_s", "tag"]);
+        let names: Vec<String> = df
+            .get_column_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "log_time_ns",
+                "carbody.bounce_m",
+                "carbody.ok",
+                "t_s",
+                "tag"
+            ]
+        );
     }
 
     #[test]
     fn one_row_per_array_element_with_index() {
-        let df = rows(r#"{"t_s": 1, "wheels": [{"name": "w1", "force_n": 1.5}, {"name": "w2", "force_n": 2}]}"#);
+        let df = rows(
+            r#"{"t_s": 1, "wheels": [{"name": "w1", "force_n": 1.5}, {"name": "w2", "force_n": 2}]}"#,
+        );
         assert_eq!(df.height(), 2);
         let f = df.column("wheels.force_n").unwrap().f64().unwrap();
         assert_eq!(f.get(1), Some(2.0));
@@ -137,7 +176,13 @@ mod tests {
     fn number_arrays_become_lists() {
         let df = rows(r#"{"x_m": [0, 0.5, 1], "w_m": [0.001, 0.002, null]}"#);
         assert_eq!(df.height(), 1);
-        let w = df.column("w_m").unwrap().list().unwrap().get_as_series(0).unwrap();
+        let w = df
+            .column("w_m")
+            .unwrap()
+            .list()
+            .unwrap()
+            .get_as_series(0)
+            .unwrap();
         assert_eq!(w.len(), 3);
         assert!(w.f64().unwrap().get(2).unwrap().is_nan());
     }

@@ -85,14 +85,28 @@ impl RunLog {
     /// The channel's table, if the file has messages on it (a channel declared
     /// without messages counts as missing).
     pub fn frame(&self, topic: &str) -> Option<&DataFrame> {
-        self.channels.get(topic).filter(|c| c.messages > 0).map(|c| &c.frame)
+        self.channels
+            .get(topic)
+            .filter(|c| c.messages > 0)
+            .map(|c| &c.frame)
     }
 
     /// The topics of the file that have messages, decoded or not, comma-separated (for messages).
     pub fn topics(&self) -> String {
-        let decoded = self.channels.iter().filter(|(_, c)| c.messages > 0).map(|(t, _)| t);
-        let all: BTreeSet<&str> = decoded.chain(self.skipped.keys()).map(String::as_str).collect();
-        if all.is_empty() { "none".into() } else { all.into_iter().collect::<Vec<_>>().join(", ") }
+        let decoded = self
+            .channels
+            .iter()
+            .filter(|(_, c)| c.messages > 0)
+            .map(|(t, _)| t);
+        let all: BTreeSet<&str> = decoded
+            .chain(self.skipped.keys())
+            .map(String::as_str)
+            .collect();
+        if all.is_empty() {
+            "none".into()
+        } else {
+            all.into_iter().collect::<Vec<_>>().join(", ")
+        }
     }
 }
 
@@ -111,11 +125,16 @@ struct Building {
 /// Reads `path`. Errors: the file cannot be opened, does not start like an
 /// MCAP file, or holds a message that is not valid JSON on a decoded channel.
 pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeError> {
-    let io_err = |source| AnalyzeError::Io { path: path.to_path_buf(), source };
+    let io_err = |source| AnalyzeError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let file = File::open(path).map_err(io_err)?;
     let bytes = file.metadata().map_err(io_err)?.len();
     let mut source = BufReader::with_capacity(1 << 18, file);
-    let mut reader = LinearReader::new_with_options(LinearReaderOptions::default().with_prevalidate_chunk_crcs(true));
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default().with_prevalidate_chunk_crcs(true),
+    );
 
     let mut schemas: HashMap<u16, (String, String)> = HashMap::new();
     let mut channels: HashMap<u16, ChannelInfo> = HashMap::new();
@@ -131,9 +150,15 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
             Ok(e) => e,
             Err(e) => {
                 if !seen_record {
-                    return Err(AnalyzeError::NotMcap { path: path.to_path_buf(), reason: describe_start_error(&e) });
+                    return Err(AnalyzeError::NotMcap {
+                        path: path.to_path_buf(),
+                        reason: describe_start_error(&e),
+                    });
                 }
-                damage = Some(Damage { reason: e.to_string(), recovered_messages: messages });
+                damage = Some(Damage {
+                    reason: e.to_string(),
+                    recovered_messages: messages,
+                });
                 break;
             }
         };
@@ -146,10 +171,16 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
                 let record = match mcap::parse_record(opcode, data) {
                     Ok(r) => r,
                     Err(e) if !seen_record => {
-                        return Err(AnalyzeError::NotMcap { path: path.to_path_buf(), reason: e.to_string() });
+                        return Err(AnalyzeError::NotMcap {
+                            path: path.to_path_buf(),
+                            reason: e.to_string(),
+                        });
                     }
                     Err(e) => {
-                        damage = Some(Damage { reason: format!("bad record: {e}"), recovered_messages: messages });
+                        damage = Some(Damage {
+                            reason: format!("bad record: {e}"),
+                            recovered_messages: messages,
+                        });
                         break;
                     }
                 };
@@ -159,15 +190,28 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
                         schemas.insert(header.id, (header.name, header.encoding));
                     }
                     Record::Channel(c) => {
-                        let schema = schemas.get(&c.schema_id).map(|s| s.0.clone()).unwrap_or_default();
+                        let schema = schemas
+                            .get(&c.schema_id)
+                            .map(|s| s.0.clone())
+                            .unwrap_or_default();
                         let decode = c.message_encoding == "json" && filter.wants(&c.topic);
-                        channels.insert(c.id, ChannelInfo { topic: c.topic, schema, decode });
+                        channels.insert(
+                            c.id,
+                            ChannelInfo {
+                                topic: c.topic,
+                                schema,
+                                decode,
+                            },
+                        );
                     }
                     Record::Message { header, data } => {
                         messages += 1;
                         let Some(info) = channels.get(&header.channel_id) else {
                             damage = Some(Damage {
-                                reason: format!("message on unknown channel id {}", header.channel_id),
+                                reason: format!(
+                                    "message on unknown channel id {}",
+                                    header.channel_id
+                                ),
                                 recovered_messages: messages - 1,
                             });
                             break;
@@ -176,17 +220,22 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
                             *skipped.entry(info.topic.clone()).or_default() += 1;
                             continue;
                         }
-                        let b = building.entry(info.topic.clone()).or_insert_with(|| Building {
-                            schema: info.schema.clone(),
-                            messages: 0,
-                            table: TableBuilder::new(),
-                        });
-                        let value: serde_json::Value = serde_json::from_slice(&data).map_err(|e| AnalyzeError::BadMessage {
-                            path: path.to_path_buf(),
-                            topic: info.topic.clone(),
-                            index: b.messages,
-                            reason: e.to_string(),
-                        })?;
+                        let b = building
+                            .entry(info.topic.clone())
+                            .or_insert_with(|| Building {
+                                schema: info.schema.clone(),
+                                messages: 0,
+                                table: TableBuilder::new(),
+                            });
+                        let value: serde_json::Value =
+                            serde_json::from_slice(&data).map_err(|e| {
+                                AnalyzeError::BadMessage {
+                                    path: path.to_path_buf(),
+                                    topic: info.topic.clone(),
+                                    index: b.messages,
+                                    reason: e.to_string(),
+                                }
+                            })?;
                         b.messages += 1;
                         let fixed = [(LOG_TIME_COLUMN, Cell::Int(header.log_time as i64))];
                         push_message(&mut b.table, &value, &fixed);
@@ -201,23 +250,47 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
         }
     }
     if !seen_record && damage.is_none() {
-        return Err(AnalyzeError::NotMcap { path: path.to_path_buf(), reason: "no MCAP record in the file".into() });
+        return Err(AnalyzeError::NotMcap {
+            path: path.to_path_buf(),
+            reason: "no MCAP record in the file".into(),
+        });
     }
     let mut tables = BTreeMap::new();
     for (topic, b) in building {
-        let frame = b.table.finish(&format!("{} channel `{topic}`", path.display()))?;
-        tables.insert(topic, ChannelTable { schema: b.schema, messages: b.messages, frame });
+        let frame = b
+            .table
+            .finish(&format!("{} channel `{topic}`", path.display()))?;
+        tables.insert(
+            topic,
+            ChannelTable {
+                schema: b.schema,
+                messages: b.messages,
+                frame,
+            },
+        );
     }
     // Channels declared without messages are still "present" (empty tables).
     for info in channels.values() {
         if info.decode && !tables.contains_key(&info.topic) {
             tables.insert(
                 info.topic.clone(),
-                ChannelTable { schema: info.schema.clone(), messages: 0, frame: DataFrame::empty() },
+                ChannelTable {
+                    schema: info.schema.clone(),
+                    messages: 0,
+                    frame: DataFrame::empty(),
+                },
             );
         }
     }
-    Ok(RunLog { path: path.to_path_buf(), bytes, metadata, channels: tables, skipped, messages, damage })
+    Ok(RunLog {
+        path: path.to_path_buf(),
+        bytes,
+        metadata,
+        channels: tables,
+        skipped,
+        messages,
+        damage,
+    })
 }
 
 fn read_retrying(source: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {

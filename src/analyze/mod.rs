@@ -38,7 +38,10 @@ pub use batch::{Batch, BatchOptions, FileResult, analyze_file, analyze_files};
 pub use error::AnalyzeError;
 pub use export::{Format, export_log, write_table};
 pub use files::discover;
-pub use fit::{Fit, FitModel, FitResult, FitSpec, Unfit, fit_groups, fits_table, join_runs_peaks, least_squares};
+pub use fit::{
+    Fit, FitModel, FitResult, FitSpec, Unfit, fit_groups, fits_table, join_runs_peaks,
+    least_squares,
+};
 pub use load::{ChannelFilter, Damage, RunLog, read_log};
 pub use peaks::{PeakRow, peaks};
 pub use plot::plot_fit;

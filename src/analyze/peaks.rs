@@ -51,15 +51,24 @@ impl PeakRow {
         let Some(at) = at else { return };
         self.put(name, Cell::Float(at.value));
         self.put(format!("{name}.t_s"), Cell::Float(at.t_s));
-        self.put(format!("{name}.x_m"), at.x_m.map_or(Cell::Null, Cell::Float));
+        self.put(
+            format!("{name}.x_m"),
+            at.x_m.map_or(Cell::Null, Cell::Float),
+        );
         if let Some(label) = label {
-            self.put(format!("{name}.{label}"), at.element.clone().map_or(Cell::Null, Cell::Str));
+            self.put(
+                format!("{name}.{label}"),
+                at.element.clone().map_or(Cell::Null, Cell::Str),
+            );
         }
     }
 
     /// The value of a column in this row, if it is a number.
     pub fn get(&self, name: &str) -> Option<f64> {
-        self.cells.iter().find(|(n, _)| n == name).and_then(|(_, c)| c.as_f64())
+        self.cells
+            .iter()
+            .find(|(n, _)| n == name)
+            .and_then(|(_, c)| c.as_f64())
     }
 }
 
@@ -84,7 +93,12 @@ impl Extremes {
         if !value.is_finite() {
             return;
         }
-        let at = || At { value, t_s, x_m, element: Some(element.to_string()) };
+        let at = || At {
+            value,
+            t_s,
+            x_m,
+            element: Some(element.to_string()),
+        };
         if self.max.as_ref().is_none_or(|m| value > m.value) {
             self.max = Some(at());
         }
@@ -96,7 +110,11 @@ impl Extremes {
     /// The value of largest magnitude, signed.
     fn peak(&self) -> Option<At> {
         match (&self.max, &self.min) {
-            (Some(max), Some(min)) => Some(if min.value.abs() > max.value.abs() { min.clone() } else { max.clone() }),
+            (Some(max), Some(min)) => Some(if min.value.abs() > max.value.abs() {
+                min.clone()
+            } else {
+                max.clone()
+            }),
             _ => None,
         }
     }
@@ -119,7 +137,11 @@ struct PerElement<T> {
 
 impl<T: Default> PerElement<T> {
     fn new() -> Self {
-        Self { order: Vec::new(), index: HashMap::new(), values: Vec::new() }
+        Self {
+            order: Vec::new(),
+            index: HashMap::new(),
+            values: Vec::new(),
+        }
     }
 
     fn get(&mut self, element: &str) -> &mut T {
@@ -128,7 +150,8 @@ impl<T: Default> PerElement<T> {
             None => {
                 self.order.push(element.to_string());
                 self.values.push(T::default());
-                self.index.insert(element.to_string(), self.values.len() - 1);
+                self.index
+                    .insert(element.to_string(), self.values.len() - 1);
                 self.values.len() - 1
             }
         };
@@ -168,7 +191,12 @@ impl Losses {
             let d = end_s - start;
             self.total_s += d;
             if self.longest.as_ref().is_none_or(|l| d > l.value) {
-                self.longest = Some(At { value: d, t_s: start, x_m: x, element: Some(wheel.to_string()) });
+                self.longest = Some(At {
+                    value: d,
+                    t_s: start,
+                    x_m: x,
+                    element: Some(wheel.to_string()),
+                });
             }
         }
     }
@@ -197,17 +225,30 @@ struct ContactFacts {
 }
 
 fn missing(row: &mut PeakRow, topic: &str, what: &str) {
-    row.notes.push(format!("no channel `{topic}`: {what} left empty"));
+    row.notes
+        .push(format!("no channel `{topic}`: {what} left empty"));
 }
 
-fn contact_peaks(log: &RunLog, row: &mut PeakRow, envelope: &mut Extremes) -> Result<Option<ContactFacts>, AnalyzeError> {
+fn contact_peaks(
+    log: &RunLog,
+    row: &mut PeakRow,
+    envelope: &mut Extremes,
+) -> Result<Option<ContactFacts>, AnalyzeError> {
     let Some(df) = log.frame(contact::TOPIC) else {
-        missing(row, contact::TOPIC, "contact forces, dynamic factor and contact loss");
+        missing(
+            row,
+            contact::TOPIC,
+            "contact forces, dynamic factor and contact loss",
+        );
         return Ok(None);
     };
     let ch = Channel::new(df, contact::TOPIC);
     let Some((force_col, scale)) = ch.find(&contact::FORCE_KN) else {
-        row.notes.push(format!("channel `{}` has no contact force field (looked for {:?})", contact::TOPIC, contact::FORCE_KN.0));
+        row.notes.push(format!(
+            "channel `{}` has no contact force field (looked for {:?})",
+            contact::TOPIC,
+            contact::FORCE_KN.0
+        ));
         return Ok(None);
     };
     let times = ch.times()?;
@@ -219,17 +260,33 @@ fn contact_peaks(log: &RunLog, row: &mut PeakRow, envelope: &mut Extremes) -> Re
         Some((c, s)) => Some(ch.f64s(c, s)?),
         None => None,
     };
-    let in_contact = match contact::IN_CONTACT.iter().map(|n| if array.is_empty() { n.to_string() } else { format!("{array}.{n}") }).find(|n| ch.names().contains(&n.as_str())) {
+    let in_contact = match contact::IN_CONTACT
+        .iter()
+        .map(|n| {
+            if array.is_empty() {
+                n.to_string()
+            } else {
+                format!("{array}.{n}")
+            }
+        })
+        .find(|n| ch.names().contains(&n.as_str()))
+    {
         Some(c) => Some(ch.bools(&c)?),
         None => None,
     };
 
     let mut overall = Extremes::default();
     let mut per_wheel: PerElement<(Extremes, Extremes, Losses)> = PerElement::new();
-    let t0 = times.iter().copied().filter(|t| t.is_finite()).fold(f64::INFINITY, f64::min);
+    let t0 = times
+        .iter()
+        .copied()
+        .filter(|t| t.is_finite())
+        .fold(f64::INFINITY, f64::min);
     let mut first_max = None::<f64>;
     for i in 0..df.height() {
-        let (Some(wheel), Some(f)) = (&elements[i], forces[i]) else { continue };
+        let (Some(wheel), Some(f)) = (&elements[i], forces[i]) else {
+            continue;
+        };
         let (t, x) = (times[i], xs[i]);
         overall.offer(f, t, x, wheel);
         let (fw, ww, losses) = per_wheel.get(wheel);
@@ -254,11 +311,20 @@ fn contact_peaks(log: &RunLog, row: &mut PeakRow, envelope: &mut Extremes) -> Re
         row.put_extreme(&format!("{p}.min_contact_force_kn"), &f.min, None);
         row.put_extreme(&format!("{p}.max_rail_deflection_mm"), &w.max, None);
         if in_contact.is_some() {
-            let mut l = Losses { count: losses.count, total_s: losses.total_s, longest: losses.longest.clone(), started: losses.started, last_t_s: losses.last_t_s };
+            let mut l = Losses {
+                count: losses.count,
+                total_s: losses.total_s,
+                longest: losses.longest.clone(),
+                started: losses.started,
+                last_t_s: losses.last_t_s,
+            };
             let end = l.last_t_s;
             l.close(end, wheel);
             row.put(format!("{p}.contact_loss_count"), Cell::Int(l.count as i64));
-            row.put(format!("{p}.contact_loss_duration_s"), Cell::Float(l.total_s));
+            row.put(
+                format!("{p}.contact_loss_duration_s"),
+                Cell::Float(l.total_s),
+            );
             count += l.count;
             total += l.total_s;
             if let Some(lw) = &l.longest
@@ -276,19 +342,37 @@ fn contact_peaks(log: &RunLog, row: &mut PeakRow, envelope: &mut Extremes) -> Re
             None => row.put("contact_loss_longest_s", Cell::Float(0.0)),
         }
     } else {
-        row.notes.push(format!("channel `{}` has no in-contact field: contact loss left empty", contact::TOPIC));
+        row.notes.push(format!(
+            "channel `{}` has no in-contact field: contact loss left empty",
+            contact::TOPIC
+        ));
     }
-    Ok(Some(ContactFacts { max_force_kn: overall.max.map(|a| a.value), first_max_force_kn: first_max }))
+    Ok(Some(ContactFacts {
+        max_force_kn: overall.max.map(|a| a.value),
+        first_max_force_kn: first_max,
+    }))
 }
 
-fn deflection_envelope(log: &RunLog, row: &mut PeakRow, envelope: &mut Extremes) -> Result<(), AnalyzeError> {
+fn deflection_envelope(
+    log: &RunLog,
+    row: &mut PeakRow,
+    envelope: &mut Extremes,
+) -> Result<(), AnalyzeError> {
     let Some(df) = log.frame(deflection::TOPIC) else {
-        missing(row, deflection::TOPIC, "the rail deflection envelope between the wheels");
+        missing(
+            row,
+            deflection::TOPIC,
+            "the rail deflection envelope between the wheels",
+        );
         return Ok(());
     };
     let ch = Channel::new(df, deflection::TOPIC);
     let Some((w_col, scale)) = ch.find(&deflection::W_MM).filter(|(c, _)| ch.is_list(c)) else {
-        row.notes.push(format!("channel `{}` has no deflection array (looked for {:?})", deflection::TOPIC, deflection::W_MM.0));
+        row.notes.push(format!(
+            "channel `{}` has no deflection array (looked for {:?})",
+            deflection::TOPIC,
+            deflection::W_MM.0
+        ));
         return Ok(());
     };
     let times = ch.times()?;
@@ -310,7 +394,11 @@ fn deflection_envelope(log: &RunLog, row: &mut PeakRow, envelope: &mut Extremes)
 /// A metadata value as a number, from the summary, else the run record.
 fn metadata_number(log: &RunLog, key: &str) -> Option<(f64, &'static str)> {
     for record in [fields::SUMMARY_RECORD, fields::RUN_RECORD] {
-        if let Some(v) = log.metadata.get(record).and_then(|m| m.get(key)).and_then(|v| v.trim().parse::<f64>().ok())
+        if let Some(v) = log
+            .metadata
+            .get(record)
+            .and_then(|m| m.get(key))
+            .and_then(|v| v.trim().parse::<f64>().ok())
             && v.is_finite()
         {
             return Some((v, record));
@@ -319,17 +407,43 @@ fn metadata_number(log: &RunLog, key: &str) -> Option<(f64, &'static str)> {
     None
 }
 
-fn loads(log: &RunLog, row: &mut PeakRow, contact: Option<ContactFacts>, max_deflection_mm: Option<f64>) {
+fn loads(
+    log: &RunLog,
+    row: &mut PeakRow,
+    contact: Option<ContactFacts>,
+    max_deflection_mm: Option<f64>,
+) {
     let scenario = log.metadata.get(fields::SCENARIO_RECORD);
-    let scenario_number = |k: &str| scenario.and_then(|s| s.get(k)).and_then(|v| v.trim().parse::<f64>().ok());
-    let wheel_load = metadata_number(log, fields::STATIC_WHEEL_LOAD_KN)
-        .or_else(|| contact.as_ref().and_then(|c| c.first_max_force_kn).map(|f| (f, "step 0 contact force")));
-    let is_car = scenario.and_then(|s| s.get(fields::SCENARIO_VEHICLE_KIND)).is_none_or(|k| k == "car");
+    let scenario_number = |k: &str| {
+        scenario
+            .and_then(|s| s.get(k))
+            .and_then(|v| v.trim().parse::<f64>().ok())
+    };
+    let wheel_load = metadata_number(log, fields::STATIC_WHEEL_LOAD_KN).or_else(|| {
+        contact
+            .as_ref()
+            .and_then(|c| c.first_max_force_kn)
+            .map(|f| (f, "step 0 contact force"))
+    });
+    let is_car = scenario
+        .and_then(|s| s.get(fields::SCENARIO_VEHICLE_KIND))
+        .is_none_or(|k| k == "car");
     let axle_load = metadata_number(log, fields::AXLE_LOAD_T)
-        .or_else(|| scenario_number(fields::SCENARIO_TARGET_AXLE_LOAD_T).filter(|_| is_car).map(|t| (t, "scenario target")))
         .or_else(|| {
-            let share = scenario_number(fields::SCENARIO_RAIL_SHARE).filter(|s| *s > 0.0 && is_car).unwrap_or(0.5);
-            wheel_load.map(|(w, _)| (w * 1e3 / (GRAVITY_M_PER_S2 * share) / 1e3, "static wheel load / rail share"))
+            scenario_number(fields::SCENARIO_TARGET_AXLE_LOAD_T)
+                .filter(|_| is_car)
+                .map(|t| (t, "scenario target"))
+        })
+        .or_else(|| {
+            let share = scenario_number(fields::SCENARIO_RAIL_SHARE)
+                .filter(|s| *s > 0.0 && is_car)
+                .unwrap_or(0.5);
+            wheel_load.map(|(w, _)| {
+                (
+                    w * 1e3 / (GRAVITY_M_PER_S2 * share) / 1e3,
+                    "static wheel load / rail share",
+                )
+            })
         });
     if let Some((w, source)) = wheel_load {
         row.put("static_wheel_load_kn", Cell::Float(w));
@@ -353,7 +467,14 @@ fn loads(log: &RunLog, row: &mut PeakRow, contact: Option<ContactFacts>, max_def
 
 /// The name of a field relative to its array, with the peak's unit.
 fn field_label(column: &str, array: &str) -> (String, f64) {
-    let rel = if array.is_empty() { column } else { column.strip_prefix(array).and_then(|r| r.strip_prefix('.')).unwrap_or(column) };
+    let rel = if array.is_empty() {
+        column
+    } else {
+        column
+            .strip_prefix(array)
+            .and_then(|r| r.strip_prefix('.'))
+            .unwrap_or(column)
+    };
     let (last, scale) = display_unit(rel);
     match rel.rsplit_once('.') {
         Some((head, _)) => (format!("{head}.{last}"), scale),
@@ -391,7 +512,11 @@ fn probe_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), AnalyzeError> {
         let xs = ch.positions_for(col)?;
         let (label, scale) = field_label(col, &array);
         let (peak_name, scale, kind) = if Some(col) == deflection_col {
-            let s = probes::RAIL_W_MM.0.iter().find(|(n, _)| fields::ends_with_part(col, n)).map_or(scale, |(_, s)| *s);
+            let s = probes::RAIL_W_MM
+                .0
+                .iter()
+                .find(|(n, _)| fields::ends_with_part(col, n))
+                .map_or(scale, |(_, s)| *s);
             ("max_rail_deflection_mm".to_string(), s, Kind::Max)
         } else if probes::SUPPORT.iter().any(|m| label.contains(m)) {
             (format!("max_{label}"), scale, Kind::Support)
@@ -404,13 +529,23 @@ fn probe_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), AnalyzeError> {
         let mut per: PerElement<Extremes> = PerElement::new();
         let mut all = Extremes::default();
         for i in 0..df.height() {
-            let (Some(e), Some(v)) = (&elements[i], values[i]) else { continue };
+            let (Some(e), Some(v)) = (&elements[i], values[i]) else {
+                continue;
+            };
             per.get(e).offer(v, times[i], xs[i], e);
             all.offer(v, times[i], xs[i], e);
         }
         for (e, ex) in per.iter() {
-            let scope = if e.is_empty() { "probe".to_string() } else { format!("probe.{e}") };
-            let at = if kind == Kind::MaxAbs { ex.max_abs() } else { ex.max.clone() };
+            let scope = if e.is_empty() {
+                "probe".to_string()
+            } else {
+                format!("probe.{e}")
+            };
+            let at = if kind == Kind::MaxAbs {
+                ex.max_abs()
+            } else {
+                ex.max.clone()
+            };
             row.put_extreme(&format!("{scope}.{peak_name}"), &at, None);
         }
         if kind == Kind::Support {
@@ -453,16 +588,25 @@ fn vehicle_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), AnalyzeError> {
         let values = ch.f64s(col, scale)?;
         let mut per: PerElement<Extremes> = PerElement::new();
         for i in 0..df.height() {
-            let (Some(e), Some(v)) = (&elements[i], values[i]) else { continue };
+            let (Some(e), Some(v)) = (&elements[i], values[i]) else {
+                continue;
+            };
             per.get(e).offer(v, times[i], xs[i], e);
         }
         for (e, ex) in per.iter() {
-            let scope = if e.is_empty() { "vehicle".to_string() } else { format!("vehicle.{e}") };
+            let scope = if e.is_empty() {
+                "vehicle".to_string()
+            } else {
+                format!("vehicle.{e}")
+            };
             row.put_extreme(&format!("{scope}.max_abs_{label}"), &ex.max_abs(), None);
         }
     }
     if !found && df.height() > 0 {
-        row.notes.push(format!("channel `{}` has no acceleration field: vehicle accelerations left empty", vehicle::TOPIC));
+        row.notes.push(format!(
+            "channel `{}` has no acceleration field: vehicle accelerations left empty",
+            vehicle::TOPIC
+        ));
     }
     Ok(())
 }
@@ -483,13 +627,19 @@ fn axial_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), AnalyzeError> {
         if !label.contains(axial::FORCE) {
             continue;
         }
-        let label = if label.contains("axial") { label } else { format!("axial_{label}") };
+        let label = if label.contains("axial") {
+            label
+        } else {
+            format!("axial_{label}")
+        };
         let elements = ch.elements(&array)?;
         let xs = ch.positions_for(col)?;
         let values = ch.f64s(col, scale)?;
         let mut all = Extremes::default();
         for i in 0..df.height() {
-            let (Some(e), Some(v)) = (&elements[i], values[i]) else { continue };
+            let (Some(e), Some(v)) = (&elements[i], values[i]) else {
+                continue;
+            };
             all.offer(v, times[i], xs[i], e);
         }
         row.put_extreme(&format!("peak_{label}"), &all.peak(), None);

@@ -39,7 +39,15 @@ fn register_font() {
 
 /// A file-name-safe form of a column name.
 fn stem(name: &str) -> String {
-    name.chars().map(|c| if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') { c } else { '_' }).collect()
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
 }
 
 /// The points of a group that the axes can show.
@@ -57,12 +65,20 @@ fn drawable(model: FitModel, points: &[(f64, f64)]) -> Vec<(f64, f64)> {
 
 fn padded(lo: f64, hi: f64, log: bool) -> Range<f64> {
     if log {
-        let (lo, hi) = if lo == hi { (lo / 2.0, hi * 2.0) } else { (lo / 1.1, hi * 1.1) };
+        let (lo, hi) = if lo == hi {
+            (lo / 2.0, hi * 2.0)
+        } else {
+            (lo / 1.1, hi * 1.1)
+        };
         // plotters labels a log axis from its first power of ten on: extend the
         // axis down to the power of ten below when that one is far above.
         let decade = 10f64.powf(lo.log10().ceil());
         // (a hair below it: plotters rounds log10(0.01) = -1.99.. up to -1).
-        let lo = if decade / lo > 3.2 { decade / 10.0 * 0.999 } else { lo };
+        let lo = if decade / lo > 3.2 {
+            decade / 10.0 * 0.999
+        } else {
+            lo
+        };
         lo..hi
     } else {
         let span = if hi > lo { hi - lo } else { lo.abs().max(1.0) };
@@ -74,12 +90,24 @@ fn padded(lo: f64, hi: f64, log: bool) -> Range<f64> {
 /// files written (none if no group has a drawable point).
 pub fn plot_fit(fit: &FitResult, dir: &Path) -> Result<Vec<PathBuf>, AnalyzeError> {
     register_font();
-    std::fs::create_dir_all(dir).map_err(|e| AnalyzeError::Write { path: dir.to_path_buf(), message: e.to_string() })?;
-    let all: Vec<(f64, f64)> = fit.groups.iter().flat_map(|g| drawable(fit.model, &g.points)).collect();
+    std::fs::create_dir_all(dir).map_err(|e| AnalyzeError::Write {
+        path: dir.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let all: Vec<(f64, f64)> = fit
+        .groups
+        .iter()
+        .flat_map(|g| drawable(fit.model, &g.points))
+        .collect();
     if all.is_empty() {
         return Ok(Vec::new());
     }
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     for &(x, y) in &all {
         (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
     }
@@ -94,7 +122,10 @@ pub fn plot_fit(fit: &FitResult, dir: &Path) -> Result<Vec<PathBuf>, AnalyzeErro
     let svg = dir.join(format!("{base}.svg"));
     let size = (960, 640);
     for path in [&png, &svg] {
-        let err = |message: String| AnalyzeError::Write { path: path.clone(), message };
+        let err = |message: String| AnalyzeError::Write {
+            path: path.clone(),
+            message,
+        };
         if path == &png {
             let root = BitMapBackend::new(path, size).into_drawing_area();
             draw_any(&root, fit, xr.clone(), yr.clone(), log_x, log_y).map_err(err)?;
@@ -126,7 +157,13 @@ where
     }
 }
 
-fn draw<DB, X, Y>(root: &DrawingArea<DB, Shift>, fit: &FitResult, xs: X, ys: Y, log_x: bool) -> Result<(), String>
+fn draw<DB, X, Y>(
+    root: &DrawingArea<DB, Shift>,
+    fit: &FitResult,
+    xs: X,
+    ys: Y,
+    log_x: bool,
+) -> Result<(), String>
 where
     DB: DrawingBackend,
     DB::ErrorType: 'static,
@@ -137,7 +174,12 @@ where
 {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(e)?;
-    let title = format!("{} against {} ({})", fit.spec.y, fit.spec.x, fit.model.formula());
+    let title = format!(
+        "{} against {} ({})",
+        fit.spec.y,
+        fit.spec.x,
+        fit.model.formula()
+    );
     let mut chart = ChartBuilder::on(root)
         .caption(title, ("sans-serif", 20))
         .margin(14)
@@ -162,11 +204,22 @@ where
         let colour = COLOURS[i % COLOURS.len()];
         let points = drawable(fit.model, &g.points);
         let label = match &g.outcome {
-            Ok(f) => format!("{}: a = {}, b = {}, R² = {:.4}, n = {}", g.label, significant(f.a, 4), significant(f.b, 4), f.r2, f.n),
+            Ok(f) => format!(
+                "{}: a = {}, b = {}, R² = {:.4}, n = {}",
+                g.label,
+                significant(f.a, 4),
+                significant(f.b, 4),
+                f.r2,
+                f.n
+            ),
             Err(why) => format!("{}: no fit ({why})", g.label),
         };
         chart
-            .draw_series(points.iter().map(|&(x, y)| Circle::new((x, y), 4, colour.filled())))
+            .draw_series(
+                points
+                    .iter()
+                    .map(|&(x, y)| Circle::new((x, y), 4, colour.filled())),
+            )
             .map_err(e)?
             .label(label)
             .legend(move |(x, y)| Circle::new((x, y), 4, colour.filled()));
@@ -174,10 +227,16 @@ where
             let steps = 80;
             let curve = (0..=steps).map(|k| {
                 let s = k as f64 / steps as f64;
-                let x = if log_x { f.x_min * (f.x_max / f.x_min).powf(s) } else { f.x_min + (f.x_max - f.x_min) * s };
+                let x = if log_x {
+                    f.x_min * (f.x_max / f.x_min).powf(s)
+                } else {
+                    f.x_min + (f.x_max - f.x_min) * s
+                };
                 (x, fit.model.eval(f.a, f.b, x))
             });
-            chart.draw_series(LineSeries::new(curve, colour.stroke_width(2))).map_err(e)?;
+            chart
+                .draw_series(LineSeries::new(curve, colour.stroke_width(2)))
+                .map_err(e)?;
         }
     }
     chart

@@ -22,7 +22,9 @@ const MAIN_PEAKS: &[&str] = &[
 ];
 
 /// Fit columns shown on stdout.
-const FIT_COLUMNS: &[&str] = &["y", "x", "model", "group", "n", "a", "b", "r2", "se_b", "x_min", "x_max", "status"];
+const FIT_COLUMNS: &[&str] = &[
+    "y", "x", "model", "group", "n", "a", "b", "r2", "se_b", "x_min", "x_max", "status",
+];
 
 /// Formats a number readably: 5 significant digits without trailing zeros,
 /// scientific when very large or small.
@@ -42,13 +44,19 @@ pub fn significant(v: f64, digits: i32) -> String {
     if !(-3..6).contains(&mag) {
         let s = format!("{v:.p$e}", p = (digits - 1).max(0) as usize);
         match s.split_once('e') {
-            Some((m, e)) if m.contains('.') => format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.')),
+            Some((m, e)) if m.contains('.') => {
+                format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+            }
             _ => s,
         }
     } else {
         let decimals = (digits - 1 - mag).max(0) as usize;
         let s = format!("{v:.decimals$}");
-        if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
     }
 }
 
@@ -66,23 +74,55 @@ pub fn render(df: &DataFrame, columns: &[String]) -> String {
     let headers: Vec<String> = cols.iter().map(|c| c.name().to_string()).collect();
     let mut cells: Vec<Vec<String>> = Vec::with_capacity(df.height());
     for i in 0..df.height() {
-        cells.push(cols.iter().map(|c| c.get(i).map(|v| cell_text(&Cell::from_any(&v))).unwrap_or_default()).collect());
+        cells.push(
+            cols.iter()
+                .map(|c| {
+                    c.get(i)
+                        .map(|v| cell_text(&Cell::from_any(&v)))
+                        .unwrap_or_default()
+                })
+                .collect(),
+        );
     }
     let widths: Vec<usize> = (0..cols.len())
-        .map(|j| cells.iter().map(|r| r[j].chars().count()).chain([headers[j].chars().count()]).max().unwrap_or(0))
+        .map(|j| {
+            cells
+                .iter()
+                .map(|r| r[j].chars().count())
+                .chain([headers[j].chars().count()])
+                .max()
+                .unwrap_or(0)
+        })
         .collect();
-    let numeric: Vec<bool> = cols.iter().map(|c| c.dtype().is_primitive_numeric()).collect();
+    let numeric: Vec<bool> = cols
+        .iter()
+        .map(|c| c.dtype().is_primitive_numeric())
+        .collect();
     let mut out = String::new();
     let line = |out: &mut String, row: &[String]| {
         let parts: Vec<String> = row
             .iter()
             .enumerate()
-            .map(|(j, s)| if numeric[j] { format!("{s:>w$}", w = widths[j]) } else { format!("{s:<w$}", w = widths[j]) })
+            .map(|(j, s)| {
+                if numeric[j] {
+                    format!("{s:>w$}", w = widths[j])
+                } else {
+                    format!("{s:<w$}", w = widths[j])
+                }
+            })
             .collect();
         let _ = writeln!(out, "  {}", parts.join("  ").trim_end());
     };
     line(&mut out, &headers);
-    let _ = writeln!(out, "  {}", widths.iter().map(|w| "-".repeat(*w)).collect::<Vec<_>>().join("  "));
+    let _ = writeln!(
+        out,
+        "  {}",
+        widths
+            .iter()
+            .map(|w| "-".repeat(*w))
+            .collect::<Vec<_>>()
+            .join("  ")
+    );
     for r in &cells {
         line(&mut out, r);
     }
@@ -94,7 +134,12 @@ fn varying_columns(runs: &DataFrame) -> Vec<String> {
     let mut out = Vec::new();
     for c in runs.columns() {
         let name = c.name().as_str();
-        if matches!(name, FILE_COLUMN | "bytes" | "messages" | "complete" | "status" | "name") || name.starts_with("run.") || name.starts_with("summary.") {
+        if matches!(
+            name,
+            FILE_COLUMN | "bytes" | "messages" | "complete" | "status" | "name"
+        ) || name.starts_with("run.")
+            || name.starts_with("summary.")
+        {
             continue;
         }
         if c.n_unique().is_ok_and(|n| n > 1) {
@@ -113,7 +158,10 @@ fn varying_columns(runs: &DataFrame) -> Vec<String> {
 
 /// The runs table for stdout.
 pub fn runs(runs: &DataFrame) -> String {
-    let mut cols: Vec<String> = [FILE_COLUMN, "name", "status", "complete", "messages"].iter().map(|s| s.to_string()).collect();
+    let mut cols: Vec<String> = [FILE_COLUMN, "name", "status", "complete", "messages"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     cols.extend(varying_columns(runs));
     render(runs, &cols)
 }
@@ -124,7 +172,12 @@ pub fn peaks(peaks: &DataFrame) -> String {
     cols.extend(MAIN_PEAKS.iter().map(|s| s.to_string()));
     for c in peaks.get_column_names() {
         let n = c.as_str();
-        if n.starts_with("vehicle.") && n.contains("carbody") && n.contains("max_abs_") && !n.ends_with(".t_s") && !n.ends_with(".x_m") {
+        if n.starts_with("vehicle.")
+            && n.contains("carbody")
+            && n.contains("max_abs_")
+            && !n.ends_with(".t_s")
+            && !n.ends_with(".x_m")
+        {
             cols.push(n.to_string());
         }
     }
@@ -133,22 +186,43 @@ pub fn peaks(peaks: &DataFrame) -> String {
 
 /// The fits for stdout.
 pub fn fits(fits: &DataFrame) -> String {
-    render(fits, &FIT_COLUMNS.iter().map(|s| s.to_string()).collect::<Vec<_>>())
+    render(
+        fits,
+        &FIT_COLUMNS
+            .iter()
+            .map(|s| s.to_string())
+            .collect::<Vec<_>>(),
+    )
 }
 
 /// Shortens the `file` column to the part after the files' common folder.
 pub fn short_files(df: &DataFrame) -> DataFrame {
-    let Ok(col) = df.column(FILE_COLUMN).and_then(|c| c.str().cloned()) else { return df.clone() };
-    let paths: Vec<String> = col.iter().map(|s| s.unwrap_or_default().to_string()).collect();
+    let Ok(col) = df.column(FILE_COLUMN).and_then(|c| c.str().cloned()) else {
+        return df.clone();
+    };
+    let paths: Vec<String> = col
+        .iter()
+        .map(|s| s.unwrap_or_default().to_string())
+        .collect();
     let common = common_dir(&paths);
-    let short: Vec<String> = paths.iter().map(|p| p.strip_prefix(&common).unwrap_or(p).trim_start_matches('/').to_string()).collect();
+    let short: Vec<String> = paths
+        .iter()
+        .map(|p| {
+            p.strip_prefix(&common)
+                .unwrap_or(p)
+                .trim_start_matches('/')
+                .to_string()
+        })
+        .collect();
     let mut out = df.clone();
     let _ = out.with_column(Column::new(FILE_COLUMN.into(), short));
     out
 }
 
 fn common_dir(paths: &[String]) -> String {
-    let Some(first) = paths.first() else { return String::new() };
+    let Some(first) = paths.first() else {
+        return String::new();
+    };
     let mut prefix: &str = first.rsplit_once('/').map_or("", |(d, _)| d);
     for p in paths {
         while !prefix.is_empty() && !(p.starts_with(prefix) && p[prefix.len()..].starts_with('/')) {
@@ -175,7 +249,10 @@ mod tests {
 
     #[test]
     fn common_folder_is_stripped() {
-        assert_eq!(common_dir(&["runs/a/x.mcap".into(), "runs/b/y.mcap".into()]), "runs");
+        assert_eq!(
+            common_dir(&["runs/a/x.mcap".into(), "runs/b/y.mcap".into()]),
+            "runs"
+        );
         assert_eq!(common_dir(&["x.mcap".into()]), "");
     }
 }

@@ -24,7 +24,9 @@ pub fn typed(value: &str) -> Cell {
         _ => {}
     }
     // Only plain decimal numbers: `nan`, `inf`, `1_000` or `0x10` stay text.
-    let numeric = !v.is_empty() && v.chars().all(|c| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E'));
+    let numeric = !v.is_empty()
+        && v.chars()
+            .all(|c| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E'));
     match v.parse::<f64>() {
         Ok(f) if numeric => Cell::Float(f),
         _ => Cell::Str(value.to_string()),
@@ -32,18 +34,25 @@ pub fn typed(value: &str) -> Cell {
 }
 
 /// The scenario of a log, as (key, value text) pairs, or the error naming the file.
-pub fn scenario_of(log: &RunLog) -> Result<&std::collections::BTreeMap<String, String>, AnalyzeError> {
-    log.metadata.get(fields::SCENARIO_RECORD).ok_or_else(|| AnalyzeError::MissingScenario {
-        path: log.path.clone(),
-        record: fields::SCENARIO_RECORD.into(),
-    })
+pub fn scenario_of(
+    log: &RunLog,
+) -> Result<&std::collections::BTreeMap<String, String>, AnalyzeError> {
+    log.metadata
+        .get(fields::SCENARIO_RECORD)
+        .ok_or_else(|| AnalyzeError::MissingScenario {
+            path: log.path.clone(),
+            record: fields::SCENARIO_RECORD.into(),
+        })
 }
 
 /// The runs row of one log. Errors if it lacks `railvti.scenario`.
 pub fn run_row(log: &RunLog) -> Result<Vec<(String, Cell)>, AnalyzeError> {
     let scenario = scenario_of(log)?;
     let mut row = vec![
-        (FILE_COLUMN.to_string(), Cell::Str(log.path.display().to_string())),
+        (
+            FILE_COLUMN.to_string(),
+            Cell::Str(log.path.display().to_string()),
+        ),
         ("bytes".to_string(), Cell::Int(log.bytes as i64)),
         ("messages".to_string(), Cell::Int(log.messages as i64)),
         ("complete".to_string(), Cell::Bool(log.damage.is_none())),
@@ -57,7 +66,10 @@ pub fn run_row(log: &RunLog) -> Result<Vec<(String, Cell)>, AnalyzeError> {
     for (k, v) in scenario {
         row.push((k.clone(), typed(v)));
     }
-    for (record, prefix) in [(fields::RUN_RECORD, "run"), (fields::SUMMARY_RECORD, "summary")] {
+    for (record, prefix) in [
+        (fields::RUN_RECORD, "run"),
+        (fields::SUMMARY_RECORD, "summary"),
+    ] {
         if let Some(m) = log.metadata.get(record) {
             for (k, v) in m {
                 row.push((format!("{prefix}.{k}"), typed(v)));

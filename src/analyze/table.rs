@@ -64,7 +64,11 @@ impl Cell {
             AnyValue::UInt32(i) => Cell::Int(*i as i64),
             AnyValue::UInt64(i) => Cell::Int(*i as i64),
             AnyValue::List(s) => match s.cast(&DataType::Float64) {
-                Ok(s) => Cell::List(s.f64().map(|c| c.iter().map(|v| v.unwrap_or(f64::NAN)).collect()).unwrap_or_default()),
+                Ok(s) => Cell::List(
+                    s.f64()
+                        .map(|c| c.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+                        .unwrap_or_default(),
+                ),
                 Err(_) => Cell::Str(format!("{s:?}")),
             },
             other => Cell::Str(format!("{other}")),
@@ -164,7 +168,12 @@ impl Values {
             Values::Str(v) => Column::new(name, v),
             Values::List(v) => {
                 let values: usize = v.iter().map(|l| l.as_ref().map_or(0, Vec::len)).sum();
-                let mut b = ListPrimitiveChunkedBuilder::<Float64Type>::new(name, v.len(), values, DataType::Float64);
+                let mut b = ListPrimitiveChunkedBuilder::<Float64Type>::new(
+                    name,
+                    v.len(),
+                    values,
+                    DataType::Float64,
+                );
                 for l in &v {
                     match l {
                         Some(l) => b.append_slice(l),

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use clap::Subcommand;
 
 use railvti::analyze::{
-    self, AnalyzeError, BatchOptions, FitModel, FitResult, FitSpec, Format, export_log, fit_groups, fits_table, join_runs_peaks, plot_fit,
-    report, write_table,
+    self, AnalyzeError, BatchOptions, FitModel, FitResult, FitSpec, Format, export_log, fit_groups,
+    fits_table, join_runs_peaks, plot_fit, report, write_table,
 };
 
 use super::Failure;
@@ -67,7 +67,11 @@ struct BatchArgs {
 }
 
 fn fail(e: AnalyzeError) -> Failure {
-    if e.is_bad_input() { Failure::bad_input(e.to_string()) } else { Failure::run_failed(e.to_string()) }
+    if e.is_bad_input() {
+        Failure::bad_input(e.to_string())
+    } else {
+        Failure::run_failed(e.to_string())
+    }
 }
 
 /// Runs `analyze`; returns the exit code.
@@ -99,8 +103,17 @@ fn export(file: &std::path::Path, out: &std::path::Path) -> Result<u8, Failure> 
 
 fn batch(a: &BatchArgs) -> Result<u8, Failure> {
     let format = match (a.format, &a.out) {
-        (Some(Format::Table), Some(_)) => return Err(Failure::bad_input("--format table prints to stdout; drop --out or choose csv, json or parquet")),
-        (Some(f), None) if f != Format::Table => return Err(Failure::bad_input(format!("--format {} needs --out DIR", f.extension()))),
+        (Some(Format::Table), Some(_)) => {
+            return Err(Failure::bad_input(
+                "--format table prints to stdout; drop --out or choose csv, json or parquet",
+            ));
+        }
+        (Some(f), None) if f != Format::Table => {
+            return Err(Failure::bad_input(format!(
+                "--format {} needs --out DIR",
+                f.extension()
+            )));
+        }
         (Some(f), _) => f,
         (None, Some(_)) => Format::Parquet,
         (None, None) => Format::Table,
@@ -114,7 +127,10 @@ fn batch(a: &BatchArgs) -> Result<u8, Failure> {
             }
         }
     }
-    let options = BatchOptions { required_peaks: required, threads: a.jobs };
+    let options = BatchOptions {
+        required_peaks: required,
+        threads: a.jobs,
+    };
     let b = analyze::analyze_files(&files, &options, a.keep_going).map_err(fail)?;
 
     for f in &b.files {
@@ -168,7 +184,10 @@ fn batch(a: &BatchArgs) -> Result<u8, Failure> {
         Format::Table => {
             println!("runs ({}):", b.runs.height());
             print!("{}", report::runs(&report::short_files(&b.runs)));
-            println!("\npeaks (main columns; all {} with --format csv|json|parquet --out DIR):", b.peaks.width());
+            println!(
+                "\npeaks (main columns; all {} with --format csv|json|parquet --out DIR):",
+                b.peaks.width()
+            );
             print!("{}", report::peaks(&report::short_files(&b.peaks)));
             if !results.is_empty() {
                 println!("\nfits ({}):", a.model.formula());
@@ -176,8 +195,13 @@ fn batch(a: &BatchArgs) -> Result<u8, Failure> {
             }
         }
         f => {
-            let out = a.out.as_ref().ok_or_else(|| Failure::bad_input("--out DIR is required"))?;
-            std::fs::create_dir_all(out).map_err(|e| Failure::run_failed(format!("cannot create {}: {e}", out.display())))?;
+            let out = a
+                .out
+                .as_ref()
+                .ok_or_else(|| Failure::bad_input("--out DIR is required"))?;
+            std::fs::create_dir_all(out).map_err(|e| {
+                Failure::run_failed(format!("cannot create {}: {e}", out.display()))
+            })?;
             let mut tables = vec![("runs", &b.runs), ("peaks", &b.peaks)];
             if !results.is_empty() {
                 tables.push(("fits", &fits));
@@ -185,7 +209,12 @@ fn batch(a: &BatchArgs) -> Result<u8, Failure> {
             for (name, df) in tables {
                 let path = out.join(format!("{name}.{}", f.extension()));
                 write_table(df, &path, f).map_err(fail)?;
-                println!("wrote {} ({} rows, {} columns)", path.display(), df.height(), df.width());
+                println!(
+                    "wrote {} ({} rows, {} columns)",
+                    path.display(),
+                    df.height(),
+                    df.width()
+                );
             }
         }
     }
@@ -193,7 +222,10 @@ fn batch(a: &BatchArgs) -> Result<u8, Failure> {
         for r in &results {
             let written = plot_fit(r, dir).map_err(fail)?;
             if written.is_empty() {
-                eprintln!("note: nothing to plot for --fit {}: no group has a drawable point", r.spec);
+                eprintln!(
+                    "note: nothing to plot for --fit {}: no group has a drawable point",
+                    r.spec
+                );
             }
             for p in written {
                 println!("plotted {}", p.display());

@@ -13,7 +13,12 @@ use railvti::scenario::Irregularity;
 use serde_json::json;
 
 /// The wheels of the half car, and their distances behind the leading wheel.
-pub const WHEELS: [(&str, f64); 4] = [("car1.wheel1", 0.0), ("car1.wheel2", 2.5), ("car1.wheel3", 17.5), ("car1.wheel4", 20.0)];
+pub const WHEELS: [(&str, f64); 4] = [
+    ("car1.wheel1", 0.0),
+    ("car1.wheel2", 2.5),
+    ("car1.wheel3", 17.5),
+    ("car1.wheel4", 20.0),
+];
 /// Vehicle speed, m/s (160 km/h).
 pub const SPEED_M_S: f64 = 160.0 / 3.6;
 /// Leading wheel at t = 0.
@@ -122,11 +127,18 @@ impl FixtureRun {
     /// The scenario, as the real program flattens it.
     pub fn scenario(&self) -> Scenario {
         let mut s = Scenario::default();
-        s.name = format!("M{}-L{}-D{}", self.modulus_mpa, self.axle_load_t, self.depth_mm);
+        s.name = format!(
+            "M{}-L{}-D{}",
+            self.modulus_mpa, self.axle_load_t, self.depth_mm
+        );
         s.track.support.modulus_mpa = self.modulus_mpa;
         s.vehicle.car.target_axle_load_t = Some(self.axle_load_t);
         if self.depth_mm > 0.0 {
-            s.irregularity = vec![Irregularity::VDip { x_m: 30.0, depth_mm: self.depth_mm, length_m: 1.0 }];
+            s.irregularity = vec![Irregularity::VDip {
+                x_m: 30.0,
+                depth_mm: self.depth_mm,
+                length_m: 1.0,
+            }];
         }
         s
     }
@@ -136,19 +148,37 @@ impl FixtureRun {
         let p = self.planted();
         let w0 = p.static_wheel_load_kn * 1e3;
         let peak_w = self.peak_w_mm / 1e3;
-        let opts = WriteOptions::new().chunk_size(Some(self.chunk_size)).profile("railvti");
+        let opts = WriteOptions::new()
+            .chunk_size(Some(self.chunk_size))
+            .profile("railvti");
         let mut w = Writer::with_options(Cursor::new(Vec::new()), opts).expect("writer");
         if self.with_scenario {
-            let metadata: BTreeMap<String, String> = self.scenario().flatten().into_iter().collect();
-            w.write_metadata(&Metadata { name: "railvti.scenario".into(), metadata }).expect("metadata");
+            let metadata: BTreeMap<String, String> =
+                self.scenario().flatten().into_iter().collect();
+            w.write_metadata(&Metadata {
+                name: "railvti.scenario".into(),
+                metadata,
+            })
+            .expect("metadata");
         }
-        let run: BTreeMap<String, String> =
-            [("program".to_string(), "railvti".to_string()), ("version".to_string(), "0.1.0".to_string())].into_iter().collect();
-        w.write_metadata(&Metadata { name: "railvti.run".into(), metadata: run }).expect("metadata");
+        let run: BTreeMap<String, String> = [
+            ("program".to_string(), "railvti".to_string()),
+            ("version".to_string(), "0.1.0".to_string()),
+        ]
+        .into_iter()
+        .collect();
+        w.write_metadata(&Metadata {
+            name: "railvti.run".into(),
+            metadata: run,
+        })
+        .expect("metadata");
 
         let mut channel = |topic: &str, schema: &str, encoding: &str| {
-            let sid = w.add_schema(schema, "jsonschema", br#"{"type":"object"}"#).expect("schema");
-            w.add_channel(sid, topic, encoding, &BTreeMap::new()).expect("channel")
+            let sid = w
+                .add_schema(schema, "jsonschema", br#"{"type":"object"}"#)
+                .expect("schema");
+            w.add_channel(sid, topic, encoding, &BTreeMap::new())
+                .expect("channel")
         };
         let vehicle = channel("/vehicle/state", "railvti.VehicleState", "json");
         let contact = channel("/contact/wheel_rail", "railvti.WheelRailContact", "json");
@@ -163,8 +193,16 @@ impl FixtureRun {
         let mut put = |w: &mut Writer<Cursor<Vec<u8>>>, ch: u16, t: f64, data: &[u8]| {
             seq += 1;
             let ns = (t * 1e9).round() as u64;
-            w.write_to_known_channel(&MessageHeader { channel_id: ch, sequence: seq, log_time: ns, publish_time: ns }, data)
-                .expect("message");
+            w.write_to_known_channel(
+                &MessageHeader {
+                    channel_id: ch,
+                    sequence: seq,
+                    log_time: ns,
+                    publish_time: ns,
+                },
+                data,
+            )
+            .expect("message");
         };
         put(&mut w, axial, 0.0, json!({"timestamp": {"sec": 0, "nsec": 0}, "t_s": 0.0, "step": 0, "force_n": p.axial_kn * 1e3,
             "origin": "temperature_change", "temperature_change_c": 30.0, "sign_convention": "tension positive"}).to_string().as_bytes());
@@ -175,7 +213,11 @@ impl FixtureRun {
             let s = |phase: f64| (0.05 * i as f64 + phase).sin();
             // Vehicle: cars[].bodies[] with accelerations (railvti.VehicleState).
             let ts = json!({"sec": (t as u64), "nsec": ((t.fract() * 1e9).round() as u64)});
-            let carbody_acc = if i == p.carbody_step { -0.8 } else { 0.1 * s(0.3) };
+            let carbody_acc = if i == p.carbody_step {
+                -0.8
+            } else {
+                0.1 * s(0.3)
+            };
             let centre = front - 10.0;
             let bodies: Vec<_> = [("car1.carbody", centre, carbody_acc), ("car1.bogie1", front - 1.25, 0.3 * s(1.0)), ("car1.bogie2", front - 18.75, 0.3 * s(2.0))]
                 .iter()
@@ -185,7 +227,14 @@ impl FixtureRun {
                 })
                 .collect();
             let cars = json!([{"car": "car1", "x_m": front, "bodies": bodies}]);
-            put(&mut w, vehicle, t, json!({"timestamp": ts, "t_s": t, "step": i, "cars": cars}).to_string().as_bytes());
+            put(
+                &mut w,
+                vehicle,
+                t,
+                json!({"timestamp": ts, "t_s": t, "step": i, "cars": cars})
+                    .to_string()
+                    .as_bytes(),
+            );
             // Contact: forces, rail deflection under the wheels, contact loss.
             if self.with_contact {
                 let mut wheels = Vec::new();
@@ -203,27 +252,54 @@ impl FixtureRun {
                     } else {
                         w0 * (1.0 + 0.02 * s(k as f64))
                     };
-                    let rail_w = if k == 1 && i == p.peak_step { peak_w } else { 0.5 * peak_w * (1.0 + 0.01 * s(k as f64)) };
+                    let rail_w = if k == 1 && i == p.peak_step {
+                        peak_w
+                    } else {
+                        0.5 * peak_w * (1.0 + 0.01 * s(k as f64))
+                    };
                     wheels.push(json!({
                         "wheel": name, "x_m": self.wheel_x(k, i), "force_n": force, "penetration_m": 1e-4,
                         "rail_w_m": rail_w, "irregularity_m": 0.0, "wheel_z_m": rail_w, "in_contact": !lost
                     }));
                 }
-                put(&mut w, contact, t, json!({"timestamp": ts, "t_s": t, "step": i, "wheels": wheels}).to_string().as_bytes());
+                put(
+                    &mut w,
+                    contact,
+                    t,
+                    json!({"timestamp": ts, "t_s": t, "step": i, "wheels": wheels})
+                        .to_string()
+                        .as_bytes(),
+                );
             }
             // Probe: displacement, velocity, acceleration, support forces.
-            let pad = if i == p.pad_step { p.max_pad_kn * 1e3 } else { 0.4 * w0 * (1.0 + 0.01 * s(0.5)) };
+            let pad = if i == p.pad_step {
+                p.max_pad_kn * 1e3
+            } else {
+                0.4 * w0 * (1.0 + 0.01 * s(0.5))
+            };
             let probe = json!({"name": PROBE.0, "x_m": PROBE.1, "displacement_m": 0.3 * peak_w * (1.0 + 0.1 * s(0.2)),
                 "velocity_m_per_s": 0.01 * s(1.5), "acceleration_m_per_s2": 2.0 * s(2.5), "sleeper_x_m": 19.2,
                 "sleeper_displacement_m": 0.2 * peak_w, "pad_force_n": pad, "ballast_force_n": 0.8 * pad});
-            put(&mut w, probes, t, json!({"timestamp": ts, "t_s": t, "step": i, "probes": [probe]}).to_string().as_bytes());
+            put(
+                &mut w,
+                probes,
+                t,
+                json!({"timestamp": ts, "t_s": t, "step": i, "probes": [probe]})
+                    .to_string()
+                    .as_bytes(),
+            );
             let solver_step = json!({"timestamp": ts, "t_s": t, "step": i, "front_x_m": front, "newton_iterations": 2,
                 "newton_residual_n": 1e-9, "separations": separations, "wheels_in_contact": 4});
             put(&mut w, solver, t, solver_step.to_string().as_bytes());
             if i % self.deflection_every == 0 {
                 let length = 39.0;
-                let xs: Vec<f64> = (0..self.nodes).map(|j| length * j as f64 / (self.nodes - 1) as f64).collect();
-                let ws: Vec<f64> = xs.iter().map(|x| 0.4 * peak_w * (-((x - front) / 3.0).powi(2)).exp()).collect();
+                let xs: Vec<f64> = (0..self.nodes)
+                    .map(|j| length * j as f64 / (self.nodes - 1) as f64)
+                    .collect();
+                let ws: Vec<f64> = xs
+                    .iter()
+                    .map(|x| 0.4 * peak_w * (-((x - front) / 3.0).powi(2)).exp())
+                    .collect();
                 put(&mut w, deflection, t, json!({"timestamp": ts, "t_s": t, "step": i, "x_m": xs, "w_m": ws, "theta_rad": vec![0.0; xs.len()]}).to_string().as_bytes());
             }
             if i % self.scene_every == 0 {
@@ -245,7 +321,11 @@ impl FixtureRun {
             .into_iter()
             .map(|(k, v)| (k.to_string(), v))
             .collect();
-            w.write_metadata(&Metadata { name: "railvti.summary".into(), metadata: summary }).expect("metadata");
+            w.write_metadata(&Metadata {
+                name: "railvti.summary".into(),
+                metadata: summary,
+            })
+            .expect("metadata");
         }
         w.finish().expect("finish");
         w.into_inner().into_inner()
@@ -254,12 +334,22 @@ impl FixtureRun {
     /// The size of a paper-baseline run: 160 km/h over 9.5 m at dt = 5e-5 s,
     /// a 39 m rail of 0.1 m elements, deflection at 500 Hz, scene at 100 Hz.
     pub fn paper_baseline_size() -> Self {
-        Self { steps: 4275, dt_s: 5e-5, nodes: 391, deflection_every: 40, scene_every: 200, chunk_size: 1 << 20, ..Self::default() }
+        Self {
+            steps: 4275,
+            dt_s: 5e-5,
+            nodes: 391,
+            deflection_every: 40,
+            scene_every: 200,
+            chunk_size: 1 << 20,
+            ..Self::default()
+        }
     }
 
     /// Messages written (all channels).
     pub fn message_count(&self) -> usize {
         let per_step = if self.with_contact { 4 } else { 3 };
-        1 + self.steps * per_step + self.steps.div_ceil(self.deflection_every) + 2 * self.steps.div_ceil(self.scene_every)
+        1 + self.steps * per_step
+            + self.steps.div_ceil(self.deflection_every)
+            + 2 * self.steps.div_ceil(self.scene_every)
     }
 }
