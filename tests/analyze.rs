@@ -248,7 +248,7 @@ fn runs_table_has_typed_scenario_columns() {
             ..FixtureRun::default()
         },
     );
-    let files = analyze::discover(&[dir.clone()]).unwrap();
+    let files = analyze::discover(std::slice::from_ref(&dir)).unwrap();
     let b = analyze::analyze_files(&files, &Default::default(), false).unwrap();
     assert_eq!(b.runs.height(), 2);
     let m = b.runs.column("track.support.modulus_mpa").unwrap();
@@ -410,7 +410,7 @@ fn groups_that_cannot_be_fitted_are_reported() {
             ..FixtureRun::default()
         },
     );
-    let files = analyze::discover(&[dir.clone()]).unwrap();
+    let files = analyze::discover(std::slice::from_ref(&dir)).unwrap();
     let b = analyze::analyze_files(&files, &Default::default(), false).unwrap();
     let table = analyze::join_runs_peaks(&b.runs, &b.peaks).unwrap();
     let by = vec!["vehicle.car.target_axle_load_t".to_string()];
@@ -756,26 +756,16 @@ fn the_sample_log_agrees_with_its_own_summary() {
     assert!(log.damage.is_none());
     let row = analyze::peaks(&log).unwrap();
     let summary = log.metadata.get("railvti.summary").expect("summary record");
-    for (peak, key, tol) in [
-        ("max_contact_force_kn", "max_contact_force_kn", 1e-6),
-        ("max_rail_deflection_mm", "max_rail_deflection_mm", 1e-2),
-    ] {
-        let logged: f64 = summary[key].parse().unwrap();
+    // The summary saw every step; the channels may be decimated
+    // (`output.*_every_n_steps`), so their peaks are at most the summary's and close to it.
+    for peak in ["max_contact_force_kn", "max_rail_deflection_mm"] {
+        let logged: f64 = summary[peak].parse().unwrap();
+        let found = num(&row, peak);
         assert!(
-            close(num(&row, peak), logged, tol),
-            "{peak}: {} from the channels, {logged} in the summary",
-            num(&row, peak)
+            found <= logged * (1.0 + 1e-12) && found >= logged * (1.0 - 1e-3),
+            "{peak}: {found} from the channels, {logged} in the summary"
         );
     }
-}
-
-/// Writes a demonstration sweep into `$RAILVTI_DEMO_DIR` (for looking at the
-/// output by hand): `cargo test --release --test analyze -- --ignored demo`.
-#[test]
-#[ignore]
-fn demo_sweep() {
-    let Some(dir) = std::env::var_os("RAILVTI_DEMO_DIR") else {
-        return;
-    };
-    sweep(Path::new(&dir));
+    let t: f64 = summary["max_rail_deflection_t_s"].parse().unwrap();
+    assert!((num(&row, "max_rail_deflection_mm.t_s") - t).abs() < 0.01);
 }

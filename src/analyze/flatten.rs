@@ -16,6 +16,9 @@ use serde_json::Value;
 
 use super::table::{Cell, TableBuilder};
 
+/// A row being built: column names and values.
+type Row = Vec<(String, Cell)>;
+
 /// The name of the column holding an array element's position.
 pub const INDEX_SUFFIX: &str = "index";
 
@@ -35,12 +38,7 @@ pub fn push_message(table: &mut TableBuilder, message: &Value, fixed: &[(&str, C
 }
 
 /// Emits the rows of `value` under `prefix`, each extending `row`.
-fn emit(
-    value: &Value,
-    prefix: &str,
-    row: &mut Vec<(String, Cell)>,
-    out: &mut dyn FnMut(&[(String, Cell)]),
-) {
+fn emit(value: &Value, prefix: &str, row: &mut Row, out: &mut dyn FnMut(&Row)) {
     let base = row.len();
     let mut arrays: Vec<(String, &Vec<Value>)> = Vec::new();
     collect(value, prefix, row, &mut arrays);

@@ -225,7 +225,7 @@ fn common_dir(paths: &[String]) -> String {
     };
     let mut prefix: &str = first.rsplit_once('/').map_or("", |(d, _)| d);
     for p in paths {
-        while !prefix.is_empty() && !(p.starts_with(prefix) && p[prefix.len()..].starts_with('/')) {
+        while !(prefix.is_empty() || p.starts_with(prefix) && p[prefix.len()..].starts_with('/')) {
             prefix = prefix.rsplit_once('/').map_or("", |(d, _)| d);
         }
     }

@@ -112,7 +112,7 @@ impl Values {
     }
 
     /// Turns the column into text (the type of a mixed column).
-    fn to_text(&mut self) {
+    fn make_text(&mut self) {
         let texts: Vec<Option<String>> = match std::mem::replace(self, Values::Null(0)) {
             Values::Null(n) => vec![None; n],
             Values::Bool(v) => v.into_iter().map(|x| x.map(|b| b.to_string())).collect(),
@@ -150,7 +150,7 @@ impl Values {
             (Values::Str(v), cell) => v.push(cell.to_text()),
             (Values::List(v), Cell::List(l)) => v.push(Some(l)),
             (_, cell) => {
-                self.to_text();
+                self.make_text();
                 if let Values::Str(v) = self {
                     v.push(cell.to_text());
                 }

@@ -126,11 +126,13 @@ impl FixtureRun {
 
     /// The scenario, as the real program flattens it.
     pub fn scenario(&self) -> Scenario {
-        let mut s = Scenario::default();
-        s.name = format!(
-            "M{}-L{}-D{}",
-            self.modulus_mpa, self.axle_load_t, self.depth_mm
-        );
+        let mut s = Scenario {
+            name: format!(
+                "M{}-L{}-D{}",
+                self.modulus_mpa, self.axle_load_t, self.depth_mm
+            ),
+            ..Scenario::default()
+        };
         s.track.support.modulus_mpa = self.modulus_mpa;
         s.vehicle.car.target_axle_load_t = Some(self.axle_load_t);
         if self.depth_mm > 0.0 {
