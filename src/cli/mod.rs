@@ -12,6 +12,7 @@ use railvti::scenario::parse_override;
 
 mod recover;
 mod signals;
+mod analyze;
 mod simulate;
 
 /// Exit code: the run failed (diverged, I/O).
@@ -37,6 +38,8 @@ enum Command {
     Recover(recover::RecoverArgs),
     /// Run a parameter study: every combination of a study file, in parallel, resumable, shardable.
     Sweep(railvti::sweep::SweepArgs),
+    /// Peaks and fits from MCAP logs (never re-runs a simulation).
+    Analyze(analyze::AnalyzeArgs),
     /// Work with scenario files.
     Scenario {
         #[command(subcommand)]
@@ -138,6 +141,7 @@ pub fn main() -> ExitCode {
             code: e.exit_code(),
             message: e.to_string(),
         }),
+        Command::Analyze(args) => analyze::run(&args),
         Command::Scenario {
             action: ScenarioAction::Show(input),
         } => input.load().map(|(s, _, _)| {
