@@ -54,14 +54,14 @@ fn run(model: &Model, options: Option<LogOptions>) -> u64 {
 
 /// The cases: label and log options (None: logging off).
 fn cases() -> Vec<(&'static str, Option<LogOptions>)> {
-    let zstd3 = LogOptions {
-        compression_level: 3,
+    let level = |compression_level| LogOptions {
+        compression_level,
         ..LogOptions::default()
     };
     vec![
         ("off", None),
         ("zstd", Some(LogOptions::default())),
-        ("zstd-3", Some(zstd3)),
+        ("zstd-3", Some(level(3))),
         ("lz4", Some(LogOptions::with_compression(Compression::Lz4))),
         (
             "none",
