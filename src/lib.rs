@@ -20,6 +20,7 @@ pub mod analyze;
 pub mod log;
 pub mod model;
 pub mod observer;
+pub mod reproduce;
 pub mod scenario;
 pub mod solver;
 pub mod summary;

@@ -13,6 +13,7 @@ use railvti::scenario::parse_override;
 mod recover;
 mod signals;
 mod analyze;
+mod reproduce;
 mod simulate;
 
 /// Exit code: the run failed (diverged, I/O).
@@ -40,6 +41,8 @@ enum Command {
     Sweep(railvti::sweep::SweepArgs),
     /// Peaks and fits from MCAP logs (never re-runs a simulation).
     Analyze(analyze::AnalyzeArgs),
+    /// Regenerate the paper's figures and tables: sweeps, analysis, plots and REPORT.md.
+    Reproduce(reproduce::ReproduceArgs),
     /// Work with scenario files.
     Scenario {
         #[command(subcommand)]
@@ -142,6 +145,7 @@ pub fn main() -> ExitCode {
             message: e.to_string(),
         }),
         Command::Analyze(args) => analyze::run(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
         Command::Scenario {
             action: ScenarioAction::Show(input),
         } => input.load().map(|(s, _, _)| {
