@@ -245,6 +245,7 @@ fn reproduce_quick_runs_the_whole_pipeline() {
     // a second call reuses the complete runs (resumable) and rewrites the report
     let again = railvti(&["reproduce", "--quick", "--quiet", "--out", out.to_str().unwrap()]);
     assert!(again.status.success(), "{}", stderr(&again));
-    assert!(String::from_utf8_lossy(&again.stderr).contains("35 already complete") || String::from_utf8_lossy(&again.stdout).contains("35 runs"));
+    let said = format!("{}{}", String::from_utf8_lossy(&again.stdout), String::from_utf8_lossy(&again.stderr));
+    assert!(said.contains("18 runs; 18 already complete"), "{said}");
     let _ = std::fs::remove_dir_all(&dir);
 }
