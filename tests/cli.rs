@@ -212,7 +212,13 @@ fn reproduce_quick_runs_the_whole_pipeline() {
     // three moduli instead of twelve: sweeps, analysis, plots and the report
     let dir = temp_dir("reproduce");
     let out = dir.join("repro");
-    let o = railvti(&["reproduce", "--quick", "--quiet", "--out", out.to_str().unwrap()]);
+    let o = railvti(&[
+        "reproduce",
+        "--quick",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let report = std::fs::read_to_string(out.join("REPORT.md")).expect("REPORT.md written");
     // every published case has a computed fit beside it
@@ -223,8 +229,14 @@ fn reproduce_quick_runs_the_whole_pipeline() {
         "| 60 C, 1020 kN tension |",
         "| 60 C, 1020 kN compression |",
     ] {
-        let line = report.lines().find(|l| l.starts_with(case)).unwrap_or_else(|| panic!("no row {case}"));
-        assert!(!line.contains("no fit") && !line.contains("not computed"), "{line}");
+        let line = report
+            .lines()
+            .find(|l| l.starts_with(case))
+            .unwrap_or_else(|| panic!("no row {case}"));
+        assert!(
+            !line.contains("no fit") && !line.contains("not computed"),
+            "{line}"
+        );
         assert_eq!(line.matches(" | ").count(), 8, "{line}");
     }
     for plot in [
@@ -233,19 +245,37 @@ fn reproduce_quick_runs_the_whole_pipeline() {
         "rd_mm_per_t_vs_track.support.modulus_mpa.png",
         "max_rail_deflection_mm_vs_track.support.modulus_mpa.svg",
     ] {
-        let len = std::fs::metadata(out.join("plots").join(plot)).map(|m| m.len()).unwrap_or(0);
+        let len = std::fs::metadata(out.join("plots").join(plot))
+            .map(|m| m.len())
+            .unwrap_or(0);
         assert!(len > 1000, "plot {plot} missing or empty");
     }
     // the logs are there for anyone to analyze further
     let logs = std::fs::read_dir(out.join("runs/fig7-table2-dips"))
         .unwrap()
-        .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "mcap"))
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "mcap")
+        })
         .count();
     assert_eq!(logs, 3 * 3 * 2);
     // a second call reuses the complete runs (resumable) and rewrites the report
-    let again = railvti(&["reproduce", "--quick", "--quiet", "--out", out.to_str().unwrap()]);
+    let again = railvti(&[
+        "reproduce",
+        "--quick",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(again.status.success(), "{}", stderr(&again));
-    let said = format!("{}{}", String::from_utf8_lossy(&again.stdout), String::from_utf8_lossy(&again.stderr));
+    let said = format!(
+        "{}{}",
+        String::from_utf8_lossy(&again.stdout),
+        String::from_utf8_lossy(&again.stderr)
+    );
     assert!(said.contains("18 runs; 18 already complete"), "{said}");
     let _ = std::fs::remove_dir_all(&dir);
 }

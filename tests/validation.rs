@@ -498,11 +498,13 @@ fn measured_and_random_profiles_drive_the_contact() {
     let csv = dir.join("weld.csv");
     // a measured 1 mm dip, 0.5 m long, as x_m, r_mm rows
     std::fs::write(&csv, "x_m,r_mm\n29.75,0\n30.0,1.0\n30.25,0\n").unwrap();
-    let mut s = Scenario::default();
-    s.irregularity = vec![Irregularity::Measured {
-        path: csv.to_string_lossy().into_owned(),
-        offset_m: 0.0,
-    }];
+    let mut s = Scenario {
+        irregularity: vec![Irregularity::Measured {
+            path: csv.to_string_lossy().into_owned(),
+            offset_m: 0.0,
+        }],
+        ..Scenario::default()
+    };
     let measured = peaks(&s);
     s.irregularity = vec![Irregularity::VDip {
         x_m: 30.0,

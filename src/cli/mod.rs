@@ -10,10 +10,10 @@ use clap::{Parser, Subcommand};
 use railvti::Scenario;
 use railvti::scenario::parse_override;
 
-mod recover;
-mod signals;
 mod analyze;
+mod recover;
 mod reproduce;
+mod signals;
 mod simulate;
 
 /// Exit code: the run failed (diverged, I/O).

@@ -28,7 +28,10 @@ pub struct ReproduceArgs {
 pub fn run(args: &ReproduceArgs) -> Result<u8, Failure> {
     let options = ReproduceOptions {
         out: args.out.clone(),
-        jobs: args.jobs.unwrap_or_else(railvti::sweep::runner::default_jobs).max(1),
+        jobs: args
+            .jobs
+            .unwrap_or_else(railvti::sweep::runner::default_jobs)
+            .max(1),
         quick: args.quick,
         progress: ProgressMode::detect(args.quiet),
     };

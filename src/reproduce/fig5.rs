@@ -49,7 +49,10 @@ impl Histories {
 
     /// Largest mid-track deflection (mm).
     pub fn peak_probe_mm(&self) -> f64 {
-        self.probe_mm.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max)
+        self.probe_mm
+            .iter()
+            .map(|p| p.1)
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// Largest contact force of any wheel (kN).
@@ -84,7 +87,10 @@ impl Fig5 {
             "rail deflection (mm, down positive)",
             &[
                 Series::new("continuous, 62.3 MPa", c.probe_mm.clone()),
-                Series::new("discrete, pads 200 + ballast 46 MN/m at 0.6 m", d.probe_mm.clone()),
+                Series::new(
+                    "discrete, pads 200 + ballast 46 MN/m at 0.6 m",
+                    d.probe_mm.clone(),
+                ),
             ],
         )?;
         let wheel = |h: &Histories, label: &str| {
@@ -92,7 +98,10 @@ impl Fig5 {
                 .first()
                 .map(|(name, s)| Series::new(&format!("{label}, {name}"), s.clone()))
         };
-        let series: Vec<Series> = [wheel(&c, "continuous"), wheel(&d, "discrete")].into_iter().flatten().collect();
+        let series: Vec<Series> = [wheel(&c, "continuous"), wheel(&d, "discrete")]
+            .into_iter()
+            .flatten()
+            .collect();
         plots.extend(line_plot(
             &dir.join("fig5_contact_force"),
             "Fig. 5: contact force of the leading wheel",
@@ -109,12 +118,18 @@ impl Fig5 {
 
     /// `(discrete - continuous) / continuous` of the peak mid-track deflection, %.
     pub fn deflection_difference_percent(&self) -> f64 {
-        percent(self.discrete.peak_probe_mm(), self.continuous.peak_probe_mm())
+        percent(
+            self.discrete.peak_probe_mm(),
+            self.continuous.peak_probe_mm(),
+        )
     }
 
     /// Same for the peak contact force, %.
     pub fn force_difference_percent(&self) -> f64 {
-        percent(self.discrete.peak_force_kn(), self.continuous.peak_force_kn())
+        percent(
+            self.discrete.peak_force_kn(),
+            self.continuous.peak_force_kn(),
+        )
     }
 }
 

@@ -105,7 +105,11 @@ pub struct Reproduction {
     pub report: PathBuf,
 }
 
-fn run_study(study: &Study, dir: &Path, options: &ReproduceOptions) -> Result<usize, ReproduceError> {
+fn run_study(
+    study: &Study,
+    dir: &Path,
+    options: &ReproduceOptions,
+) -> Result<usize, ReproduceError> {
     let mut sweep = SweepOptions::new(dir);
     sweep.jobs = options.jobs.max(1);
     sweep.progress = options.progress;
@@ -145,9 +149,13 @@ fn fit_dir(dir: &Path, y: &str, by: &[&str], jobs: usize) -> Result<FitResult, R
 pub fn reproduce(options: &ReproduceOptions) -> Result<Reproduction, ReproduceError> {
     let started = Instant::now();
     let out = &options.out;
-    let (studies_dir, runs_dir, plots_dir) = (out.join("studies"), out.join("runs"), out.join("plots"));
+    let (studies_dir, runs_dir, plots_dir) =
+        (out.join("studies"), out.join("runs"), out.join("plots"));
     for d in [&studies_dir, &runs_dir, &plots_dir] {
-        std::fs::create_dir_all(d).map_err(|source| ReproduceError::Write { path: d.clone(), source })?;
+        std::fs::create_dir_all(d).map_err(|source| ReproduceError::Write {
+            path: d.clone(),
+            source,
+        })?;
     }
     let mut runs = 0;
     let mut dirs = Vec::new();
@@ -166,9 +174,12 @@ pub fn reproduce(options: &ReproduceOptions) -> Result<Reproduction, ReproduceEr
         }
         dirs.push(dir);
     }
-    let scenario = scenario.ok_or_else(|| ReproduceError::Missing("the Fig. 7 study plans no valid run".into()))?;
+    let scenario = scenario
+        .ok_or_else(|| ReproduceError::Missing("the Fig. 7 study plans no valid run".into()))?;
     let [continuous, discrete] = fig5_files.as_slice() else {
-        return Err(ReproduceError::Missing("the Fig. 5 study should plan two runs".into()));
+        return Err(ReproduceError::Missing(
+            "the Fig. 5 study should plan two runs".into(),
+        ));
     };
     let fig5 = fig5::Fig5::build(continuous, discrete, &plots_dir)?;
     let table2 = fit_dir(
@@ -177,7 +188,12 @@ pub fn reproduce(options: &ReproduceOptions) -> Result<Reproduction, ReproduceEr
         &["vehicle.car.target_axle_load_t", "irregularity.0.depth_mm"],
         options.jobs,
     )?;
-    let tables34 = fit_dir(&dirs[2], "max_rail_deflection_mm", &["track.axial.temperature_change_c"], options.jobs)?;
+    let tables34 = fit_dir(
+        &dirs[2],
+        "max_rail_deflection_mm",
+        &["track.axial.temperature_change_c"],
+        options.jobs,
+    )?;
     let mut fit_plots = plot_fit(&table2, &plots_dir)?;
     fit_plots.extend(plot_fit(&tables34, &plots_dir)?);
     let mut r = Reproduction {

@@ -28,15 +28,33 @@ impl Series {
 }
 
 /// Draws `series` into `<stem>.png` and `<stem>.svg`; returns both paths.
-pub fn line_plot(stem: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> Result<Vec<PathBuf>, ReproduceError> {
+pub fn line_plot(
+    stem: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> Result<Vec<PathBuf>, ReproduceError> {
     crate::analyze::plot::register_font();
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
     let size = (1000, 600);
-    draw(BitMapBackend::new(&png, size).into_drawing_area(), title, x_label, y_label, series)
-        .map_err(|e| ReproduceError::Plot(format!("{}: {e}", png.display())))?;
-    draw(SVGBackend::new(&svg, size).into_drawing_area(), title, x_label, y_label, series)
-        .map_err(|e| ReproduceError::Plot(format!("{}: {e}", svg.display())))?;
+    draw(
+        BitMapBackend::new(&png, size).into_drawing_area(),
+        title,
+        x_label,
+        y_label,
+        series,
+    )
+    .map_err(|e| ReproduceError::Plot(format!("{}: {e}", png.display())))?;
+    draw(
+        SVGBackend::new(&svg, size).into_drawing_area(),
+        title,
+        x_label,
+        y_label,
+        series,
+    )
+    .map_err(|e| ReproduceError::Plot(format!("{}: {e}", svg.display())))?;
     Ok(vec![png, svg])
 }
 
@@ -50,8 +68,12 @@ fn draw<DB: DrawingBackend>(
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     area.fill(&WHITE).map_err(err)?;
     let pts = || series.iter().flat_map(|s| s.points.iter());
-    let (x0, x1) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let (y0, y1) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let (x0, x1) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+        (a.min(p.0), b.max(p.0))
+    });
+    let (y0, y1) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+        (a.min(p.1), b.max(p.1))
+    });
     if !(x0.is_finite() && y0.is_finite()) {
         return Err("nothing to draw".into());
     }
@@ -73,10 +95,15 @@ fn draw<DB: DrawingBackend>(
     for (i, s) in series.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
         chart
-            .draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                s.points.iter().copied(),
+                color.stroke_width(2),
+            ))
             .map_err(err)?
             .label(s.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
     }
     chart
         .configure_series_labels()

@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use super::published::{PublishedFit, TABLE_2, TABLES_3_4};
-use super::{Reproduction, ReproduceOptions};
+use super::{ReproduceOptions, Reproduction};
 use crate::analyze::fit::{Fit, FitResult, GroupFit};
 use crate::scenario::Irregularity;
 
@@ -19,7 +19,9 @@ fn key_f64(g: &GroupFit, column: &str) -> Option<f64> {
 }
 
 fn file_name(p: &std::path::Path) -> String {
-    p.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default()
+    p.file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }
 
 /// One comparison row; returns the relative difference of `a` if fitted.
@@ -43,11 +45,19 @@ fn row(out: &mut String, published: &PublishedFit, group: Option<&GroupFit>) -> 
             Some(da)
         }
         Some(Err(why)) => {
-            let _ = writeln!(out, "| {} | {:.3} | {:.2} | no fit: {why} | | | | | |", published.case, published.a, published.b);
+            let _ = writeln!(
+                out,
+                "| {} | {:.3} | {:.2} | no fit: {why} | | | | | |",
+                published.case, published.a, published.b
+            );
             None
         }
         None => {
-            let _ = writeln!(out, "| {} | {:.3} | {:.2} | not computed | | | | | |", published.case, published.a, published.b);
+            let _ = writeln!(
+                out,
+                "| {} | {:.3} | {:.2} | not computed | | | | | |",
+                published.case, published.a, published.b
+            );
             None
         }
     }
@@ -57,7 +67,11 @@ const TABLE_HEAD: &str = "| case | published a | published b | computed a | comp
 
 fn fit_plot_links(out: &mut String, r: &Reproduction, fit: &FitResult) {
     let stem = format!("{}_vs_{}", fit.spec.y, fit.spec.x);
-    for p in r.fit_plots.iter().filter(|p| file_name(p).starts_with(&stem) && file_name(p).ends_with(".png")) {
+    for p in r
+        .fit_plots
+        .iter()
+        .filter(|p| file_name(p).starts_with(&stem) && file_name(p).ends_with(".png"))
+    {
         let _ = writeln!(out, "\n![{}](plots/{})\n", fit.spec.y, file_name(p));
     }
 }
@@ -71,7 +85,10 @@ fn ratio_at_low_modulus(fit: &FitResult, dt_c: f64) -> Option<f64> {
             .map(|g| g.points.clone())
     };
     let (p, p0) = (points(dt_c)?, points(0.0)?);
-    let (x, y) = p.iter().copied().fold((f64::INFINITY, 0.0), |a, q| if q.0 < a.0 { q } else { a });
+    let (x, y) = p
+        .iter()
+        .copied()
+        .fold((f64::INFINITY, 0.0), |a, q| if q.0 < a.0 { q } else { a });
     let y0 = p0.iter().find(|q| q.0 == x)?.1;
     Some(y / y0)
 }
@@ -88,7 +105,11 @@ pub fn render(r: &Reproduction, options: &ReproduceOptions) -> String {
         r.runs,
         r.wall_s,
         options.jobs,
-        if options.quick { ", **reduced**: three support moduli only" } else { "" },
+        if options.quick {
+            ", **reduced**: three support moduli only"
+        } else {
+            ""
+        },
         options.out.display(),
         if options.quick { " --quick" } else { "" }
     );
@@ -193,18 +214,25 @@ pub fn render(r: &Reproduction, options: &ReproduceOptions) -> String {
         let _ = writeln!(o, "\n![{0}](plots/{0})", file_name(p));
     }
 
-    let _ = writeln!(o, "\n## Fig. 7 and Table 2: RD = max rail deflection / axle load (mm/t) = a M^b\n");
+    let _ = writeln!(
+        o,
+        "\n## Fig. 7 and Table 2: RD = max rail deflection / axle load (mm/t) = a M^b\n"
+    );
     o.push_str(TABLE_HEAD);
     let mut worst2: f64 = 0.0;
     for (key, published) in &TABLE_2 {
         let g = r.table2.groups.iter().find(|g| {
-            key_f64(g, "vehicle.car.target_axle_load_t") == Some(key.0) && key_f64(g, "irregularity.0.depth_mm") == Some(key.1)
+            key_f64(g, "vehicle.car.target_axle_load_t") == Some(key.0)
+                && key_f64(g, "irregularity.0.depth_mm") == Some(key.1)
         });
         if let Some(d) = row(&mut o, published, g) {
             if key.1 > 0.0 {
                 worst2 = worst2.max(d.abs());
             } else if d.abs() > EXPLAIN_ABOVE {
-                let _ = writeln!(o, "\nWithout a dip, RD is close to the static Hetényi value for the four wheels, which the validation tests reproduce within 0.02 %; a difference here comes from the paper's fit range or rounding.\n");
+                let _ = writeln!(
+                    o,
+                    "\nWithout a dip, RD is close to the static Hetényi value for the four wheels, which the validation tests reproduce within 0.02 %; a difference here comes from the paper's fit range or rounding.\n"
+                );
             }
         }
     }
@@ -217,7 +245,10 @@ pub fn render(r: &Reproduction, options: &ReproduceOptions) -> String {
         );
     }
 
-    let _ = writeln!(o, "\n## Fig. 8 and Tables 3-4: max rail deflection D (mm) = a M^b with the thermal axial force\n");
+    let _ = writeln!(
+        o,
+        "\n## Fig. 8 and Tables 3-4: max rail deflection D (mm) = a M^b with the thermal axial force\n"
+    );
     o.push_str(TABLE_HEAD);
     let mut worst34: f64 = 0.0;
     for (dt, published) in &TABLES_3_4 {
@@ -236,8 +267,15 @@ pub fn render(r: &Reproduction, options: &ReproduceOptions) -> String {
         "\nThe effect of the axial force, scale-free: D(N) / D(0) at the softest support modulus.\n\n| case | published a(N)/a(0) | computed D(N)/D(0) |\n|---|---|---|"
     );
     for (dt, published) in TABLES_3_4.iter().skip(1) {
-        let computed = ratio_at_low_modulus(&r.tables34, *dt).map_or("n/a".into(), |v| format!("{v:.4}"));
-        let _ = writeln!(o, "| {} | {:.4} | {} |", published.case, published.a / TABLES_3_4[0].1.a, computed);
+        let computed =
+            ratio_at_low_modulus(&r.tables34, *dt).map_or("n/a".into(), |v| format!("{v:.4}"));
+        let _ = writeln!(
+            o,
+            "| {} | {:.4} | {} |",
+            published.case,
+            published.a / TABLES_3_4[0].1.a,
+            computed
+        );
     }
     if worst34 > EXPLAIN_ABOVE {
         let _ = writeln!(

@@ -6,9 +6,15 @@ use std::path::Path;
 use crate::sweep::{Study, SweepError};
 
 /// Fig. 5: continuous vs discrete support.
-pub const FIG5: (&str, &str) = ("fig5-supports", include_str!("../../samples/paper/fig5-supports.toml"));
+pub const FIG5: (&str, &str) = (
+    "fig5-supports",
+    include_str!("../../samples/paper/fig5-supports.toml"),
+);
 /// Fig. 7 and Table 2: RD against the modulus, dips and axle loads.
-pub const FIG7: (&str, &str) = ("fig7-table2-dips", include_str!("../../samples/paper/fig7-table2-dips.toml"));
+pub const FIG7: (&str, &str) = (
+    "fig7-table2-dips",
+    include_str!("../../samples/paper/fig7-table2-dips.toml"),
+);
 /// Fig. 8 and Tables 3-4: deflection against the modulus, axial force.
 pub const FIG8: (&str, &str) = (
     "fig8-tables3-4-thermal",
@@ -32,7 +38,10 @@ pub fn load(study: (&str, &str), dir: &Path, quick: bool) -> Result<Study, Sweep
     if quick {
         for axis in &mut study.axes {
             if axis.key.as_deref() == Some("track.support.modulus_mpa") {
-                axis.values = QUICK_MODULI_MPA.iter().map(|&m| toml::Value::Float(m)).collect();
+                axis.values = QUICK_MODULI_MPA
+                    .iter()
+                    .map(|&m| toml::Value::Float(m))
+                    .collect();
             }
         }
     }
