@@ -3,8 +3,9 @@
 //! at every step) written to an MCAP file, against the same run with logging
 //! off (only the summary). Each run is timed whole (statics, time loop, closing
 //! the file; no fsync). After the criterion groups, a table prints the ratio to
-//! the run without logging in wall time and in CPU time of the whole process
-//! (simulation thread + log writer thread), best of a few runs each.
+//! the run without logging in wall time, in CPU time of the whole process
+//! (simulation thread + log writer thread) and in CPU time of the simulation
+//! thread alone, best of 15 runs each, the cases interleaved.
 //!
 //! `cargo bench --bench logging`
 
@@ -82,11 +83,12 @@ fn bench_logging(c: &mut Criterion) {
     group.finish();
 }
 
-/// CPU time (user + system) of the whole process so far.
-fn cpu_time() -> Duration {
+/// CPU time (user + system) so far of the whole process (`libc::RUSAGE_SELF`)
+/// or of the calling thread only (`libc::RUSAGE_THREAD`).
+fn cpu_time(who: libc::c_int) -> Duration {
     // SAFETY: getrusage only writes into the struct we pass.
     let mut u: libc::rusage = unsafe { std::mem::zeroed() };
-    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
+    unsafe { libc::getrusage(who, &mut u) };
     let tv = |t: libc::timeval| Duration::new(t.tv_sec as u64, t.tv_usec as u32 * 1000);
     tv(u.ru_utime) + tv(u.ru_stime)
 }
@@ -97,14 +99,16 @@ fn ratio_table() {
     let cases = cases();
     // best of `repeats`, the cases interleaved so that a burst of load elsewhere
     // on the machine does not fall on one case only
-    let mut best = vec![(Duration::MAX, Duration::MAX, 0u64); cases.len()];
+    let mut best = vec![(Duration::MAX, Duration::MAX, Duration::MAX, 0u64); cases.len()];
     for _ in 0..repeats {
         for ((_, options), b) in cases.iter().zip(best.iter_mut()) {
-            let (t0, c0) = (Instant::now(), cpu_time());
+            let (t0, c0) = (Instant::now(), cpu_time(libc::RUSAGE_SELF));
+            let m0 = cpu_time(libc::RUSAGE_THREAD);
             let bytes = run(&model, options.clone());
             b.0 = b.0.min(t0.elapsed());
-            b.1 = b.1.min(cpu_time() - c0);
-            b.2 = bytes;
+            b.1 = b.1.min(cpu_time(libc::RUSAGE_SELF) - c0);
+            b.2 = b.2.min(cpu_time(libc::RUSAGE_THREAD) - m0);
+            b.3 = bytes;
         }
     }
     let (w0, c0) = (best[0].0.as_secs_f64(), best[0].1.as_secs_f64());
@@ -114,20 +118,26 @@ fn ratio_table() {
         model.steps
     );
     println!(
-        "  {:<6} {:>9} {:>7} {:>9} {:>7} {:>10}",
-        "log", "wall ms", "ratio", "CPU ms", "ratio", "file MB"
+        "  {:<6} {:>8} {:>6} {:>8} {:>6} {:>10} {:>6} {:>8}",
+        "log", "wall ms", "ratio", "CPU ms", "ratio", "sim-thr ms", "ratio", "file MB"
     );
-    for ((label, _), (wall, cpu, bytes)) in cases.iter().zip(best) {
+    for ((label, _), (wall, cpu, sim, bytes)) in cases.iter().zip(best) {
         println!(
-            "  {:<6} {:>9.1} {:>7.2} {:>9.1} {:>7.2} {:>10.2}",
+            "  {:<6} {:>8.1} {:>6.2} {:>8.1} {:>6.2} {:>10.1} {:>6.2} {:>8.2}",
             label,
             wall.as_secs_f64() * 1e3,
             wall.as_secs_f64() / w0,
             cpu.as_secs_f64() * 1e3,
             cpu.as_secs_f64() / c0,
+            sim.as_secs_f64() * 1e3,
+            sim.as_secs_f64() / c0,
             bytes as f64 / 1e6
         );
     }
+    println!(
+        "  wall: elapsed; CPU: whole process (simulation + log writer thread); sim-thr: CPU of the\n  \
+         simulation thread alone, which is what the run takes with a core free for the writer"
+    );
 }
 
 criterion_group!(benches, bench_logging);
