@@ -17,11 +17,13 @@
 //! ```
 
 pub mod analyze;
+pub mod log;
 pub mod model;
 pub mod observer;
 pub mod scenario;
 pub mod solver;
 pub mod summary;
+pub mod sweep;
 
 pub use model::Model;
 pub use observer::{Observer, StepView};

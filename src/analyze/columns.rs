@@ -2,6 +2,10 @@
 //! type, scaled), text, booleans, lists of numbers, the time of each row and
 //! the element (wheel, probe, body) each row belongs to.
 
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::rc::Rc;
+
 use polars::prelude::*;
 
 use super::error::{AnalyzeError, polars_err};
@@ -16,6 +20,17 @@ pub struct Channel<'a> {
     /// Its topic (for messages).
     pub topic: &'a str,
     names: Vec<&'a str>,
+    located: RefCell<HashMap<String, Rc<Located>>>,
+}
+
+/// For each row: the element it belongs to (see [`Channel::elements`]) and
+/// its position (see [`Channel::positions_for`]).
+#[derive(Debug)]
+pub struct Located {
+    /// Element of each row.
+    pub elements: Vec<Option<String>>,
+    /// Position of each row, m.
+    pub x_m: Vec<Option<f64>>,
 }
 
 impl<'a> Channel<'a> {
@@ -26,7 +41,12 @@ impl<'a> Channel<'a> {
             .into_iter()
             .map(|s| s.as_str())
             .collect();
-        Self { df, topic, names }
+        Self {
+            df,
+            topic,
+            names,
+            located: RefCell::new(HashMap::new()),
+        }
     }
 
     /// Column names.
@@ -209,5 +229,19 @@ impl<'a> Channel<'a> {
             }
             None => Ok(vec![None; self.df.height()]),
         }
+    }
+
+    /// Elements and positions of the rows of `column`'s array, computed once per array.
+    pub fn locate(&self, column: &str) -> Result<Rc<Located>, AnalyzeError> {
+        let array = self.array_of(column);
+        if let Some(l) = self.located.borrow().get(&array) {
+            return Ok(l.clone());
+        }
+        let l = Rc::new(Located {
+            elements: self.elements(&array)?,
+            x_m: self.positions_for(column)?,
+        });
+        self.located.borrow_mut().insert(array, l.clone());
+        Ok(l)
     }
 }

@@ -7,109 +7,334 @@
 //!   every row. Two such arrays in one message give rows for each array in
 //!   turn (never their cross product), so a row belongs to exactly one
 //!   element and the other array's columns are null on it;
-//! - any other array (of text, of arrays, mixed) is kept as its JSON text.
+//! - any other array (of text, of arrays, mixed) is kept as its JSON text;
+//! - columns come in the order the message's fields first appear.
 //!
 //! So the loader keeps working when the schemas are refined, and a peak finds
 //! its field by name (see [`super::fields`]).
 
+use std::fmt;
+
+use serde::de::{self, DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde_json::Value;
 
 use super::table::{Cell, TableBuilder};
 
-/// A row being built: column names and values.
-type Row = Vec<(String, Cell)>;
-
 /// The name of the column holding an array element's position.
 pub const INDEX_SUFFIX: &str = "index";
 
-/// Appends the rows of `message` to `table`; `fixed` cells (the log time) go
-/// on every row first. Returns the number of rows added.
-pub fn push_message(table: &mut TableBuilder, message: &Value, fixed: &[(&str, Cell)]) -> usize {
-    let mut row: Vec<(String, Cell)> = fixed
+/// Parses one JSON message and appends its rows to `table`; `fixed` cells
+/// (the log time) go first on every row. Returns the number of rows added.
+///
+/// The message is walked once by serde (no `Value` tree); column names are
+/// looked up in a path buffer, so a known column costs no allocation.
+pub fn push_json(
+    table: &mut TableBuilder,
+    json: &[u8],
+    fixed: &[(&str, Cell)],
+) -> Result<usize, serde_json::Error> {
+    let mut base: Vec<(usize, Cell)> = fixed
         .iter()
-        .map(|(n, c)| (n.to_string(), c.clone()))
+        .map(|(n, c)| (table.column_index(n), c.clone()))
         .collect();
-    let mut added = 0;
-    emit(message, "", &mut row, &mut |r| {
-        table.push_row(r.iter().map(|(n, c)| (n.as_str(), c.clone())));
-        added += 1;
-    });
-    added
+    let mut collected = Collected::default();
+    let mut ctx = Ctx {
+        table,
+        path: String::new(),
+    };
+    let mut de = serde_json::Deserializer::from_slice(json);
+    ValueSeed {
+        ctx: &mut ctx,
+        into: &mut collected,
+    }
+    .deserialize(&mut de)?;
+    de.end()?;
+    Ok(emit(ctx.table, &collected, &mut base))
 }
 
-/// Emits the rows of `value` under `prefix`, each extending `row`.
-fn emit(value: &Value, prefix: &str, row: &mut Row, out: &mut dyn FnMut(&Row)) {
-    let base = row.len();
-    let mut arrays: Vec<(String, &Vec<Value>)> = Vec::new();
-    collect(value, prefix, row, &mut arrays);
-    if arrays.is_empty() {
-        out(row);
+/// What one JSON object holds, with its columns resolved.
+#[derive(Debug, Default)]
+struct Collected {
+    /// Scalar and list fields (column, value).
+    scalars: Vec<(usize, Cell)>,
+    /// Arrays of objects, each with its index column.
+    arrays: Vec<(usize, Vec<Collected>)>,
+}
+
+/// Rows of `c`, each starting with `base`.
+fn emit(table: &mut TableBuilder, c: &Collected, base: &mut Vec<(usize, Cell)>) -> usize {
+    let mark = base.len();
+    base.extend(c.scalars.iter().cloned());
+    let mut rows = 0;
+    if c.arrays.iter().all(|(_, items)| items.is_empty()) {
+        for (i, cell) in base.iter() {
+            table.set_at(*i, cell.clone());
+        }
+        table.end_row();
+        rows = 1;
     } else {
-        for (name, elements) in &arrays {
-            let index_name = join(name, INDEX_SUFFIX);
-            for (i, e) in elements.iter().enumerate() {
-                let mark = row.len();
-                row.push((index_name.clone(), Cell::Int(i as i64)));
-                emit(e, name, row, out);
-                row.truncate(mark);
+        for (index_col, items) in &c.arrays {
+            for (i, e) in items.iter().enumerate() {
+                base.push((*index_col, Cell::Int(i as i64)));
+                rows += emit(table, e, base);
+                base.pop();
             }
         }
     }
-    row.truncate(base);
+    base.truncate(mark);
+    rows
 }
 
-/// Collects the scalar fields of `value` into `row` and its non-empty arrays
-/// of objects into `arrays`.
-fn collect<'v>(
-    value: &'v Value,
-    prefix: &str,
-    row: &mut Vec<(String, Cell)>,
-    arrays: &mut Vec<(String, &'v Vec<Value>)>,
-) {
-    match value {
-        Value::Object(map) => {
-            for (k, v) in map {
-                collect(v, &join(prefix, k), row, arrays);
-            }
+struct Ctx<'t> {
+    table: &'t mut TableBuilder,
+    /// Dotted path of the value being read.
+    path: String,
+}
+
+impl Ctx<'_> {
+    fn column(&mut self) -> usize {
+        let name = if self.path.is_empty() {
+            "value"
+        } else {
+            self.path.as_str()
+        };
+        self.table.column_index(name)
+    }
+
+    fn index_column(&mut self) -> usize {
+        let mark = self.path.len();
+        if !self.path.is_empty() {
+            self.path.push('.');
         }
-        Value::Array(items) => {
-            if items.is_empty() {
-                // No element, no row and no type: nothing to record.
-            } else if items.iter().all(Value::is_object) {
-                arrays.push((prefix.to_string(), items));
-            } else if items.iter().all(|v| v.is_number() || v.is_null()) {
-                let list = items
-                    .iter()
-                    .map(|v| v.as_f64().unwrap_or(f64::NAN))
-                    .collect();
-                row.push((prefix.to_string(), Cell::List(list)));
-            } else {
-                row.push((prefix.to_string(), Cell::Str(value.to_string())));
-            }
-        }
-        scalar => row.push((prefix.to_string(), scalar_cell(scalar))),
+        self.path.push_str(INDEX_SUFFIX);
+        let i = self.table.column_index(&self.path);
+        self.path.truncate(mark);
+        i
     }
 }
 
-/// A JSON scalar as a cell.
-fn scalar_cell(v: &Value) -> Cell {
-    match v {
-        Value::Null => Cell::Null,
-        Value::Bool(b) => Cell::Bool(*b),
-        Value::Number(n) => match n.as_i64() {
-            Some(i) => Cell::Int(i),
-            None => Cell::Float(n.as_f64().unwrap_or(f64::NAN)),
-        },
-        Value::String(s) => Cell::Str(s.clone()),
-        other => Cell::Str(other.to_string()),
+/// Reads a value at `ctx.path` into `into`.
+struct ValueSeed<'a, 't> {
+    ctx: &'a mut Ctx<'t>,
+    into: &'a mut Collected,
+}
+
+impl<'de> DeserializeSeed<'de> for ValueSeed<'_, '_> {
+    type Value = ();
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+        d.deserialize_any(self)
     }
 }
 
-fn join(prefix: &str, name: &str) -> String {
-    if prefix.is_empty() {
-        name.to_string()
-    } else {
-        format!("{prefix}.{name}")
+impl ValueSeed<'_, '_> {
+    fn scalar(self, cell: Cell) {
+        let i = self.ctx.column();
+        self.into.scalars.push((i, cell));
+    }
+}
+
+impl<'de> Visitor<'de> for ValueSeed<'_, '_> {
+    type Value = ();
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E: de::Error>(self, v: bool) -> Result<(), E> {
+        self.scalar(Cell::Bool(v));
+        Ok(())
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<(), E> {
+        self.scalar(Cell::Int(v));
+        Ok(())
+    }
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<(), E> {
+        self.scalar(i64::try_from(v).map_or(Cell::Float(v as f64), Cell::Int));
+        Ok(())
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<(), E> {
+        self.scalar(Cell::Float(v));
+        Ok(())
+    }
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<(), E> {
+        self.scalar(Cell::Str(v.to_string()));
+        Ok(())
+    }
+    fn visit_string<E: de::Error>(self, v: String) -> Result<(), E> {
+        self.scalar(Cell::Str(v));
+        Ok(())
+    }
+    fn visit_unit<E: de::Error>(self) -> Result<(), E> {
+        self.scalar(Cell::Null);
+        Ok(())
+    }
+    fn visit_none<E: de::Error>(self) -> Result<(), E> {
+        self.scalar(Cell::Null);
+        Ok(())
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
+        let mark = self.ctx.path.len();
+        while map
+            .next_key_seed(KeySeed {
+                path: &mut self.ctx.path,
+            })?
+            .is_some()
+        {
+            map.next_value_seed(ValueSeed {
+                ctx: &mut *self.ctx,
+                into: &mut *self.into,
+            })?;
+            self.ctx.path.truncate(mark);
+        }
+        Ok(())
+    }
+
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
+        let mut items = Vec::new();
+        while let Some(e) = seq.next_element_seed(ElementSeed {
+            ctx: &mut *self.ctx,
+        })? {
+            items.push(e);
+        }
+        if items.is_empty() {
+            // No element, no row and no type: nothing to record.
+        } else if items.iter().all(|e| matches!(e, Element::Object(_))) {
+            let objects = items
+                .into_iter()
+                .filter_map(|e| {
+                    if let Element::Object(c) = e {
+                        Some(c)
+                    } else {
+                        None
+                    }
+                })
+                .collect();
+            let index = self.ctx.index_column();
+            self.into.arrays.push((index, objects));
+        } else if items
+            .iter()
+            .all(|e| matches!(e, Element::Number(_) | Element::Other(Value::Null)))
+        {
+            let list = items
+                .iter()
+                .map(|e| {
+                    if let Element::Number(f) = e {
+                        *f
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect();
+            self.scalar(Cell::List(list));
+        } else {
+            let text = Value::Array(
+                items
+                    .into_iter()
+                    .map(|e| match e {
+                        Element::Number(f) => {
+                            serde_json::Number::from_f64(f).map_or(Value::Null, Value::Number)
+                        }
+                        Element::Object(_) => Value::String("{..}".into()),
+                        Element::Other(v) => v,
+                    })
+                    .collect(),
+            )
+            .to_string();
+            self.scalar(Cell::Str(text));
+        }
+        Ok(())
+    }
+}
+
+/// Appends `.key` to the path.
+struct KeySeed<'a> {
+    path: &'a mut String,
+}
+
+impl<'de> DeserializeSeed<'de> for KeySeed<'_> {
+    type Value = ();
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+        d.deserialize_str(self)
+    }
+}
+
+impl<'de> Visitor<'de> for KeySeed<'_> {
+    type Value = ();
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a field name")
+    }
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<(), E> {
+        if !self.path.is_empty() {
+            self.path.push('.');
+        }
+        self.path.push_str(v);
+        Ok(())
+    }
+}
+
+/// One element of an array.
+enum Element {
+    Number(f64),
+    Object(Collected),
+    /// Anything else (text, boolean, null, a nested array), kept as JSON.
+    Other(Value),
+}
+
+struct ElementSeed<'a, 't> {
+    ctx: &'a mut Ctx<'t>,
+}
+
+impl<'de> DeserializeSeed<'de> for ElementSeed<'_, '_> {
+    type Value = Element;
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Element, D::Error> {
+        d.deserialize_any(self)
+    }
+}
+
+impl<'de> Visitor<'de> for ElementSeed<'_, '_> {
+    type Value = Element;
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("an array element")
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Element, E> {
+        Ok(Element::Number(v as f64))
+    }
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Element, E> {
+        Ok(Element::Number(v as f64))
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Element, E> {
+        Ok(Element::Number(v))
+    }
+    fn visit_bool<E: de::Error>(self, v: bool) -> Result<Element, E> {
+        Ok(Element::Other(Value::Bool(v)))
+    }
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<Element, E> {
+        Ok(Element::Other(Value::String(v.to_string())))
+    }
+    fn visit_string<E: de::Error>(self, v: String) -> Result<Element, E> {
+        Ok(Element::Other(Value::String(v)))
+    }
+    fn visit_unit<E: de::Error>(self) -> Result<Element, E> {
+        Ok(Element::Other(Value::Null))
+    }
+    fn visit_none<E: de::Error>(self) -> Result<Element, E> {
+        Ok(Element::Other(Value::Null))
+    }
+    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Element, A::Error> {
+        // The index column first, so it comes before the element's fields.
+        self.ctx.index_column();
+        let mut c = Collected::default();
+        ValueSeed {
+            ctx: self.ctx,
+            into: &mut c,
+        }
+        .visit_map(map)?;
+        Ok(Element::Object(c))
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Element, A::Error> {
+        let v =
+            <Value as serde::Deserialize>::deserialize(de::value::SeqAccessDeserializer::new(seq))?;
+        Ok(Element::Other(v))
     }
 }
 
@@ -119,11 +344,7 @@ mod tests {
 
     fn rows(json: &str) -> polars::prelude::DataFrame {
         let mut t = TableBuilder::new();
-        push_message(
-            &mut t,
-            &serde_json::from_str(json).unwrap(),
-            &[("log_time_ns", Cell::Int(7))],
-        );
+        push_json(&mut t, json.as_bytes(), &[("log_time_ns", Cell::Int(7))]).unwrap();
         t.finish("test").unwrap()
     }
 
@@ -140,9 +361,9 @@ mod tests {
             names,
             [
                 "log_time_ns",
+                "t_s",
                 "carbody.bounce_m",
                 "carbody.ok",
-                "t_s",
                 "tag"
             ]
         );
@@ -183,5 +404,49 @@ mod tests {
             .unwrap();
         assert_eq!(w.len(), 3);
         assert!(w.f64().unwrap().get(2).unwrap().is_nan());
+    }
+
+    #[test]
+    fn nested_arrays_explode_with_both_indices() {
+        let df = rows(
+            r#"{"t_s": 1, "cars": [{"car": "car1", "bodies": [{"name": "a", "z": 1}, {"name": "b", "z": 2}]},
+                                  {"car": "car2", "bodies": [{"name": "c", "z": 3}]}]}"#,
+        );
+        assert_eq!(df.height(), 3);
+        let car = df
+            .column("cars.car")
+            .unwrap()
+            .str()
+            .unwrap()
+            .get(2)
+            .map(str::to_string);
+        assert_eq!(car.as_deref(), Some("car2"));
+        let ci = df.column("cars.index").unwrap().i64().unwrap();
+        let bi = df.column("cars.bodies.index").unwrap().i64().unwrap();
+        assert_eq!(
+            (ci.get(1), bi.get(1), ci.get(2), bi.get(2)),
+            (Some(0), Some(1), Some(1), Some(0))
+        );
+    }
+
+    #[test]
+    fn other_arrays_are_kept_as_text_and_bad_json_is_an_error() {
+        let df = rows(r#"{"tags": ["a", 1, null], "m": [[1, 2], [3]]}"#);
+        let tags = df
+            .column("tags")
+            .unwrap()
+            .str()
+            .unwrap()
+            .get(0)
+            .map(str::to_string);
+        assert_eq!(tags.as_deref(), Some(r#"["a",1.0,null]"#));
+        assert_eq!(
+            df.column("m").unwrap().str().unwrap().get(0),
+            Some("[[1,2],[3]]")
+        );
+        let mut t = TableBuilder::new();
+        assert!(push_json(&mut t, b"{\"a\": 1", &[]).is_err());
+        assert!(push_json(&mut t, b"{\"a\": 1} x", &[]).is_err());
+        assert_eq!(t.rows(), 0);
     }
 }

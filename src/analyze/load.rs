@@ -17,7 +17,7 @@ use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOp
 use polars::prelude::DataFrame;
 
 use super::error::AnalyzeError;
-use super::flatten::push_message;
+use super::flatten::push_json;
 use super::table::{Cell, TableBuilder};
 
 /// The column every channel table starts with: the message's log time.
@@ -227,18 +227,16 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
                                 messages: 0,
                                 table: TableBuilder::new(),
                             });
-                        let value: serde_json::Value =
-                            serde_json::from_slice(&data).map_err(|e| {
-                                AnalyzeError::BadMessage {
-                                    path: path.to_path_buf(),
-                                    topic: info.topic.clone(),
-                                    index: b.messages,
-                                    reason: e.to_string(),
-                                }
-                            })?;
-                        b.messages += 1;
                         let fixed = [(LOG_TIME_COLUMN, Cell::Int(header.log_time as i64))];
-                        push_message(&mut b.table, &value, &fixed);
+                        push_json(&mut b.table, &data, &fixed).map_err(|e| {
+                            AnalyzeError::BadMessage {
+                                path: path.to_path_buf(),
+                                topic: info.topic.clone(),
+                                index: b.messages,
+                                reason: e.to_string(),
+                            }
+                        })?;
+                        b.messages += 1;
                     }
                     Record::Metadata(m) => {
                         metadata.insert(m.name, m.metadata);

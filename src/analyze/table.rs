@@ -212,10 +212,9 @@ impl TableBuilder {
         self.rows
     }
 
-    /// Sets `name` in the row being built (call [`TableBuilder::end_row`] after
-    /// the row's cells). A name set twice in one row keeps the first value.
-    pub fn set(&mut self, name: &str, cell: Cell) {
-        let i = match self.index.get(name) {
+    /// The index of column `name`, created (null so far) if new.
+    pub fn column_index(&mut self, name: &str) -> usize {
+        match self.index.get(name) {
             Some(&i) => i,
             None => {
                 self.names.push(name.to_string());
@@ -223,11 +222,23 @@ impl TableBuilder {
                 self.index.insert(name.to_string(), self.columns.len() - 1);
                 self.columns.len() - 1
             }
-        };
+        }
+    }
+
+    /// Sets column `i` (from [`TableBuilder::column_index`]) in the row being
+    /// built. A column set twice in one row keeps the first value.
+    pub fn set_at(&mut self, i: usize, cell: Cell) {
         let col = &mut self.columns[i];
         if col.len() == self.rows {
             col.push(cell);
         }
+    }
+
+    /// Sets `name` in the row being built (call [`TableBuilder::end_row`] after
+    /// the row's cells). A name set twice in one row keeps the first value.
+    pub fn set(&mut self, name: &str, cell: Cell) {
+        let i = self.column_index(name);
+        self.set_at(i, cell);
     }
 
     /// Closes the row: columns it did not set get null.

@@ -29,6 +29,17 @@ pub fn shape_slope(x: f64, l: f64) -> [f64; 4] {
     ]
 }
 
+/// Second derivatives `d2N/dx2` of the shape functions (the rail curvature).
+pub fn shape_curvature(x: f64, l: f64) -> [f64; 4] {
+    let s = x / l;
+    [
+        (-6.0 + 12.0 * s) / (l * l),
+        (-4.0 + 6.0 * s) / l,
+        (6.0 - 12.0 * s) / (l * l),
+        (6.0 * s - 2.0) / l,
+    ]
+}
+
 /// Bending stiffness of eq. 5: `EI/L^3 [...]`.
 pub fn bending_stiffness(ei: f64, l: f64) -> ElementMatrix {
     let c = ei / (l * l * l);
@@ -77,7 +88,12 @@ mod tests {
         let l = 0.6;
         assert_eq!(shape(0.0, l), [1.0, 0.0, 0.0, 0.0]);
         let e = shape(l, l);
-        assert!((e[2] - 1.0).abs() < 1e-15 && e[0].abs() < 1e-15 && e[1].abs() < 1e-15 && e[3].abs() < 1e-15);
+        assert!(
+            (e[2] - 1.0).abs() < 1e-15
+                && e[0].abs() < 1e-15
+                && e[1].abs() < 1e-15
+                && e[3].abs() < 1e-15
+        );
         // rigid translation and rotation are reproduced
         for x in [0.1, 0.3, 0.55] {
             let n = shape(x, l);

@@ -22,7 +22,47 @@ pub enum StaticError {
     Vehicle(String),
 }
 
-/// Static state at the start: track, vehicle and wheels.
+/// Rail velocities of the static deflection bowl carried along at the vehicle's
+/// speed, `dw/dt = -V dw/dx` (so `dtheta/dt = -V d2w/dx2`), and the accelerations
+/// that satisfy the equations of motion with them, `M a = -C v` (since `K u = F`).
+/// Starting the rail at rest instead would shake it as the bowl starts to move.
+fn convected_rates(model: &Model, u: &[f64]) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
+    let layout = &model.layout;
+    let speed = model.speed_m_per_s;
+    let mut v = vec![0.0; u.len()];
+    for i in 0..layout.node_dofs.len() {
+        let [w, theta] = layout.node_dofs[i];
+        if let Some(d) = w {
+            v[d] = -speed * layout.node_theta(u, i);
+        }
+        if let Some(d) = theta {
+            v[d] = -speed * layout.node_curvature(u, i);
+        }
+    }
+    // sleepers follow their rail seat statically: u_s = k_p w / (k_p + k_b)
+    if let crate::model::support::SupportModel::Discrete {
+        pad_stiffness_n_per_m: kp,
+        ballast_stiffness_n_per_m: kb,
+        ..
+    } = model.support
+    {
+        for s in &layout.sleepers {
+            if let Some(w) = layout.node_dofs[s.node][0] {
+                v[s.dof] = v[w] * kp / (kp + kb);
+            }
+        }
+    }
+    let mut a = vec![0.0; u.len()];
+    model.track.damping.mul_vec(&v, &mut a);
+    a.iter_mut().for_each(|x| *x = -*x);
+    let mass = BandedCholesky::factor(&model.track.mass)
+        .map_err(|e| StaticError::Track(format!("mass matrix: {e}")))?;
+    mass.solve(&mut a);
+    Ok((v, a))
+}
+
+/// Static state at the start: track, vehicle and wheels (the rail's rates are
+/// those of the deflection bowl moving with the vehicle).
 pub struct StaticState {
     /// Track displacements (velocities and accelerations zero).
     pub track: TrackState,
@@ -37,7 +77,8 @@ pub struct StaticState {
 /// Computes the static equilibrium with the leading wheel at `front_x_m`.
 pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, StaticError> {
     let n = model.layout.dofs;
-    let chol = BandedCholesky::factor(&model.track.stiffness).map_err(|e| StaticError::Track(e.to_string()))?;
+    let chol = BandedCholesky::factor(&model.track.stiffness)
+        .map_err(|e| StaticError::Track(e.to_string()))?;
     let wheels = &model.vehicle.wheels;
     let nw = wheels.len();
     let xs: Vec<f64> = wheels.iter().map(|w| front_x_m - w.offset_m).collect();
@@ -109,10 +150,9 @@ pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, 
                     jac[(nv + a, nv + b)] = if a == b { 1.0 } else { 0.0 } + slope * g[(i, k)];
                 }
             }
-            let step = jac
-                .lu()
-                .solve(&(-&res))
-                .ok_or_else(|| StaticError::Vehicle("singular Jacobian (a wheel without load path)".into()))?;
+            let step = jac.lu().solve(&(-&res)).ok_or_else(|| {
+                StaticError::Vehicle("singular Jacobian (a wheel without load path)".into())
+            })?;
             let norm0 = res.norm();
             let mut t = 1.0;
             let (mut uv_new, mut f_new);
@@ -130,7 +170,10 @@ pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, 
                 }
                 t *= 0.5;
             }
-            let df = active.iter().map(|&i| (f_new[i] - f[i]).abs()).fold(0.0, f64::max);
+            let df = active
+                .iter()
+                .map(|&i| (f_new[i] - f[i]).abs())
+                .fold(0.0, f64::max);
             uv = uv_new;
             f = f_new;
             if df <= tol && res.amax() <= tol {
@@ -144,6 +187,7 @@ pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, 
             *a += f[j] * b;
         }
     }
+    let (v, a) = convected_rates(model, &u)?;
     let wheel_states = (0..nw)
         .map(|i| {
             let rail = model.layout.rail_value_at(&u, xs[i]);
@@ -163,11 +207,7 @@ pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, 
         })
         .collect();
     Ok(StaticState {
-        track: TrackState {
-            u,
-            v: vec![0.0; n],
-            a: vec![0.0; n],
-        },
+        track: TrackState { u, v, a },
         vehicle: VehicleState {
             u: uv,
             v: DVector::zeros(nv),
