@@ -9,7 +9,6 @@ use polars::prelude::DataFrame;
 use rayon::prelude::*;
 
 use super::error::AnalyzeError;
-use super::fields;
 use super::load::{ChannelFilter, Damage, read_log};
 use super::peaks::{channels_for, peaks};
 use super::runs::run_row;
@@ -59,20 +58,10 @@ pub struct Batch {
     pub wall_s: f64,
 }
 
-/// The topics the peaks read (the others, e.g. `/foxglove/scene`, are skipped undecoded).
+/// The channels and fields the peaks read (the others, e.g. `/foxglove/scene`,
+/// are skipped undecoded).
 pub fn peak_topics() -> ChannelFilter {
-    ChannelFilter::Only(
-        [
-            fields::contact::TOPIC,
-            fields::deflection::TOPIC,
-            fields::probes::TOPIC,
-            fields::vehicle::TOPIC,
-            fields::axial::TOPIC,
-        ]
-        .into_iter()
-        .map(String::from)
-        .collect(),
-    )
+    ChannelFilter::Peaks
 }
 
 /// Reads one file and reduces it to its rows.

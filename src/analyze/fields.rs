@@ -107,6 +107,39 @@ pub mod axial {
     pub const FORCE: &str = "force";
 }
 
+/// The channels the peaks read.
+pub const PEAK_TOPICS: &[&str] = &[
+    contact::TOPIC,
+    deflection::TOPIC,
+    probes::TOPIC,
+    vehicle::TOPIC,
+    axial::TOPIC,
+];
+
+/// Whether the peaks read the leaf (scalar or list field) at dotted `path` of
+/// `topic`; the batch skips the others unconverted. Channels not listed keep
+/// every field but the bookkeeping.
+pub fn peaks_need(topic: &str, path: &str) -> bool {
+    let last = path.rsplit('.').next().unwrap_or(path);
+    let is = |f: &Field| f.0.iter().any(|(n, _)| *n == last);
+    let named = ELEMENT_NAME.contains(&last);
+    match topic {
+        contact::TOPIC => {
+            is(&TIME)
+                || named
+                || is(&contact::X_M)
+                || is(&contact::FORCE_KN)
+                || is(&contact::RAIL_W_MM)
+                || contact::IN_CONTACT.contains(&last)
+        }
+        deflection::TOPIC => is(&TIME) || is(&deflection::X_M) || is(&deflection::W_MM),
+        vehicle::TOPIC => {
+            is(&TIME) || named || is(&X_M) || vehicle::ACCELERATION.iter().any(|m| last.contains(m))
+        }
+        _ => !BOOKKEEPING.contains(&path),
+    }
+}
+
 /// Candidate column names of one quantity, each with the factor to the peak's unit.
 #[derive(Clone, Copy, Debug)]
 pub struct Field(pub &'static [(&'static str, f64)]);

@@ -13,43 +13,266 @@
 //! So the loader keeps working when the schemas are refined, and a peak finds
 //! its field by name (see [`super::fields`]).
 
-use std::fmt;
+use polars::prelude::DataFrame;
 
-use serde::de::{self, DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};
-use serde_json::Value;
-
+use super::error::AnalyzeError;
+use super::json::{JsonError, Next, Reader, Scalar};
 use super::table::{Cell, TableBuilder};
 
 /// The name of the column holding an array element's position.
 pub const INDEX_SUFFIX: &str = "index";
 
-/// Parses one JSON message and appends its rows to `table`; `fixed` cells
-/// (the log time) go first on every row. Returns the number of rows added.
+/// Which fields to keep: a leaf (scalar or list) whose dotted path it refuses
+/// is skipped without being converted; objects and arrays of objects are
+/// always entered. Asked once per path.
+pub type Keep<'k> = &'k dyn Fn(&str) -> bool;
+
+/// The table of one channel, built message by message.
 ///
-/// The message is walked once by serde (no `Value` tree); column names are
-/// looked up in a path buffer, so a known column costs no allocation.
-pub fn push_json(
-    table: &mut TableBuilder,
-    json: &[u8],
-    fixed: &[(&str, Cell)],
-) -> Result<usize, serde_json::Error> {
-    let mut base: Vec<(usize, Cell)> = fixed
-        .iter()
-        .map(|(n, c)| (table.column_index(n), c.clone()))
-        .collect();
-    let mut collected = Collected::default();
-    let mut ctx = Ctx {
-        table,
-        path: String::new(),
-    };
-    let mut de = serde_json::Deserializer::from_slice(json);
-    ValueSeed {
-        ctx: &mut ctx,
-        into: &mut collected,
+/// Field names are resolved through a tree of the paths seen so far, whose
+/// nodes remember the order of their children: messages of one schema
+/// repeat the same keys in the same order, so finding a field's column is one
+/// string comparison, and no path string is built or hashed per message.
+#[derive(Debug)]
+pub struct Flattener {
+    table: TableBuilder,
+    nodes: Vec<Node>,
+}
+
+#[derive(Debug, Default)]
+struct Node {
+    /// Dotted path.
+    path: String,
+    /// Children by key, in order of first appearance.
+    children: Vec<(Box<str>, usize)>,
+    /// Where the last child lookup matched.
+    hint: usize,
+    /// As a leaf: its column, or `None` if not kept (unset: not decided yet).
+    leaf: Option<Option<usize>>,
+    /// As an array of objects: the column of the element index.
+    index: Option<usize>,
+}
+
+impl Default for Flattener {
+    fn default() -> Self {
+        Self::new()
     }
-    .deserialize(&mut de)?;
-    de.end()?;
-    Ok(emit(ctx.table, &collected, &mut base))
+}
+
+impl Flattener {
+    /// An empty table.
+    pub fn new() -> Self {
+        Self {
+            table: TableBuilder::new(),
+            nodes: vec![Node::default()],
+        }
+    }
+
+    /// Rows so far.
+    pub fn rows(&self) -> usize {
+        self.table.rows()
+    }
+
+    /// Parses one JSON message and appends its rows; `fixed` cells (the log
+    /// time) go first on every row; only the leaves `keep` accepts are read.
+    /// Returns the number of rows added; on a syntax error nothing is added.
+    pub fn push(
+        &mut self,
+        json: &[u8],
+        fixed: &[(&str, Cell)],
+        keep: Keep<'_>,
+    ) -> Result<usize, JsonError> {
+        let mut parents: Vec<(usize, Cell)> = fixed
+            .iter()
+            .map(|(n, c)| (self.table.column_index(n), c.clone()))
+            .collect();
+        let mut r = Reader::from_bytes(json)?;
+        let mut collected = Collected::default();
+        self.value(&mut r, 0, &mut collected, keep)?;
+        r.end()?;
+        Ok(emit(&mut self.table, collected, &mut parents))
+    }
+
+    /// The finished frame.
+    pub fn finish(self, what: &str) -> Result<DataFrame, AnalyzeError> {
+        self.table.finish(what)
+    }
+
+    /// The child `key` of node `at`, created if new.
+    fn child(&mut self, at: usize, key: &str) -> usize {
+        let node = &mut self.nodes[at];
+        let n = node.children.len();
+        for k in 0..n {
+            let j = (node.hint + k) % n;
+            if &*node.children[j].0 == key {
+                node.hint = j + 1;
+                return node.children[j].1;
+            }
+        }
+        let path = if node.path.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{key}", node.path)
+        };
+        let id = self.nodes.len();
+        self.nodes.push(Node {
+            path,
+            ..Node::default()
+        });
+        let node = &mut self.nodes[at];
+        node.children.push((key.into(), id));
+        node.hint = node.children.len();
+        id
+    }
+
+    /// The column of leaf `at`, `None` if not kept.
+    fn leaf(&mut self, at: usize, keep: Keep<'_>) -> Option<usize> {
+        if let Some(d) = self.nodes[at].leaf {
+            return d;
+        }
+        let name = if at == 0 {
+            "value".to_string()
+        } else {
+            self.nodes[at].path.clone()
+        };
+        let d = keep(&name).then(|| self.table.column_index(&name));
+        self.nodes[at].leaf = Some(d);
+        d
+    }
+
+    /// The element-index column of array `at`.
+    fn index_column(&mut self, at: usize) -> usize {
+        if let Some(i) = self.nodes[at].index {
+            return i;
+        }
+        let p = &self.nodes[at].path;
+        let name = if p.is_empty() {
+            INDEX_SUFFIX.to_string()
+        } else {
+            format!("{p}.{INDEX_SUFFIX}")
+        };
+        let i = self.table.column_index(&name);
+        self.nodes[at].index = Some(i);
+        i
+    }
+
+    /// Reads the value at node `at` into `into`.
+    fn value(
+        &mut self,
+        r: &mut Reader<'_>,
+        at: usize,
+        into: &mut Collected,
+        keep: Keep<'_>,
+    ) -> Result<(), JsonError> {
+        match r.peek()? {
+            Next::Object => self.object(r, at, into, keep),
+            Next::Array => self.array(r, at, into, keep),
+            _ => match self.leaf(at, keep) {
+                None => r.skip(),
+                Some(i) => {
+                    let cell = match r.scalar()? {
+                        Scalar::Null => Cell::Null,
+                        Scalar::Bool(b) => Cell::Bool(b),
+                        Scalar::Int(i) => Cell::Int(i),
+                        Scalar::Float(f) => Cell::Float(f),
+                        Scalar::Str(s) => Cell::Str(s.into_owned()),
+                    };
+                    into.scalars.push((i, cell));
+                    Ok(())
+                }
+            },
+        }
+    }
+
+    fn object(
+        &mut self,
+        r: &mut Reader<'_>,
+        at: usize,
+        into: &mut Collected,
+        keep: Keep<'_>,
+    ) -> Result<(), JsonError> {
+        r.begin_object()?;
+        let mut first = true;
+        while let Some(key) = r.next_key(first)? {
+            first = false;
+            let child = self.child(at, &key);
+            self.value(r, child, into, keep)?;
+        }
+        Ok(())
+    }
+
+    fn array(
+        &mut self,
+        r: &mut Reader<'_>,
+        at: usize,
+        into: &mut Collected,
+        keep: Keep<'_>,
+    ) -> Result<(), JsonError> {
+        let start = r.offset();
+        r.begin_array()?;
+        if !r.next_element(true)? {
+            // No element, no row and no type: nothing to record.
+            return Ok(());
+        }
+        match r.peek()? {
+            Next::Object => {
+                let index = self.index_column(at);
+                let mut items = Vec::new();
+                let mut first = true;
+                while first || r.next_element(false)? {
+                    first = false;
+                    if r.peek()? != Next::Object {
+                        return self.as_text(r, at, start, into, keep);
+                    }
+                    let mut c = Collected::default();
+                    self.object(r, at, &mut c, keep)?;
+                    items.push(c);
+                }
+                into.arrays.push((index, items));
+                Ok(())
+            }
+            Next::Number | Next::Null => {
+                let Some(i) = self.leaf(at, keep) else {
+                    r.rewind(start);
+                    return r.skip();
+                };
+                let mut list = Vec::new();
+                let mut first = true;
+                while first || r.next_element(false)? {
+                    first = false;
+                    match r.peek()? {
+                        Next::Number | Next::Null => list.push(match r.scalar()? {
+                            Scalar::Int(i) => i as f64,
+                            Scalar::Float(f) => f,
+                            _ => f64::NAN,
+                        }),
+                        _ => return self.as_text(r, at, start, into, keep),
+                    }
+                }
+                into.scalars.push((i, Cell::List(list)));
+                Ok(())
+            }
+            _ => self.as_text(r, at, start, into, keep),
+        }
+    }
+
+    /// Keeps the array starting at `start` as its JSON text.
+    fn as_text(
+        &mut self,
+        r: &mut Reader<'_>,
+        at: usize,
+        start: usize,
+        into: &mut Collected,
+        keep: Keep<'_>,
+    ) -> Result<(), JsonError> {
+        r.rewind(start);
+        r.skip()?;
+        if let Some(i) = self.leaf(at, keep) {
+            into.scalars
+                .push((i, Cell::Str(r.since(start).trim().to_string())));
+        }
+        Ok(())
+    }
 }
 
 /// What one JSON object holds, with its columns resolved.
@@ -61,281 +284,30 @@ struct Collected {
     arrays: Vec<(usize, Vec<Collected>)>,
 }
 
-/// Rows of `c`, each starting with `base`.
-fn emit(table: &mut TableBuilder, c: &Collected, base: &mut Vec<(usize, Cell)>) -> usize {
-    let mark = base.len();
-    base.extend(c.scalars.iter().cloned());
-    let mut rows = 0;
+/// Writes the rows of `c`, each starting with the `parents`' cells.
+fn emit(table: &mut TableBuilder, c: Collected, parents: &mut Vec<(usize, Cell)>) -> usize {
     if c.arrays.iter().all(|(_, items)| items.is_empty()) {
-        for (i, cell) in base.iter() {
+        for (i, cell) in parents.iter() {
             table.set_at(*i, cell.clone());
         }
+        for (i, cell) in c.scalars {
+            table.set_at(i, cell);
+        }
         table.end_row();
-        rows = 1;
-    } else {
-        for (index_col, items) in &c.arrays {
-            for (i, e) in items.iter().enumerate() {
-                base.push((*index_col, Cell::Int(i as i64)));
-                rows += emit(table, e, base);
-                base.pop();
-            }
+        return 1;
+    }
+    let mark = parents.len();
+    parents.extend(c.scalars);
+    let mut rows = 0;
+    for (index_col, items) in c.arrays {
+        for (k, e) in items.into_iter().enumerate() {
+            parents.push((index_col, Cell::Int(k as i64)));
+            rows += emit(table, e, parents);
+            parents.pop();
         }
     }
-    base.truncate(mark);
+    parents.truncate(mark);
     rows
-}
-
-struct Ctx<'t> {
-    table: &'t mut TableBuilder,
-    /// Dotted path of the value being read.
-    path: String,
-}
-
-impl Ctx<'_> {
-    fn column(&mut self) -> usize {
-        let name = if self.path.is_empty() {
-            "value"
-        } else {
-            self.path.as_str()
-        };
-        self.table.column_index(name)
-    }
-
-    fn index_column(&mut self) -> usize {
-        let mark = self.path.len();
-        if !self.path.is_empty() {
-            self.path.push('.');
-        }
-        self.path.push_str(INDEX_SUFFIX);
-        let i = self.table.column_index(&self.path);
-        self.path.truncate(mark);
-        i
-    }
-}
-
-/// Reads a value at `ctx.path` into `into`.
-struct ValueSeed<'a, 't> {
-    ctx: &'a mut Ctx<'t>,
-    into: &'a mut Collected,
-}
-
-impl<'de> DeserializeSeed<'de> for ValueSeed<'_, '_> {
-    type Value = ();
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
-        d.deserialize_any(self)
-    }
-}
-
-impl ValueSeed<'_, '_> {
-    fn scalar(self, cell: Cell) {
-        let i = self.ctx.column();
-        self.into.scalars.push((i, cell));
-    }
-}
-
-impl<'de> Visitor<'de> for ValueSeed<'_, '_> {
-    type Value = ();
-
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("a JSON value")
-    }
-    fn visit_bool<E: de::Error>(self, v: bool) -> Result<(), E> {
-        self.scalar(Cell::Bool(v));
-        Ok(())
-    }
-    fn visit_i64<E: de::Error>(self, v: i64) -> Result<(), E> {
-        self.scalar(Cell::Int(v));
-        Ok(())
-    }
-    fn visit_u64<E: de::Error>(self, v: u64) -> Result<(), E> {
-        self.scalar(i64::try_from(v).map_or(Cell::Float(v as f64), Cell::Int));
-        Ok(())
-    }
-    fn visit_f64<E: de::Error>(self, v: f64) -> Result<(), E> {
-        self.scalar(Cell::Float(v));
-        Ok(())
-    }
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<(), E> {
-        self.scalar(Cell::Str(v.to_string()));
-        Ok(())
-    }
-    fn visit_string<E: de::Error>(self, v: String) -> Result<(), E> {
-        self.scalar(Cell::Str(v));
-        Ok(())
-    }
-    fn visit_unit<E: de::Error>(self) -> Result<(), E> {
-        self.scalar(Cell::Null);
-        Ok(())
-    }
-    fn visit_none<E: de::Error>(self) -> Result<(), E> {
-        self.scalar(Cell::Null);
-        Ok(())
-    }
-
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
-        let mark = self.ctx.path.len();
-        while map
-            .next_key_seed(KeySeed {
-                path: &mut self.ctx.path,
-            })?
-            .is_some()
-        {
-            map.next_value_seed(ValueSeed {
-                ctx: &mut *self.ctx,
-                into: &mut *self.into,
-            })?;
-            self.ctx.path.truncate(mark);
-        }
-        Ok(())
-    }
-
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
-        let mut items = Vec::new();
-        while let Some(e) = seq.next_element_seed(ElementSeed {
-            ctx: &mut *self.ctx,
-        })? {
-            items.push(e);
-        }
-        if items.is_empty() {
-            // No element, no row and no type: nothing to record.
-        } else if items.iter().all(|e| matches!(e, Element::Object(_))) {
-            let objects = items
-                .into_iter()
-                .filter_map(|e| {
-                    if let Element::Object(c) = e {
-                        Some(c)
-                    } else {
-                        None
-                    }
-                })
-                .collect();
-            let index = self.ctx.index_column();
-            self.into.arrays.push((index, objects));
-        } else if items
-            .iter()
-            .all(|e| matches!(e, Element::Number(_) | Element::Other(Value::Null)))
-        {
-            let list = items
-                .iter()
-                .map(|e| {
-                    if let Element::Number(f) = e {
-                        *f
-                    } else {
-                        f64::NAN
-                    }
-                })
-                .collect();
-            self.scalar(Cell::List(list));
-        } else {
-            let text = Value::Array(
-                items
-                    .into_iter()
-                    .map(|e| match e {
-                        Element::Number(f) => {
-                            serde_json::Number::from_f64(f).map_or(Value::Null, Value::Number)
-                        }
-                        Element::Object(_) => Value::String("{..}".into()),
-                        Element::Other(v) => v,
-                    })
-                    .collect(),
-            )
-            .to_string();
-            self.scalar(Cell::Str(text));
-        }
-        Ok(())
-    }
-}
-
-/// Appends `.key` to the path.
-struct KeySeed<'a> {
-    path: &'a mut String,
-}
-
-impl<'de> DeserializeSeed<'de> for KeySeed<'_> {
-    type Value = ();
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
-        d.deserialize_str(self)
-    }
-}
-
-impl<'de> Visitor<'de> for KeySeed<'_> {
-    type Value = ();
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("a field name")
-    }
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<(), E> {
-        if !self.path.is_empty() {
-            self.path.push('.');
-        }
-        self.path.push_str(v);
-        Ok(())
-    }
-}
-
-/// One element of an array.
-enum Element {
-    Number(f64),
-    Object(Collected),
-    /// Anything else (text, boolean, null, a nested array), kept as JSON.
-    Other(Value),
-}
-
-struct ElementSeed<'a, 't> {
-    ctx: &'a mut Ctx<'t>,
-}
-
-impl<'de> DeserializeSeed<'de> for ElementSeed<'_, '_> {
-    type Value = Element;
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Element, D::Error> {
-        d.deserialize_any(self)
-    }
-}
-
-impl<'de> Visitor<'de> for ElementSeed<'_, '_> {
-    type Value = Element;
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("an array element")
-    }
-    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Element, E> {
-        Ok(Element::Number(v as f64))
-    }
-    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Element, E> {
-        Ok(Element::Number(v as f64))
-    }
-    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Element, E> {
-        Ok(Element::Number(v))
-    }
-    fn visit_bool<E: de::Error>(self, v: bool) -> Result<Element, E> {
-        Ok(Element::Other(Value::Bool(v)))
-    }
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<Element, E> {
-        Ok(Element::Other(Value::String(v.to_string())))
-    }
-    fn visit_string<E: de::Error>(self, v: String) -> Result<Element, E> {
-        Ok(Element::Other(Value::String(v)))
-    }
-    fn visit_unit<E: de::Error>(self) -> Result<Element, E> {
-        Ok(Element::Other(Value::Null))
-    }
-    fn visit_none<E: de::Error>(self) -> Result<Element, E> {
-        Ok(Element::Other(Value::Null))
-    }
-    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Element, A::Error> {
-        // The index column first, so it comes before the element's fields.
-        self.ctx.index_column();
-        let mut c = Collected::default();
-        ValueSeed {
-            ctx: self.ctx,
-            into: &mut c,
-        }
-        .visit_map(map)?;
-        Ok(Element::Object(c))
-    }
-    fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Element, A::Error> {
-        let v =
-            <Value as serde::Deserialize>::deserialize(de::value::SeqAccessDeserializer::new(seq))?;
-        Ok(Element::Other(v))
-    }
 }
 
 #[cfg(test)]
@@ -343,9 +315,10 @@ mod tests {
     use super::*;
 
     fn rows(json: &str) -> polars::prelude::DataFrame {
-        let mut t = TableBuilder::new();
-        push_json(&mut t, json.as_bytes(), &[("log_time_ns", Cell::Int(7))]).unwrap();
-        t.finish("test").unwrap()
+        let mut f = Flattener::new();
+        f.push(json.as_bytes(), &[("log_time_ns", Cell::Int(7))], &|_| true)
+            .unwrap();
+        f.finish("test").unwrap()
     }
 
     #[test]
@@ -439,14 +412,29 @@ mod tests {
             .unwrap()
             .get(0)
             .map(str::to_string);
-        assert_eq!(tags.as_deref(), Some(r#"["a",1.0,null]"#));
+        assert_eq!(tags.as_deref(), Some(r#"["a", 1, null]"#));
         assert_eq!(
             df.column("m").unwrap().str().unwrap().get(0),
-            Some("[[1,2],[3]]")
+            Some("[[1, 2], [3]]")
         );
-        let mut t = TableBuilder::new();
-        assert!(push_json(&mut t, b"{\"a\": 1", &[]).is_err());
-        assert!(push_json(&mut t, b"{\"a\": 1} x", &[]).is_err());
-        assert_eq!(t.rows(), 0);
+        let mut f = Flattener::new();
+        assert!(f.push(b"{\"a\": 1", &[], &|_| true).is_err());
+        assert!(f.push(b"{\"a\": 1} x", &[], &|_| true).is_err());
+        assert_eq!(f.rows(), 0);
+    }
+
+    #[test]
+    fn unwanted_leaves_are_skipped() {
+        let mut f = Flattener::new();
+        let keep = |p: &str| !p.ends_with("_m");
+        let json = br#"{"t_s": 1, "x_m": [1, 2], "w": {"a_m": 1, "b": 2}, "wheels": [{"x_m": 1, "f": 2}]}"#;
+        assert_eq!(f.push(json, &[], &keep).unwrap(), 1);
+        let df = f.finish("test").unwrap();
+        let names: Vec<String> = df
+            .get_column_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(names, ["t_s", "w.b", "wheels.index", "wheels.f"]);
     }
 }

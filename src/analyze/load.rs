@@ -17,20 +17,23 @@ use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOp
 use polars::prelude::DataFrame;
 
 use super::error::AnalyzeError;
-use super::flatten::push_json;
-use super::table::{Cell, TableBuilder};
+use super::fields;
+use super::flatten::Flattener;
+use super::table::Cell;
 
 /// The column every channel table starts with: the message's log time.
 pub const LOG_TIME_COLUMN: &str = "log_time_ns";
 
-/// Which channels to decode.
+/// Which channels, and which of their fields, to decode.
 #[derive(Clone, Debug, Default)]
 pub enum ChannelFilter {
-    /// Every JSON channel.
+    /// Every field of every JSON channel.
     #[default]
     All,
-    /// Only these topics (others are counted but not decoded).
+    /// Every field of these topics (others are counted but not decoded).
     Only(BTreeSet<String>),
+    /// The channels and fields the peaks read ([`fields::peaks_need`]).
+    Peaks,
 }
 
 impl ChannelFilter {
@@ -38,6 +41,7 @@ impl ChannelFilter {
         match self {
             ChannelFilter::All => true,
             ChannelFilter::Only(set) => set.contains(topic),
+            ChannelFilter::Peaks => fields::PEAK_TOPICS.contains(&topic),
         }
     }
 }
@@ -119,7 +123,7 @@ struct ChannelInfo {
 struct Building {
     schema: String,
     messages: usize,
-    table: TableBuilder,
+    table: Flattener,
 }
 
 /// Reads `path`. Errors: the file cannot be opened, does not start like an
@@ -143,6 +147,7 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
     let mut metadata = BTreeMap::new();
     let mut messages = 0usize;
     let mut seen_record = false;
+    let keep_all = !matches!(filter, ChannelFilter::Peaks);
     let mut damage = None;
 
     while let Some(event) = reader.next_event() {
@@ -225,17 +230,19 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
                             .or_insert_with(|| Building {
                                 schema: info.schema.clone(),
                                 messages: 0,
-                                table: TableBuilder::new(),
+                                table: Flattener::new(),
                             });
                         let fixed = [(LOG_TIME_COLUMN, Cell::Int(header.log_time as i64))];
-                        push_json(&mut b.table, &data, &fixed).map_err(|e| {
-                            AnalyzeError::BadMessage {
+                        b.table
+                            .push(&data, &fixed, &|p| {
+                                keep_all || fields::peaks_need(&info.topic, p)
+                            })
+                            .map_err(|e| AnalyzeError::BadMessage {
                                 path: path.to_path_buf(),
                                 topic: info.topic.clone(),
                                 index: b.messages,
                                 reason: e.to_string(),
-                            }
-                        })?;
+                            })?;
                         b.messages += 1;
                     }
                     Record::Metadata(m) => {

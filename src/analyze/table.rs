@@ -5,6 +5,7 @@
 //! float arrives), list of f64, and text for anything mixed.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use polars::prelude::*;
 
@@ -192,11 +193,37 @@ fn with_last<T: Clone>(nulls: usize, value: T) -> Vec<Option<T>> {
     v
 }
 
+/// FNV-1a: a fast hash for the short column names looked up per field.
+#[derive(Clone, Copy, Debug)]
+pub struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Hasher for Fnv {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 = (self.0 ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
+
+/// A map keyed by column names.
+pub type NameMap<V> = HashMap<String, V, BuildHasherDefault<Fnv>>;
+
 /// Builds a [`DataFrame`] row by row.
 #[derive(Debug, Default)]
 pub struct TableBuilder {
     names: Vec<String>,
-    index: HashMap<String, usize>,
+    index: NameMap<usize>,
+    /// Per leaf path: its column, or `None` if the projection drops it.
+    leaves: NameMap<Option<usize>>,
     columns: Vec<Values>,
     rows: usize,
 }
@@ -223,6 +250,17 @@ impl TableBuilder {
                 self.columns.len() - 1
             }
         }
+    }
+
+    /// The column of the leaf at `path`, or `None` if `keep` refuses it; the
+    /// decision is taken once per path.
+    pub fn leaf(&mut self, path: &str, keep: &dyn Fn(&str) -> bool) -> Option<usize> {
+        if let Some(&d) = self.leaves.get(path) {
+            return d;
+        }
+        let d = keep(path).then(|| self.column_index(path));
+        self.leaves.insert(path.to_string(), d);
+        d
     }
 
     /// Sets column `i` (from [`TableBuilder::column_index`]) in the row being

@@ -1,0 +1,489 @@
+//! A small strict JSON reader over bytes, made for flattening messages fast:
+//! it can look at the next value before reading it (so an unwanted field is
+//! skipped without converting its numbers), hands out strings without
+//! copying when they have no escapes, and parses numbers with the standard
+//! library's (correctly rounded) float parser.
+//!
+//! It accepts exactly RFC 8259 JSON values; anything else is a [`JsonError`]
+//! with the byte offset.
+
+use std::borrow::Cow;
+use std::fmt;
+
+/// A syntax error and where it is.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct JsonError {
+    /// Byte offset in the message.
+    pub at: usize,
+    /// What was expected.
+    pub expected: &'static str,
+}
+
+impl fmt::Display for JsonError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "expected {} at byte {}", self.expected, self.at)
+    }
+}
+
+impl std::error::Error for JsonError {}
+
+/// The kind of the next value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Next {
+    /// `{`
+    Object,
+    /// `[`
+    Array,
+    /// A string.
+    String,
+    /// A number.
+    Number,
+    /// `true` or `false`.
+    Bool,
+    /// `null`.
+    Null,
+}
+
+/// A scalar value.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Scalar<'a> {
+    /// `null`
+    Null,
+    /// `true` / `false`
+    Bool(bool),
+    /// An integer that fits in i64.
+    Int(i64),
+    /// Any other number.
+    Float(f64),
+    /// A string.
+    Str(Cow<'a, str>),
+}
+
+/// A cursor over one JSON text (UTF-8 checked once, up front).
+pub struct Reader<'a> {
+    s: &'a str,
+    b: &'a [u8],
+    i: usize,
+}
+
+impl<'a> Reader<'a> {
+    /// A reader at the start of `s`.
+    pub fn new(s: &'a str) -> Self {
+        Self {
+            s,
+            b: s.as_bytes(),
+            i: 0,
+        }
+    }
+
+    /// A reader of `bytes`, which must be UTF-8.
+    pub fn from_bytes(bytes: &'a [u8]) -> Result<Self, JsonError> {
+        std::str::from_utf8(bytes)
+            .map(Self::new)
+            .map_err(|e| JsonError {
+                at: e.valid_up_to(),
+                expected: "UTF-8 text",
+            })
+    }
+
+    /// The byte offset.
+    pub fn offset(&self) -> usize {
+        self.i
+    }
+
+    /// The text from `start` to the current offset (both at value boundaries).
+    pub fn since(&self, start: usize) -> &'a str {
+        self.s.get(start..self.i).unwrap_or_default()
+    }
+
+    /// Moves back to `offset` (one returned by [`Reader::offset`]).
+    pub fn rewind(&mut self, offset: usize) {
+        self.i = offset;
+    }
+
+    fn err<T>(&self, expected: &'static str) -> Result<T, JsonError> {
+        Err(JsonError {
+            at: self.i,
+            expected,
+        })
+    }
+
+    fn ws(&mut self) {
+        while let Some(&c) = self.b.get(self.i) {
+            if matches!(c, b' ' | b'\n' | b'\r' | b'\t') {
+                self.i += 1;
+            } else {
+                break;
+            }
+        }
+    }
+
+    /// The kind of the next value (whitespace skipped).
+    pub fn peek(&mut self) -> Result<Next, JsonError> {
+        self.ws();
+        match self.b.get(self.i) {
+            Some(b'{') => Ok(Next::Object),
+            Some(b'[') => Ok(Next::Array),
+            Some(b'"') => Ok(Next::String),
+            Some(b'-' | b'0'..=b'9') => Ok(Next::Number),
+            Some(b't' | b'f') => Ok(Next::Bool),
+            Some(b'n') => Ok(Next::Null),
+            _ => self.err("a value"),
+        }
+    }
+
+    /// Checks that only whitespace is left.
+    pub fn end(&mut self) -> Result<(), JsonError> {
+        self.ws();
+        if self.i == self.b.len() {
+            Ok(())
+        } else {
+            self.err("the end of the message")
+        }
+    }
+
+    fn eat(&mut self, c: u8, expected: &'static str) -> Result<(), JsonError> {
+        self.ws();
+        if self.b.get(self.i) == Some(&c) {
+            self.i += 1;
+            Ok(())
+        } else {
+            self.err(expected)
+        }
+    }
+
+    /// Enters an object (`{`). Then call [`Reader::next_key`] until it gives `None`.
+    pub fn begin_object(&mut self) -> Result<(), JsonError> {
+        self.eat(b'{', "`{`")?;
+        self.ws();
+        Ok(())
+    }
+
+    /// The next key of the object being read (after its `:`), or `None` at its `}`.
+    /// `first` is true for the first call after [`Reader::begin_object`].
+    pub fn next_key(&mut self, first: bool) -> Result<Option<Cow<'a, str>>, JsonError> {
+        self.ws();
+        match self.b.get(self.i) {
+            Some(b'}') => {
+                self.i += 1;
+                return Ok(None);
+            }
+            Some(b',') if !first => {
+                self.i += 1;
+                self.ws();
+            }
+            _ if first => {}
+            _ => return self.err("`,` or `}`"),
+        }
+        let key = self.string()?;
+        self.eat(b':', "`:`")?;
+        Ok(Some(key))
+    }
+
+    /// Enters an array (`[`). Then call [`Reader::next_element`] until it gives false.
+    pub fn begin_array(&mut self) -> Result<(), JsonError> {
+        self.eat(b'[', "`[`")?;
+        Ok(())
+    }
+
+    /// Whether another element follows (consuming the `,`), false at the `]`.
+    pub fn next_element(&mut self, first: bool) -> Result<bool, JsonError> {
+        self.ws();
+        match self.b.get(self.i) {
+            Some(b']') => {
+                self.i += 1;
+                Ok(false)
+            }
+            Some(b',') if !first => {
+                self.i += 1;
+                Ok(true)
+            }
+            Some(_) if first => Ok(true),
+            _ => self.err("`,` or `]`"),
+        }
+    }
+
+    /// Reads a scalar (not an object or array).
+    pub fn scalar(&mut self) -> Result<Scalar<'a>, JsonError> {
+        match self.peek()? {
+            Next::String => Ok(Scalar::Str(self.string()?)),
+            Next::Number => self.number(),
+            Next::Bool => {
+                if self.b[self.i..].starts_with(b"true") {
+                    self.i += 4;
+                    Ok(Scalar::Bool(true))
+                } else if self.b[self.i..].starts_with(b"false") {
+                    self.i += 5;
+                    Ok(Scalar::Bool(false))
+                } else {
+                    self.err("`true` or `false`")
+                }
+            }
+            Next::Null => {
+                if self.b[self.i..].starts_with(b"null") {
+                    self.i += 4;
+                    Ok(Scalar::Null)
+                } else {
+                    self.err("`null`")
+                }
+            }
+            Next::Object | Next::Array => self.err("a scalar"),
+        }
+    }
+
+    /// Reads a number.
+    pub fn number(&mut self) -> Result<Scalar<'a>, JsonError> {
+        self.ws();
+        let start = self.i;
+        let b = self.b;
+        let mut j = self.i;
+        if b.get(j) == Some(&b'-') {
+            j += 1;
+        }
+        let int_start = j;
+        while b.get(j).is_some_and(u8::is_ascii_digit) {
+            j += 1;
+        }
+        if j == int_start || (b[int_start] == b'0' && j - int_start > 1) {
+            self.i = j;
+            return self.err("a number");
+        }
+        let mut float = false;
+        if b.get(j) == Some(&b'.') {
+            float = true;
+            j += 1;
+            let f = j;
+            while b.get(j).is_some_and(u8::is_ascii_digit) {
+                j += 1;
+            }
+            if j == f {
+                self.i = j;
+                return self.err("a digit after `.`");
+            }
+        }
+        if matches!(b.get(j), Some(b'e' | b'E')) {
+            float = true;
+            j += 1;
+            if matches!(b.get(j), Some(b'+' | b'-')) {
+                j += 1;
+            }
+            let e = j;
+            while b.get(j).is_some_and(u8::is_ascii_digit) {
+                j += 1;
+            }
+            if j == e {
+                self.i = j;
+                return self.err("a digit in the exponent");
+            }
+        }
+        self.i = j;
+        // The slice is ASCII digits and signs only.
+        let text = std::str::from_utf8(&b[start..j]).map_err(|_| JsonError {
+            at: start,
+            expected: "a number",
+        })?;
+        if !float && let Ok(i) = text.parse::<i64>() {
+            return Ok(Scalar::Int(i));
+        }
+        text.parse::<f64>()
+            .map(Scalar::Float)
+            .map_err(|_| JsonError {
+                at: start,
+                expected: "a number",
+            })
+    }
+
+    /// Reads a string (borrowed when it has no escapes).
+    pub fn string(&mut self) -> Result<Cow<'a, str>, JsonError> {
+        self.eat(b'"', "`\"`")?;
+        let (b, s) = (self.b, self.s);
+        let start = self.i;
+        let mut j = start;
+        // `"` and `\` are ASCII, so every slice below is on char boundaries.
+        while let Some(&c) = b.get(j) {
+            match c {
+                b'"' => {
+                    self.i = j + 1;
+                    return Ok(Cow::Borrowed(&s[start..j]));
+                }
+                b'\\' => break,
+                0..=0x1f => {
+                    self.i = j;
+                    return self.err("no control character in a string");
+                }
+                _ => j += 1,
+            }
+        }
+        // Escapes: decode into an owned string.
+        let mut out = String::from(&s[start..j]);
+        let mut run = j;
+        loop {
+            match b.get(j) {
+                None => {
+                    self.i = j;
+                    return self.err("the end of the string");
+                }
+                Some(b'"') => {
+                    out.push_str(&s[run..j]);
+                    self.i = j + 1;
+                    return Ok(Cow::Owned(out));
+                }
+                Some(b'\\') => {
+                    out.push_str(&s[run..j]);
+                    j += 1;
+                    let c = match b.get(j) {
+                        Some(b'"') => '"',
+                        Some(b'\\') => '\\',
+                        Some(b'/') => '/',
+                        Some(b'b') => '\u{8}',
+                        Some(b'f') => '\u{c}',
+                        Some(b'n') => '\n',
+                        Some(b'r') => '\r',
+                        Some(b't') => '\t',
+                        Some(b'u') => {
+                            let hi = self.hex4(j + 1)?;
+                            j += 4;
+                            if (0xd800..0xdc00).contains(&hi)
+                                && b.get(j + 1) == Some(&b'\\')
+                                && b.get(j + 2) == Some(&b'u')
+                            {
+                                let lo = self.hex4(j + 3)?;
+                                if (0xdc00..0xe000).contains(&lo) {
+                                    j += 6;
+                                    char::from_u32(0x10000 + ((hi - 0xd800) << 10) + (lo - 0xdc00))
+                                        .unwrap_or('\u{fffd}')
+                                } else {
+                                    '\u{fffd}'
+                                }
+                            } else {
+                                char::from_u32(hi).unwrap_or('\u{fffd}')
+                            }
+                        }
+                        _ => {
+                            self.i = j;
+                            return self.err("a valid escape");
+                        }
+                    };
+                    out.push(c);
+                    j += 1;
+                    run = j;
+                }
+                Some(0..=0x1f) => {
+                    self.i = j;
+                    return self.err("no control character in a string");
+                }
+                Some(_) => j += 1,
+            }
+        }
+    }
+
+    fn hex4(&self, at: usize) -> Result<u32, JsonError> {
+        let text = self.s.get(at..at + 4).ok_or(JsonError {
+            at,
+            expected: "4 hex digits",
+        })?;
+        u32::from_str_radix(text, 16).map_err(|_| JsonError {
+            at,
+            expected: "4 hex digits",
+        })
+    }
+
+    /// Skips the next value, checking its syntax.
+    pub fn skip(&mut self) -> Result<(), JsonError> {
+        match self.peek()? {
+            Next::Object => {
+                self.begin_object()?;
+                let mut first = true;
+                while self.next_key(first)?.is_some() {
+                    first = false;
+                    self.skip()?;
+                }
+                Ok(())
+            }
+            Next::Array => {
+                self.begin_array()?;
+                let mut first = true;
+                while self.next_element(first)? {
+                    first = false;
+                    self.skip()?;
+                }
+                Ok(())
+            }
+            Next::Number => self.skip_number(),
+            _ => self.scalar().map(|_| ()),
+        }
+    }
+
+    /// Skips a number without converting it.
+    fn skip_number(&mut self) -> Result<(), JsonError> {
+        let start = self.i;
+        while self
+            .b
+            .get(self.i)
+            .is_some_and(|c| matches!(c, b'0'..=b'9' | b'-' | b'+' | b'.' | b'e' | b'E'))
+        {
+            self.i += 1;
+        }
+        if self.i == start {
+            self.err("a number")
+        } else {
+            Ok(())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn one(text: &str) -> Result<Scalar<'_>, JsonError> {
+        let mut r = Reader::new(text);
+        let v = r.scalar()?;
+        r.end()?;
+        Ok(v)
+    }
+
+    #[test]
+    fn scalars() {
+        assert_eq!(one(" 12 "), Ok(Scalar::Int(12)));
+        assert_eq!(one("-0.5e-3"), Ok(Scalar::Float(-0.5e-3)));
+        assert_eq!(one("1E2"), Ok(Scalar::Float(100.0)));
+        assert_eq!(
+            one("0.30000000000000004"),
+            Ok(Scalar::Float(0.30000000000000004))
+        );
+        assert_eq!(one("99999999999999999999"), Ok(Scalar::Float(1e20)));
+        assert_eq!(one("true"), Ok(Scalar::Bool(true)));
+        assert_eq!(one("null"), Ok(Scalar::Null));
+        assert_eq!(
+            one(r#""a\"b\u00e9\ud83d\ude00\n""#),
+            Ok(Scalar::Str("a\"bé😀\n".into()))
+        );
+        for bad in [
+            "01",
+            "1.",
+            "-",
+            "1e",
+            "tru",
+            "\"abc",
+            "\"a\u{1}\"",
+            "1 2",
+            "\"\\x\"",
+            "nul",
+        ] {
+            assert!(one(bad).is_err(), "{bad} accepted");
+        }
+    }
+
+    #[test]
+    fn skipping_checks_syntax() {
+        let mut r = Reader::new(r#"{"a": [1, {"b": "x\"y"}, [], null], "c": -2.5e3} "#);
+        r.skip().unwrap();
+        r.end().unwrap();
+        for bad in [r#"{"a" 1}"#, "[1,]", "[1 2]", r#"{"a": 1,}"#, r#"{"a": [}"#] {
+            let mut r = Reader::new(bad);
+            assert!(r.skip().and_then(|_| r.end()).is_err(), "{bad} accepted");
+        }
+        assert!(Reader::from_bytes(b"\"\xff\"").is_err());
+    }
+}
