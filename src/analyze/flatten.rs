@@ -7,110 +7,307 @@
 //!   every row. Two such arrays in one message give rows for each array in
 //!   turn (never their cross product), so a row belongs to exactly one
 //!   element and the other array's columns are null on it;
-//! - any other array (of text, of arrays, mixed) is kept as its JSON text.
+//! - any other array (of text, of arrays, mixed) is kept as its JSON text;
+//! - columns come in the order the message's fields first appear.
 //!
 //! So the loader keeps working when the schemas are refined, and a peak finds
 //! its field by name (see [`super::fields`]).
 
-use serde_json::Value;
+use polars::prelude::DataFrame;
 
+use super::error::AnalyzeError;
+use super::json::{JsonError, Next, Reader, Scalar};
 use super::table::{Cell, TableBuilder};
-
-/// A row being built: column names and values.
-type Row = Vec<(String, Cell)>;
 
 /// The name of the column holding an array element's position.
 pub const INDEX_SUFFIX: &str = "index";
 
-/// Appends the rows of `message` to `table`; `fixed` cells (the log time) go
-/// on every row first. Returns the number of rows added.
-pub fn push_message(table: &mut TableBuilder, message: &Value, fixed: &[(&str, Cell)]) -> usize {
-    let mut row: Vec<(String, Cell)> = fixed
-        .iter()
-        .map(|(n, c)| (n.to_string(), c.clone()))
-        .collect();
-    let mut added = 0;
-    emit(message, "", &mut row, &mut |r| {
-        table.push_row(r.iter().map(|(n, c)| (n.as_str(), c.clone())));
-        added += 1;
-    });
-    added
+/// Which fields to keep: a leaf (scalar or list) whose dotted path it refuses
+/// is skipped without being converted; objects and arrays of objects are
+/// always entered. Asked once per path.
+pub type Keep<'k> = &'k dyn Fn(&str) -> bool;
+
+/// The table of one channel, built message by message.
+///
+/// Field names are resolved through a tree of the paths seen so far, whose
+/// nodes remember the order of their children: messages of one schema
+/// repeat the same keys in the same order, so finding a field's column is one
+/// string comparison, and no path string is built or hashed per message.
+#[derive(Debug)]
+pub struct Flattener {
+    table: TableBuilder,
+    nodes: Vec<Node>,
 }
 
-/// Emits the rows of `value` under `prefix`, each extending `row`.
-fn emit(value: &Value, prefix: &str, row: &mut Row, out: &mut dyn FnMut(&Row)) {
-    let base = row.len();
-    let mut arrays: Vec<(String, &Vec<Value>)> = Vec::new();
-    collect(value, prefix, row, &mut arrays);
-    if arrays.is_empty() {
-        out(row);
-    } else {
-        for (name, elements) in &arrays {
-            let index_name = join(name, INDEX_SUFFIX);
-            for (i, e) in elements.iter().enumerate() {
-                let mark = row.len();
-                row.push((index_name.clone(), Cell::Int(i as i64)));
-                emit(e, name, row, out);
-                row.truncate(mark);
-            }
+#[derive(Debug, Default)]
+struct Node {
+    /// Dotted path.
+    path: String,
+    /// Children by key, in order of first appearance.
+    children: Vec<(Box<str>, usize)>,
+    /// Where the last child lookup matched.
+    hint: usize,
+    /// As a leaf: its column, or `None` if not kept (unset: not decided yet).
+    leaf: Option<Option<usize>>,
+    /// As an array of objects: the column of the element index.
+    index: Option<usize>,
+}
+
+impl Default for Flattener {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Flattener {
+    /// An empty table.
+    pub fn new() -> Self {
+        Self {
+            table: TableBuilder::new(),
+            nodes: vec![Node::default()],
         }
     }
-    row.truncate(base);
-}
 
-/// Collects the scalar fields of `value` into `row` and its non-empty arrays
-/// of objects into `arrays`.
-fn collect<'v>(
-    value: &'v Value,
-    prefix: &str,
-    row: &mut Vec<(String, Cell)>,
-    arrays: &mut Vec<(String, &'v Vec<Value>)>,
-) {
-    match value {
-        Value::Object(map) => {
-            for (k, v) in map {
-                collect(v, &join(prefix, k), row, arrays);
+    /// Rows so far.
+    pub fn rows(&self) -> usize {
+        self.table.rows()
+    }
+
+    /// Parses one JSON message and appends its rows; `fixed` cells (the log
+    /// time) go first on every row; only the leaves `keep` accepts are read.
+    /// Returns the number of rows added; on a syntax error nothing is added.
+    pub fn push(
+        &mut self,
+        json: &[u8],
+        fixed: &[(&str, Cell)],
+        keep: Keep<'_>,
+    ) -> Result<usize, JsonError> {
+        let mut parents: Vec<(usize, Cell)> = fixed
+            .iter()
+            .map(|(n, c)| (self.table.column_index(n), c.clone()))
+            .collect();
+        let mut r = Reader::from_bytes(json)?;
+        let mut collected = Collected::default();
+        self.value(&mut r, 0, &mut collected, keep)?;
+        r.end()?;
+        Ok(emit(&mut self.table, collected, &mut parents))
+    }
+
+    /// The finished frame.
+    pub fn finish(self, what: &str) -> Result<DataFrame, AnalyzeError> {
+        self.table.finish(what)
+    }
+
+    /// The child `key` of node `at`, created if new.
+    fn child(&mut self, at: usize, key: &str) -> usize {
+        let node = &mut self.nodes[at];
+        let n = node.children.len();
+        for k in 0..n {
+            let j = (node.hint + k) % n;
+            if &*node.children[j].0 == key {
+                node.hint = j + 1;
+                return node.children[j].1;
             }
         }
-        Value::Array(items) => {
-            if items.is_empty() {
-                // No element, no row and no type: nothing to record.
-            } else if items.iter().all(Value::is_object) {
-                arrays.push((prefix.to_string(), items));
-            } else if items.iter().all(|v| v.is_number() || v.is_null()) {
-                let list = items
-                    .iter()
-                    .map(|v| v.as_f64().unwrap_or(f64::NAN))
-                    .collect();
-                row.push((prefix.to_string(), Cell::List(list)));
-            } else {
-                row.push((prefix.to_string(), Cell::Str(value.to_string())));
-            }
+        let path = if node.path.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{key}", node.path)
+        };
+        let id = self.nodes.len();
+        self.nodes.push(Node {
+            path,
+            ..Node::default()
+        });
+        let node = &mut self.nodes[at];
+        node.children.push((key.into(), id));
+        node.hint = node.children.len();
+        id
+    }
+
+    /// The column of leaf `at`, `None` if not kept.
+    fn leaf(&mut self, at: usize, keep: Keep<'_>) -> Option<usize> {
+        if let Some(d) = self.nodes[at].leaf {
+            return d;
         }
-        scalar => row.push((prefix.to_string(), scalar_cell(scalar))),
+        let name = if at == 0 {
+            "value".to_string()
+        } else {
+            self.nodes[at].path.clone()
+        };
+        let d = keep(&name).then(|| self.table.column_index(&name));
+        self.nodes[at].leaf = Some(d);
+        d
+    }
+
+    /// The element-index column of array `at`.
+    fn index_column(&mut self, at: usize) -> usize {
+        if let Some(i) = self.nodes[at].index {
+            return i;
+        }
+        let p = &self.nodes[at].path;
+        let name = if p.is_empty() {
+            INDEX_SUFFIX.to_string()
+        } else {
+            format!("{p}.{INDEX_SUFFIX}")
+        };
+        let i = self.table.column_index(&name);
+        self.nodes[at].index = Some(i);
+        i
+    }
+
+    /// Reads the value at node `at` into `into`.
+    fn value(
+        &mut self,
+        r: &mut Reader<'_>,
+        at: usize,
+        into: &mut Collected,
+        keep: Keep<'_>,
+    ) -> Result<(), JsonError> {
+        match r.peek()? {
+            Next::Object => self.object(r, at, into, keep),
+            Next::Array => self.array(r, at, into, keep),
+            _ => match self.leaf(at, keep) {
+                None => r.skip(),
+                Some(i) => {
+                    let cell = match r.scalar()? {
+                        Scalar::Null => Cell::Null,
+                        Scalar::Bool(b) => Cell::Bool(b),
+                        Scalar::Int(i) => Cell::Int(i),
+                        Scalar::Float(f) => Cell::Float(f),
+                        Scalar::Str(s) => Cell::Str(s.into_owned()),
+                    };
+                    into.scalars.push((i, cell));
+                    Ok(())
+                }
+            },
+        }
+    }
+
+    fn object(
+        &mut self,
+        r: &mut Reader<'_>,
+        at: usize,
+        into: &mut Collected,
+        keep: Keep<'_>,
+    ) -> Result<(), JsonError> {
+        r.begin_object()?;
+        let mut first = true;
+        while let Some(key) = r.next_key(first)? {
+            first = false;
+            let child = self.child(at, &key);
+            self.value(r, child, into, keep)?;
+        }
+        Ok(())
+    }
+
+    fn array(
+        &mut self,
+        r: &mut Reader<'_>,
+        at: usize,
+        into: &mut Collected,
+        keep: Keep<'_>,
+    ) -> Result<(), JsonError> {
+        let start = r.offset();
+        r.begin_array()?;
+        if !r.next_element(true)? {
+            // No element, no row and no type: nothing to record.
+            return Ok(());
+        }
+        match r.peek()? {
+            Next::Object => {
+                let index = self.index_column(at);
+                let mut items = Vec::new();
+                let mut first = true;
+                while first || r.next_element(false)? {
+                    first = false;
+                    if r.peek()? != Next::Object {
+                        return self.as_text(r, at, start, into, keep);
+                    }
+                    let mut c = Collected::default();
+                    self.object(r, at, &mut c, keep)?;
+                    items.push(c);
+                }
+                into.arrays.push((index, items));
+                Ok(())
+            }
+            Next::Number | Next::Null => {
+                let Some(i) = self.leaf(at, keep) else {
+                    r.rewind(start);
+                    return r.skip();
+                };
+                let mut list = Vec::new();
+                let mut first = true;
+                while first || r.next_element(false)? {
+                    first = false;
+                    match r.peek()? {
+                        Next::Number | Next::Null => list.push(match r.scalar()? {
+                            Scalar::Int(i) => i as f64,
+                            Scalar::Float(f) => f,
+                            _ => f64::NAN,
+                        }),
+                        _ => return self.as_text(r, at, start, into, keep),
+                    }
+                }
+                into.scalars.push((i, Cell::List(list)));
+                Ok(())
+            }
+            _ => self.as_text(r, at, start, into, keep),
+        }
+    }
+
+    /// Keeps the array starting at `start` as its JSON text.
+    fn as_text(
+        &mut self,
+        r: &mut Reader<'_>,
+        at: usize,
+        start: usize,
+        into: &mut Collected,
+        keep: Keep<'_>,
+    ) -> Result<(), JsonError> {
+        r.rewind(start);
+        r.skip()?;
+        if let Some(i) = self.leaf(at, keep) {
+            into.scalars
+                .push((i, Cell::Str(r.since(start).trim().to_string())));
+        }
+        Ok(())
     }
 }
 
-/// A JSON scalar as a cell.
-fn scalar_cell(v: &Value) -> Cell {
-    match v {
-        Value::Null => Cell::Null,
-        Value::Bool(b) => Cell::Bool(*b),
-        Value::Number(n) => match n.as_i64() {
-            Some(i) => Cell::Int(i),
-            None => Cell::Float(n.as_f64().unwrap_or(f64::NAN)),
-        },
-        Value::String(s) => Cell::Str(s.clone()),
-        other => Cell::Str(other.to_string()),
-    }
+/// What one JSON object holds, with its columns resolved.
+#[derive(Debug, Default)]
+struct Collected {
+    /// Scalar and list fields (column, value).
+    scalars: Vec<(usize, Cell)>,
+    /// Arrays of objects, each with its index column.
+    arrays: Vec<(usize, Vec<Collected>)>,
 }
 
-fn join(prefix: &str, name: &str) -> String {
-    if prefix.is_empty() {
-        name.to_string()
-    } else {
-        format!("{prefix}.{name}")
+/// Writes the rows of `c`, each starting with the `parents`' cells.
+fn emit(table: &mut TableBuilder, c: Collected, parents: &mut Vec<(usize, Cell)>) -> usize {
+    if c.arrays.iter().all(|(_, items)| items.is_empty()) {
+        for (i, cell) in parents.iter() {
+            table.set_at(*i, cell.clone());
+        }
+        for (i, cell) in c.scalars {
+            table.set_at(i, cell);
+        }
+        table.end_row();
+        return 1;
     }
+    let mark = parents.len();
+    parents.extend(c.scalars);
+    let mut rows = 0;
+    for (index_col, items) in c.arrays {
+        for (k, e) in items.into_iter().enumerate() {
+            parents.push((index_col, Cell::Int(k as i64)));
+            rows += emit(table, e, parents);
+            parents.pop();
+        }
+    }
+    parents.truncate(mark);
+    rows
 }
 
 #[cfg(test)]
@@ -118,13 +315,10 @@ mod tests {
     use super::*;
 
     fn rows(json: &str) -> polars::prelude::DataFrame {
-        let mut t = TableBuilder::new();
-        push_message(
-            &mut t,
-            &serde_json::from_str(json).unwrap(),
-            &[("log_time_ns", Cell::Int(7))],
-        );
-        t.finish("test").unwrap()
+        let mut f = Flattener::new();
+        f.push(json.as_bytes(), &[("log_time_ns", Cell::Int(7))], &|_| true)
+            .unwrap();
+        f.finish("test").unwrap()
     }
 
     #[test]
@@ -140,9 +334,9 @@ mod tests {
             names,
             [
                 "log_time_ns",
+                "t_s",
                 "carbody.bounce_m",
                 "carbody.ok",
-                "t_s",
                 "tag"
             ]
         );
@@ -183,5 +377,64 @@ mod tests {
             .unwrap();
         assert_eq!(w.len(), 3);
         assert!(w.f64().unwrap().get(2).unwrap().is_nan());
+    }
+
+    #[test]
+    fn nested_arrays_explode_with_both_indices() {
+        let df = rows(
+            r#"{"t_s": 1, "cars": [{"car": "car1", "bodies": [{"name": "a", "z": 1}, {"name": "b", "z": 2}]},
+                                  {"car": "car2", "bodies": [{"name": "c", "z": 3}]}]}"#,
+        );
+        assert_eq!(df.height(), 3);
+        let car = df
+            .column("cars.car")
+            .unwrap()
+            .str()
+            .unwrap()
+            .get(2)
+            .map(str::to_string);
+        assert_eq!(car.as_deref(), Some("car2"));
+        let ci = df.column("cars.index").unwrap().i64().unwrap();
+        let bi = df.column("cars.bodies.index").unwrap().i64().unwrap();
+        assert_eq!(
+            (ci.get(1), bi.get(1), ci.get(2), bi.get(2)),
+            (Some(0), Some(1), Some(1), Some(0))
+        );
+    }
+
+    #[test]
+    fn other_arrays_are_kept_as_text_and_bad_json_is_an_error() {
+        let df = rows(r#"{"tags": ["a", 1, null], "m": [[1, 2], [3]]}"#);
+        let tags = df
+            .column("tags")
+            .unwrap()
+            .str()
+            .unwrap()
+            .get(0)
+            .map(str::to_string);
+        assert_eq!(tags.as_deref(), Some(r#"["a", 1, null]"#));
+        assert_eq!(
+            df.column("m").unwrap().str().unwrap().get(0),
+            Some("[[1, 2], [3]]")
+        );
+        let mut f = Flattener::new();
+        assert!(f.push(b"{\"a\": 1", &[], &|_| true).is_err());
+        assert!(f.push(b"{\"a\": 1} x", &[], &|_| true).is_err());
+        assert_eq!(f.rows(), 0);
+    }
+
+    #[test]
+    fn unwanted_leaves_are_skipped() {
+        let mut f = Flattener::new();
+        let keep = |p: &str| !p.ends_with("_m");
+        let json = br#"{"t_s": 1, "x_m": [1, 2], "w": {"a_m": 1, "b": 2}, "wheels": [{"x_m": 1, "f": 2}]}"#;
+        assert_eq!(f.push(json, &[], &keep).unwrap(), 1);
+        let df = f.finish("test").unwrap();
+        let names: Vec<String> = df
+            .get_column_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(names, ["t_s", "w.b", "wheels.index", "wheels.f"]);
     }
 }

@@ -1,0 +1,140 @@
+//! Peaks of `/contact/wheel_rail`: contact forces per wheel and overall, the
+//! rail deflection under the wheels, losses of contact.
+
+use super::extremes::{At, Extremes, Losses, PerElement};
+use super::{PeakRow, missing};
+use crate::analyze::columns::Channel;
+use crate::analyze::error::AnalyzeError;
+use crate::analyze::fields::contact;
+use crate::analyze::load::RunLog;
+use crate::analyze::table::Cell;
+
+/// What the contact channel says about loads.
+pub(super) struct ContactFacts {
+    pub(super) max_force_kn: Option<f64>,
+    pub(super) first_max_force_kn: Option<f64>,
+}
+
+pub(super) fn contact_peaks(
+    log: &RunLog,
+    row: &mut PeakRow,
+    envelope: &mut Extremes,
+) -> Result<Option<ContactFacts>, AnalyzeError> {
+    let Some(df) = log.frame(contact::TOPIC) else {
+        missing(
+            row,
+            contact::TOPIC,
+            "contact forces, dynamic factor and contact loss",
+        );
+        return Ok(None);
+    };
+    let ch = Channel::new(df, contact::TOPIC);
+    let Some((force_col, scale)) = ch.find(&contact::FORCE_KN) else {
+        row.notes.push(format!(
+            "channel `{}` has no contact force field (looked for {:?})",
+            contact::TOPIC,
+            contact::FORCE_KN.0
+        ));
+        return Ok(None);
+    };
+    let times = ch.times()?;
+    let array = ch.array_of(force_col);
+    let located = ch.locate(force_col)?;
+    let (elements, xs) = (&located.elements, &located.x_m);
+    let forces = ch.f64s(force_col, scale)?;
+    let rail_w = match ch.find(&contact::RAIL_W_MM) {
+        Some((c, s)) => Some(ch.f64s(c, s)?),
+        None => None,
+    };
+    let in_contact = match contact::IN_CONTACT
+        .iter()
+        .map(|n| {
+            if array.is_empty() {
+                n.to_string()
+            } else {
+                format!("{array}.{n}")
+            }
+        })
+        .find(|n| ch.names().contains(&n.as_str()))
+    {
+        Some(c) => Some(ch.bools(&c)?),
+        None => None,
+    };
+
+    let mut overall = Extremes::default();
+    let mut per_wheel: PerElement<(Extremes, Extremes, Losses)> = PerElement::new();
+    let t0 = times
+        .iter()
+        .copied()
+        .filter(|t| t.is_finite())
+        .fold(f64::INFINITY, f64::min);
+    let mut first_max = None::<f64>;
+    for i in 0..df.height() {
+        let (Some(wheel), Some(f)) = (&elements[i], forces[i]) else {
+            continue;
+        };
+        let (t, x) = (times[i], xs[i]);
+        overall.offer(f, t, x, wheel);
+        let (fw, ww, losses) = per_wheel.get(wheel);
+        fw.offer(f, t, x, wheel);
+        if t == t0 {
+            first_max = Some(first_max.map_or(f, |m| m.max(f)));
+        }
+        if let Some(w) = rail_w.as_ref().and_then(|r| r[i]) {
+            ww.offer(w, t, x, wheel);
+            envelope.offer(w, t, x, wheel);
+        }
+        if let Some(c) = in_contact.as_ref().and_then(|c| c[i]) {
+            losses.sample(c, t, x, wheel);
+        }
+    }
+    row.put_extreme("max_contact_force_kn", &overall.max, Some("wheel"));
+    row.put_extreme("min_contact_force_kn", &overall.min, Some("wheel"));
+    let (mut count, mut total, mut longest) = (0usize, 0.0, None::<At>);
+    for (wheel, (f, w, losses)) in per_wheel.iter() {
+        let p = format!("wheel.{wheel}");
+        row.put_extreme(&format!("{p}.max_contact_force_kn"), &f.max, None);
+        row.put_extreme(&format!("{p}.min_contact_force_kn"), &f.min, None);
+        row.put_extreme(&format!("{p}.max_rail_deflection_mm"), &w.max, None);
+        if in_contact.is_some() {
+            let mut l = Losses {
+                count: losses.count,
+                total_s: losses.total_s,
+                longest: losses.longest.clone(),
+                started: losses.started,
+                last_t_s: losses.last_t_s,
+            };
+            let end = l.last_t_s;
+            l.close(end, wheel);
+            row.put(format!("{p}.contact_loss_count"), Cell::Int(l.count as i64));
+            row.put(
+                format!("{p}.contact_loss_duration_s"),
+                Cell::Float(l.total_s),
+            );
+            count += l.count;
+            total += l.total_s;
+            if let Some(lw) = &l.longest
+                && longest.as_ref().is_none_or(|lo| lw.value > lo.value)
+            {
+                longest = Some(lw.clone());
+            }
+        }
+    }
+    if in_contact.is_some() {
+        row.put("contact_loss_count", Cell::Int(count as i64));
+        row.put("contact_loss_duration_s", Cell::Float(total));
+        match &longest {
+            Some(_) => row.put_extreme("contact_loss_longest_s", &longest, Some("wheel")),
+            None => row.put("contact_loss_longest_s", Cell::Float(0.0)),
+        }
+    } else {
+        row.notes.push(format!(
+            "channel `{}` has no in-contact field: contact loss left empty",
+            contact::TOPIC
+        ));
+    }
+    Ok(Some(ContactFacts {
+        max_force_kn: overall.max.map(|a| a.value),
+        first_max_force_kn: first_max,
+    }))
+}

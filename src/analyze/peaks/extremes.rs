@@ -1,0 +1,133 @@
+//! Running extremes, per-element bookkeeping and contact-loss intervals.
+
+use std::collections::HashMap;
+
+/// Where and when a peak occurred.
+#[derive(Clone, Debug)]
+pub(super) struct At {
+    pub(super) value: f64,
+    pub(super) t_s: f64,
+    pub(super) x_m: Option<f64>,
+    pub(super) element: Option<String>,
+}
+
+/// Running maximum and minimum.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Extremes {
+    pub(super) max: Option<At>,
+    pub(super) min: Option<At>,
+}
+
+impl Extremes {
+    pub(super) fn offer(&mut self, value: f64, t_s: f64, x_m: Option<f64>, element: &str) {
+        if !value.is_finite() {
+            return;
+        }
+        let at = || At {
+            value,
+            t_s,
+            x_m,
+            element: Some(element.to_string()),
+        };
+        if self.max.as_ref().is_none_or(|m| value > m.value) {
+            self.max = Some(at());
+        }
+        if self.min.as_ref().is_none_or(|m| value < m.value) {
+            self.min = Some(at());
+        }
+    }
+
+    /// The value of largest magnitude, signed.
+    pub(super) fn peak(&self) -> Option<At> {
+        match (&self.max, &self.min) {
+            (Some(max), Some(min)) => Some(if min.value.abs() > max.value.abs() {
+                min.clone()
+            } else {
+                max.clone()
+            }),
+            _ => None,
+        }
+    }
+
+    /// The largest magnitude, made positive.
+    pub(super) fn max_abs(&self) -> Option<At> {
+        self.peak().map(|mut a| {
+            a.value = a.value.abs();
+            a
+        })
+    }
+}
+
+/// Values kept per element in order of first appearance.
+pub(super) struct PerElement<T> {
+    pub(super) order: Vec<String>,
+    pub(super) index: HashMap<String, usize>,
+    pub(super) values: Vec<T>,
+}
+
+impl<T: Default> PerElement<T> {
+    pub(super) fn new() -> Self {
+        Self {
+            order: Vec::new(),
+            index: HashMap::new(),
+            values: Vec::new(),
+        }
+    }
+
+    pub(super) fn get(&mut self, element: &str) -> &mut T {
+        let i = match self.index.get(element) {
+            Some(&i) => i,
+            None => {
+                self.order.push(element.to_string());
+                self.values.push(T::default());
+                self.index
+                    .insert(element.to_string(), self.values.len() - 1);
+                self.values.len() - 1
+            }
+        };
+        &mut self.values[i]
+    }
+
+    pub(super) fn iter(&self) -> impl Iterator<Item = (&String, &T)> {
+        self.order.iter().zip(&self.values)
+    }
+}
+
+/// Loss-of-contact bookkeeping of one wheel.
+#[derive(Default)]
+pub(super) struct Losses {
+    pub(super) count: usize,
+    pub(super) total_s: f64,
+    pub(super) longest: Option<At>,
+    pub(super) started: Option<(f64, Option<f64>)>,
+    pub(super) last_t_s: f64,
+}
+
+impl Losses {
+    pub(super) fn sample(&mut self, in_contact: bool, t_s: f64, x_m: Option<f64>, wheel: &str) {
+        match (in_contact, self.started) {
+            (false, None) => {
+                self.count += 1;
+                self.started = Some((t_s, x_m));
+            }
+            (true, Some(_)) => self.close(t_s, wheel),
+            _ => {}
+        }
+        self.last_t_s = t_s;
+    }
+
+    pub(super) fn close(&mut self, end_s: f64, wheel: &str) {
+        if let Some((start, x)) = self.started.take() {
+            let d = end_s - start;
+            self.total_s += d;
+            if self.longest.as_ref().is_none_or(|l| d > l.value) {
+                self.longest = Some(At {
+                    value: d,
+                    t_s: start,
+                    x_m: x,
+                    element: Some(wheel.to_string()),
+                });
+            }
+        }
+    }
+}
