@@ -279,6 +279,26 @@ fn round_trip_every_channel_matches_the_in_memory_run() {
         ("rail", model.layout.node_dofs.len())
     );
     assert_eq!(scene[0].entities[1].cubes.len(), model.vehicle.bodies.len());
+    // the scene moves: the rail line is the exaggerated deflection, the boxes travel
+    let ex = model.scenario.output.scene_exaggeration;
+    let profiles: BTreeMap<usize, &Vec<f64>> =
+        rec.deflection.iter().map(|(s, w)| (*s, w)).collect();
+    let mut compared = 0;
+    for m in &scene {
+        let step = (m.entities[0].timestamp.ns() as f64 / (model.dt_s * 1e9)).round() as usize;
+        if let Some(w) = profiles.get(&step) {
+            for (p, w) in m.entities[0].lines[0].points.iter().zip(w.iter()) {
+                assert!(close(p.z, -ex * w), "rail point z {} vs {}", p.z, -ex * w);
+            }
+            compared += 1;
+        }
+        let front = model.front_x_m(step as f64 * model.dt_s);
+        let carbody = &m.entities[1].cubes[0];
+        assert!(
+            (carbody.pose.position.x - (front - model.vehicle.bodies[0].offset_m)).abs() < 1e-9
+        );
+    }
+    assert!(compared >= 2, "scene and deflection share {compared} steps");
 
     // timestamps: log_time = publish_time = t_s in ns = timestamp, never decreasing
     let bytes = fs::read(&path).unwrap();

@@ -140,20 +140,17 @@ impl Capture {
                 .iter()
                 .zip(&probe_sleeper)
                 .map(|(p, s)| {
-                    let (d, c) = (
-                        s.filter(|_| discrete).map(|_| 0.0),
-                        (!discrete).then_some(0.0),
-                    );
+                    // which support fields a probe carries is fixed for the run
+                    let sleeper = s.filter(|_| discrete);
+                    let present = sleeper.map(|_| 0.0);
                     ProbeSample {
                         name: p.name.clone(),
                         x_m: p.x_m,
-                        foundation_pressure_n_per_m: c,
-                        sleeper_x_m: s
-                            .filter(|_| discrete)
-                            .map(|i| grid_m(layout.sleepers[i].x_m)),
-                        sleeper_displacement_m: d,
-                        pad_force_n: d,
-                        ballast_force_n: d,
+                        foundation_pressure_n_per_m: (!discrete).then_some(0.0),
+                        sleeper_x_m: sleeper.map(|i| grid_m(layout.sleepers[i].x_m)),
+                        sleeper_displacement_m: present,
+                        pad_force_n: present,
+                        ballast_force_n: present,
                         ..ProbeSample::default()
                     }
                 })
