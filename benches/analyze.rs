@@ -55,16 +55,22 @@ fn bench(c: &mut Criterion) {
     };
     let mut g = c.benchmark_group("analyze");
     g.sample_size(10);
+    // MB/s from criterion; files/s = MB/s x files / MB (printed below).
     g.throughput(Throughput::Bytes(bytes));
-    g.bench_function(format!("{} files, bytes", files.len()), |b| {
-        b.iter(|| run(&files))
-    });
-    g.throughput(Throughput::Elements(files.len() as u64));
-    g.bench_function(format!("{} files, files", files.len()), |b| {
-        b.iter(|| run(&files))
-    });
+    g.bench_function(format!("{} files", files.len()), |b| b.iter(|| run(&files)));
     g.finish();
 }
 
-criterion_group!(benches, bench);
+fn report(_: &mut Criterion) {
+    let (files, bytes) = logs();
+    eprintln!(
+        "analyze bench: {} files, {:.1} MB ({:.2} MB per file): files/s = (MB/s) / {:.2}",
+        files.len(),
+        bytes as f64 / 1e6,
+        bytes as f64 / 1e6 / files.len() as f64,
+        bytes as f64 / 1e6 / files.len() as f64
+    );
+}
+
+criterion_group!(benches, bench, report);
 criterion_main!(benches);

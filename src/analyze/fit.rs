@@ -450,4 +450,23 @@ mod tests {
         assert!("nocolon".parse::<FitSpec>().is_err());
         assert!(":x".parse::<FitSpec>().is_err());
     }
+
+    #[test]
+    fn groups_by_an_all_null_column() {
+        let mut t = TableBuilder::new();
+        for (x, y) in [(1.0, 2.0), (2.0, 4.0), (4.0, 8.0)] {
+            t.push_row([
+                ("x", Cell::Float(x)),
+                ("y", Cell::Float(y)),
+                ("g", Cell::Null),
+            ]);
+        }
+        let df = t.finish("test").unwrap();
+        let spec: FitSpec = "y:x".parse().unwrap();
+        let r = fit_groups(&df, &spec, &["g".into()], FitModel::Power).unwrap();
+        assert_eq!(r.groups.len(), 1);
+        assert_eq!(r.groups[0].label, "g=null");
+        let f = r.groups[0].outcome.clone().unwrap();
+        assert!((f.a - 2.0).abs() < 1e-12 && (f.b - 1.0).abs() < 1e-12);
+    }
 }

@@ -27,6 +27,7 @@ pub mod fields;
 pub mod files;
 pub mod fit;
 pub mod flatten;
+pub mod glyphs;
 pub mod json;
 pub mod load;
 pub mod peaks;

@@ -1,11 +1,10 @@
 //! Plots of the fits: Y against X, one colour per group, the runs as points
 //! and the fitted curve over them; log-log axes for a power law, a log Y
 //! axis for an exponential. Written as PNG and SVG with `plotters`, text in
-//! an embedded DejaVu Sans (no system font is needed).
+//! an embedded DejaVu Sans (no system font is needed, see [`super::glyphs`]).
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
@@ -13,10 +12,8 @@ use plotters::prelude::*;
 
 use super::error::AnalyzeError;
 use super::fit::{FitModel, FitResult};
+use super::glyphs::WithFont;
 use super::report::significant;
-
-/// DejaVu Sans 2.37 (Bitstream Vera licence, see `font/LICENSE`).
-static FONT: &[u8] = include_bytes!("font/DejaVuSans.ttf");
 
 const COLOURS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
@@ -28,14 +25,6 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(227, 119, 194),
     RGBColor(23, 190, 207),
 ];
-
-fn register_font() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        // The font is compiled in and known good; a failure would only drop the labels.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    });
-}
 
 /// A file-name-safe form of a column name.
 fn stem(name: &str) -> String {
@@ -89,7 +78,6 @@ fn padded(lo: f64, hi: f64, log: bool) -> Range<f64> {
 /// Draws the plot of `fit` as `<dir>/<Y>_vs_<X>.png` and `.svg`. Returns the
 /// files written (none if no group has a drawable point).
 pub fn plot_fit(fit: &FitResult, dir: &Path) -> Result<Vec<PathBuf>, AnalyzeError> {
-    register_font();
     std::fs::create_dir_all(dir).map_err(|e| AnalyzeError::Write {
         path: dir.to_path_buf(),
         message: e.to_string(),
@@ -127,11 +115,11 @@ pub fn plot_fit(fit: &FitResult, dir: &Path) -> Result<Vec<PathBuf>, AnalyzeErro
             message,
         };
         if path == &png {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
+            let root = WithFont::new(BitMapBackend::new(path, size), true).into_drawing_area();
             draw_any(&root, fit, xr.clone(), yr.clone(), log_x, log_y).map_err(err)?;
             root.present().map_err(|e| err(e.to_string()))?;
         } else {
-            let root = SVGBackend::new(path, size).into_drawing_area();
+            let root = WithFont::new(SVGBackend::new(path, size), false).into_drawing_area();
             draw_any(&root, fit, xr.clone(), yr.clone(), log_x, log_y).map_err(err)?;
             root.present().map_err(|e| err(e.to_string()))?;
         }
