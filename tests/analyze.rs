@@ -500,6 +500,7 @@ fn a_truncated_file_is_read_up_to_its_last_complete_chunk() {
 
     let log = read_log(&path, &ChannelFilter::All).unwrap();
     let damage = log.damage.clone().expect("damage reported");
+    assert!(damage.truncated, "{damage:?}");
     assert_eq!(damage.recovered_messages, expected);
     assert_eq!(log.messages, expected);
     let decoded: usize = log.channels.values().map(|c| c.messages).sum::<usize>()
@@ -510,10 +511,25 @@ fn a_truncated_file_is_read_up_to_its_last_complete_chunk() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     let err = text(&o.stderr);
     assert!(
-        err.contains("killed.mcap") && err.contains(&format!("recovered {expected} messages")),
+        err.contains("killed.mcap: truncated")
+            && err.contains(&format!("recovered {expected} messages")),
         "{err}"
     );
     assert!(text(&o.stdout).contains("killed.mcap"));
+
+    // A flipped byte inside the 6th chunk: its CRC fails, the 5 before it are kept.
+    let (start, len, _) = chunks[5];
+    let mut bad = bytes.clone();
+    bad[(start + len / 2) as usize] ^= 0x55;
+    let path = dir.join("flipped.mcap");
+    std::fs::write(&path, &bad).unwrap();
+    let log = read_log(&path, &ChannelFilter::All).unwrap();
+    let damage = log.damage.clone().expect("damage reported");
+    assert!(!damage.truncated, "{damage:?}");
+    assert_eq!(
+        damage.recovered_messages,
+        chunks[..5].iter().map(|c| c.2).sum::<usize>()
+    );
     let _ = std::fs::remove_dir_all(dir);
 }
 

@@ -49,6 +49,8 @@ impl ChannelFilter {
 /// How a file was damaged, and what could be saved.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Damage {
+    /// The file simply ends early (a killed run), rather than holding bad data.
+    pub truncated: bool,
     /// The reader's complaint (`MCAP file ended in the middle of a record`).
     pub reason: String,
     /// Messages read before the damage (all channels, decoded or not).
@@ -160,7 +162,12 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
                         reason: describe_start_error(&e),
                     });
                 }
+                let truncated = matches!(
+                    e,
+                    mcap::McapError::UnexpectedEof | mcap::McapError::UnexpectedEoc
+                );
                 damage = Some(Damage {
+                    truncated,
                     reason: e.to_string(),
                     recovered_messages: messages,
                 });
@@ -183,6 +190,7 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
                     }
                     Err(e) => {
                         damage = Some(Damage {
+                            truncated: false,
                             reason: format!("bad record: {e}"),
                             recovered_messages: messages,
                         });
@@ -213,6 +221,7 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
                         messages += 1;
                         let Some(info) = channels.get(&header.channel_id) else {
                             damage = Some(Damage {
+                                truncated: false,
                                 reason: format!(
                                     "message on unknown channel id {}",
                                     header.channel_id

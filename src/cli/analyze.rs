@@ -66,6 +66,17 @@ struct BatchArgs {
     jobs: usize,
 }
 
+/// `FILE: truncated (reason); recovered N messages up to the last complete chunk`.
+fn damage_line(file: &std::path::Path, d: &analyze::Damage) -> String {
+    let what = if d.truncated { "truncated" } else { "damaged" };
+    format!(
+        "{}: {what} ({}); recovered {} messages up to the last complete chunk",
+        file.display(),
+        d.reason,
+        d.recovered_messages
+    )
+}
+
 fn fail(e: AnalyzeError) -> Failure {
     if e.is_bad_input() {
         Failure::bad_input(e.to_string())
@@ -85,12 +96,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<u8, Failure> {
 fn export(file: &std::path::Path, out: &std::path::Path) -> Result<u8, Failure> {
     let done = export_log(file, out).map_err(fail)?;
     if let Some(d) = &done.damage {
-        eprintln!(
-            "warning: {}: damaged ({}); recovered {} messages up to the last complete chunk",
-            file.display(),
-            d.reason,
-            d.recovered_messages
-        );
+        eprintln!("warning: {}", damage_line(file, d));
     }
     for (path, rows) in &done.files {
         println!("wrote {} ({rows} rows)", path.display());
@@ -135,12 +141,7 @@ fn batch(a: &BatchArgs) -> Result<u8, Failure> {
 
     for f in &b.files {
         if let Some(d) = &f.damage {
-            eprintln!(
-                "warning: {}: damaged ({}); recovered {} messages up to the last complete chunk",
-                f.path.display(),
-                d.reason,
-                d.recovered_messages
-            );
+            eprintln!("warning: {}", damage_line(&f.path, d));
         }
     }
     let mut notes: BTreeMap<&str, usize> = BTreeMap::new();
