@@ -7,6 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::ReproduceError;
+use crate::analyze::glyphs::WithFont;
 
 /// One labelled line.
 #[derive(Clone, Debug)]
@@ -35,12 +36,11 @@ pub fn line_plot(
     y_label: &str,
     series: &[Series],
 ) -> Result<Vec<PathBuf>, ReproduceError> {
-    crate::analyze::plot::register_font();
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
     let size = (1000, 600);
     draw(
-        BitMapBackend::new(&png, size).into_drawing_area(),
+        WithFont::new(BitMapBackend::new(&png, size), true).into_drawing_area(),
         title,
         x_label,
         y_label,
@@ -48,7 +48,7 @@ pub fn line_plot(
     )
     .map_err(|e| ReproduceError::Plot(format!("{}: {e}", png.display())))?;
     draw(
-        SVGBackend::new(&svg, size).into_drawing_area(),
+        WithFont::new(SVGBackend::new(&svg, size), false).into_drawing_area(),
         title,
         x_label,
         y_label,
