@@ -12,6 +12,7 @@ use railvti::scenario::parse_override;
 
 mod analyze;
 mod recover;
+mod reproduce;
 mod signals;
 mod simulate;
 
@@ -34,12 +35,14 @@ pub struct Cli {
 enum Command {
     /// Run a scenario (the built-in paper baseline if none is given).
     Simulate(simulate::SimulateArgs),
-    /// Peaks and fits from MCAP logs (never re-runs a simulation).
-    Analyze(analyze::AnalyzeArgs),
     /// Rewrite the readable part of a killed run's `.partial` log into a valid MCAP file.
     Recover(recover::RecoverArgs),
     /// Run a parameter study: every combination of a study file, in parallel, resumable, shardable.
     Sweep(railvti::sweep::SweepArgs),
+    /// Peaks and fits from MCAP logs (never re-runs a simulation).
+    Analyze(analyze::AnalyzeArgs),
+    /// Regenerate the paper's figures and tables: sweeps, analysis, plots and REPORT.md.
+    Reproduce(reproduce::ReproduceArgs),
     /// Work with scenario files.
     Scenario {
         #[command(subcommand)]
@@ -136,12 +139,13 @@ pub fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(&args),
-        Command::Analyze(args) => analyze::run(&args),
         Command::Recover(args) => recover::run(&args),
         Command::Sweep(args) => railvti::sweep::run(&args).map_err(|e| Failure {
             code: e.exit_code(),
             message: e.to_string(),
         }),
+        Command::Analyze(args) => analyze::run(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
         Command::Scenario {
             action: ScenarioAction::Show(input),
         } => input.load().map(|(s, _, _)| {
