@@ -4,7 +4,6 @@
 use serde::{Deserialize, Serialize};
 
 use crate::model::Model;
-use crate::model::vehicle::GRAVITY_M_PER_S2;
 use crate::observer::{Observer, ObserverError, StepView};
 use crate::solver::RunOutcome;
 
@@ -134,7 +133,6 @@ impl Observer for SummaryObserver {
         s.steps = outcome.steps;
         s.wall_s = outcome.wall_s;
         s.dof_steps_per_s = outcome.dof_steps_per_s();
-        let _ = GRAVITY_M_PER_S2;
         Ok(())
     }
 }

@@ -29,11 +29,7 @@ pub const QUICK_MODULI_MPA: [f64; 3] = [10.0, 40.0, 200.0];
 pub fn load(study: (&str, &str), dir: &Path, quick: bool) -> Result<Study, SweepError> {
     let (name, text) = study;
     let path = dir.join(format!("{name}.toml"));
-    std::fs::write(&path, text).map_err(|source| SweepError::Io {
-        path: path.clone(),
-        action: "write the study file".to_string(),
-        source,
-    })?;
+    std::fs::write(&path, text).map_err(|e| SweepError::io(&path, "write the study file", e))?;
     let mut study = Study::from_toml(text, &path, dir)?;
     if quick {
         for axis in &mut study.axes {
