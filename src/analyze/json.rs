@@ -324,15 +324,12 @@ impl<'a> Reader<'a> {
             }
         }
         self.i = j;
-        // The slice is ASCII digits and signs only.
-        let text = std::str::from_utf8(&b[start..j]).map_err(|_| JsonError {
-            at: start,
-            expected: "a number",
-        })?;
-        if !float && let Ok(i) = text.parse::<i64>() {
+        // The grammar was checked above; the conversions read the bytes as they are.
+        let digits = &b[start..j];
+        if !float && let Some(i) = integer(digits) {
             return Ok(Scalar::Int(i));
         }
-        text.parse::<f64>()
+        fast_float2::parse::<f64, _>(digits)
             .map(Scalar::Float)
             .map_err(|_| JsonError {
                 at: start,
@@ -479,6 +476,26 @@ impl<'a> Reader<'a> {
     }
 }
 
+/// The value of an optional `-` and ASCII digits as an `i64`, or `None` if
+/// it does not fit (the caller then reads it as a float, like `serde_json`).
+fn integer(digits: &[u8]) -> Option<i64> {
+    let (negative, digits) = match digits.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, digits),
+    };
+    let mut value: i64 = 0;
+    for &d in digits {
+        let d = i64::from(d - b'0');
+        value = value.checked_mul(10)?;
+        value = if negative {
+            value.checked_sub(d)?
+        } else {
+            value.checked_add(d)?
+        };
+    }
+    Some(value)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -500,6 +517,13 @@ mod tests {
             Ok(Scalar::Float(0.30000000000000004))
         );
         assert_eq!(one("99999999999999999999"), Ok(Scalar::Float(1e20)));
+        assert_eq!(one("-9223372036854775808"), Ok(Scalar::Int(i64::MIN)));
+        assert_eq!(one("9223372036854775807"), Ok(Scalar::Int(i64::MAX)));
+        assert_eq!(
+            one("9223372036854775808"),
+            Ok(Scalar::Float(9_223_372_036_854_775_808.0))
+        );
+        assert_eq!(one("-0"), Ok(Scalar::Int(0)));
         assert_eq!(one("true"), Ok(Scalar::Bool(true)));
         assert_eq!(one("null"), Ok(Scalar::Null));
         assert_eq!(
@@ -519,6 +543,26 @@ mod tests {
             "nul",
         ] {
             assert!(one(bad).is_err(), "{bad} accepted");
+        }
+    }
+
+    proptest::proptest! {
+        /// Every float reads back to the same bits, however it is written.
+        #[test]
+        fn floats_read_back_exactly(bits in proptest::num::u64::ANY, exp in -30i32..30) {
+            let x = f64::from_bits(bits);
+            proptest::prop_assume!(x.is_finite());
+            let scaled = (x.fract() + f64::from(exp)) * 10f64.powi(exp);
+            for v in [x, scaled] {
+                for text in [serde_json::to_string(&v).unwrap(), format!("{v:e}"), format!("{v:.20}")] {
+                    let expected: f64 = text.parse().unwrap();
+                    match one(&text) {
+                        Ok(Scalar::Float(read)) => proptest::prop_assert_eq!(read.to_bits(), expected.to_bits(), "{}", text),
+                        Ok(Scalar::Int(read)) => proptest::prop_assert_eq!(read as f64, expected, "{}", text),
+                        other => proptest::prop_assert!(false, "{} read as {:?}", text, other),
+                    }
+                }
+            }
         }
     }
 
