@@ -278,7 +278,9 @@ impl<'a> Reader<'a> {
         }
     }
 
-    /// Reads a number.
+    /// Reads a number. The integer part is checked here, the rest of a float
+    /// is read by `fast_float2` in the same pass (JSON's stricter grammar then
+    /// only needs the digit after a `.` and after an exponent checked).
     pub fn number(&mut self) -> Result<Scalar<'a>, JsonError> {
         self.ws();
         let start = self.i;
@@ -295,46 +297,30 @@ impl<'a> Reader<'a> {
             self.i = j;
             return self.err("a number");
         }
-        let mut float = false;
-        if b.get(j) == Some(&b'.') {
-            float = true;
-            j += 1;
-            let f = j;
-            while b.get(j).is_some_and(u8::is_ascii_digit) {
-                j += 1;
-            }
-            if j == f {
-                self.i = j;
+        match b.get(j) {
+            Some(b'.') if !b.get(j + 1).is_some_and(u8::is_ascii_digit) => {
+                self.i = j + 1;
                 return self.err("a digit after `.`");
             }
-        }
-        if matches!(b.get(j), Some(b'e' | b'E')) {
-            float = true;
-            j += 1;
-            if matches!(b.get(j), Some(b'+' | b'-')) {
-                j += 1;
-            }
-            let e = j;
-            while b.get(j).is_some_and(u8::is_ascii_digit) {
-                j += 1;
-            }
-            if j == e {
+            Some(b'.' | b'e' | b'E') => {}
+            _ => {
                 self.i = j;
-                return self.err("a digit in the exponent");
+                if let Some(i) = integer(&b[start..j]) {
+                    return Ok(Scalar::Int(i));
+                }
             }
         }
-        self.i = j;
-        // The grammar was checked above; the conversions read the bytes as they are.
-        let digits = &b[start..j];
-        if !float && let Some(i) = integer(digits) {
-            return Ok(Scalar::Int(i));
-        }
-        fast_float2::parse::<f64, _>(digits)
-            .map(Scalar::Float)
-            .map_err(|_| JsonError {
+        let (value, len) =
+            fast_float2::parse_partial::<f64, _>(&b[start..]).map_err(|_| JsonError {
                 at: start,
                 expected: "a number",
-            })
+            })?;
+        self.i = start + len;
+        if matches!(b.get(self.i), Some(b'e' | b'E')) {
+            // `fast_float2` leaves an exponent without digits unread.
+            return self.err("a digit in the exponent");
+        }
+        Ok(Scalar::Float(value))
     }
 
     /// Reads a string (borrowed when it has no escapes).
@@ -535,6 +521,13 @@ mod tests {
             "1.",
             "-",
             "1e",
+            "1e+",
+            "1.5E-",
+            "-.5",
+            "+1",
+            "-inf",
+            "nan",
+            "1.e5",
             "tru",
             "\"abc",
             "\"a\u{1}\"",
