@@ -24,6 +24,9 @@ use super::table::{Cell, TableBuilder};
 /// The name of the column holding an array element's position.
 pub const INDEX_SUFFIX: &str = "index";
 
+/// How many distinct values a text leaf remembers for sharing.
+const RECENT_TEXTS: usize = 16;
+
 /// Which fields to keep: a leaf (scalar or list) whose dotted path it refuses
 /// is skipped without being converted; objects and arrays of objects are
 /// always entered. Asked once per path.
@@ -72,9 +75,9 @@ struct Node {
     leaf: Option<Option<usize>>,
     /// As an array of objects: the column of the element index.
     index: Option<usize>,
-    /// As a text leaf: its last value, shared with the rows that hold it (a
-    /// body's or wheel's name repeats in every message).
-    last_text: Option<Arc<str>>,
+    /// As a text leaf: its recent values, shared with the rows that hold
+    /// them (each wheel's or body's name repeats in every message).
+    texts: Vec<Arc<str>>,
 }
 
 impl Default for Flattener {
@@ -190,13 +193,19 @@ impl Flattener {
         d
     }
 
-    /// `s` as the text of leaf `at`: its last value again if unchanged.
+    /// `s` as the text of leaf `at`: one of its recent values again if it is
+    /// one (the names of up to [`RECENT_TEXTS`] wheels or bodies, in turn).
     fn text(&mut self, at: usize, s: &str) -> Arc<str> {
-        let last = &mut self.nodes[at].last_text;
-        match last {
-            Some(t) if &**t == s => t.clone(),
-            _ => last.insert(Arc::from(s)).clone(),
+        let texts = &mut self.nodes[at].texts;
+        if let Some(t) = texts.iter().find(|t| &***t == s) {
+            return t.clone();
         }
+        let t: Arc<str> = Arc::from(s);
+        if texts.len() == RECENT_TEXTS {
+            texts.remove(0);
+        }
+        texts.push(t.clone());
+        t
     }
 
     /// The element-index column of array `at`.
@@ -395,6 +404,21 @@ mod tests {
         f.push(json.as_bytes(), &[("log_time_ns", Cell::Int(7))], &|_| true)
             .unwrap();
         f.finish("test").unwrap()
+    }
+
+    #[test]
+    fn names_taken_in_turn_are_shared_not_copied() {
+        let mut f = Flattener::new();
+        let names: Vec<String> = (0..RECENT_TEXTS).map(|k| format!("wheel{k}")).collect();
+        let first: Vec<Arc<str>> = names.iter().map(|n| f.text(0, n)).collect();
+        for (n, t) in names.iter().zip(&first) {
+            assert!(Arc::ptr_eq(&f.text(0, n), t), "{n} copied");
+        }
+        // One name too many: the oldest is forgotten, the others still shared.
+        let extra = f.text(0, "one more");
+        assert_eq!(&*extra, "one more");
+        assert!(!Arc::ptr_eq(&f.text(0, &names[0]), &first[0]));
+        assert!(Arc::ptr_eq(&f.text(0, &names[2]), &first[2]));
     }
 
     #[test]
