@@ -235,10 +235,10 @@ impl Flattener {
         match r.peek()? {
             Next::Object => self.object(r, at, into, keep),
             Next::Array => self.array(r, at, into, keep),
-            _ => match self.leaf(at, keep) {
-                None => r.skip(),
+            next => match self.leaf(at, keep) {
+                None => r.skip_after_peek(next),
                 Some(i) => {
-                    let cell = match r.scalar()? {
+                    let cell = match r.scalar_after_peek(next)? {
                         Scalar::Null => Cell::Null,
                         Scalar::Bool(b) => Cell::Bool(b),
                         Scalar::Int(i) => Cell::Int(i),

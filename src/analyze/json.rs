@@ -45,15 +45,37 @@ pub enum Next {
 }
 
 /// A key whose JSON text is the key itself between quotes (no `\`, `"` or
-/// control character), so [`Reader::key_is`] can compare raw bytes.
+/// control character), so [`Reader::key_is`] can compare raw bytes. Held as
+/// the member's usual text, `"key":`.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct PlainKey(Box<str>);
+pub struct PlainKey(Box<[u8]>);
 
 impl PlainKey {
     /// `key`, if it is written in JSON as itself between quotes.
     pub fn new(key: &str) -> Option<Self> {
         let plain = !key.bytes().any(|c| c == b'\\' || c == b'"' || c < 0x20);
-        plain.then(|| Self(key.into()))
+        plain.then(|| Self(format!("\"{key}\":").into_bytes().into()))
+    }
+}
+
+/// Whether `a` and `b` (of the same length) hold the same bytes: compared a
+/// word at a time, the last word overlapping, which beats a call to
+/// `memcmp` for keys of a few bytes.
+fn same_bytes(a: &[u8], b: &[u8]) -> bool {
+    let n = a.len();
+    debug_assert_eq!(n, b.len());
+    let word = |s: &[u8], at: usize| u64::from_le_bytes(s[at..at + 8].try_into().unwrap_or([0; 8]));
+    if n >= 8 {
+        let mut at = 0;
+        while at + 8 < n {
+            if word(a, at) != word(b, at) {
+                return false;
+            }
+            at += 8;
+        }
+        word(a, n - 8) == word(b, n - 8)
+    } else {
+        a == b
     }
 }
 
@@ -213,13 +235,21 @@ impl<'a> Reader<'a> {
     /// returns true; otherwise reads nothing. A fast path for [`Reader::key`]:
     /// one comparison instead of a scan.
     pub fn key_is(&mut self, expected: &PlainKey) -> bool {
-        let e = expected.0.as_bytes();
+        let e = &expected.0;
         let (b, at) = (self.b, self.i);
-        let end = at + 1 + e.len();
-        if b.get(at) != Some(&b'"') || b.get(end) != Some(&b'"') || &b[at + 1..end] != e {
+        // The usual text, `"key":`, in one comparison.
+        if let Some(raw) = b.get(at..at + e.len())
+            && same_bytes(raw, e)
+        {
+            self.i = at + e.len();
+            return true;
+        }
+        // The key with whitespace before its `:`.
+        let quoted = &e[..e.len() - 1];
+        if b.get(at..at + quoted.len()) != Some(quoted) {
             return false;
         }
-        self.i = end + 1;
+        self.i = at + quoted.len();
         if self.eat(b':', "`:`").is_err() {
             self.i = at;
             return false;
@@ -252,9 +282,16 @@ impl<'a> Reader<'a> {
 
     /// Reads a scalar (not an object or array).
     pub fn scalar(&mut self) -> Result<Scalar<'a>, JsonError> {
-        match self.peek()? {
+        let next = self.peek()?;
+        self.scalar_after_peek(next)
+    }
+
+    /// Reads the scalar that [`Reader::peek`] just called `next` (whitespace
+    /// already skipped).
+    pub fn scalar_after_peek(&mut self, next: Next) -> Result<Scalar<'a>, JsonError> {
+        match next {
             Next::String => Ok(Scalar::Str(self.string()?)),
-            Next::Number => self.number(),
+            Next::Number => self.number_here(),
             Next::Bool => {
                 if self.b[self.i..].starts_with(b"true") {
                     self.i += 4;
@@ -283,6 +320,11 @@ impl<'a> Reader<'a> {
     /// only needs the digit after a `.` and after an exponent checked).
     pub fn number(&mut self) -> Result<Scalar<'a>, JsonError> {
         self.ws();
+        self.number_here()
+    }
+
+    /// [`Reader::number`] with the whitespace already skipped.
+    fn number_here(&mut self) -> Result<Scalar<'a>, JsonError> {
         let start = self.i;
         let b = self.b;
         let mut j = self.i;
@@ -420,7 +462,13 @@ impl<'a> Reader<'a> {
 
     /// Skips the next value, checking its syntax.
     pub fn skip(&mut self) -> Result<(), JsonError> {
-        match self.peek()? {
+        let next = self.peek()?;
+        self.skip_after_peek(next)
+    }
+
+    /// Skips the value that [`Reader::peek`] just called `next`.
+    pub fn skip_after_peek(&mut self, next: Next) -> Result<(), JsonError> {
+        match next {
             Next::Object => {
                 self.begin_object()?;
                 let mut first = true;
@@ -440,7 +488,7 @@ impl<'a> Reader<'a> {
                 Ok(())
             }
             Next::Number => self.skip_number(),
-            _ => self.scalar().map(|_| ()),
+            other => self.scalar_after_peek(other).map(|_| ()),
         }
     }
 
@@ -555,6 +603,19 @@ mod tests {
                         other => proptest::prop_assert!(false, "{} read as {:?}", text, other),
                     }
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn same_bytes_finds_a_difference_at_any_place() {
+        for n in 0..40 {
+            let a: Vec<u8> = (0..n as u8).map(|k| b'a' + k % 26).collect();
+            assert!(same_bytes(&a, &a.clone()), "{n}");
+            for at in 0..n {
+                let mut b = a.clone();
+                b[at] ^= 1;
+                assert!(!same_bytes(&a, &b), "length {n}, difference at {at}");
             }
         }
     }
