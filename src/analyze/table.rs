@@ -240,6 +240,8 @@ pub struct TableBuilder {
     leaves: NameMap<Option<usize>>,
     columns: Vec<Values>,
     rows: usize,
+    /// Columns set in the row being built.
+    filled: usize,
 }
 
 impl TableBuilder {
@@ -283,6 +285,7 @@ impl TableBuilder {
         let col = &mut self.columns[i];
         if col.len() == self.rows {
             col.push(cell);
+            self.filled += 1;
         }
     }
 
@@ -296,9 +299,11 @@ impl TableBuilder {
     /// Closes the row: columns it did not set get null.
     pub fn end_row(&mut self) {
         self.rows += 1;
-        for c in &mut self.columns {
-            if c.len() < self.rows {
-                c.push_null();
+        if std::mem::take(&mut self.filled) < self.columns.len() {
+            for c in &mut self.columns {
+                if c.len() < self.rows {
+                    c.push_null();
+                }
             }
         }
     }
