@@ -13,6 +13,7 @@ use super::error::{AnalyzeError, polars_err};
 use super::fields::{self, Field};
 use super::flatten::INDEX_SUFFIX;
 use super::load::LOG_TIME_COLUMN;
+use super::table::NameMap;
 
 /// A channel table with the helpers the peaks need.
 pub struct Channel<'a> {
@@ -222,15 +223,24 @@ impl<'a> Channel<'a> {
         } else {
             Vec::new()
         };
-        // One shared text per element: the rows repeat a handful of names.
-        let mut shared: HashMap<String, Arc<str>> = HashMap::new();
+        // One shared text per element: the rows repeat a handful of names,
+        // in turn, so the element after the last one found is tried first.
+        let mut seen: Vec<Arc<str>> = Vec::new();
+        let mut position: NameMap<usize> = NameMap::default();
+        let mut next = 0;
         let mut label = |s: &str| -> Arc<str> {
-            if let Some(a) = shared.get(s) {
+            if let Some(a) = seen.get(next)
+                && &**a == s
+            {
+                next = (next + 1) % seen.len();
                 return a.clone();
             }
-            let a: Arc<str> = Arc::from(s);
-            shared.insert(s.to_string(), a.clone());
-            a
+            let at = *position.entry(s.to_string()).or_insert_with(|| {
+                seen.push(Arc::from(s));
+                seen.len() - 1
+            });
+            next = (at + 1) % seen.len();
+            seen[at].clone()
         };
         Ok(in_array
             .iter()
