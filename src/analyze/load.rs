@@ -1,15 +1,18 @@
 //! Reads one MCAP log into polars: one [`DataFrame`] per JSON channel (see
 //! [`super::flatten`] for the columns) and the metadata records by name.
 //!
-//! The file is streamed record by record through [`mcap::sans_io::LinearReader`]
-//! (memory: the tables of this one file plus one chunk), chunk CRCs are checked
-//! before a chunk's messages are used, and reading stops at the data-end
-//! record. A file that ends early (a killed run) or whose data turns bad is
-//! read up to its last complete chunk and reported as [`Damage`].
+//! The file is streamed record by record (memory: the tables of this one file
+//! plus one chunk), chunk CRCs are checked before a chunk's messages are used,
+//! and reading stops at the data-end record. A sound file takes the quick way
+//! ([`super::records`]); any other is read again through
+//! [`mcap::sans_io::LinearReader`]. A file that ends early (a killed run) or
+//! whose data turns bad is read up to its last complete chunk and reported as
+//! [`Damage`].
 
+use std::cell::RefCell;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::fs::File;
-use std::io::{BufReader, Read};
+use std::io::{BufReader, Read, Seek};
 use std::path::{Path, PathBuf};
 
 use mcap::records::Record;
@@ -19,6 +22,7 @@ use polars::prelude::DataFrame;
 use super::error::AnalyzeError;
 use super::fields;
 use super::flatten::Flattener;
+use super::records::{QuickReader, Step};
 use super::table::Cell;
 
 /// The column every channel table starts with: the message's log time.
@@ -128,8 +132,162 @@ struct Building {
     table: Flattener,
 }
 
+/// What [`Collector::record`] found.
+enum Outcome {
+    Next,
+    /// The data section ended.
+    Stop,
+    /// A record the file should not hold: stop, keep what was read.
+    Damaged(Damage),
+}
+
+/// The tables and metadata of one file, record by record.
+struct Collector<'f> {
+    path: &'f Path,
+    filter: &'f ChannelFilter,
+    keep_all: bool,
+    schemas: HashMap<u16, (String, String)>,
+    channels: HashMap<u16, ChannelInfo>,
+    building: BTreeMap<String, Building>,
+    skipped: BTreeMap<String, usize>,
+    metadata: BTreeMap<String, BTreeMap<String, String>>,
+    messages: usize,
+}
+
+impl<'f> Collector<'f> {
+    fn new(path: &'f Path, filter: &'f ChannelFilter) -> Self {
+        Self {
+            path,
+            filter,
+            keep_all: !matches!(filter, ChannelFilter::Peaks),
+            schemas: HashMap::new(),
+            channels: HashMap::new(),
+            building: BTreeMap::new(),
+            skipped: BTreeMap::new(),
+            metadata: BTreeMap::new(),
+            messages: 0,
+        }
+    }
+
+    /// Takes one record. Errors: a message on a decoded channel that is not JSON.
+    fn record(&mut self, record: Record<'_>) -> Result<Outcome, AnalyzeError> {
+        match record {
+            Record::Schema { header, .. } => {
+                self.schemas
+                    .insert(header.id, (header.name, header.encoding));
+            }
+            Record::Channel(c) => {
+                let schema = self
+                    .schemas
+                    .get(&c.schema_id)
+                    .map(|s| s.0.clone())
+                    .unwrap_or_default();
+                let decode = c.message_encoding == "json" && self.filter.wants(&c.topic);
+                self.channels.insert(
+                    c.id,
+                    ChannelInfo {
+                        topic: c.topic,
+                        schema,
+                        decode,
+                    },
+                );
+            }
+            Record::Message { header, data } => {
+                self.messages += 1;
+                let Some(info) = self.channels.get(&header.channel_id) else {
+                    return Ok(Outcome::Damaged(Damage {
+                        truncated: false,
+                        reason: format!("message on unknown channel id {}", header.channel_id),
+                        recovered_messages: self.messages - 1,
+                    }));
+                };
+                if !info.decode {
+                    *self.skipped.entry(info.topic.clone()).or_default() += 1;
+                    return Ok(Outcome::Next);
+                }
+                let b = self
+                    .building
+                    .entry(info.topic.clone())
+                    .or_insert_with(|| Building {
+                        schema: info.schema.clone(),
+                        messages: 0,
+                        table: Flattener::new(),
+                    });
+                let fixed = [(LOG_TIME_COLUMN, Cell::Int(header.log_time as i64))];
+                let keep_all = self.keep_all;
+                b.table
+                    .push(&data, &fixed, &|p| {
+                        keep_all || fields::peaks_need(&info.topic, p)
+                    })
+                    .map_err(|e| AnalyzeError::BadMessage {
+                        path: self.path.to_path_buf(),
+                        topic: info.topic.clone(),
+                        index: b.messages,
+                        reason: e.to_string(),
+                    })?;
+                b.messages += 1;
+            }
+            Record::Metadata(m) => {
+                self.metadata.insert(m.name, m.metadata);
+            }
+            Record::DataEnd(_) => return Ok(Outcome::Stop),
+            _ => {}
+        }
+        Ok(Outcome::Next)
+    }
+
+    /// The log, with the tables finished.
+    fn finish(self, bytes: u64, damage: Option<Damage>) -> Result<RunLog, AnalyzeError> {
+        let path = self.path;
+        let mut tables = BTreeMap::new();
+        for (topic, b) in self.building {
+            let frame = b
+                .table
+                .finish(&format!("{} channel `{topic}`", path.display()))?;
+            tables.insert(
+                topic,
+                ChannelTable {
+                    schema: b.schema,
+                    messages: b.messages,
+                    frame,
+                },
+            );
+        }
+        // Channels declared without messages are still "present" (empty tables).
+        for info in self.channels.values() {
+            if info.decode && !tables.contains_key(&info.topic) {
+                tables.insert(
+                    info.topic.clone(),
+                    ChannelTable {
+                        schema: info.schema.clone(),
+                        messages: 0,
+                        frame: DataFrame::empty(),
+                    },
+                );
+            }
+        }
+        Ok(RunLog {
+            path: path.to_path_buf(),
+            bytes,
+            metadata: self.metadata,
+            channels: tables,
+            skipped: self.skipped,
+            messages: self.messages,
+            damage,
+        })
+    }
+}
+
+thread_local! {
+    /// Each thread's buffers for the quick way, kept from file to file.
+    static QUICK: RefCell<QuickReader> = RefCell::default();
+}
+
 /// Reads `path`. Errors: the file cannot be opened, does not start like an
 /// MCAP file, or holds a message that is not valid JSON on a decoded channel.
+///
+/// A sound file is read the quick way ([`QuickReader`]); one that is not, or
+/// that the quick way does not know, is read again the careful way.
 pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeError> {
     let io_err = |source| AnalyzeError::Io {
         path: path.to_path_buf(),
@@ -138,18 +296,44 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
     let file = File::open(path).map_err(io_err)?;
     let bytes = file.metadata().map_err(io_err)?.len();
     let mut source = BufReader::with_capacity(1 << 18, file);
+
+    let mut collector = Collector::new(path, filter);
+    let quick = QUICK
+        .with_borrow_mut(|quick| {
+            quick.read(&mut source, bytes, |record| {
+                Ok(match collector.record(record)? {
+                    Outcome::Next => Step::Next,
+                    Outcome::Stop => Step::Stop,
+                    Outcome::Damaged(_) => Step::Retry,
+                })
+            })
+        })
+        .map_err(io_err)?;
+    if let Ok(result) = quick {
+        result?;
+        return collector.finish(bytes, None);
+    }
+    source.rewind().map_err(io_err)?;
+    read_carefully(path, filter, bytes, source)
+}
+
+/// Reads `source` through [`LinearReader`], which names what is wrong with a
+/// damaged file and stops at its last sound chunk.
+fn read_carefully(
+    path: &Path,
+    filter: &ChannelFilter,
+    bytes: u64,
+    mut source: impl Read,
+) -> Result<RunLog, AnalyzeError> {
+    let io_err = |source| AnalyzeError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default().with_prevalidate_chunk_crcs(true),
     );
-
-    let mut schemas: HashMap<u16, (String, String)> = HashMap::new();
-    let mut channels: HashMap<u16, ChannelInfo> = HashMap::new();
-    let mut building: BTreeMap<String, Building> = BTreeMap::new();
-    let mut skipped: BTreeMap<String, usize> = BTreeMap::new();
-    let mut metadata = BTreeMap::new();
-    let mut messages = 0usize;
+    let mut collector = Collector::new(path, filter);
     let mut seen_record = false;
-    let keep_all = !matches!(filter, ChannelFilter::Peaks);
     let mut damage = None;
 
     while let Some(event) = reader.next_event() {
@@ -169,7 +353,7 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
                 damage = Some(Damage {
                     truncated,
                     reason: e.to_string(),
-                    recovered_messages: messages,
+                    recovered_messages: collector.messages,
                 });
                 break;
             }
@@ -192,73 +376,19 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
                         damage = Some(Damage {
                             truncated: false,
                             reason: format!("bad record: {e}"),
-                            recovered_messages: messages,
+                            recovered_messages: collector.messages,
                         });
                         break;
                     }
                 };
                 seen_record = true;
-                match record {
-                    Record::Schema { header, .. } => {
-                        schemas.insert(header.id, (header.name, header.encoding));
+                match collector.record(record)? {
+                    Outcome::Next => {}
+                    Outcome::Stop => break,
+                    Outcome::Damaged(d) => {
+                        damage = Some(d);
+                        break;
                     }
-                    Record::Channel(c) => {
-                        let schema = schemas
-                            .get(&c.schema_id)
-                            .map(|s| s.0.clone())
-                            .unwrap_or_default();
-                        let decode = c.message_encoding == "json" && filter.wants(&c.topic);
-                        channels.insert(
-                            c.id,
-                            ChannelInfo {
-                                topic: c.topic,
-                                schema,
-                                decode,
-                            },
-                        );
-                    }
-                    Record::Message { header, data } => {
-                        messages += 1;
-                        let Some(info) = channels.get(&header.channel_id) else {
-                            damage = Some(Damage {
-                                truncated: false,
-                                reason: format!(
-                                    "message on unknown channel id {}",
-                                    header.channel_id
-                                ),
-                                recovered_messages: messages - 1,
-                            });
-                            break;
-                        };
-                        if !info.decode {
-                            *skipped.entry(info.topic.clone()).or_default() += 1;
-                            continue;
-                        }
-                        let b = building
-                            .entry(info.topic.clone())
-                            .or_insert_with(|| Building {
-                                schema: info.schema.clone(),
-                                messages: 0,
-                                table: Flattener::new(),
-                            });
-                        let fixed = [(LOG_TIME_COLUMN, Cell::Int(header.log_time as i64))];
-                        b.table
-                            .push(&data, &fixed, &|p| {
-                                keep_all || fields::peaks_need(&info.topic, p)
-                            })
-                            .map_err(|e| AnalyzeError::BadMessage {
-                                path: path.to_path_buf(),
-                                topic: info.topic.clone(),
-                                index: b.messages,
-                                reason: e.to_string(),
-                            })?;
-                        b.messages += 1;
-                    }
-                    Record::Metadata(m) => {
-                        metadata.insert(m.name, m.metadata);
-                    }
-                    Record::DataEnd(_) => break,
-                    _ => {}
                 }
             }
         }
@@ -269,42 +399,7 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeEr
             reason: "no MCAP record in the file".into(),
         });
     }
-    let mut tables = BTreeMap::new();
-    for (topic, b) in building {
-        let frame = b
-            .table
-            .finish(&format!("{} channel `{topic}`", path.display()))?;
-        tables.insert(
-            topic,
-            ChannelTable {
-                schema: b.schema,
-                messages: b.messages,
-                frame,
-            },
-        );
-    }
-    // Channels declared without messages are still "present" (empty tables).
-    for info in channels.values() {
-        if info.decode && !tables.contains_key(&info.topic) {
-            tables.insert(
-                info.topic.clone(),
-                ChannelTable {
-                    schema: info.schema.clone(),
-                    messages: 0,
-                    frame: DataFrame::empty(),
-                },
-            );
-        }
-    }
-    Ok(RunLog {
-        path: path.to_path_buf(),
-        bytes,
-        metadata,
-        channels: tables,
-        skipped,
-        messages,
-        damage,
-    })
+    collector.finish(bytes, damage)
 }
 
 fn read_retrying(source: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
@@ -322,5 +417,85 @@ fn describe_start_error(e: &mcap::McapError) -> String {
         mcap::McapError::BadMagic => "it does not start with the MCAP magic bytes".into(),
         mcap::McapError::UnexpectedEof => "the file is empty or shorter than an MCAP header".into(),
         other => other.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SAMPLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/paper-baseline.mcap");
+
+    fn same(a: &RunLog, b: &RunLog) {
+        assert_eq!(a.messages, b.messages);
+        assert_eq!(a.metadata, b.metadata);
+        assert_eq!(a.skipped, b.skipped);
+        assert_eq!(a.damage, b.damage);
+        assert_eq!(
+            a.channels.keys().collect::<Vec<_>>(),
+            b.channels.keys().collect::<Vec<_>>()
+        );
+        for (topic, t) in &a.channels {
+            let u = &b.channels[topic];
+            assert_eq!((t.messages, &t.schema), (u.messages, &u.schema), "{topic}");
+            assert!(t.frame.equals_missing(&u.frame), "{topic} differs");
+        }
+    }
+
+    #[test]
+    fn the_quick_and_the_careful_way_read_a_sound_file_alike() {
+        let path = Path::new(SAMPLE);
+        for filter in [ChannelFilter::All, ChannelFilter::Peaks] {
+            let bytes = std::fs::metadata(path).unwrap().len();
+            let careful = read_carefully(path, &filter, bytes, File::open(path).unwrap()).unwrap();
+            let quick = read_log(path, &filter).unwrap();
+            assert!(careful.messages > 1000 && careful.channels.len() >= 5);
+            same(&quick, &careful);
+        }
+    }
+
+    #[test]
+    fn a_damaged_file_falls_back_to_the_careful_way() {
+        let data = std::fs::read(SAMPLE).unwrap();
+        let dir = std::env::temp_dir().join(format!("railvti-load-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // Cut in the middle, and one byte flipped inside the second chunk.
+        let mut chunks = Vec::new();
+        let mut at = 8;
+        while at + 9 <= data.len() {
+            let len = u64::from_le_bytes(data[at + 1..at + 9].try_into().unwrap()) as usize;
+            if data[at] == mcap::records::op::CHUNK {
+                chunks.push((at + 9, len));
+            }
+            at += 9 + len;
+        }
+        let (start, len) = chunks[1];
+        let mut flipped = data.clone();
+        flipped[start + len / 2] ^= 0x40;
+        for (name, bytes) in [
+            ("cut.mcap", &data[..data.len() / 2]),
+            ("flipped.mcap", &flipped[..]),
+        ] {
+            let path = dir.join(name);
+            std::fs::write(&path, bytes).unwrap();
+            let mut quick = QuickReader::default();
+            let outcome = quick
+                .read(File::open(&path).unwrap(), bytes.len() as u64, |_| {
+                    Ok::<_, ()>(Step::Next)
+                })
+                .unwrap();
+            assert_eq!(outcome, Err(super::super::records::Irregular), "{name}");
+            let log = read_log(&path, &ChannelFilter::All).unwrap();
+            let careful = read_carefully(
+                &path,
+                &ChannelFilter::All,
+                bytes.len() as u64,
+                File::open(&path).unwrap(),
+            )
+            .unwrap();
+            assert!(log.damage.is_some(), "{name}: no damage reported");
+            same(&log, &careful);
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -32,6 +32,7 @@ pub mod json;
 pub mod load;
 pub mod peaks;
 pub mod plot;
+pub mod records;
 pub mod report;
 pub mod runs;
 pub mod table;
