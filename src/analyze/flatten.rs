@@ -78,6 +78,8 @@ struct Node {
     /// As a text leaf: its recent values, shared with the rows that hold
     /// them (each wheel's or body's name repeats in every message).
     texts: Vec<Arc<str>>,
+    /// Where in `texts` to look first.
+    next_text: usize,
 }
 
 impl Default for Flattener {
@@ -196,15 +198,23 @@ impl Flattener {
     /// `s` as the text of leaf `at`: one of its recent values again if it is
     /// one (the names of up to [`RECENT_TEXTS`] wheels or bodies, in turn).
     fn text(&mut self, at: usize, s: &str) -> Arc<str> {
-        let texts = &mut self.nodes[at].texts;
-        if let Some(t) = texts.iter().find(|t| &***t == s) {
-            return t.clone();
+        let node = &mut self.nodes[at];
+        let texts = &mut node.texts;
+        // The names come in turn: the one after the last found, first.
+        let n = texts.len();
+        for k in 0..n {
+            let j = (node.next_text + k) % n;
+            if &*texts[j] == s {
+                node.next_text = j + 1;
+                return texts[j].clone();
+            }
         }
         let t: Arc<str> = Arc::from(s);
-        if texts.len() == RECENT_TEXTS {
+        if n == RECENT_TEXTS {
             texts.remove(0);
         }
         texts.push(t.clone());
+        node.next_text = texts.len();
         t
     }
 

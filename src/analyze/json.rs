@@ -244,9 +244,12 @@ impl<'a> Reader<'a> {
             self.i = at + e.len();
             return true;
         }
-        // The key with whitespace before its `:`.
+        // The key with whitespace before its `:` (if a `:` follows right
+        // away, the comparison above already said no).
         let quoted = &e[..e.len() - 1];
-        if b.get(at..at + quoted.len()) != Some(quoted) {
+        if b.get(at + quoted.len()).is_none_or(|&c| c == b':')
+            || b.get(at..at + quoted.len()) != Some(quoted)
+        {
             return false;
         }
         self.i = at + quoted.len();

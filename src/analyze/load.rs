@@ -202,17 +202,27 @@ impl<'f> Collector<'f> {
                     }));
                 };
                 if !info.decode {
-                    *self.skipped.entry(info.topic.clone()).or_default() += 1;
+                    match self.skipped.get_mut(&info.topic) {
+                        Some(n) => *n += 1,
+                        None => {
+                            self.skipped.insert(info.topic.clone(), 1);
+                        }
+                    }
                     return Ok(Outcome::Next);
                 }
-                let b = self
-                    .building
-                    .entry(info.topic.clone())
-                    .or_insert_with(|| Building {
-                        schema: info.schema.clone(),
-                        messages: 0,
-                        table: Flattener::new(),
-                    });
+                if !self.building.contains_key(&info.topic) {
+                    self.building.insert(
+                        info.topic.clone(),
+                        Building {
+                            schema: info.schema.clone(),
+                            messages: 0,
+                            table: Flattener::new(),
+                        },
+                    );
+                }
+                let Some(b) = self.building.get_mut(&info.topic) else {
+                    unreachable!("inserted above")
+                };
                 let fixed = [(LOG_TIME_COLUMN, Cell::Int(header.log_time as i64))];
                 let keep_all = self.keep_all;
                 b.table
