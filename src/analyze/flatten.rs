@@ -181,10 +181,17 @@ impl Flattener {
     }
 
     /// The column of leaf `at`, `None` if not kept.
+    #[inline]
     fn leaf(&mut self, at: usize, keep: Keep<'_>) -> Option<usize> {
-        if let Some(d) = self.nodes[at].leaf {
-            return d;
+        match self.nodes[at].leaf {
+            Some(d) => d,
+            None => self.decide_leaf(at, keep),
         }
+    }
+
+    /// [`Flattener::leaf`] the first time: asks `keep`.
+    #[cold]
+    fn decide_leaf(&mut self, at: usize, keep: Keep<'_>) -> Option<usize> {
         let name = if at == 0 {
             "value".to_string()
         } else {
@@ -235,6 +242,7 @@ impl Flattener {
     }
 
     /// Reads the value at node `at` into `into`.
+    #[inline(always)]
     fn value(
         &mut self,
         r: &mut Reader<'_>,
@@ -245,21 +253,32 @@ impl Flattener {
         match r.peek()? {
             Next::Object => self.object(r, at, into, keep),
             Next::Array => self.array(r, at, into, keep),
-            next => match self.leaf(at, keep) {
-                None => r.skip_after_peek(next),
-                Some(i) => {
-                    let cell = match r.scalar_after_peek(next)? {
-                        Scalar::Null => Cell::Null,
-                        Scalar::Bool(b) => Cell::Bool(b),
-                        Scalar::Int(i) => Cell::Int(i),
-                        Scalar::Float(f) => Cell::Float(f),
-                        Scalar::Str(s) => Cell::Str(self.text(at, &s)),
-                    };
-                    into.scalars.push((i, cell));
-                    Ok(())
-                }
-            },
+            next => self.scalar(r, at, next, into, keep),
         }
+    }
+
+    /// Reads the scalar at leaf `at`, which [`Reader::peek`] called `next`.
+    #[inline(always)]
+    fn scalar(
+        &mut self,
+        r: &mut Reader<'_>,
+        at: usize,
+        next: Next,
+        into: &mut Collected,
+        keep: Keep<'_>,
+    ) -> Result<(), JsonError> {
+        let Some(i) = self.leaf(at, keep) else {
+            return r.skip_after_peek(next);
+        };
+        let cell = match r.scalar_after_peek(next)? {
+            Scalar::Null => Cell::Null,
+            Scalar::Bool(b) => Cell::Bool(b),
+            Scalar::Int(i) => Cell::Int(i),
+            Scalar::Float(f) => Cell::Float(f),
+            Scalar::Str(s) => Cell::Str(self.text(at, &s)),
+        };
+        into.scalars.push((i, cell));
+        Ok(())
     }
 
     fn object(

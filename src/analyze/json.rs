@@ -143,6 +143,7 @@ impl<'a> Reader<'a> {
         })
     }
 
+    #[inline]
     fn ws(&mut self) {
         while let Some(&c) = self.b.get(self.i) {
             if matches!(c, b' ' | b'\n' | b'\r' | b'\t') {
@@ -154,6 +155,7 @@ impl<'a> Reader<'a> {
     }
 
     /// The kind of the next value (whitespace skipped).
+    #[inline]
     pub fn peek(&mut self) -> Result<Next, JsonError> {
         self.ws();
         match self.b.get(self.i) {
@@ -206,6 +208,7 @@ impl<'a> Reader<'a> {
     /// Moves to the next member of the object being read: true at its key,
     /// false past its `}`. Then read the key with [`Reader::key_is`] or
     /// [`Reader::key`]. `first` as for [`Reader::next_key`].
+    #[inline]
     pub fn next_member(&mut self, first: bool) -> Result<bool, JsonError> {
         self.ws();
         match self.b.get(self.i) {
@@ -234,6 +237,7 @@ impl<'a> Reader<'a> {
     /// messages of one schema repeat their keys), reads it and its `:` and
     /// returns true; otherwise reads nothing. A fast path for [`Reader::key`]:
     /// one comparison instead of a scan.
+    #[inline]
     pub fn key_is(&mut self, expected: &PlainKey) -> bool {
         let e = &expected.0;
         let (b, at) = (self.b, self.i);
@@ -291,6 +295,7 @@ impl<'a> Reader<'a> {
 
     /// Reads the scalar that [`Reader::peek`] just called `next` (whitespace
     /// already skipped).
+    #[inline]
     pub fn scalar_after_peek(&mut self, next: Next) -> Result<Scalar<'a>, JsonError> {
         match next {
             Next::String => Ok(Scalar::Str(self.string()?)),
