@@ -84,8 +84,8 @@ enum Values {
     /// Only nulls so far (the count).
     Null(usize),
     Bool(Vec<Option<bool>>),
-    Int(Vec<Option<i64>>),
-    Float(Vec<Option<f64>>),
+    Int(Nullable<i64>),
+    Float(Nullable<f64>),
     Str(Vec<Option<Arc<str>>>),
     List(Vec<Option<Vec<f64>>>),
 }
@@ -106,8 +106,8 @@ impl Values {
         match self {
             Values::Null(n) => *n += 1,
             Values::Bool(v) => v.push(None),
-            Values::Int(v) => v.push(None),
-            Values::Float(v) => v.push(None),
+            Values::Int(v) => v.push_null(),
+            Values::Float(v) => v.push_null(),
             Values::Str(v) => v.push(None),
             Values::List(v) => v.push(None),
         }
@@ -121,14 +121,8 @@ impl Values {
                 .into_iter()
                 .map(|x| x.map(|b| b.to_string().into()))
                 .collect(),
-            Values::Int(v) => v
-                .into_iter()
-                .map(|x| x.map(|i| i.to_string().into()))
-                .collect(),
-            Values::Float(v) => v
-                .into_iter()
-                .map(|x| x.map(|f| f.to_string().into()))
-                .collect(),
+            Values::Int(v) => v.iter().map(|x| x.map(|i| i.to_string().into())).collect(),
+            Values::Float(v) => v.iter().map(|x| x.map(|f| f.to_string().into())).collect(),
             Values::Str(v) => v,
             Values::List(v) => v
                 .into_iter()
@@ -145,20 +139,20 @@ impl Values {
                 let n = *n;
                 *self = match cell {
                     Cell::Bool(b) => Values::Bool(with_last(n, b)),
-                    Cell::Int(i) => Values::Int(with_last(n, i)),
-                    Cell::Float(f) => Values::Float(with_last(n, f)),
+                    Cell::Int(i) => Values::Int(Nullable::with_last(n, i)),
+                    Cell::Float(f) => Values::Float(Nullable::with_last(n, f)),
                     Cell::Str(s) => Values::Str(with_last(n, s)),
                     Cell::List(l) => Values::List(with_last(n, l)),
                     Cell::Null => unreachable!("handled above"),
                 };
             }
             (Values::Bool(v), Cell::Bool(b)) => v.push(Some(b)),
-            (Values::Int(v), Cell::Int(i)) => v.push(Some(i)),
-            (Values::Float(v), Cell::Float(f)) => v.push(Some(f)),
-            (Values::Float(v), Cell::Int(i)) => v.push(Some(i as f64)),
+            (Values::Int(v), Cell::Int(i)) => v.push(i),
+            (Values::Float(v), Cell::Float(f)) => v.push(f),
+            (Values::Float(v), Cell::Int(i)) => v.push(i as f64),
             (Values::Int(v), Cell::Float(f)) => {
-                let mut widened: Vec<Option<f64>> = v.iter().map(|x| x.map(|i| i as f64)).collect();
-                widened.push(Some(f));
+                let mut widened = v.map(|i| i as f64);
+                widened.push(f);
                 *self = Values::Float(widened);
             }
             (Values::Str(v), Cell::Str(s)) => v.push(Some(s)),
@@ -178,8 +172,8 @@ impl Values {
         Ok(match self {
             Values::Null(n) => Column::full_null(name, n, &DataType::Null),
             Values::Bool(v) => Column::new(name, v),
-            Values::Int(v) => Column::new(name, v),
-            Values::Float(v) => Column::new(name, v),
+            Values::Int(v) => v.into_column(name),
+            Values::Float(v) => v.into_column(name),
             Values::Str(v) => Column::new(name, v.iter().map(|s| s.as_deref()).collect::<Vec<_>>()),
             Values::List(v) => {
                 let values: usize = v.iter().map(|l| l.as_ref().map_or(0, Vec::len)).sum();
@@ -198,6 +192,73 @@ impl Values {
                 b.finish().into_series().into_column()
             }
         })
+    }
+}
+
+/// The numbers of a column, and which are null: `valid` is made only when
+/// the first null arrives, so a column without nulls is one plain vector
+/// (handed to polars as it is).
+#[derive(Debug)]
+struct Nullable<T> {
+    values: Vec<T>,
+    valid: Option<Vec<bool>>,
+}
+
+impl<T: Copy + Default> Nullable<T> {
+    /// `nulls` nulls, then `value`.
+    fn with_last(nulls: usize, value: T) -> Self {
+        let mut v = Self {
+            values: vec![T::default(); nulls],
+            valid: (nulls > 0).then(|| vec![false; nulls]),
+        };
+        v.push(value);
+        v
+    }
+
+    fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    #[inline]
+    fn push(&mut self, value: T) {
+        self.values.push(value);
+        if let Some(valid) = &mut self.valid {
+            valid.push(true);
+        }
+    }
+
+    fn push_null(&mut self) {
+        let n = self.values.len();
+        self.valid.get_or_insert_with(|| vec![true; n]).push(false);
+        self.values.push(T::default());
+    }
+
+    fn iter(&self) -> impl Iterator<Item = Option<T>> + '_ {
+        self.values.iter().enumerate().map(|(k, &v)| {
+            self.valid
+                .as_ref()
+                .is_none_or(|valid| valid[k])
+                .then_some(v)
+        })
+    }
+
+    fn map<U: Copy + Default>(&self, f: impl Fn(T) -> U) -> Nullable<U> {
+        Nullable {
+            values: self.values.iter().map(|&v| f(v)).collect(),
+            valid: self.valid.clone(),
+        }
+    }
+}
+
+impl<T: Copy + Default> Nullable<T>
+where
+    Series: NamedFrom<Vec<T>, [T]> + NamedFrom<Vec<Option<T>>, [Option<T>]>,
+{
+    fn into_column(self, name: PlSmallStr) -> Column {
+        match &self.valid {
+            None => Column::new(name, self.values),
+            Some(_) => Column::new(name, self.iter().collect::<Vec<_>>()),
+        }
     }
 }
 
@@ -327,5 +388,36 @@ impl TableBuilder {
             .collect::<PolarsResult<Vec<_>>>()
             .map_err(polars_err(format!("building the {what} table")))?;
         DataFrame::new(rows, columns).map_err(polars_err(format!("building the {what} table")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn columns_keep_their_nulls_and_widen_or_turn_to_text() {
+        let mut t = TableBuilder::new();
+        t.push_row([("a", Cell::Int(1))]);
+        t.push_row([("a", Cell::Null), ("b", Cell::Float(0.5))]);
+        t.push_row([("a", Cell::Float(2.5)), ("c", Cell::Int(3))]);
+        t.push_row([("b", Cell::Float(f64::NAN)), ("c", Cell::Str("x".into()))]);
+        let df = t.finish("test").unwrap();
+        let a: Vec<Option<f64>> = df.column("a").unwrap().f64().unwrap().iter().collect();
+        assert_eq!(a, [Some(1.0), None, Some(2.5), None]);
+        let b: Vec<Option<f64>> = df.column("b").unwrap().f64().unwrap().iter().collect();
+        assert_eq!(b[..3], [None, Some(0.5), None]);
+        assert!(b[3].unwrap().is_nan(), "NaN is a value, not a null");
+        let c: Vec<Option<&str>> = df.column("c").unwrap().str().unwrap().iter().collect();
+        assert_eq!(c, [None, None, Some("3"), Some("x")]);
+        // A column without nulls has no validity to carry.
+        let mut t = TableBuilder::new();
+        for k in 0..3 {
+            t.push_row([("n", Cell::Int(k))]);
+        }
+        let df = t.finish("test").unwrap();
+        assert_eq!(df.column("n").unwrap().null_count(), 0);
+        let n: Vec<Option<i64>> = df.column("n").unwrap().i64().unwrap().iter().collect();
+        assert_eq!(n, [Some(0), Some(1), Some(2)]);
     }
 }
