@@ -64,28 +64,20 @@ impl OutputFile {
             return Err(LogError::Exists { path: path.into() });
         }
         if partial.exists() {
-            if is_locked(&partial)? {
-                return Err(LogError::InUse { path: partial });
-            }
             if !force {
+                if is_locked(&partial)? {
+                    return Err(LogError::InUse { path: partial });
+                }
                 return Err(LogError::PartialExists { path: partial });
             }
-            fs::remove_file(&partial)
-                .map_err(|e| LogError::io(&partial, "cannot remove the stale partial log", e))?;
+            remove_stale(&partial)?;
         }
         let file = File::options()
             .write(true)
             .create_new(true)
             .open(&partial)
             .map_err(|e| LogError::io(&partial, "cannot create the log", e))?;
-        // The file is new (create_new), so the only other lock it can carry is
-        // the brief shared one of another process's `is_locked` check: wait
-        // for that rather than mistake it for a writer.
-        if let Err(e) = file.lock() {
-            drop(file);
-            let _ = fs::remove_file(&partial);
-            return Err(LogError::io(&partial, "cannot lock the log", e));
-        }
+        lock_new(&file, &partial)?;
         Ok((
             Self {
                 target: path.into(),
@@ -113,6 +105,16 @@ impl OutputFile {
             .map_err(|e| LogError::io(&self.partial, "cannot flush the log", e.into_error()))?;
         file.sync_all()
             .map_err(|e| LogError::io(&self.partial, "cannot sync the log to disk", e))?;
+        // Never rename a file that is not ours (one put at our path by hand).
+        if !is_same_file(&file, &self.partial)
+            .map_err(|e| LogError::io(&self.partial, "cannot check the log", e))?
+        {
+            return Err(LogError::io(
+                &self.partial,
+                "cannot rename the log",
+                std::io::Error::other("the path no longer holds the file this run wrote"),
+            ));
+        }
         // Renamed while still open, so the lock covers the file until it has its final name.
         fs::rename(&self.partial, &self.target).map_err(|e| {
             LogError::io(
@@ -129,6 +131,86 @@ impl OutputFile {
     pub fn discard(self) -> Result<(), LogError> {
         fs::remove_file(&self.partial).map_err(|e| LogError::io(&self.partial, "cannot remove", e))
     }
+}
+
+/// Locks the log `file` just created at `partial`, and checks that the path
+/// still holds it. The lock is waited for: the file is new, so the only other
+/// lock it can carry is another process's brief one (an `is_locked` check, or
+/// a `--force` run that took the fresh file for stale and is removing it).
+/// If the path was taken over meanwhile, this run backs off (`InUse`) and
+/// leaves the path to the other.
+fn lock_new(file: &File, partial: &Path) -> Result<(), LogError> {
+    file.lock()
+        .map_err(|e| LogError::io(partial, "cannot lock the log", e))?;
+    let ours = is_same_file(file, partial)
+        .map_err(|e| LogError::io(partial, "cannot check the log", e))?;
+    if ours {
+        Ok(())
+    } else {
+        Err(LogError::InUse {
+            path: partial.into(),
+        })
+    }
+}
+
+/// Removes a stale `.partial` (one whose writer is gone): under its lock,
+/// and only if the path still holds the file that was locked, so a live log
+/// or a newer run's file is never removed. `InUse` if a writer holds it.
+fn remove_stale(partial: &Path) -> Result<(), LogError> {
+    let file = match File::open(partial) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(LogError::io(partial, "cannot open the partial log", e)),
+    };
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            return Err(LogError::InUse {
+                path: partial.into(),
+            });
+        }
+        Err(std::fs::TryLockError::Error(e)) => {
+            return Err(LogError::io(
+                partial,
+                "cannot lock the stale partial log",
+                e,
+            ));
+        }
+    }
+    let check = |e| LogError::io(partial, "cannot check the stale partial log", e);
+    if is_same_file(&file, partial).map_err(check)? {
+        match fs::remove_file(partial) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => {
+                return Err(LogError::io(
+                    partial,
+                    "cannot remove the stale partial log",
+                    e,
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Whether `path` names the open `file` (the same device and inode), false
+/// if it names nothing.
+#[cfg(unix)]
+fn is_same_file(file: &File, path: &Path) -> std::io::Result<bool> {
+    use std::os::unix::fs::MetadataExt;
+    let open = file.metadata()?;
+    match fs::metadata(path) {
+        Ok(named) => Ok(open.dev() == named.dev() && open.ino() == named.ino()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(false),
+        Err(e) => Err(e),
+    }
+}
+
+/// Whether `path` names the open `file` (elsewhere than Unix: whether it exists).
+#[cfg(not(unix))]
+fn is_same_file(_file: &File, path: &Path) -> std::io::Result<bool> {
+    path.try_exists()
 }
 
 /// Whether another process holds the lock of `partial` (a log being written).
@@ -170,6 +252,53 @@ mod tests {
         out.commit(sink).unwrap();
         assert_eq!(fs::read(&path).unwrap(), b"new");
         assert!(!partial_path(&path).exists());
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_run_whose_fresh_log_was_taken_over_backs_off_and_leaves_it() {
+        let dir = std::env::temp_dir().join(format!("railvti-output-race-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let partial = dir.join("run.mcap.partial");
+        // This run creates its file; before it locks it, another run takes
+        // it for stale, removes it and puts its own in its place.
+        let ours = File::options()
+            .write(true)
+            .create_new(true)
+            .open(&partial)
+            .unwrap();
+        remove_stale(&partial).unwrap();
+        assert!(!partial.exists(), "unlocked, so stale");
+        fs::write(&partial, b"the other run's").unwrap();
+        let theirs = File::open(&partial).unwrap();
+        theirs.lock().unwrap();
+        let e = lock_new(&ours, &partial).unwrap_err();
+        assert!(matches!(e, LogError::InUse { .. }), "{e}");
+        assert_eq!(
+            fs::read(&partial).unwrap(),
+            b"the other run's",
+            "left alone"
+        );
+        // And a locked log is never removed as stale.
+        let e = remove_stale(&partial).unwrap_err();
+        assert!(matches!(e, LogError::InUse { .. }), "{e}");
+        assert!(partial.exists());
+        drop(theirs);
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_log_replaced_under_its_writer_is_not_renamed() {
+        let dir = std::env::temp_dir().join(format!("railvti-output-swap-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("run.mcap");
+        let (out, sink) = OutputFile::create(&path, false).unwrap();
+        fs::remove_file(partial_path(&path)).unwrap();
+        fs::write(partial_path(&path), b"someone else's").unwrap();
+        let e = out.commit(sink).unwrap_err();
+        assert!(e.to_string().contains("no longer holds"), "{e}");
+        assert!(!path.exists(), "nothing renamed");
+        assert_eq!(fs::read(partial_path(&path)).unwrap(), b"someone else's");
         fs::remove_dir_all(&dir).unwrap();
     }
 
