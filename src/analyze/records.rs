@@ -1,6 +1,7 @@
 //! The quick way through a sound MCAP file: its records in file order, each
 //! chunk checked against its CRC and opened whole into one reused buffer
-//! (one zstd call per chunk, no copy through a stream, no zero-filling).
+//! (one zstd call per chunk, no copy through a stream, the output buffer not
+//! zero-filled first).
 //!
 //! It reads only what it is sure of. Anything unusual (the file ends early,
 //! a length or CRC does not add up, a compression other than zstd or none, a
