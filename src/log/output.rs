@@ -140,8 +140,14 @@ impl OutputFile {
 /// If the path was taken over meanwhile, this run backs off (`InUse`) and
 /// leaves the path to the other.
 fn lock_new(file: &File, partial: &Path) -> Result<(), LogError> {
-    file.lock()
-        .map_err(|e| LogError::io(partial, "cannot lock the log", e))?;
+    if let Err(e) = file.lock() {
+        // No lock to be had here (a file system without them): take back
+        // the empty file this run made, if the path still holds it.
+        if is_same_file(file, partial).unwrap_or(false) {
+            let _ = fs::remove_file(partial);
+        }
+        return Err(LogError::io(partial, "cannot lock the log", e));
+    }
     let ours = is_same_file(file, partial)
         .map_err(|e| LogError::io(partial, "cannot check the log", e))?;
     if ours {
