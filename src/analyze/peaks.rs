@@ -98,9 +98,20 @@ pub fn peaks(log: &RunLog) -> Result<PeakRow, AnalyzeError> {
     Ok(row)
 }
 
-pub(super) fn missing(row: &mut PeakRow, topic: &str, what: &str) {
-    row.notes
-        .push(format!("no channel `{topic}`: {what} left empty"));
+/// The channel `topic` of the log, or `None` with a note in `row` that the
+/// peaks `what` stay empty.
+pub(super) fn channel<'a>(
+    log: &'a RunLog,
+    row: &mut PeakRow,
+    topic: &'a str,
+    what: &str,
+) -> Option<Channel<'a>> {
+    let df = log.frame(topic);
+    if df.is_none() {
+        row.notes
+            .push(format!("no channel `{topic}`: {what} left empty"));
+    }
+    df.map(|df| Channel::new(df, topic))
 }
 
 /// The name of a field relative to its array, with the peak's unit.

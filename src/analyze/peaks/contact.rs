@@ -2,8 +2,7 @@
 //! rail deflection under the wheels, losses of contact.
 
 use super::extremes::{At, Extremes, Losses, PerElement};
-use super::{PeakRow, missing};
-use crate::analyze::columns::Channel;
+use super::{PeakRow, channel};
 use crate::analyze::error::AnalyzeError;
 use crate::analyze::fields::contact;
 use crate::analyze::load::RunLog;
@@ -20,15 +19,14 @@ pub(super) fn contact_peaks(
     row: &mut PeakRow,
     envelope: &mut Extremes,
 ) -> Result<Option<ContactFacts>, AnalyzeError> {
-    let Some(df) = log.frame(contact::TOPIC) else {
-        missing(
-            row,
-            contact::TOPIC,
-            "contact forces, dynamic factor and contact loss",
-        );
+    let Some(ch) = channel(
+        log,
+        row,
+        contact::TOPIC,
+        "contact forces, dynamic factor and contact loss",
+    ) else {
         return Ok(None);
     };
-    let ch = Channel::new(df, contact::TOPIC);
     let Some((force_col, scale)) = ch.find(&contact::FORCE_KN) else {
         row.notes.push(format!(
             "channel `{}` has no contact force field (looked for {:?})",
@@ -69,7 +67,7 @@ pub(super) fn contact_peaks(
         .filter(|t| t.is_finite())
         .fold(f64::INFINITY, f64::min);
     let mut first_max = None::<f64>;
-    for i in 0..df.height() {
+    for i in 0..ch.df.height() {
         let (Some(wheel), Some(f)) = (&elements[i], forces[i]) else {
             continue;
         };

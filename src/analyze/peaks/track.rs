@@ -3,8 +3,7 @@
 //! (`/rail/axial_force`).
 
 use super::extremes::{Extremes, PerElement};
-use super::{PeakRow, field_label, is_bookkeeping, missing};
-use crate::analyze::columns::Channel;
+use super::{PeakRow, channel, field_label, is_bookkeeping};
 use crate::analyze::error::AnalyzeError;
 use crate::analyze::fields::{self, axial, deflection, probes};
 use crate::analyze::load::RunLog;
@@ -14,15 +13,14 @@ pub(super) fn deflection_envelope(
     row: &mut PeakRow,
     envelope: &mut Extremes,
 ) -> Result<(), AnalyzeError> {
-    let Some(df) = log.frame(deflection::TOPIC) else {
-        missing(
-            row,
-            deflection::TOPIC,
-            "the rail deflection envelope between the wheels",
-        );
+    let Some(ch) = channel(
+        log,
+        row,
+        deflection::TOPIC,
+        "the rail deflection envelope between the wheels",
+    ) else {
         return Ok(());
     };
-    let ch = Channel::new(df, deflection::TOPIC);
     let Some((w_col, scale)) = ch.find(&deflection::W_MM).filter(|(c, _)| ch.is_list(c)) else {
         row.notes.push(format!(
             "channel `{}` has no deflection array (looked for {:?})",
@@ -35,7 +33,7 @@ pub(super) fn deflection_envelope(
     let ws = ch.lists(w_col, scale)?;
     let xs = match ch.find(&deflection::X_M).filter(|(c, _)| ch.is_list(c)) {
         Some((c, s)) => ch.lists(c, s)?,
-        None => vec![None; df.height()],
+        None => vec![None; ch.df.height()],
     };
     for (i, w) in ws.iter().enumerate() {
         let Some(w) = w else { continue };
@@ -48,11 +46,9 @@ pub(super) fn deflection_envelope(
 }
 
 pub(super) fn probe_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), AnalyzeError> {
-    let Some(df) = log.frame(probes::TOPIC) else {
-        missing(row, probes::TOPIC, "probe and support-force peaks");
+    let Some(ch) = channel(log, row, probes::TOPIC, "probe and support-force peaks") else {
         return Ok(());
     };
-    let ch = Channel::new(df, probes::TOPIC);
     let times = ch.times()?;
     let deflection_col = ch.find(&probes::RAIL_W_MM).map(|(c, _)| c);
     let mut support: Vec<(String, Extremes)> = Vec::new();
@@ -81,7 +77,7 @@ pub(super) fn probe_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), Analyze
         let values = ch.f64s(col, scale)?;
         let mut per: PerElement<Extremes> = PerElement::new();
         let mut all = Extremes::default();
-        for i in 0..df.height() {
+        for i in 0..ch.df.height() {
             let (Some(e), Some(v)) = (&elements[i], values[i]) else {
                 continue;
             };
@@ -119,11 +115,9 @@ enum Kind {
 }
 
 pub(super) fn axial_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), AnalyzeError> {
-    let Some(df) = log.frame(axial::TOPIC) else {
-        missing(row, axial::TOPIC, "the axial force");
+    let Some(ch) = channel(log, row, axial::TOPIC, "the axial force") else {
         return Ok(());
     };
-    let ch = Channel::new(df, axial::TOPIC);
     let times = ch.times()?;
     for &col in ch.names() {
         if is_bookkeeping(&ch, col) {
@@ -143,7 +137,7 @@ pub(super) fn axial_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), Analyze
         let (elements, xs) = (&located.elements, &located.x_m);
         let values = ch.f64s(col, scale)?;
         let mut all = Extremes::default();
-        for i in 0..df.height() {
+        for i in 0..ch.df.height() {
             let (Some(e), Some(v)) = (&elements[i], values[i]) else {
                 continue;
             };

@@ -1,18 +1,15 @@
 //! Peaks of `/vehicle/state`: the largest acceleration of each body.
 
 use super::extremes::{Extremes, PerElement};
-use super::{PeakRow, field_label, is_bookkeeping, missing};
-use crate::analyze::columns::Channel;
+use super::{PeakRow, channel, field_label, is_bookkeeping};
 use crate::analyze::error::AnalyzeError;
 use crate::analyze::fields::vehicle;
 use crate::analyze::load::RunLog;
 
 pub(super) fn vehicle_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), AnalyzeError> {
-    let Some(df) = log.frame(vehicle::TOPIC) else {
-        missing(row, vehicle::TOPIC, "vehicle accelerations");
+    let Some(ch) = channel(log, row, vehicle::TOPIC, "vehicle accelerations") else {
         return Ok(());
     };
-    let ch = Channel::new(df, vehicle::TOPIC);
     let times = ch.times()?;
     let mut found = false;
     for &col in ch.names() {
@@ -29,7 +26,7 @@ pub(super) fn vehicle_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), Analy
         let (elements, xs) = (&located.elements, &located.x_m);
         let values = ch.f64s(col, scale)?;
         let mut per: PerElement<Extremes> = PerElement::new();
-        for i in 0..df.height() {
+        for i in 0..ch.df.height() {
             let (Some(e), Some(v)) = (&elements[i], values[i]) else {
                 continue;
             };
@@ -44,7 +41,7 @@ pub(super) fn vehicle_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), Analy
             row.put_extreme(&format!("{scope}.max_abs_{label}"), &ex.max_abs(), None);
         }
     }
-    if !found && df.height() > 0 {
+    if !found && ch.df.height() > 0 {
         row.notes.push(format!(
             "channel `{}` has no acceleration field: vehicle accelerations left empty",
             vehicle::TOPIC
