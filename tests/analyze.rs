@@ -785,3 +785,158 @@ fn the_sample_log_agrees_with_its_own_summary() {
     let t: f64 = summary["max_rail_deflection_t_s"].parse().unwrap();
     assert!((num(&row, "max_rail_deflection_mm.t_s") - t).abs() < 0.01);
 }
+
+/// Real logs of varied runs (discrete support, a loss of contact, moving
+/// forces, a quarter car, a two-car train under axial force with decimated
+/// channels and two probes): the peaks each run records in its log
+/// (`railvti.peaks`) are exactly, bit for bit, the peaks its channels give,
+/// and a log whose record cannot be trusted is analyzed from its channels.
+#[test]
+fn the_peaks_a_run_records_are_the_peaks_of_its_channels() {
+    let dir = scratch("recorded");
+    let short = ["--set", "vehicle.end_m=27.5"];
+    let cases: &[(&str, &[&str])] = &[
+        ("discrete", &["--set", "track.support.kind=discrete"]),
+        (
+            "contact-loss",
+            &[
+                "--set",
+                "irregularity=[{kind=\"v_dip\",x_m=26.5,depth_mm=20,length_m=0.3}]",
+                "--set",
+                "vehicle.speed_kmh=300",
+            ],
+        ),
+        ("moving-forces", &["--set", "vehicle.kind=moving_forces"]),
+        ("quarter-car", &["--set", "vehicle.kind=quarter_car"]),
+        (
+            "train",
+            &[
+                "--set",
+                "track.length_m=80",
+                "--set",
+                "vehicle.start_m=50",
+                "--set",
+                "vehicle.end_m=52",
+                "--set",
+                "vehicle.cars=2",
+                "--set",
+                "track.axial.temperature_change_c=40",
+                "--set",
+                "output.vehicle_every_n_steps=3",
+                "--set",
+                "output.contact_every_n_steps=2",
+                "--set",
+                "output.probes_every_n_steps=5",
+                "--set",
+                "output.deflection_rate_hz=200",
+                "--set",
+                "probes=[{name=\"a\",x_m=51.0},{name=\"b\",x_m=52.1}]",
+            ],
+        ),
+    ];
+    let recorded_way = analyze::BatchOptions::default();
+    let channel_way = analyze::BatchOptions {
+        from_channels: true,
+        ..Default::default()
+    };
+    let mut results = Vec::new();
+    for (name, args) in cases {
+        let path = dir.join(format!("{name}.mcap"));
+        let mut all = vec!["simulate", "-o", path.to_str().unwrap()];
+        all.extend(short);
+        all.extend(*args);
+        let out = railvti(&all);
+        assert!(out.status.success(), "{name}: {}", text(&out.stderr));
+        let recorded = analyze::analyze_file(&path, &recorded_way).unwrap();
+        let from_channels = analyze::analyze_file(&path, &channel_way).unwrap();
+        assert!(
+            recorded.from_record,
+            "{name}: no usable railvti.peaks record"
+        );
+        assert!(!from_channels.from_record);
+        assert_eq!(recorded.peaks, from_channels.peaks, "{name}");
+        assert_eq!(recorded.run, from_channels.run, "{name}");
+        assert_eq!(recorded.notes, from_channels.notes, "{name}");
+        results.push((path, from_channels));
+    }
+    let peak = |i: usize, name: &str| -> Option<f64> {
+        let cells = &results[i].1.peaks;
+        cells
+            .iter()
+            .find(|(n, _)| n == name)
+            .and_then(|(_, c)| c.as_f64())
+    };
+    // The cases exercise what they are meant to.
+    assert!(peak(0, "max_pad_force_kn").is_some_and(|f| f > 0.0));
+    assert!(peak(1, "contact_loss_count").is_some_and(|n| n > 0.0));
+    assert!(
+        results[2]
+            .1
+            .notes
+            .iter()
+            .any(|n| n.contains("no acceleration field"))
+    );
+    assert!(peak(3, "vehicle.sprung.max_abs_bounce_m_per_s2").is_some());
+    assert!(peak(4, "peak_axial_force_kn").is_some_and(|f| f < -600.0));
+    assert!(peak(4, "probe.b.max_rail_deflection_mm").is_some());
+    assert!(peak(4, "wheel.car2.wheel4.max_contact_force_kn").is_some());
+
+    // The command line: both ways write the same tables, and say which way they took.
+    let logs = dir.to_str().unwrap();
+    let (a, b) = (dir.join("by-record"), dir.join("by-channels"));
+    let by_record = railvti(&[
+        "analyze",
+        logs,
+        "--format",
+        "csv",
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    assert!(by_record.status.success(), "{}", text(&by_record.stderr));
+    assert!(
+        text(&by_record.stderr).contains("peaks of 5 from their railvti.peaks record, of 0"),
+        "{}",
+        text(&by_record.stderr)
+    );
+    let by_channels = railvti(&[
+        "analyze",
+        logs,
+        "--from-channels",
+        "--format",
+        "csv",
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(text(&by_channels.stderr).contains("peaks of 0 from their railvti.peaks record, of 5"));
+    for table in ["runs.csv", "peaks.csv"] {
+        assert_eq!(
+            std::fs::read(a.join(table)).unwrap(),
+            std::fs::read(b.join(table)).unwrap(),
+            "{table}"
+        );
+    }
+
+    // A flipped byte in the summary section: its CRC fails, the channels decide.
+    let (path, expected) = &results[0];
+    let mut bytes = std::fs::read(path).unwrap();
+    let at = bytes.len() - 37 - 10;
+    bytes[at] ^= 0x55;
+    let damaged = dir.join("damaged-summary.mcap");
+    std::fs::write(&damaged, &bytes).unwrap();
+    let r = analyze::analyze_file(&damaged, &recorded_way).unwrap();
+    assert!(!r.from_record);
+    let cells = |c: &[(String, analyze::table::Cell)]| {
+        c.iter()
+            .filter(|(n, _)| n != "file")
+            .cloned()
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(cells(&r.peaks), cells(&expected.peaks));
+    // A peak the record does not hold: the channels are read for it.
+    let asking = analyze::BatchOptions {
+        required_peaks: vec!["probe.elsewhere.max_rail_deflection_mm".into()],
+        ..Default::default()
+    };
+    assert!(!analyze::analyze_file(path, &asking).unwrap().from_record);
+    let _ = std::fs::remove_dir_all(dir);
+}

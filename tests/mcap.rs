@@ -529,6 +529,8 @@ fn the_file_explains_itself() {
         Some("vehicle.end_m=26")
     );
     assert!(info.metadata.contains_key(SUMMARY));
+    // the analysis peaks of what was logged
+    assert_eq!(info.meta("railvti.peaks", "version"), Some("1"));
     // both scenario files attached
     assert_eq!(
         info.attachments,
@@ -542,7 +544,22 @@ fn the_file_explains_itself() {
     let sum = mcap::Summary::read(&bytes).unwrap().unwrap();
     assert!(!sum.chunk_indexes.is_empty());
     assert!(sum.chunk_indexes.iter().all(|c| c.compression == "zstd"));
-    assert_eq!(sum.metadata_indexes.len(), 3);
+    // railvti.scenario, railvti.run, then railvti.peaks and railvti.summary after the last chunk
+    assert_eq!(sum.metadata_indexes.len(), 4);
+    let last_chunk = sum
+        .chunk_indexes
+        .iter()
+        .map(|c| c.chunk_start_offset)
+        .max()
+        .unwrap();
+    for closing in ["railvti.peaks", SUMMARY] {
+        let at = sum
+            .metadata_indexes
+            .iter()
+            .find(|m| m.name == closing)
+            .unwrap();
+        assert!(at.offset > last_chunk, "{closing}");
+    }
     assert_eq!(sum.attachment_indexes.len(), 2);
     let first_chunk = sum
         .chunk_indexes

@@ -9,9 +9,10 @@ use polars::prelude::DataFrame;
 use rayon::prelude::*;
 
 use super::error::AnalyzeError;
-use super::load::{ChannelFilter, Damage, read_log};
-use super::peaks::{channels_for, peaks};
+use super::load::{ChannelFilter, Damage, RunLog, read_log};
+use super::peaks::{channels_for, peak_row, peaks, record};
 use super::runs::run_row;
+use super::summary_section::read_finished;
 use super::table::{Cell, TableBuilder};
 
 /// How to run a batch.
@@ -22,6 +23,9 @@ pub struct BatchOptions {
     pub required_peaks: Vec<String>,
     /// Worker threads (0: one per core).
     pub threads: usize,
+    /// Compute every file's peaks from its channels, even where the log holds
+    /// them (`railvti.peaks`).
+    pub from_channels: bool,
 }
 
 /// What one file gave.
@@ -39,6 +43,8 @@ pub struct FileResult {
     pub notes: Vec<String>,
     /// Set if the file was damaged (and read up to its last complete chunk).
     pub damage: Option<Damage>,
+    /// Whether the peaks came from the log's `railvti.peaks` record (not its channels).
+    pub from_record: bool,
 }
 
 /// The outcome of a batch.
@@ -64,8 +70,15 @@ pub fn peak_topics() -> ChannelFilter {
     ChannelFilter::Peaks
 }
 
-/// Reads one file and reduces it to its rows.
+/// Reads one file and reduces it to its rows: from the summary section and
+/// `railvti.peaks` record of a finished log that has one (unless
+/// [`BatchOptions::from_channels`]), else from its channels.
 pub fn analyze_file(path: &Path, options: &BatchOptions) -> Result<FileResult, AnalyzeError> {
+    if !options.from_channels
+        && let Some(done) = from_record(path, options)
+    {
+        return Ok(done);
+    }
     let log = read_log(path, &peak_topics())?;
     let run = run_row(&log)?;
     for peak in &options.required_peaks {
@@ -88,6 +101,40 @@ pub fn analyze_file(path: &Path, options: &BatchOptions) -> Result<FileResult, A
         peaks: p.cells,
         notes: p.notes,
         damage: log.damage,
+        from_record: false,
+    })
+}
+
+/// The rows of a finished log from its summary section and its
+/// `railvti.peaks` record, or `None` if it has no such record of this
+/// version, it does not parse, or it lacks a peak asked for (the channels
+/// then decide, and report what is wrong).
+fn from_record(path: &Path, options: &BatchOptions) -> Option<FileResult> {
+    let finished = read_finished(path)?;
+    let channels = record::from_metadata(finished.metadata.get(record::PEAKS_RECORD)?).ok()??;
+    let log = RunLog {
+        path: path.to_path_buf(),
+        bytes: finished.bytes,
+        metadata: finished.metadata,
+        channels: Default::default(),
+        skipped: Default::default(),
+        messages: usize::try_from(finished.messages).ok()?,
+        damage: None,
+    };
+    let run = run_row(&log).ok()?;
+    let p = peak_row(&log, channels);
+    let has = |name: &str| p.cells.iter().any(|(n, _)| n == name);
+    if (options.required_peaks.iter()).any(|peak| channels_for(peak).is_some() && !has(peak)) {
+        return None;
+    }
+    Some(FileResult {
+        path: log.path,
+        bytes: log.bytes,
+        run,
+        peaks: p.cells,
+        notes: p.notes,
+        damage: None,
+        from_record: true,
     })
 }
 

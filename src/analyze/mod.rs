@@ -35,6 +35,7 @@ pub mod plot;
 pub mod records;
 pub mod report;
 pub mod runs;
+pub mod summary_section;
 pub mod table;
 
 pub use batch::{Batch, BatchOptions, FileResult, analyze_file, analyze_files};

@@ -22,9 +22,14 @@
 
 mod contact;
 mod extremes;
+mod live;
 mod loads;
+pub mod record;
 mod track;
 mod vehicle;
+
+pub use contact::ContactFacts;
+pub use live::LivePeaks;
 
 use super::columns::Channel;
 use super::error::AnalyzeError;
@@ -79,23 +84,67 @@ impl PeakRow {
     }
 }
 
-/// Computes the peaks of one log.
+/// The peaks a run's channels give: everything in its peaks row but the file
+/// and the loads, which come from the metadata. Computed from the channel
+/// tables ([`channel_peaks`]) or, as the run goes, from the messages it logs
+/// ([`LivePeaks`]), stored in the log as `railvti.peaks` ([`record`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ChannelPeaks {
+    /// Contact peaks and the rail deflection envelope (the cells before the loads).
+    pub head: Vec<(String, Cell)>,
+    /// Probe, vehicle and axial force peaks (the cells after the loads).
+    pub tail: Vec<(String, Cell)>,
+    /// Notes on what could not be computed.
+    pub notes: Vec<String>,
+    /// What the contact channel says about the loads (`None`: no contact forces).
+    pub contact: Option<ContactFacts>,
+    /// The largest rail deflection, mm.
+    pub max_rail_deflection_mm: Option<f64>,
+}
+
+/// Computes the peaks of one log from its channel tables.
 pub fn peaks(log: &RunLog) -> Result<PeakRow, AnalyzeError> {
+    Ok(peak_row(log, channel_peaks(log)?))
+}
+
+/// The peaks of the channels of one log, from its tables.
+pub fn channel_peaks(log: &RunLog) -> Result<ChannelPeaks, AnalyzeError> {
+    let mut head = PeakRow::default();
+    let mut envelope = Extremes::default();
+    let contact = contact::contact_peaks(log, &mut head, &mut envelope)?;
+    track::deflection_envelope(log, &mut head, &mut envelope)?;
+    head.put_extreme("max_rail_deflection_mm", &envelope.max, None);
+    let mut tail = PeakRow::default();
+    track::probe_peaks(log, &mut tail)?;
+    vehicle::vehicle_peaks(log, &mut tail)?;
+    track::axial_peaks(log, &mut tail)?;
+    head.notes.append(&mut tail.notes);
+    Ok(ChannelPeaks {
+        head: head.cells,
+        tail: tail.cells,
+        notes: head.notes,
+        contact,
+        max_rail_deflection_mm: envelope.max.map(|a| a.value),
+    })
+}
+
+/// The peaks row of a log: its file, the channels' peaks and the loads.
+pub fn peak_row(log: &RunLog, channels: ChannelPeaks) -> PeakRow {
     let mut row = PeakRow::default();
     row.put(
         FILE_COLUMN,
         Cell::Str(log.path.display().to_string().into()),
     );
-    let mut envelope = Extremes::default();
-    let contact = contact::contact_peaks(log, &mut row, &mut envelope)?;
-    track::deflection_envelope(log, &mut row, &mut envelope)?;
-    let max_defl = envelope.max.clone();
-    row.put_extreme("max_rail_deflection_mm", &max_defl, None);
-    loads::loads(log, &mut row, contact, max_defl.map(|a| a.value));
-    track::probe_peaks(log, &mut row)?;
-    vehicle::vehicle_peaks(log, &mut row)?;
-    track::axial_peaks(log, &mut row)?;
-    Ok(row)
+    row.cells.extend(channels.head);
+    loads::loads(
+        log,
+        &mut row,
+        channels.contact,
+        channels.max_rail_deflection_mm,
+    );
+    row.cells.extend(channels.tail);
+    row.notes = channels.notes;
+    row
 }
 
 /// The channel `topic` of the log, or `None` with a note in `row` that the
@@ -133,6 +182,11 @@ pub(super) fn field_label(column: &str, array: &str) -> (String, f64) {
 
 /// Whether a column is bookkeeping (time, index, position, name), not a quantity.
 pub(super) fn is_bookkeeping(ch: &Channel<'_>, column: &str) -> bool {
+    is_bookkeeping_name(column) || !ch.is_numeric(column)
+}
+
+/// Whether a numeric column's name says it is bookkeeping (time, index, position).
+pub(super) fn is_bookkeeping_name(column: &str) -> bool {
     let last = column.rsplit('.').next().unwrap_or(column);
     column == LOG_TIME_COLUMN
         || fields::BOOKKEEPING.contains(&column)
@@ -140,7 +194,6 @@ pub(super) fn is_bookkeeping(ch: &Channel<'_>, column: &str) -> bool {
         || last.ends_with("x_m")
         || fields::TIME.0.iter().any(|(n, _)| *n == last)
         || fields::X_M.0.iter().any(|(n, _)| *n == last)
-        || !ch.is_numeric(column)
 }
 
 /// The channels a peak column needs (any one of them), or `None` if the name

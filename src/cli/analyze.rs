@@ -64,6 +64,10 @@ struct BatchArgs {
     /// Files read in parallel (0: one per core).
     #[arg(long, short = 'j', default_value_t = 0)]
     jobs: usize,
+    /// Compute the peaks from every log's channels, also for finished logs
+    /// whose `railvti.peaks` record holds them.
+    #[arg(long)]
+    from_channels: bool,
 }
 
 /// `FILE: truncated (reason); recovered N messages up to the last complete chunk`.
@@ -136,6 +140,7 @@ fn batch(a: &BatchArgs) -> Result<u8, Failure> {
     let options = BatchOptions {
         required_peaks: required,
         threads: a.jobs,
+        from_channels: a.from_channels,
     };
     let b = analyze::analyze_files(&files, &options, a.keep_going).map_err(fail)?;
 
@@ -154,12 +159,15 @@ fn batch(a: &BatchArgs) -> Result<u8, Failure> {
         eprintln!("note: {count} of {} files: {n}", b.files.len());
     }
     let mb = b.bytes as f64 / 1e6;
+    let recorded = b.files.iter().filter(|f| f.from_record).count();
     eprintln!(
-        "analyzed {} files ({mb:.1} MB) in {:.3} s: {:.1} files/s, {:.1} MB/s",
+        "analyzed {} files ({mb:.1} MB) in {:.3} s: {:.1} files/s, {:.1} MB/s; \
+         peaks of {recorded} from their railvti.peaks record, of {} from their channels",
         b.files.len(),
         b.wall_s,
         b.files.len() as f64 / b.wall_s.max(1e-9),
-        mb / b.wall_s.max(1e-9)
+        mb / b.wall_s.max(1e-9),
+        b.files.len() - recorded
     );
     let report_failed = || {
         if !b.failed.is_empty() {

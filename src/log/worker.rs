@@ -6,7 +6,6 @@
 //! nor for zstd, nor for the disk. Memory stays bounded: at most
 //! [`QUEUE_BATCHES`] batches are in flight, and used batches come back for reuse.
 
-use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, Sender, SyncSender};
@@ -16,7 +15,6 @@ use mcap::Writer;
 use mcap::records::{MessageHeader, Metadata};
 
 use super::error::LogError;
-use super::metadata;
 use super::numbers::Numbers;
 
 /// Batches that may wait in the queue before the observer blocks.
@@ -33,8 +31,9 @@ pub enum Command {
     Batch(Vec<u8>),
     /// Close the open chunk and flush the file.
     Flush,
-    /// Write `railvti.summary`, finish the file and hand the sink back.
-    Finish(BTreeMap<String, String>),
+    /// Write the closing metadata records (`railvti.peaks`, `railvti.summary`),
+    /// finish the file and hand the sink back.
+    Finish(Vec<Metadata>),
 }
 
 /// Messages back to back: an entry header, then the message's numbers as
@@ -173,15 +172,19 @@ impl<W: Write + Seek> Encoder<W> {
         (self.writer.flush()).map_err(|e| LogError::mcap(path, "cannot flush a chunk", e))
     }
 
-    /// Writes `railvti.summary` and the summary section; returns the sink.
-    pub fn finish(mut self, summary: BTreeMap<String, String>) -> Result<W, LogError> {
+    /// Writes the closing metadata records (`railvti.peaks`, `railvti.summary`)
+    /// and the summary section; returns the sink.
+    pub fn finish(mut self, records: Vec<Metadata>) -> Result<W, LogError> {
         let path = &self.path;
-        self.writer
-            .write_metadata(&Metadata {
-                name: metadata::SUMMARY.into(),
-                metadata: summary,
-            })
-            .map_err(|e| LogError::mcap(path, "cannot write the summary metadata", e))?;
+        for record in &records {
+            self.writer.write_metadata(record).map_err(|e| {
+                LogError::mcap(
+                    path,
+                    format!("cannot write the {} metadata", record.name),
+                    e,
+                )
+            })?;
+        }
         (self.writer.finish())
             .map_err(|e| LogError::mcap(path, "cannot finish the MCAP file", e))?;
         Ok(self.writer.into_inner())
@@ -227,7 +230,7 @@ fn run<W: Write + Seek>(
                 let _ = back.send(bytes);
             }
             Command::Flush => encoder.flush()?,
-            Command::Finish(summary) => return encoder.finish(summary),
+            Command::Finish(records) => return encoder.finish(records),
         }
     }
     // The observer went away without finishing (the run failed): the writer's
@@ -242,6 +245,7 @@ fn run<W: Write + Seek>(
 mod tests {
     use super::*;
     use crate::log::messages::{SolverStep, Timestamp};
+    use std::collections::BTreeMap;
 
     #[test]
     fn batches_carry_messages_through_the_thread() {
@@ -271,7 +275,7 @@ mod tests {
             sent.push((step as u32, step * 10, m));
         }
         worker.tx.send(Command::Batch(batch.bytes)).unwrap();
-        worker.tx.send(Command::Finish(BTreeMap::new())).unwrap();
+        worker.tx.send(Command::Finish(Vec::new())).unwrap();
         let bytes = worker.handle.join().unwrap().unwrap().into_inner();
         let got: Vec<(u32, u64, SolverStep)> = mcap::MessageStream::new(&bytes)
             .unwrap()

@@ -32,6 +32,7 @@ use super::rates::{Rates, due};
 use super::scene::SceneBuilder;
 use super::schemas::{CHANNELS, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use super::worker::{self, BATCH_BYTES, Batch, Command, Encoder, Slot, Worker};
+use crate::analyze::peaks::{LivePeaks, record};
 use crate::model::Model;
 use crate::observer::{Observer, ObserverError, StepView};
 use crate::solver::RunOutcome;
@@ -160,6 +161,8 @@ pub struct McapObserver<W: Write + Seek + Send + 'static> {
     rates: Rates,
     batch: Batch,
     peaks: SummaryObserver,
+    /// The analysis peaks of the messages logged, for `railvti.peaks`.
+    live: LivePeaks,
     last_axial_n: Option<f64>,
     flush_every: Duration,
     last_flush: Instant,
@@ -297,6 +300,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
                 bytes: Vec::with_capacity(BATCH_BYTES + 64 * 1024),
             },
             peaks: SummaryObserver::new(),
+            live: LivePeaks::new(),
             last_axial_n: None,
             flush_every: Duration::from_secs_f64(flush_interval_s.max(1e-3)),
             last_flush: Instant::now(),
@@ -399,6 +403,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
             scene,
             batch,
             messages,
+            live,
             ..
         } = self;
         let log_time = time_ns(v.t_s);
@@ -418,15 +423,19 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         }
         if due(step, r.vehicle) {
             emit!(ch::VEHICLE, capture.fill_vehicle(v), &mut capture.vehicle);
+            live.vehicle(&capture.vehicle);
         }
         if due(step, r.contact) {
             emit!(ch::CONTACT, capture.fill_contact(v), &mut capture.contact);
+            live.contact(&capture.contact);
         }
         if axial_changed {
             emit!(ch::AXIAL, capture.fill_axial(v), &mut capture.axial);
+            live.axial(&capture.axial);
         }
         if due(step, r.probes) {
             emit!(ch::PROBES, capture.fill_probes(v), &mut capture.probes);
+            live.probes(&capture.probes);
         }
         if due(step, r.solver) {
             emit!(ch::SOLVER, capture.fill_solver(v), &mut capture.solver);
@@ -437,6 +446,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
                 capture.fill_deflection(v),
                 &mut capture.deflection
             );
+            live.deflection(&capture.deflection);
         }
         if due(step, r.scene) {
             emit!(ch::SCENE, scene.fill(v), &mut scene.update);
@@ -463,16 +473,27 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         Ok(())
     }
 
-    /// Sends the rest, writes `railvti.summary` and the summary section; the
+    /// Sends the rest, writes `railvti.peaks` (if the peaks of what was
+    /// logged are complete), `railvti.summary` and the summary section; the
     /// sink is then available from [`Self::into_inner`].
     fn close(&mut self) -> Result<(), LogError> {
         self.send_batch()?;
-        let summary = metadata::summary_metadata(&self.peaks.summary);
+        let mut records = Vec::new();
+        if let Some(peaks) = std::mem::take(&mut self.live).finish() {
+            records.push(Metadata {
+                name: record::PEAKS_RECORD.into(),
+                metadata: record::to_metadata(&peaks),
+            });
+        }
+        records.push(Metadata {
+            name: metadata::SUMMARY.into(),
+            metadata: metadata::summary_metadata(&self.peaks.summary),
+        });
         self.finished = Some(match self.backend.take() {
-            Some(Backend::Inline(encoder)) => encoder.finish(summary)?,
+            Some(Backend::Inline(encoder)) => encoder.finish(records)?,
             backend => {
                 self.backend = backend;
-                self.send(Command::Finish(summary))?;
+                self.send(Command::Finish(records))?;
                 self.join()?
             }
         });

@@ -133,6 +133,7 @@ fn fit_dir(dir: &Path, y: &str, by: &[&str], jobs: usize) -> Result<FitResult, R
         &BatchOptions {
             required_peaks: vec![y.to_string()],
             threads: jobs,
+            from_channels: false,
         },
         false,
     )?;

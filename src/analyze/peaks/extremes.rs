@@ -105,6 +105,51 @@ impl<T: Default> PerElement<T> {
     }
 }
 
+/// How a quantity's peak is taken.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Kind {
+    /// The largest value.
+    Max,
+    /// The largest magnitude (a signed kinematic quantity).
+    MaxAbs,
+    /// The largest value, also over all elements (a support force).
+    Support,
+}
+
+/// The peaks of one quantity (a column), per element and over all of them.
+pub(super) struct ColumnPeaks {
+    /// The peak's name (`max_abs_velocity_m_per_s`).
+    pub(super) name: String,
+    pub(super) kind: Kind,
+    pub(super) per: PerElement<Extremes>,
+    pub(super) all: Extremes,
+}
+
+impl ColumnPeaks {
+    pub(super) fn new(name: String, kind: Kind) -> Self {
+        Self {
+            name,
+            kind,
+            per: PerElement::new(),
+            all: Extremes::default(),
+        }
+    }
+
+    pub(super) fn offer(&mut self, element: &str, value: f64, t_s: f64, x_m: Option<f64>) {
+        self.per.get(element).offer(value, t_s, x_m, element);
+        self.all.offer(value, t_s, x_m, element);
+    }
+
+    /// The element's peak: its largest magnitude or its largest value.
+    pub(super) fn peak_of(&self, ex: &Extremes) -> Option<At> {
+        if self.kind == Kind::MaxAbs {
+            ex.max_abs()
+        } else {
+            ex.max.clone()
+        }
+    }
+}
+
 /// Loss-of-contact bookkeeping of one wheel.
 #[derive(Default)]
 pub(super) struct Losses {

@@ -2,7 +2,7 @@
 //! probes and support forces (`/track/probes`), the axial force
 //! (`/rail/axial_force`).
 
-use super::extremes::{Extremes, PerElement};
+use super::extremes::{ColumnPeaks, Extremes, Kind};
 use super::{PeakRow, channel, field_label, is_bookkeeping};
 use crate::analyze::error::AnalyzeError;
 use crate::analyze::fields::{self, axial, deflection, probes};
@@ -45,13 +45,37 @@ pub(super) fn deflection_envelope(
     Ok(())
 }
 
+/// The peak name, unit factor and kind of probe column `column` of array
+/// `array`; `is_deflection` if it is the probe's rail deflection.
+pub(super) fn probe_quantity(
+    column: &str,
+    array: &str,
+    is_deflection: bool,
+) -> (String, f64, Kind) {
+    let (label, scale) = field_label(column, array);
+    if is_deflection {
+        let s = probes::RAIL_W_MM
+            .0
+            .iter()
+            .find(|(n, _)| fields::ends_with_part(column, n))
+            .map_or(scale, |(_, s)| *s);
+        ("max_rail_deflection_mm".to_string(), s, Kind::Max)
+    } else if probes::SUPPORT.iter().any(|m| label.contains(m)) {
+        (format!("max_{label}"), scale, Kind::Support)
+    } else if probes::SIGNED.iter().any(|m| label.contains(m)) {
+        (format!("max_abs_{label}"), scale, Kind::MaxAbs)
+    } else {
+        (format!("max_{label}"), scale, Kind::Max)
+    }
+}
+
 pub(super) fn probe_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), AnalyzeError> {
     let Some(ch) = channel(log, row, probes::TOPIC, "probe and support-force peaks") else {
         return Ok(());
     };
     let times = ch.times()?;
     let deflection_col = ch.find(&probes::RAIL_W_MM).map(|(c, _)| c);
-    let mut support: Vec<(String, Extremes)> = Vec::new();
+    let mut columns = Vec::new();
     for &col in ch.names() {
         if is_bookkeeping(&ch, col) {
             continue;
@@ -59,59 +83,50 @@ pub(super) fn probe_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), Analyze
         let array = ch.array_of(col);
         let located = ch.locate(col)?;
         let (elements, xs) = (&located.elements, &located.x_m);
-        let (label, scale) = field_label(col, &array);
-        let (peak_name, scale, kind) = if Some(col) == deflection_col {
-            let s = probes::RAIL_W_MM
-                .0
-                .iter()
-                .find(|(n, _)| fields::ends_with_part(col, n))
-                .map_or(scale, |(_, s)| *s);
-            ("max_rail_deflection_mm".to_string(), s, Kind::Max)
-        } else if probes::SUPPORT.iter().any(|m| label.contains(m)) {
-            (format!("max_{label}"), scale, Kind::Support)
-        } else if probes::SIGNED.iter().any(|m| label.contains(m)) {
-            (format!("max_abs_{label}"), scale, Kind::MaxAbs)
-        } else {
-            (format!("max_{label}"), scale, Kind::Max)
-        };
+        let (name, scale, kind) = probe_quantity(col, &array, Some(col) == deflection_col);
         let values = ch.f64s(col, scale)?;
-        let mut per: PerElement<Extremes> = PerElement::new();
-        let mut all = Extremes::default();
+        let mut peaks = ColumnPeaks::new(name, kind);
         for i in 0..ch.df.height() {
-            let (Some(e), Some(v)) = (&elements[i], values[i]) else {
-                continue;
-            };
-            per.get(e).offer(v, times[i], xs[i], e);
-            all.offer(v, times[i], xs[i], e);
+            if let (Some(e), Some(v)) = (&elements[i], values[i]) {
+                peaks.offer(e, v, times[i], xs[i]);
+            }
         }
-        for (e, ex) in per.iter() {
+        columns.push(peaks);
+    }
+    put_probe_peaks(row, &columns);
+    Ok(())
+}
+
+/// Puts each probe's peaks into `row`, then the support forces over all probes.
+pub(super) fn put_probe_peaks(row: &mut PeakRow, columns: &[ColumnPeaks]) {
+    for c in columns {
+        for (e, ex) in c.per.iter() {
             let scope = if e.is_empty() {
                 "probe".to_string()
             } else {
                 format!("probe.{e}")
             };
-            let at = if kind == Kind::MaxAbs {
-                ex.max_abs()
-            } else {
-                ex.max.clone()
-            };
-            row.put_extreme(&format!("{scope}.{peak_name}"), &at, None);
-        }
-        if kind == Kind::Support {
-            support.push((peak_name, all));
+            row.put_extreme(&format!("{scope}.{}", c.name), &c.peak_of(ex), None);
         }
     }
-    for (name, all) in support {
-        row.put_extreme(&name, &all.max, Some("probe"));
+    for c in columns.iter().filter(|c| c.kind == Kind::Support) {
+        row.put_extreme(&c.name, &c.all.max, Some("probe"));
     }
-    Ok(())
 }
 
-#[derive(Clone, Copy, PartialEq)]
-enum Kind {
-    Max,
-    MaxAbs,
-    Support,
+/// The label and unit factor of an axial force column (`axial_force_kn`),
+/// `None` for any other field.
+pub(super) fn axial_label(column: &str, array: &str) -> Option<(String, f64)> {
+    let (label, scale) = field_label(column, array);
+    if !label.contains(axial::FORCE) {
+        return None;
+    }
+    let label = if label.contains("axial") {
+        label
+    } else {
+        format!("axial_{label}")
+    };
+    Some((label, scale))
 }
 
 pub(super) fn axial_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), AnalyzeError> {
@@ -124,14 +139,8 @@ pub(super) fn axial_peaks(log: &RunLog, row: &mut PeakRow) -> Result<(), Analyze
             continue;
         }
         let array = ch.array_of(col);
-        let (label, scale) = field_label(col, &array);
-        if !label.contains(axial::FORCE) {
+        let Some((label, scale)) = axial_label(col, &array) else {
             continue;
-        }
-        let label = if label.contains("axial") {
-            label
-        } else {
-            format!("axial_{label}")
         };
         let located = ch.locate(col)?;
         let (elements, xs) = (&located.elements, &located.x_m);

@@ -1,0 +1,234 @@
+//! The same peaks as [`super::channel_peaks`], kept while the run logs its
+//! messages: the writer offers each message it logs, and at the end the log
+//! stores the result as `railvti.peaks` ([`super::record`]), so that
+//! `railvti analyze` can read a finished log's peaks without decoding its
+//! channels.
+//!
+//! Each message is taken apart as the channel tables would hold it (one row
+//! per wheel, probe or body; columns named as [`super::super::flatten`] names
+//! them) and the rows go through the same accumulators and the same naming as
+//! the tables do, with the same unit factors applied to the same numbers, so
+//! the result is the same to the bit. A test compares the two on varied runs.
+
+use super::contact::ContactPeaks;
+use super::extremes::{ColumnPeaks, Extremes};
+use super::track::{axial_label, probe_quantity, put_probe_peaks};
+use super::vehicle::{acceleration_label, put_vehicle_peaks};
+use super::{ChannelPeaks, PeakRow, is_bookkeeping_name};
+use crate::analyze::fields::{contact, deflection, probes};
+use crate::log::messages::{
+    AxialForce, ProbeSample, RailDeflection, TrackProbes, VehicleState, WheelRailContact,
+};
+
+/// The array the probe rows belong to, as the tables name it.
+const PROBES_ARRAY: &str = "probes";
+/// The array the vehicle body rows belong to.
+const BODIES_ARRAY: &str = "cars.bodies";
+
+/// The quantity columns of one channel, in the order they first appear.
+#[derive(Default)]
+struct Columns {
+    /// Per column: its field and unit factor.
+    keys: Vec<(&'static str, f64)>,
+    peaks: Vec<ColumnPeaks>,
+    /// Fields found not to be peaks (positions, say).
+    others: Vec<&'static str>,
+}
+
+impl Columns {
+    /// The column of `field`, made at its first value by `make` (from the
+    /// columns so far: unit factor, peaks), or `None` if it is not a peak.
+    fn get(
+        &mut self,
+        field: &'static str,
+        make: impl FnOnce(&[ColumnPeaks]) -> Option<(f64, ColumnPeaks)>,
+    ) -> Option<(f64, &mut ColumnPeaks)> {
+        let i = match self.keys.iter().position(|(f, _)| *f == field) {
+            Some(i) => i,
+            None if self.others.contains(&field) => return None,
+            None => {
+                let Some((scale, c)) = make(&self.peaks) else {
+                    self.others.push(field);
+                    return None;
+                };
+                self.keys.push((field, scale));
+                self.peaks.push(c);
+                self.peaks.len() - 1
+            }
+        };
+        Some((self.keys[i].1, &mut self.peaks[i]))
+    }
+}
+
+/// Running peaks of the messages a run logs.
+pub struct LivePeaks {
+    contact: ContactPeaks,
+    /// The rail deflection under the wheels (from the contact rows).
+    under_wheels: Extremes,
+    /// The rail deflection along the track (from the deflection shapes).
+    along_track: Extremes,
+    probes: Columns,
+    vehicle: Columns,
+    axial: Option<(String, f64, Extremes)>,
+    /// Messages offered: contact, deflection, probes, vehicle, axial.
+    messages: [usize; 5],
+    wheel_rows: usize,
+}
+
+impl Default for LivePeaks {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl LivePeaks {
+    /// Nothing offered yet.
+    pub fn new() -> Self {
+        Self {
+            contact: ContactPeaks::new(true),
+            under_wheels: Extremes::default(),
+            along_track: Extremes::default(),
+            probes: Columns::default(),
+            vehicle: Columns::default(),
+            axial: None,
+            messages: [0; 5],
+            wheel_rows: 0,
+        }
+    }
+
+    /// A `/contact/wheel_rail` message.
+    pub fn contact(&mut self, m: &WheelRailContact) {
+        self.messages[0] += 1;
+        let (force_scale, w_scale) = (contact::FORCE_KN.0[0].1, contact::RAIL_W_MM.0[0].1);
+        for w in &m.wheels {
+            self.wheel_rows += 1;
+            self.contact.row(
+                &w.wheel,
+                m.t_s,
+                Some(w.x_m),
+                w.force_n * force_scale,
+                Some(w.rail_w_m * w_scale),
+                Some(w.in_contact),
+                &mut self.under_wheels,
+            );
+        }
+    }
+
+    /// A `/rail/deflection` message.
+    pub fn deflection(&mut self, m: &RailDeflection) {
+        self.messages[1] += 1;
+        let (w_scale, x_scale) = (deflection::W_MM.0[0].1, deflection::X_M.0[0].1);
+        for (j, &w) in m.w_m.iter().enumerate() {
+            let x = m.x_m.get(j).map(|x| x * x_scale);
+            self.along_track.offer(w * w_scale, m.t_s, x, "");
+        }
+    }
+
+    /// A `/track/probes` message.
+    pub fn probes(&mut self, m: &TrackProbes) {
+        self.messages[2] += 1;
+        for p in &m.probes {
+            for (field, value) in probe_fields(p) {
+                let Some(v) = value else { continue };
+                let Some((scale, c)) = self.probes.get(field, |earlier| {
+                    if is_bookkeeping_name(field) {
+                        return None;
+                    }
+                    let column = format!("{PROBES_ARRAY}.{field}");
+                    // The tables take the first column the deflection candidates find.
+                    let taken = earlier.iter().any(|c| c.name == "max_rail_deflection_mm");
+                    let is_deflection = !taken && probes::RAIL_W_MM.find(&[&column]).is_some();
+                    let (name, scale, kind) = probe_quantity(&column, PROBES_ARRAY, is_deflection);
+                    Some((scale, ColumnPeaks::new(name, kind)))
+                }) else {
+                    continue;
+                };
+                c.offer(&p.name, v * scale, m.t_s, Some(p.x_m));
+            }
+        }
+    }
+
+    /// A `/vehicle/state` message.
+    pub fn vehicle(&mut self, m: &VehicleState) {
+        self.messages[3] += 1;
+        for car in &m.cars {
+            for b in &car.bodies {
+                for (field, value) in [
+                    ("bounce_m_per_s2", Some(b.bounce_m_per_s2)),
+                    ("pitch_rad_per_s2", b.pitch_rad_per_s2),
+                ] {
+                    let Some(v) = value else { continue };
+                    let Some((scale, c)) = self.vehicle.get(field, |_| {
+                        let column = format!("{BODIES_ARRAY}.{field}");
+                        let (label, scale) = acceleration_label(&column, BODIES_ARRAY)?;
+                        Some((
+                            scale,
+                            ColumnPeaks::new(label, super::extremes::Kind::MaxAbs),
+                        ))
+                    }) else {
+                        continue;
+                    };
+                    c.offer(&b.name, v * scale, m.t_s, Some(b.x_m));
+                }
+            }
+        }
+    }
+
+    /// A `/rail/axial_force` message.
+    pub fn axial(&mut self, m: &AxialForce) {
+        self.messages[4] += 1;
+        let (_, scale, all) = self.axial.get_or_insert_with(|| {
+            let (label, scale) =
+                axial_label("force_n", "").unwrap_or(("axial_force_kn".into(), 1e-3));
+            (label, scale, Extremes::default())
+        });
+        all.offer(m.force_n * *scale, m.t_s, None, "");
+    }
+
+    /// The peaks of everything offered, or `None` where the tables would have
+    /// left whole groups of peaks empty (a channel without messages, contact
+    /// messages without wheels): such a log is analyzed from its channels.
+    pub fn finish(self) -> Option<ChannelPeaks> {
+        if self.messages.contains(&0) || self.wheel_rows == 0 {
+            return None;
+        }
+        let mut head = PeakRow::default();
+        let contact = self.contact.put(&mut head);
+        let mut envelope = self.under_wheels;
+        if let Some(m) = self.along_track.max
+            && envelope.max.as_ref().is_none_or(|e| m.value > e.value)
+        {
+            envelope.max = Some(m);
+        }
+        head.put_extreme("max_rail_deflection_mm", &envelope.max, None);
+        let mut tail = PeakRow::default();
+        put_probe_peaks(&mut tail, &self.probes.peaks);
+        put_vehicle_peaks(&mut tail, &self.vehicle.peaks, self.messages[3] > 0);
+        let (label, _, all) = self.axial?;
+        tail.put_extreme(&format!("peak_{label}"), &all.peak(), None);
+        head.notes.append(&mut tail.notes);
+        Some(ChannelPeaks {
+            head: head.cells,
+            tail: tail.cells,
+            notes: head.notes,
+            contact: Some(contact),
+            max_rail_deflection_mm: envelope.max.map(|a| a.value),
+        })
+    }
+}
+
+/// The numeric fields of a probe row in the order the schema writes them
+/// (`None`: left out of the message).
+fn probe_fields(p: &ProbeSample) -> [(&'static str, Option<f64>); 9] {
+    [
+        ("x_m", Some(p.x_m)),
+        ("displacement_m", Some(p.displacement_m)),
+        ("velocity_m_per_s", Some(p.velocity_m_per_s)),
+        ("acceleration_m_per_s2", Some(p.acceleration_m_per_s2)),
+        ("foundation_pressure_n_per_m", p.foundation_pressure_n_per_m),
+        ("sleeper_x_m", p.sleeper_x_m),
+        ("sleeper_displacement_m", p.sleeper_displacement_m),
+        ("pad_force_n", p.pad_force_n),
+        ("ballast_force_n", p.ballast_force_n),
+    ]
+}
