@@ -3,7 +3,10 @@
 //! peaks and fitted. Reports MB/s and files/s.
 //!
 //! `cargo bench --bench analyze`; with `RAILVTI_BENCH_RUNS=DIR` it analyzes
-//! the `*.mcap` files of DIR instead (real logs of a sweep).
+//! the `*.mcap` files of DIR instead (real logs of a sweep). Two ways: as
+//! `railvti analyze` does (a finished log's peaks from its `railvti.peaks`
+//! record; the synthetic logs have none, so they are read whole) and as
+//! `railvti analyze --from-channels` does (every log read whole).
 
 #[path = "../tests/common/analyze_fixture.rs"]
 mod fixture;
@@ -48,8 +51,12 @@ fn bench(c: &mut Criterion) {
     let spec: FitSpec = "max_rail_deflection_mm:track.support.modulus_mpa"
         .parse()
         .expect("spec");
-    let run = |files: &[PathBuf]| {
-        let b = analyze::analyze_files(files, &BatchOptions::default(), false).expect("analyze");
+    let run = |files: &[PathBuf], from_channels: bool| {
+        let options = BatchOptions {
+            from_channels,
+            ..Default::default()
+        };
+        let b = analyze::analyze_files(files, &options, false).expect("analyze");
         let t = analyze::join_runs_peaks(&b.runs, &b.peaks).expect("join");
         analyze::fit_groups(&t, &spec, &[], FitModel::Power).expect("fit")
     };
@@ -57,7 +64,11 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     // MB/s from criterion; files/s = MB/s x files / MB (printed below).
     g.throughput(Throughput::Bytes(bytes));
-    g.bench_function(format!("{} files", files.len()), |b| b.iter(|| run(&files)));
+    let n = files.len();
+    g.bench_function(format!("{n} files"), |b| b.iter(|| run(&files, false)));
+    g.bench_function(format!("{n} files, from their channels"), |b| {
+        b.iter(|| run(&files, true))
+    });
     g.finish();
 }
 
