@@ -932,11 +932,33 @@ fn the_peaks_a_run_records_are_the_peaks_of_its_channels() {
             .collect::<Vec<_>>()
     };
     assert_eq!(cells(&r.peaks), cells(&expected.peaks));
-    // A peak the record does not hold: the channels are read for it.
-    let asking = analyze::BatchOptions {
+    // A changed byte in the railvti.peaks record's cells (MCAP gives metadata
+    // no CRC; the record carries its own): the channels decide.
+    let bytes = std::fs::read(path).unwrap();
+    let head: &[u8] = b"[[\"max_contact_force_kn\",";
+    let cells_at = bytes
+        .windows(head.len())
+        .position(|w| w == head)
+        .expect("the record's head cells");
+    for k in 0..40 {
+        let mut b = bytes.clone();
+        b[cells_at + 1 + k * 13] ^= 0x01;
+        std::fs::write(&damaged, &b).unwrap();
+        let r = analyze::analyze_file(&damaged, &recorded_way).unwrap();
+        assert!(!r.from_record, "byte {k} of the cells changed");
+        assert_eq!(cells(&r.peaks), cells(&expected.peaks));
+    }
+    // A --fit peak that neither way has (no such probe): the record answers, as the channels would.
+    let asking = |from_channels| analyze::BatchOptions {
         required_peaks: vec!["probe.elsewhere.max_rail_deflection_mm".into()],
+        from_channels,
         ..Default::default()
     };
-    assert!(!analyze::analyze_file(path, &asking).unwrap().from_record);
+    let (r, c) = (
+        analyze::analyze_file(path, &asking(false)).unwrap(),
+        analyze::analyze_file(path, &asking(true)).unwrap(),
+    );
+    assert!(r.from_record);
+    assert_eq!(r.peaks, c.peaks);
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -75,7 +75,7 @@ pub fn peak_topics() -> ChannelFilter {
 /// [`BatchOptions::from_channels`]), else from its channels.
 pub fn analyze_file(path: &Path, options: &BatchOptions) -> Result<FileResult, AnalyzeError> {
     if !options.from_channels
-        && let Some(done) = from_record(path, options)
+        && let Some(done) = from_record(path)
     {
         return Ok(done);
     }
@@ -107,9 +107,10 @@ pub fn analyze_file(path: &Path, options: &BatchOptions) -> Result<FileResult, A
 
 /// The rows of a finished log from its summary section and its
 /// `railvti.peaks` record, or `None` if it has no such record of this
-/// version, it does not parse, or it lacks a peak asked for (the channels
-/// then decide, and report what is wrong).
-fn from_record(path: &Path, options: &BatchOptions) -> Option<FileResult> {
+/// version, or it does not parse (the channels then decide, and report what
+/// is wrong). A log with a record has messages on every peak channel, so the
+/// peaks a `--fit` asks for are as computable as from its channels.
+fn from_record(path: &Path) -> Option<FileResult> {
     let finished = read_finished(path)?;
     let channels = record::from_metadata(finished.metadata.get(record::PEAKS_RECORD)?).ok()??;
     let log = RunLog {
@@ -123,10 +124,6 @@ fn from_record(path: &Path, options: &BatchOptions) -> Option<FileResult> {
     };
     let run = run_row(&log).ok()?;
     let p = peak_row(&log, channels);
-    let has = |name: &str| p.cells.iter().any(|(n, _)| n == name);
-    if (options.required_peaks.iter()).any(|peak| channels_for(peak).is_some() && !has(peak)) {
-        return None;
-    }
     Some(FileResult {
         path: log.path,
         bytes: log.bytes,

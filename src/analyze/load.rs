@@ -374,7 +374,7 @@ fn read_carefully(
                 reader.notify_read(n);
             }
             LinearReadEvent::Record { opcode, data } => {
-                let record = match mcap::parse_record(opcode, data) {
+                let record = match crate::log::parse::parse_record(opcode, data) {
                     Ok(r) => r,
                     Err(e) if !seen_record => {
                         return Err(AnalyzeError::NotMcap {

@@ -13,6 +13,8 @@ use std::io::{self, Read};
 
 use mcap::records::{Record, op};
 
+use crate::log::parse::parse_record;
+
 /// Why the quick way stopped: the file needs the careful reader.
 #[derive(Debug, PartialEq)]
 pub struct Irregular;
@@ -79,7 +81,7 @@ impl QuickReader {
             if read_exact(&mut source, body)?.is_err() {
                 return Ok(Err(Irregular));
             }
-            let Ok(record) = mcap::parse_record(opcode, body) else {
+            let Ok(record) = parse_record(opcode, body) else {
                 return Ok(Err(Irregular));
             };
             let step = match record {
@@ -147,7 +149,7 @@ fn chunk_records<E>(
         if !matches!(opcode, op::SCHEMA | op::CHANNEL | op::MESSAGE) {
             return Err(Irregular);
         }
-        let record = mcap::parse_record(opcode, body).map_err(|_| Irregular)?;
+        let record = parse_record(opcode, body).map_err(|_| Irregular)?;
         match each(record) {
             Ok(Step::Next) => {}
             other => return Ok(other),

@@ -35,6 +35,7 @@ pub mod messages;
 pub mod metadata;
 pub mod numbers;
 pub mod output;
+pub mod parse;
 pub mod rates;
 pub mod read;
 pub mod recover;

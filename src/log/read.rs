@@ -474,7 +474,7 @@ pub(crate) fn scan_records<R: Read>(
             }
             Ok(LinearReadEvent::Record { opcode, data }) => {
                 seen_record = true;
-                let record = match mcap::parse_record(opcode, data) {
+                let record = match super::parse::parse_record(opcode, data) {
                     Ok(r) => r,
                     Err(e) => return Ok(Some(e)),
                 };

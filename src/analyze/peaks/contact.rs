@@ -13,7 +13,8 @@ use crate::analyze::table::Cell;
 pub struct ContactFacts {
     /// The largest contact force of any wheel, kN.
     pub max_force_kn: Option<f64>,
-    /// The largest contact force at the first time logged (the static load), kN.
+    /// The largest contact force at the earliest time of a row with a wheel
+    /// and a force (step 0: the static load), kN.
     pub first_max_force_kn: Option<f64>,
 }
 

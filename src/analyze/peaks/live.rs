@@ -17,7 +17,7 @@ use super::vehicle::{acceleration_label, put_vehicle_peaks};
 use super::{ChannelPeaks, PeakRow, is_bookkeeping_name};
 use crate::analyze::fields::{contact, deflection, probes};
 use crate::log::messages::{
-    AxialForce, ProbeSample, RailDeflection, TrackProbes, VehicleState, WheelRailContact,
+    AxialForce, BodyState, ProbeSample, RailDeflection, TrackProbes, VehicleState, WheelRailContact,
 };
 
 /// The array the probe rows belong to, as the tables name it.
@@ -70,8 +70,18 @@ pub struct LivePeaks {
     probes: Columns,
     vehicle: Columns,
     axial: Option<(String, f64, Extremes)>,
-    /// Messages offered: contact, deflection, probes, vehicle, axial.
-    messages: [usize; 5],
+    /// Messages offered per channel.
+    counts: Counts,
+}
+
+/// Messages offered per channel, and wheel rows of the contact messages.
+#[derive(Default)]
+struct Counts {
+    contact: usize,
+    deflection: usize,
+    probes: usize,
+    vehicle: usize,
+    axial: usize,
     wheel_rows: usize,
 }
 
@@ -85,23 +95,23 @@ impl LivePeaks {
     /// Nothing offered yet.
     pub fn new() -> Self {
         Self {
+            // Every railvti contact row says whether the wheel touches the rail.
             contact: ContactPeaks::new(true),
             under_wheels: Extremes::default(),
             along_track: Extremes::default(),
             probes: Columns::default(),
             vehicle: Columns::default(),
             axial: None,
-            messages: [0; 5],
-            wheel_rows: 0,
+            counts: Counts::default(),
         }
     }
 
     /// A `/contact/wheel_rail` message.
     pub fn contact(&mut self, m: &WheelRailContact) {
-        self.messages[0] += 1;
+        self.counts.contact += 1;
         let (force_scale, w_scale) = (contact::FORCE_KN.0[0].1, contact::RAIL_W_MM.0[0].1);
         for w in &m.wheels {
-            self.wheel_rows += 1;
+            self.counts.wheel_rows += 1;
             self.contact.row(
                 &w.wheel,
                 m.t_s,
@@ -116,7 +126,7 @@ impl LivePeaks {
 
     /// A `/rail/deflection` message.
     pub fn deflection(&mut self, m: &RailDeflection) {
-        self.messages[1] += 1;
+        self.counts.deflection += 1;
         let (w_scale, x_scale) = (deflection::W_MM.0[0].1, deflection::X_M.0[0].1);
         for (j, &w) in m.w_m.iter().enumerate() {
             let x = m.x_m.get(j).map(|x| x * x_scale);
@@ -126,7 +136,7 @@ impl LivePeaks {
 
     /// A `/track/probes` message.
     pub fn probes(&mut self, m: &TrackProbes) {
-        self.messages[2] += 1;
+        self.counts.probes += 1;
         for p in &m.probes {
             for (field, value) in probe_fields(p) {
                 let Some(v) = value else { continue };
@@ -135,7 +145,9 @@ impl LivePeaks {
                         return None;
                     }
                     let column = format!("{PROBES_ARRAY}.{field}");
-                    // The tables take the first column the deflection candidates find.
+                    // The tables take the column the deflection candidates find
+                    // (by candidate priority); of the probe fields only
+                    // `displacement_m` is one (a test checks), so the first is it.
                     let taken = earlier.iter().any(|c| c.name == "max_rail_deflection_mm");
                     let is_deflection = !taken && probes::RAIL_W_MM.find(&[&column]).is_some();
                     let (name, scale, kind) = probe_quantity(&column, PROBES_ARRAY, is_deflection);
@@ -150,13 +162,10 @@ impl LivePeaks {
 
     /// A `/vehicle/state` message.
     pub fn vehicle(&mut self, m: &VehicleState) {
-        self.messages[3] += 1;
+        self.counts.vehicle += 1;
         for car in &m.cars {
             for b in &car.bodies {
-                for (field, value) in [
-                    ("bounce_m_per_s2", Some(b.bounce_m_per_s2)),
-                    ("pitch_rad_per_s2", b.pitch_rad_per_s2),
-                ] {
+                for (field, value) in body_accelerations(b) {
                     let Some(v) = value else { continue };
                     let Some((scale, c)) = self.vehicle.get(field, |_| {
                         let column = format!("{BODIES_ARRAY}.{field}");
@@ -176,7 +185,7 @@ impl LivePeaks {
 
     /// A `/rail/axial_force` message.
     pub fn axial(&mut self, m: &AxialForce) {
-        self.messages[4] += 1;
+        self.counts.axial += 1;
         let (_, scale, all) = self.axial.get_or_insert_with(|| {
             let (label, scale) =
                 axial_label("force_n", "").unwrap_or(("axial_force_kn".into(), 1e-3));
@@ -189,7 +198,17 @@ impl LivePeaks {
     /// left whole groups of peaks empty (a channel without messages, contact
     /// messages without wheels): such a log is analyzed from its channels.
     pub fn finish(self) -> Option<ChannelPeaks> {
-        if self.messages.contains(&0) || self.wheel_rows == 0 {
+        let c = &self.counts;
+        if [
+            c.contact,
+            c.deflection,
+            c.probes,
+            c.vehicle,
+            c.axial,
+            c.wheel_rows,
+        ]
+        .contains(&0)
+        {
             return None;
         }
         let mut head = PeakRow::default();
@@ -203,7 +222,7 @@ impl LivePeaks {
         head.put_extreme("max_rail_deflection_mm", &envelope.max, None);
         let mut tail = PeakRow::default();
         put_probe_peaks(&mut tail, &self.probes.peaks);
-        put_vehicle_peaks(&mut tail, &self.vehicle.peaks, self.messages[3] > 0);
+        put_vehicle_peaks(&mut tail, &self.vehicle.peaks, true);
         let (label, _, all) = self.axial?;
         tail.put_extreme(&format!("peak_{label}"), &all.peak(), None);
         head.notes.append(&mut tail.notes);
@@ -215,6 +234,15 @@ impl LivePeaks {
             max_rail_deflection_mm: envelope.max.map(|a| a.value),
         })
     }
+}
+
+/// The accelerations of a body row in the order the schema writes them
+/// (`None`: left out of the message).
+fn body_accelerations(b: &BodyState) -> [(&'static str, Option<f64>); 2] {
+    [
+        ("bounce_m_per_s2", Some(b.bounce_m_per_s2)),
+        ("pitch_rad_per_s2", b.pitch_rad_per_s2),
+    ]
 }
 
 /// The numeric fields of a probe row in the order the schema writes them
@@ -231,4 +259,61 @@ fn probe_fields(p: &ProbeSample) -> [(&'static str, Option<f64>); 9] {
         ("pad_force_n", p.pad_force_n),
         ("ballast_force_n", p.ballast_force_n),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The keys of a JSON object in the order they are written.
+    fn keys_in_order(json: &str) -> Vec<String> {
+        let serde_json::Value::Object(map) = serde_json::from_str(json).unwrap() else {
+            panic!("not an object: {json}");
+        };
+        let mut keys: Vec<(usize, String)> = map
+            .keys()
+            .map(|k| (json.find(&format!("\"{k}\":")).unwrap(), k.clone()))
+            .collect();
+        keys.sort();
+        keys.into_iter().map(|(_, k)| k).collect()
+    }
+
+    #[test]
+    fn the_field_lists_follow_the_schemas() {
+        let p = ProbeSample {
+            foundation_pressure_n_per_m: Some(1.0),
+            sleeper_x_m: Some(1.0),
+            sleeper_displacement_m: Some(1.0),
+            pad_force_n: Some(1.0),
+            ballast_force_n: Some(1.0),
+            ..Default::default()
+        };
+        let written = keys_in_order(&serde_json::to_string(&p).unwrap());
+        let listed: Vec<&str> = probe_fields(&p).iter().map(|(f, _)| *f).collect();
+        assert_eq!(written[1..], listed[..], "probe_fields: {written:?}");
+        assert_eq!(written[0], "name");
+        // Of the probe fields, only one is a deflection candidate.
+        let columns: Vec<String> = listed
+            .iter()
+            .map(|f| format!("{PROBES_ARRAY}.{f}"))
+            .collect();
+        let deflection: Vec<&String> = columns
+            .iter()
+            .filter(|c| probes::RAIL_W_MM.find(&[c.as_str()]).is_some())
+            .collect();
+        assert_eq!(deflection, ["probes.displacement_m"]);
+
+        let b = BodyState {
+            pitch_rad: Some(0.0),
+            pitch_rad_per_s: Some(0.0),
+            pitch_rad_per_s2: Some(0.0),
+            ..Default::default()
+        };
+        let accelerations: Vec<String> = keys_in_order(&serde_json::to_string(&b).unwrap())
+            .into_iter()
+            .filter(|k| acceleration_label(&format!("{BODIES_ARRAY}.{k}"), BODIES_ARRAY).is_some())
+            .collect();
+        let listed: Vec<&str> = body_accelerations(&b).iter().map(|(f, _)| *f).collect();
+        assert_eq!(accelerations, listed);
+    }
 }

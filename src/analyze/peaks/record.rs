@@ -8,7 +8,9 @@
 //! text, `n` null; floats in Rust's shortest round-trip form), `notes` (a
 //! JSON array of texts), `contact.max_force_kn` and
 //! `contact.first_max_force_kn` (empty if unknown, both absent without
-//! contact forces) and `max_rail_deflection_mm`.
+//! contact forces), `max_rail_deflection_mm`, and `crc32` (of every other
+//! key and value: MCAP metadata records carry no CRC of their own, so a
+//! changed byte would otherwise go unnoticed).
 
 use std::collections::BTreeMap;
 
@@ -93,7 +95,23 @@ pub fn to_metadata(p: &ChannelPeaks) -> BTreeMap<String, String> {
         "max_rail_deflection_mm".into(),
         number(p.max_rail_deflection_mm),
     );
+    m.insert(CRC_KEY.into(), crc_of(&m).to_string());
     m
+}
+
+/// The key of the record's own checksum.
+const CRC_KEY: &str = "crc32";
+
+/// CRC-32 of every key and value but [`CRC_KEY`], in key order.
+fn crc_of(m: &BTreeMap<String, String>) -> u32 {
+    let mut h = crc32fast::Hasher::new();
+    for (k, v) in m.iter().filter(|(k, _)| *k != CRC_KEY) {
+        h.update(k.as_bytes());
+        h.update(&[0]);
+        h.update(v.as_bytes());
+        h.update(&[0]);
+    }
+    h.finalize()
 }
 
 /// The peaks of a record; `Ok(None)` if it was written by another version of
@@ -103,6 +121,13 @@ pub fn from_metadata(m: &BTreeMap<String, String>) -> Result<Option<ChannelPeaks
         return Ok(None);
     }
     let text = |k: &str| m.get(k).ok_or_else(|| format!("key `{k}` is missing"));
+    let crc = crc_of(m).to_string();
+    if text(CRC_KEY)? != &crc {
+        return Err(format!(
+            "key `{CRC_KEY}` = `{}`, but the record's CRC is {crc}: it was changed",
+            text(CRC_KEY)?
+        ));
+    }
     let contact = match (
         m.get("contact.max_force_kn"),
         m.get("contact.first_max_force_kn"),
@@ -160,6 +185,9 @@ mod tests {
     fn another_version_is_not_trusted_and_damage_is_named() {
         let mut m = to_metadata(&ChannelPeaks::default());
         m.insert("head".into(), r#"[["a","f","x1"]]"#.into());
+        let e = from_metadata(&m).unwrap_err();
+        assert!(e.contains("crc32") && e.contains("changed"), "{e}");
+        m.insert(CRC_KEY.into(), crc_of(&m).to_string());
         let e = from_metadata(&m).unwrap_err();
         assert!(
             e.contains("`head`") && e.contains("`a`") && e.contains("x1"),
