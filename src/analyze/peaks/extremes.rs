@@ -11,6 +11,28 @@ pub(super) struct At {
     pub(super) element: Option<String>,
 }
 
+impl At {
+    /// Makes `slot` say `value` at `t_s`, `x_m`, `element` (keeping the
+    /// element's text when it is the same element, as it mostly is).
+    fn set(slot: &mut Option<At>, value: f64, t_s: f64, x_m: Option<f64>, element: &str) {
+        match slot {
+            Some(at) if at.element.as_deref() == Some(element) => {
+                at.value = value;
+                at.t_s = t_s;
+                at.x_m = x_m;
+            }
+            _ => {
+                *slot = Some(At {
+                    value,
+                    t_s,
+                    x_m,
+                    element: Some(element.to_string()),
+                })
+            }
+        }
+    }
+}
+
 /// Running maximum and minimum.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Extremes {
@@ -23,17 +45,11 @@ impl Extremes {
         if !value.is_finite() {
             return;
         }
-        let at = || At {
-            value,
-            t_s,
-            x_m,
-            element: Some(element.to_string()),
-        };
         if self.max.as_ref().is_none_or(|m| value > m.value) {
-            self.max = Some(at());
+            At::set(&mut self.max, value, t_s, x_m, element);
         }
         if self.min.as_ref().is_none_or(|m| value < m.value) {
-            self.min = Some(at());
+            At::set(&mut self.min, value, t_s, x_m, element);
         }
     }
 
@@ -122,6 +138,7 @@ pub(super) struct ColumnPeaks {
     pub(super) name: String,
     pub(super) kind: Kind,
     pub(super) per: PerElement<Extremes>,
+    /// Over all elements (kept for support forces only).
     pub(super) all: Extremes,
 }
 
@@ -137,7 +154,9 @@ impl ColumnPeaks {
 
     pub(super) fn offer(&mut self, element: &str, value: f64, t_s: f64, x_m: Option<f64>) {
         self.per.get(element).offer(value, t_s, x_m, element);
-        self.all.offer(value, t_s, x_m, element);
+        if self.kind == Kind::Support {
+            self.all.offer(value, t_s, x_m, element);
+        }
     }
 
     /// The element's peak: its largest magnitude or its largest value.
