@@ -15,7 +15,7 @@ use super::extremes::{ColumnPeaks, Extremes};
 use super::track::{axial_label, probe_quantity, put_probe_peaks};
 use super::vehicle::{acceleration_label, put_vehicle_peaks};
 use super::{ChannelPeaks, PeakRow, is_bookkeeping_name};
-use crate::analyze::fields::{contact, deflection, probes};
+use crate::analyze::fields::{Field, contact, deflection, probes};
 use crate::log::messages::{
     AxialForce, BodyState, ProbeSample, RailDeflection, TrackProbes, VehicleState, WheelRailContact,
 };
@@ -69,9 +69,37 @@ pub struct LivePeaks {
     along_track: Extremes,
     probes: Columns,
     vehicle: Columns,
-    axial: Option<(String, f64, Extremes)>,
+    axial: Extremes,
+    /// `None` if the tables would not find a fixed field (nothing is kept then).
+    factors: Option<Factors>,
     /// Messages offered per channel.
     counts: Counts,
+}
+
+/// The unit factors of the fields every message of a channel has, and the
+/// axial force's peak label, found as the tables find them.
+struct Factors {
+    force: f64,
+    rail_w: f64,
+    deflection_w: f64,
+    deflection_x: f64,
+    axial_label: String,
+    axial: f64,
+}
+
+impl Factors {
+    fn new() -> Option<Self> {
+        let factor = |field: &Field, column: &str| field.find(&[column]).map(|(_, s)| s);
+        let (axial_label, axial) = axial_label("force_n", "")?;
+        Some(Self {
+            force: factor(&contact::FORCE_KN, "wheels.force_n")?,
+            rail_w: factor(&contact::RAIL_W_MM, "wheels.rail_w_m")?,
+            deflection_w: factor(&deflection::W_MM, "w_m")?,
+            deflection_x: factor(&deflection::X_M, "x_m")?,
+            axial_label,
+            axial,
+        })
+    }
 }
 
 /// Messages offered per channel, and wheel rows of the contact messages.
@@ -101,23 +129,24 @@ impl LivePeaks {
             along_track: Extremes::default(),
             probes: Columns::default(),
             vehicle: Columns::default(),
-            axial: None,
+            axial: Extremes::default(),
+            factors: Factors::new(),
             counts: Counts::default(),
         }
     }
 
     /// A `/contact/wheel_rail` message.
     pub fn contact(&mut self, m: &WheelRailContact) {
+        let Some(f) = &self.factors else { return };
         self.counts.contact += 1;
-        let (force_scale, w_scale) = (contact::FORCE_KN.0[0].1, contact::RAIL_W_MM.0[0].1);
         for w in &m.wheels {
             self.counts.wheel_rows += 1;
             self.contact.row(
                 &w.wheel,
                 m.t_s,
                 Some(w.x_m),
-                w.force_n * force_scale,
-                Some(w.rail_w_m * w_scale),
+                w.force_n * f.force,
+                Some(w.rail_w_m * f.rail_w),
                 Some(w.in_contact),
                 &mut self.under_wheels,
             );
@@ -126,11 +155,11 @@ impl LivePeaks {
 
     /// A `/rail/deflection` message.
     pub fn deflection(&mut self, m: &RailDeflection) {
+        let Some(f) = &self.factors else { return };
         self.counts.deflection += 1;
-        let (w_scale, x_scale) = (deflection::W_MM.0[0].1, deflection::X_M.0[0].1);
         for (j, &w) in m.w_m.iter().enumerate() {
-            let x = m.x_m.get(j).map(|x| x * x_scale);
-            self.along_track.offer(w * w_scale, m.t_s, x, "");
+            let x = m.x_m.get(j).map(|x| x * f.deflection_x);
+            self.along_track.offer(w * f.deflection_w, m.t_s, x, "");
         }
     }
 
@@ -185,19 +214,16 @@ impl LivePeaks {
 
     /// A `/rail/axial_force` message.
     pub fn axial(&mut self, m: &AxialForce) {
+        let Some(f) = &self.factors else { return };
         self.counts.axial += 1;
-        let (_, scale, all) = self.axial.get_or_insert_with(|| {
-            let (label, scale) =
-                axial_label("force_n", "").unwrap_or(("axial_force_kn".into(), 1e-3));
-            (label, scale, Extremes::default())
-        });
-        all.offer(m.force_n * *scale, m.t_s, None, "");
+        self.axial.offer(m.force_n * f.axial, m.t_s, None, "");
     }
 
     /// The peaks of everything offered, or `None` where the tables would have
     /// left whole groups of peaks empty (a channel without messages, contact
     /// messages without wheels): such a log is analyzed from its channels.
     pub fn finish(self) -> Option<ChannelPeaks> {
+        let factors = self.factors?;
         let c = &self.counts;
         if [
             c.contact,
@@ -223,8 +249,8 @@ impl LivePeaks {
         let mut tail = PeakRow::default();
         put_probe_peaks(&mut tail, &self.probes.peaks);
         put_vehicle_peaks(&mut tail, &self.vehicle.peaks, true);
-        let (label, _, all) = self.axial?;
-        tail.put_extreme(&format!("peak_{label}"), &all.peak(), None);
+        let axial = format!("peak_{}", factors.axial_label);
+        tail.put_extreme(&axial, &self.axial.peak(), None);
         head.notes.append(&mut tail.notes);
         Some(ChannelPeaks {
             head: head.cells,
@@ -276,6 +302,16 @@ mod tests {
             .collect();
         keys.sort();
         keys.into_iter().map(|(_, k)| k).collect()
+    }
+
+    #[test]
+    fn the_fixed_fields_are_found_as_the_tables_find_them() {
+        let f = Factors::new().expect("every fixed field is a candidate");
+        assert_eq!(
+            (f.force, f.rail_w, f.deflection_w, f.deflection_x),
+            (1e-3, 1e3, 1e3, 1.0)
+        );
+        assert_eq!((f.axial_label.as_str(), f.axial), ("axial_force_kn", 1e-3));
     }
 
     #[test]
