@@ -544,14 +544,17 @@ fn the_file_explains_itself() {
     let sum = mcap::Summary::read(&bytes).unwrap().unwrap();
     assert!(!sum.chunk_indexes.is_empty());
     assert!(sum.chunk_indexes.iter().all(|c| c.compression == "zstd"));
-    // railvti.scenario, railvti.run, then railvti.peaks and railvti.summary after the last chunk
-    assert_eq!(sum.metadata_indexes.len(), 4);
-    let last_chunk = sum
+    let chunk_starts: Vec<u64> = sum
         .chunk_indexes
         .iter()
         .map(|c| c.chunk_start_offset)
-        .max()
-        .unwrap();
+        .collect();
+    let (first_chunk, last_chunk) = (
+        *chunk_starts.iter().min().unwrap(),
+        *chunk_starts.iter().max().unwrap(),
+    );
+    // railvti.scenario, railvti.run, then railvti.peaks and railvti.summary after the last chunk
+    assert_eq!(sum.metadata_indexes.len(), 4);
     for closing in ["railvti.peaks", SUMMARY] {
         let at = sum
             .metadata_indexes
@@ -561,12 +564,6 @@ fn the_file_explains_itself() {
         assert!(at.offset > last_chunk, "{closing}");
     }
     assert_eq!(sum.attachment_indexes.len(), 2);
-    let first_chunk = sum
-        .chunk_indexes
-        .iter()
-        .map(|c| c.chunk_start_offset)
-        .min()
-        .unwrap();
     assert!(
         sum.attachment_indexes
             .iter()
