@@ -1,13 +1,13 @@
 //! Why the track uses its own banded Cholesky: factor + one solve of the
 //! effective Newmark matrix `K + a0 M + a1 C` of the 2 km track, with the
-//! banded `L L^T` of `railvti::solver::banded` against `nalgebra-sparse`'s
+//! banded `L L^T` of `railvti::linalg::banded` against `nalgebra-sparse`'s
 //! `CscCholesky` on the same matrix. The time loop does one forward and one
 //! backward solve per step, so the solve time is what counts.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DMatrix;
 use nalgebra_sparse::{CooMatrix, CscMatrix, factorization::CscCholesky};
-use railvti::solver::banded::{BandedCholesky, SymBanded};
+use railvti::linalg::banded::{BandedCholesky, SymBanded};
 use railvti::solver::newmark::Newmark;
 use railvti::{Model, Scenario};
 

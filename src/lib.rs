@@ -1,10 +1,9 @@
 //! # railvti
 //!
-//! Vertical dynamic interaction of a rail vehicle and a continuous welded rail:
-//! Hermite beam elements on continuous or discrete supports, a 10-DOF car (or
-//! moving forces, a quarter car, a train), nonlinear Hertz contact, rail
-//! irregularities and the thermal axial force through geometric stiffness,
-//! integrated with Newmark's method.
+//! The facade over railvti's crates, for the command line, the top-level
+//! tests and the benchmarks: the physics ([`railvti_core`], re-exported at
+//! the top), [`log`] (MCAP), [`analyze`] (polars), [`sweep`] and
+//! [`reproduce`]. See the README's design section for what each crate owns.
 //!
 //! ```
 //! use railvti::{Model, Scenario, SummaryObserver, simulate};
@@ -16,18 +15,10 @@
 //! assert!(peaks.summary.max_rail_deflection_mm > 0.5);
 //! ```
 
-pub mod analyze;
-pub mod log;
-pub mod model;
-pub mod observer;
-pub mod reproduce;
-pub mod scenario;
-pub mod solver;
-pub mod summary;
-pub mod sweep;
+#![warn(missing_docs)]
 
-pub use model::Model;
-pub use observer::{Observer, StepView};
-pub use scenario::Scenario;
-pub use solver::{RunOutcome, RunStatus, simulate};
-pub use summary::{Summary, SummaryObserver};
+pub use railvti_analyze as analyze;
+pub use railvti_core::*;
+pub use railvti_log as log;
+pub use railvti_reproduce as reproduce;
+pub use railvti_sweep as sweep;

@@ -9,11 +9,10 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use clap::Parser;
 use proptest::prelude::*;
 use railvti::sweep::{
-    Manifest, Plan, RunState, Shard, Study, SweepArgs, SweepError, SweepOptions, merge_dirs,
-    run_sweep, shard_indices,
+    Manifest, Plan, RunState, Shard, Study, SweepError, SweepOptions, merge_dirs, run_sweep,
+    shard_indices,
 };
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -318,56 +317,6 @@ fn a_stopped_sweep_starts_nothing_and_leaves_a_manifest() {
     .unwrap();
     assert_eq!((r.ran, r.ok, r.stopped, r.exit_code()), (0, 0, true, 130));
     assert!(Manifest::read(&r.manifest).unwrap().rows.is_empty());
-    fs::remove_dir_all(&dir).unwrap();
-}
-
-#[derive(Parser)]
-struct Cli {
-    #[command(flatten)]
-    sweep: SweepArgs,
-}
-
-#[test]
-fn command_line_arguments() {
-    let parse =
-        |args: &[&str]| Cli::try_parse_from(std::iter::once("sweep").chain(args.iter().copied()));
-    let e = parse(&["s.toml", "--out", "d", "--shard", "4/4"])
-        .err()
-        .unwrap()
-        .to_string();
-    assert!(e.contains("0-based") && e.contains("--array=0-3"), "{e}");
-    assert!(parse(&["s.toml"]).is_err(), "--out is needed to run");
-    assert!(parse(&["s.toml", "--dry-run"]).is_ok());
-    assert!(parse(&["--merge", "a", "b"]).is_ok());
-    assert!(parse(&["s.toml", "--merge", "a"]).is_err());
-    assert!(parse(&["s.toml", "--out", "d", "-j", "0"]).is_err());
-    let ok = parse(&[
-        "s.toml", "--out", "d", "-j", "2", "--shard", "1/3", "--quiet",
-    ])
-    .ok()
-    .unwrap()
-    .sweep;
-    assert_eq!(ok.shard, Some(Shard::new(1, 3).unwrap()));
-    assert_eq!(ok.jobs.map(|j| j.get()), Some(2));
-
-    // A bad study is exit code 2 with the file, field and value named.
-    let dir = temp_dir("args");
-    let path = dir.join("bad.toml");
-    fs::write(
-        &path,
-        "[[axis]]\nkey = 'track.support.modulus_mpa'\nfrom = 10\nto = 200\ncount = 0\n",
-    )
-    .unwrap();
-    let args = parse(&[path.to_str().unwrap(), "--dry-run"])
-        .ok()
-        .unwrap()
-        .sweep;
-    let e = railvti::sweep::run(&args).unwrap_err();
-    assert_eq!(e.exit_code(), 2);
-    assert!(
-        e.to_string().contains("bad.toml") && e.to_string().contains("axis[0].count = 0"),
-        "{e}"
-    );
     fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -15,6 +15,7 @@ mod recover;
 mod reproduce;
 mod signals;
 mod simulate;
+mod sweep;
 
 /// Exit code: the run failed (diverged, I/O).
 pub const EXIT_RUN_FAILED: u8 = 1;
@@ -38,7 +39,7 @@ enum Command {
     /// Rewrite the readable part of a killed run's `.partial` log into a valid MCAP file.
     Recover(recover::RecoverArgs),
     /// Run a parameter study: every combination of a study file, in parallel, resumable, shardable.
-    Sweep(railvti::sweep::SweepArgs),
+    Sweep(sweep::SweepArgs),
     /// Peaks and fits from MCAP logs (never re-runs a simulation).
     Analyze(analyze::AnalyzeArgs),
     /// Regenerate the paper's figures and tables: sweeps, analysis, plots and REPORT.md.
@@ -140,7 +141,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(&args),
         Command::Recover(args) => recover::run(&args),
-        Command::Sweep(args) => railvti::sweep::run(&args).map_err(|e| Failure {
+        Command::Sweep(args) => sweep::run(&args).map_err(|e| Failure {
             code: e.exit_code(),
             message: e.to_string(),
         }),

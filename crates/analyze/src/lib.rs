@@ -1,0 +1,54 @@
+//! `railvti analyze`: MCAP logs -> polars tables -> peaks, fits, Parquet, plots.
+//! It needs nothing but the log files: it never re-runs a simulation.
+//!
+//! ```no_run
+//! use std::path::PathBuf;
+//! use railvti_analyze::{self, BatchOptions, FitModel, FitSpec};
+//!
+//! let files = analyze::discover(&[PathBuf::from("runs/")]).unwrap();
+//! let batch = analyze::analyze_files(&files, &BatchOptions::default(), false).unwrap();
+//! let table = analyze::join_runs_peaks(&batch.runs, &batch.peaks).unwrap();
+//! let spec: FitSpec = "max_rail_deflection_mm:track.support.modulus_mpa".parse().unwrap();
+//! let fit = analyze::fit_groups(&table, &spec, &["vehicle.car.target_axle_load_t".into()], FitModel::Power).unwrap();
+//! println!("{}", analyze::fits_table(&[fit]).unwrap());
+//! ```
+//!
+//! The pieces, one per file: [`files`] (which logs), [`load`] (one log into
+//! one table per channel, via [`flatten`] and [`table`]), [`runs`] (the
+//! scenario as a typed row), [`mod@peaks`] (with every field name in [`fields`]),
+//! [`batch`] (many logs in parallel), [`fit`], [`export`], [`plot`],
+//! [`report`] (tables on stdout).
+
+#![warn(missing_docs)]
+
+pub mod batch;
+/// Channel, record and field names (defined with the peaks in the log crate).
+pub use railvti_log::peaks::fields;
+pub mod columns;
+pub mod error;
+pub mod export;
+pub mod files;
+pub mod fit;
+pub mod flatten;
+pub mod glyphs;
+pub mod json;
+pub mod load;
+pub mod peaks;
+pub mod plot;
+pub mod records;
+pub mod report;
+pub mod runs;
+pub mod summary_section;
+pub mod table;
+
+pub use batch::{Batch, BatchOptions, FileResult, analyze_file, analyze_files};
+pub use error::AnalyzeError;
+pub use export::{Format, export_log, write_table};
+pub use files::discover;
+pub use fit::{
+    Fit, FitModel, FitResult, FitSpec, Unfit, fit_groups, fits_table, join_runs_peaks,
+    least_squares,
+};
+pub use load::{ChannelFilter, Damage, RunLog, read_log};
+pub use peaks::{PeakRow, peaks};
+pub use plot::plot_fit;

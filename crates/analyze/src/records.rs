@@ -1,0 +1,238 @@
+//! The quick way through a sound MCAP file: its records in file order, each
+//! chunk checked against its CRC and opened whole into one reused buffer
+//! (one zstd call per chunk, no copy through a stream, the output buffer not
+//! zero-filled first).
+//!
+//! It reads only what it is sure of. Anything unusual (the file ends early,
+//! a length or CRC does not add up, a compression other than zstd or none, a
+//! record that does not parse) makes it give up and say so, and the caller
+//! reads the file again with [`mcap::sans_io::LinearReader`], which says
+//! exactly what is wrong and keeps what can be kept (see [`super::load`]).
+
+use std::io::{self, Read};
+
+use mcap::records::{Record, op};
+
+use railvti_log::parse::parse_record;
+
+/// Why the quick way stopped: the file needs the careful reader.
+#[derive(Debug, PartialEq)]
+pub struct Irregular;
+
+/// What the caller wants after a record.
+#[derive(Debug, PartialEq)]
+pub enum Step {
+    /// Go on.
+    Next,
+    /// Stop here, the file is read.
+    Stop,
+    /// Stop, the file is to be read again the careful way.
+    Retry,
+}
+
+/// Reusable buffers for reading files one after another on one thread.
+#[derive(Default)]
+pub struct QuickReader {
+    body: Vec<u8>,
+    chunk: Vec<u8>,
+    zstd: Option<zstd::bulk::Decompressor<'static>>,
+}
+
+/// The result of [`QuickReader::read`]: the file was read (or `each` failed
+/// with `E`), or it needs the careful reader.
+pub type Quick<E> = Result<Result<(), E>, Irregular>;
+
+impl QuickReader {
+    /// Calls `each` with every record of `source` (a file of `len` bytes),
+    /// the records inside chunks in place of the chunks, until `each` says
+    /// stop or the data section ends. `Err(Irregular)` when the file is not
+    /// plainly sound: the records already passed to `each` are then to be
+    /// forgotten. Errors of `each` are passed on as they are.
+    pub fn read<E>(
+        &mut self,
+        mut source: impl Read,
+        len: u64,
+        mut each: impl FnMut(Record<'_>) -> Result<Step, E>,
+    ) -> io::Result<Quick<E>> {
+        let QuickReader { body, chunk, zstd } = self;
+        let mut magic = [0u8; 8];
+        if len < 8 || read_exact(&mut source, &mut magic)?.is_err() || magic != mcap::MAGIC {
+            return Ok(Err(Irregular));
+        }
+        let mut left = len - 8;
+        loop {
+            let mut head = [0u8; 9];
+            if left < 9 || read_exact(&mut source, &mut head)?.is_err() {
+                return Ok(Err(Irregular));
+            }
+            left -= 9;
+            let opcode = head[0];
+            let mut body_len = [0u8; 8];
+            body_len.copy_from_slice(&head[1..]);
+            let body_len = u64::from_le_bytes(body_len);
+            if body_len > left {
+                return Ok(Err(Irregular));
+            }
+            left -= body_len;
+            let Ok(n) = usize::try_from(body_len) else {
+                return Ok(Err(Irregular));
+            };
+            body.resize(n, 0);
+            if read_exact(&mut source, body)?.is_err() {
+                return Ok(Err(Irregular));
+            }
+            let Ok(record) = parse_record(opcode, body) else {
+                return Ok(Err(Irregular));
+            };
+            let step = match record {
+                Record::Chunk { header, data } => {
+                    let Ok(size) = usize::try_from(header.uncompressed_size) else {
+                        return Ok(Err(Irregular));
+                    };
+                    let records: &[u8] = match header.compression.as_str() {
+                        "" => &data,
+                        "zstd" => {
+                            if zstd.is_none() {
+                                *zstd = zstd::bulk::Decompressor::new().ok();
+                            }
+                            let Some(z) = zstd.as_mut() else {
+                                return Ok(Err(Irregular));
+                            };
+                            chunk.clear();
+                            chunk.reserve(size);
+                            match z.decompress_to_buffer(&data, chunk) {
+                                Ok(_) => chunk,
+                                Err(_) => return Ok(Err(Irregular)),
+                            }
+                        }
+                        _ => return Ok(Err(Irregular)),
+                    };
+                    if records.len() != size
+                        || (header.uncompressed_crc != 0
+                            && crc32fast::hash(records) != header.uncompressed_crc)
+                    {
+                        return Ok(Err(Irregular));
+                    }
+                    match chunk_records(records, &mut each) {
+                        Err(Irregular) => return Ok(Err(Irregular)),
+                        Ok(Ok(step)) => step,
+                        Ok(Err(e)) => return Ok(Ok(Err(e))),
+                    }
+                }
+                Record::DataEnd(_) => Step::Stop,
+                other => match each(other) {
+                    Ok(step) => step,
+                    Err(e) => return Ok(Ok(Err(e))),
+                },
+            };
+            match step {
+                Step::Next => {}
+                Step::Stop => return Ok(Ok(Ok(()))),
+                Step::Retry => return Ok(Err(Irregular)),
+            }
+        }
+    }
+}
+
+/// Passes the records of one opened chunk to `each`: `Err(Irregular)` if the
+/// chunk does not parse, else what `each` said last.
+fn chunk_records<E>(
+    mut records: &[u8],
+    each: &mut impl FnMut(Record<'_>) -> Result<Step, E>,
+) -> Result<Result<Step, E>, Irregular> {
+    while let Some((&opcode, rest)) = records.split_first() {
+        let (len, rest) = rest.split_first_chunk::<8>().ok_or(Irregular)?;
+        let len = usize::try_from(u64::from_le_bytes(*len)).map_err(|_| Irregular)?;
+        let (body, rest) = rest.split_at_checked(len).ok_or(Irregular)?;
+        records = rest;
+        // Only these belong in a chunk; anything else is for the careful reader.
+        if !matches!(opcode, op::SCHEMA | op::CHANNEL | op::MESSAGE) {
+            return Err(Irregular);
+        }
+        let record = parse_record(opcode, body).map_err(|_| Irregular)?;
+        match each(record) {
+            Ok(Step::Next) => {}
+            other => return Ok(other),
+        }
+    }
+    Ok(Ok(Step::Next))
+}
+
+/// `read_exact`, with a file that ends early as `Err(Irregular)` rather than
+/// an I/O error.
+fn read_exact(source: &mut impl Read, buf: &mut [u8]) -> io::Result<Result<(), Irregular>> {
+    match source.read_exact(buf) {
+        Ok(()) => Ok(Ok(())),
+        Err(e) if e.kind() == io::ErrorKind::UnexpectedEof => Ok(Err(Irregular)),
+        Err(e) => Err(e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeMap;
+
+    /// A file of `n` JSON messages on one channel, in chunks of ~1 KiB.
+    fn file(compression: Option<mcap::Compression>, n: u64) -> Vec<u8> {
+        let opts = mcap::WriteOptions::new()
+            .compression(compression)
+            .chunk_size(Some(1024));
+        let mut out = std::io::Cursor::new(Vec::new());
+        let mut w = mcap::Writer::with_options(&mut out, opts).unwrap();
+        let schema = w.add_schema("t", "jsonschema", b"{}").unwrap();
+        let channel = w
+            .add_channel(schema, "/t", "json", &BTreeMap::new())
+            .unwrap();
+        for k in 0..n {
+            let header = mcap::records::MessageHeader {
+                channel_id: channel,
+                sequence: k as u32,
+                log_time: k,
+                publish_time: k,
+            };
+            w.write_to_known_channel(&header, format!("{{\"k\":{k}}}").as_bytes())
+                .unwrap();
+        }
+        w.finish().unwrap();
+        drop(w);
+        out.into_inner()
+    }
+
+    fn messages(data: &[u8]) -> Result<Vec<u64>, Irregular> {
+        let mut times = Vec::new();
+        let read = QuickReader::default()
+            .read(data, data.len() as u64, |r| {
+                if let Record::Message { header, .. } = r {
+                    times.push(header.log_time);
+                }
+                Ok::<_, ()>(Step::Next)
+            })
+            .unwrap();
+        read.map(|r| r.map(|()| times).unwrap())
+    }
+
+    #[test]
+    fn reads_zstd_and_plain_chunks_and_leaves_the_rest_to_the_careful_reader() {
+        let all: Vec<u64> = (0..500).collect();
+        assert_eq!(
+            messages(&file(Some(mcap::Compression::Zstd), 500)),
+            Ok(all.clone())
+        );
+        assert_eq!(messages(&file(None, 500)), Ok(all));
+        assert_eq!(
+            messages(&file(Some(mcap::Compression::Lz4), 500)),
+            Err(Irregular)
+        );
+        let whole = file(Some(mcap::Compression::Zstd), 500);
+        for cut in [0, 7, 100, whole.len() / 2] {
+            assert_eq!(messages(&whole[..cut]), Err(Irregular), "cut at {cut}");
+        }
+        // Only the summary after the data-end record lost: the data is whole.
+        assert_eq!(
+            messages(&whole[..whole.len() - 1]).map(|m| m.len()),
+            Ok(500)
+        );
+        assert_eq!(messages(b"not an MCAP file at all"), Err(Irregular));
+    }
+}

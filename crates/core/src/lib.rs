@@ -1,0 +1,39 @@
+//! # railvti-core
+//!
+//! Vertical dynamic interaction of a rail vehicle and a continuous welded rail:
+//! Hermite beam elements on continuous or discrete supports, a 10-DOF car (or
+//! moving forces, a quarter car, a train), nonlinear Hertz contact, rail
+//! irregularities and the thermal axial force through geometric stiffness,
+//! integrated with Newmark's method.
+//!
+//! The layers, each depending only on those before it: [`scenario`] (the
+//! TOML model, defaults and validation) -> [`model`] (the system in SI) ->
+//! [`linalg`] and [`solver`] (statics, the coupled Newmark step, the time
+//! loop) -> [`observer`] (the seam to whatever watches a run) and
+//! [`summary`] (the peaks every run reports). Nothing here logs or analyzes.
+//!
+//! ```
+//! use railvti_core::{Model, Scenario, SummaryObserver, simulate};
+//! let mut s = Scenario::default();          // the paper baseline (Table 1, 160 km/h)
+//! s.vehicle.end_m = s.vehicle.start_m + 0.5; // a short run for the example
+//! let model = Model::build(&s).unwrap();
+//! let mut peaks = SummaryObserver::new();
+//! simulate(&model, &mut [&mut peaks], None).unwrap();
+//! assert!(peaks.summary.max_rail_deflection_mm > 0.5);
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod linalg;
+pub mod model;
+pub mod observer;
+pub mod scenario;
+pub mod solver;
+pub mod state;
+pub mod summary;
+
+pub use model::Model;
+pub use observer::{Observer, StepView};
+pub use scenario::Scenario;
+pub use solver::{RunOutcome, RunStatus, simulate};
+pub use summary::{Summary, SummaryObserver};

@@ -1,0 +1,6 @@
+//! The linear algebra the solver needs and nalgebra does not give in the
+//! form it needs: the banded track matrices with their Cholesky factor, and
+//! the small dense contact system.
+
+pub mod banded;
+pub mod dense;

@@ -1,0 +1,169 @@
+//! What the system is: the rail on its supports, the vehicle, the contact law,
+//! the irregularity and the axial force, in SI units, built from a [`Scenario`].
+
+pub mod beam;
+pub mod contact;
+pub mod irregularity;
+pub mod support;
+pub mod track;
+pub mod vehicle;
+
+use crate::scenario::{ContactModel, Scenario, ScenarioError, VehicleKind};
+use contact::ContactLaw;
+use irregularity::RailProfile;
+use support::SupportModel;
+use track::{RailProperties, TrackLayout, TrackMatrices};
+use vehicle::VehicleModel;
+
+/// The built model of one run.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// The resolved scenario it was built from.
+    pub scenario: Scenario,
+    /// Track DOF numbering.
+    pub layout: TrackLayout,
+    /// Rail properties (SI).
+    pub rail: RailProperties,
+    /// Support (SI).
+    pub support: SupportModel,
+    /// Track matrices.
+    pub track: TrackMatrices,
+    /// Vehicle.
+    pub vehicle: VehicleModel,
+    /// Contact law per wheel.
+    pub contact: Vec<ContactLaw>,
+    /// Rail-top irregularity.
+    pub profile: RailProfile,
+    /// Speed (m/s).
+    pub speed_m_per_s: f64,
+    /// Leading-wheel start and end positions.
+    pub start_m: f64,
+    /// See `start_m`.
+    pub end_m: f64,
+    /// Time step.
+    pub dt_s: f64,
+    /// Number of time steps.
+    pub steps: usize,
+}
+
+impl Model {
+    /// Builds (and checks) the model of a validated scenario.
+    pub fn build(scenario: &Scenario) -> Result<Self, ScenarioError> {
+        crate::scenario::validate(scenario)?;
+        let t = &scenario.track;
+        let support = SupportModel::from_scenario(&t.support);
+        let elements = (t.length_m / t.element_length_m).round() as usize;
+        let sleeper_nodes = support.sleeper_nodes(elements, t.element_length_m);
+        let layout = TrackLayout::new(t.length_m, t.element_length_m, t.boundary, &sleeper_nodes);
+        let rail = RailProperties {
+            ei_n_m2: t.rail.youngs_modulus_pa * t.rail.second_moment_m4,
+            mass_kg_per_m: t.rail.density_kg_m3 * t.rail.area_m2,
+            axial_force_n: t.axial_force_n(),
+            rayleigh_alpha_per_s: t.damping.alpha_per_s,
+            rayleigh_beta_s: t.damping.beta_s,
+        };
+        let track = track::assemble(&layout, &rail, &support);
+        let v = &scenario.vehicle;
+        let vehicle = match v.kind {
+            VehicleKind::Car => vehicle::car_train(&v.car, v.cars, v.car_spacing_m),
+            VehicleKind::MovingForces => vehicle::moving_forces(&v.forces),
+            VehicleKind::QuarterCar => vehicle::quarter_car(&v.quarter_car),
+        };
+        let c = &scenario.contact;
+        let contact: Vec<ContactLaw> = vehicle
+            .wheels
+            .iter()
+            .map(|w| match c.model {
+                ContactModel::Hertz => ContactLaw::Hertz {
+                    constant_n_per_m1_5: c.hertz_constant_n_per_m1_5,
+                },
+                ContactModel::Linear => ContactLaw::Linear {
+                    stiffness_n_per_m: c.linear_stiffness_mn_per_m.map_or_else(
+                        || {
+                            ContactLaw::hertz_tangent_n_per_m(
+                                c.hertz_constant_n_per_m1_5,
+                                w.static_load_n,
+                            )
+                        },
+                        |k| k * 1e6,
+                    ),
+                },
+            })
+            .collect();
+        let profile = RailProfile::from_scenario(&scenario.irregularity)?;
+        let speed = v.speed_kmh / 3.6;
+        let dt = scenario.solver.dt_s;
+        check_time_step(&vehicle, &contact, dt)?;
+        let steps = ((v.end_m - v.start_m) / speed / dt).ceil() as usize;
+        Ok(Self {
+            scenario: scenario.clone(),
+            layout,
+            rail,
+            support,
+            track,
+            vehicle,
+            contact,
+            profile,
+            speed_m_per_s: speed,
+            start_m: v.start_m,
+            end_m: v.end_m,
+            dt_s: dt,
+            steps,
+        })
+    }
+
+    /// Number of DOFs of the coupled system (track + vehicle).
+    pub fn dofs(&self) -> usize {
+        self.layout.dofs + self.vehicle.dof_names.len()
+    }
+
+    /// Leading-wheel position at time `t`.
+    pub fn front_x_m(&self, t_s: f64) -> f64 {
+        self.start_m + self.speed_m_per_s * t_s
+    }
+
+    /// Static load of the heaviest wheel.
+    pub fn static_wheel_load_n(&self) -> f64 {
+        self.vehicle
+            .wheels
+            .iter()
+            .map(|w| w.static_load_n)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Smallest number of time steps per period of the wheel on its contact spring
+/// (tangent stiffness at the static load) that the integration accepts.
+pub const MIN_STEPS_PER_CONTACT_PERIOD: f64 = 20.0;
+
+/// The time step must resolve the wheel-on-contact-spring vibration: at least
+/// [`MIN_STEPS_PER_CONTACT_PERIOD`] steps per period `2 pi sqrt(m_w / k_H)`.
+fn check_time_step(
+    vehicle: &VehicleModel,
+    contact: &[ContactLaw],
+    dt: f64,
+) -> Result<(), ScenarioError> {
+    for (w, law) in vehicle.wheels.iter().zip(contact) {
+        let Some(dof) = w.dof else { continue };
+        let k = match *law {
+            ContactLaw::Hertz {
+                constant_n_per_m1_5,
+            } => ContactLaw::hertz_tangent_n_per_m(constant_n_per_m1_5, w.static_load_n),
+            ContactLaw::Linear { stiffness_n_per_m } => stiffness_n_per_m,
+        };
+        let m = vehicle.mass[(dof, dof)];
+        let period = 2.0 * std::f64::consts::PI * (m / k).sqrt();
+        let max_dt = period / MIN_STEPS_PER_CONTACT_PERIOD;
+        if dt > max_dt {
+            return Err(ScenarioError::invalid(
+                "solver.dt_s",
+                dt,
+                format!(
+                    "at most {max_dt:.3e} s: {MIN_STEPS_PER_CONTACT_PERIOD} steps per period ({period:.3e} s) of wheel {} on its contact stiffness {:.3e} N/m",
+                    w.name, k
+                ),
+            ));
+        }
+    }
+    Ok(())
+}

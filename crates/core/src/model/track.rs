@@ -1,0 +1,312 @@
+//! The track as a finite-element system: the rail beam (eq. 2-6, 22) on its
+//! supports, assembled into banded `M`, `C`, `K` (eq. 8, 24).
+
+use super::beam;
+use super::support::SupportModel;
+use crate::linalg::banded::SymBanded;
+use crate::scenario::Boundary;
+
+/// One sleeper of a discrete support.
+#[derive(Clone, Debug)]
+pub struct Sleeper {
+    /// Rail node it supports.
+    pub node: usize,
+    /// Position along the track.
+    pub x_m: f64,
+    /// Its vertical DOF in the track system.
+    pub dof: usize,
+}
+
+/// Where each unknown of the track lives.
+#[derive(Clone, Debug)]
+pub struct TrackLayout {
+    /// Element length.
+    pub element_length_m: f64,
+    /// Number of beam elements.
+    pub elements: usize,
+    /// Per node: DOF index of the deflection `w` and rotation `theta` (None where
+    /// the boundary condition fixes it).
+    pub node_dofs: Vec<[Option<usize>; 2]>,
+    /// Sleepers (discrete support only), in track order.
+    pub sleepers: Vec<Sleeper>,
+    /// Total number of track DOFs.
+    pub dofs: usize,
+}
+
+impl TrackLayout {
+    /// Numbers the DOFs node by node (w, theta, then the sleeper under the node),
+    /// which keeps the half-bandwidth at 3 (continuous) or 4 (discrete).
+    pub fn new(
+        length_m: f64,
+        element_length_m: f64,
+        boundary: Boundary,
+        sleeper_nodes: &[usize],
+    ) -> Self {
+        let elements = (length_m / element_length_m).round() as usize;
+        let mut node_dofs = Vec::with_capacity(elements + 1);
+        let mut sleepers = Vec::with_capacity(sleeper_nodes.len());
+        let mut next = 0usize;
+        let mut sleeper_iter = sleeper_nodes.iter().peekable();
+        for node in 0..=elements {
+            let end = node == 0 || node == elements;
+            let (fix_w, fix_theta) = match boundary {
+                Boundary::Pinned => (end, false),
+                Boundary::Clamped => (end, end),
+                Boundary::Free => (false, false),
+            };
+            let mut take = |fixed: bool| {
+                if fixed {
+                    None
+                } else {
+                    next += 1;
+                    Some(next - 1)
+                }
+            };
+            let w = take(fix_w);
+            let theta = take(fix_theta);
+            node_dofs.push([w, theta]);
+            while sleeper_iter.peek() == Some(&&node) {
+                sleeper_iter.next();
+                sleepers.push(Sleeper {
+                    node,
+                    x_m: node as f64 * element_length_m,
+                    dof: next,
+                });
+                next += 1;
+            }
+        }
+        Self {
+            element_length_m,
+            elements,
+            node_dofs,
+            sleepers,
+            dofs: next,
+        }
+    }
+
+    /// Track length.
+    pub fn length_m(&self) -> f64 {
+        self.elements as f64 * self.element_length_m
+    }
+
+    /// Position of node `i`.
+    pub fn node_x_m(&self, i: usize) -> f64 {
+        i as f64 * self.element_length_m
+    }
+
+    /// DOFs of element `e`: `[w_i, theta_i, w_i+1, theta_i+1]`.
+    pub fn element_dofs(&self, e: usize) -> [Option<usize>; 4] {
+        let [a, b] = self.node_dofs[e];
+        let [c, d] = self.node_dofs[e + 1];
+        [a, b, c, d]
+    }
+
+    /// Element holding position `x` and the local coordinate in it (clamped to the track).
+    pub fn locate(&self, x_m: f64) -> (usize, f64) {
+        let l = self.element_length_m;
+        let e = ((x_m / l).floor().max(0.0) as usize).min(self.elements - 1);
+        let local = (x_m - e as f64 * l).clamp(0.0, l);
+        (e, local)
+    }
+
+    /// Hermite load/interpolation vector at `x` (eq. 2): the DOFs and weights such
+    /// that `w(x) = sum N_k u[dof_k]`; a unit downward force at `x` loads the same
+    /// DOFs with the same weights.
+    pub fn interpolation(&self, x_m: f64) -> ([Option<usize>; 4], [f64; 4]) {
+        let (e, local) = self.locate(x_m);
+        (
+            self.element_dofs(e),
+            beam::shape(local, self.element_length_m),
+        )
+    }
+
+    /// Rail deflection at `x` from the track displacement vector `u`.
+    pub fn rail_value_at(&self, u: &[f64], x_m: f64) -> f64 {
+        let (dofs, n) = self.interpolation(x_m);
+        dofs.iter()
+            .zip(n)
+            .map(|(d, w)| d.map_or(0.0, |i| u[i] * w))
+            .sum()
+    }
+
+    /// Rail slope `dw/dx` at `x`.
+    pub fn rail_slope_at(&self, u: &[f64], x_m: f64) -> f64 {
+        let (e, local) = self.locate(x_m);
+        let dofs = self.element_dofs(e);
+        let n = beam::shape_slope(local, self.element_length_m);
+        dofs.iter()
+            .zip(n)
+            .map(|(d, w)| d.map_or(0.0, |i| u[i] * w))
+            .sum()
+    }
+
+    /// Rail curvature `d2w/dx2` at node `i`, the mean of the two adjacent elements.
+    pub fn node_curvature(&self, u: &[f64], i: usize) -> f64 {
+        let l = self.element_length_m;
+        let mut sum = 0.0;
+        let mut count = 0.0;
+        for (e, local) in [(i.wrapping_sub(1), l), (i, 0.0)] {
+            if e < self.elements {
+                let n = beam::shape_curvature(local, l);
+                sum += self
+                    .element_dofs(e)
+                    .iter()
+                    .zip(n)
+                    .map(|(d, w)| d.map_or(0.0, |k| u[k] * w))
+                    .sum::<f64>();
+                count += 1.0;
+            }
+        }
+        sum / count
+    }
+
+    /// Nodal rail deflection of node `i` (0 where fixed).
+    pub fn node_w(&self, u: &[f64], i: usize) -> f64 {
+        self.node_dofs[i][0].map_or(0.0, |d| u[d])
+    }
+
+    /// Nodal rail rotation of node `i` (0 where fixed).
+    pub fn node_theta(&self, u: &[f64], i: usize) -> f64 {
+        self.node_dofs[i][1].map_or(0.0, |d| u[d])
+    }
+
+    /// Half-bandwidth of the assembled matrices.
+    fn half_bandwidth(&self) -> usize {
+        let mut b = 0;
+        for e in 0..self.elements {
+            let d: Vec<usize> = self.element_dofs(e).iter().flatten().copied().collect();
+            if let (Some(lo), Some(hi)) = (d.iter().min(), d.iter().max()) {
+                b = b.max(hi - lo);
+            }
+        }
+        for s in &self.sleepers {
+            if let Some(w) = self.node_dofs[s.node][0] {
+                b = b.max(s.dof.abs_diff(w));
+            }
+        }
+        b.max(1)
+    }
+}
+
+/// Rail beam properties in SI units.
+#[derive(Clone, Debug)]
+pub struct RailProperties {
+    /// Bending stiffness EI.
+    pub ei_n_m2: f64,
+    /// Mass per length rho*A.
+    pub mass_kg_per_m: f64,
+    /// Axial force N, tension positive.
+    pub axial_force_n: f64,
+    /// Rayleigh alpha.
+    pub rayleigh_alpha_per_s: f64,
+    /// Rayleigh beta.
+    pub rayleigh_beta_s: f64,
+}
+
+/// Assembled track matrices.
+#[derive(Clone, Debug)]
+pub struct TrackMatrices {
+    /// Mass (eq. 6 + sleeper masses).
+    pub mass: SymBanded,
+    /// Stiffness `K_B + K_F + K_G` (eq. 24) or, discrete, `K_B + K_G` + pads and ballast.
+    pub stiffness: SymBanded,
+    /// Damping: Rayleigh on the rail (eq. 7) + support dampers.
+    pub damping: SymBanded,
+}
+
+/// Adds a 4x4 element matrix at DOFs that may be fixed (None entries are skipped).
+fn add_element(m: &mut SymBanded, dofs: &[Option<usize>; 4], ke: &beam::ElementMatrix) {
+    for a in 0..4 {
+        let Some(i) = dofs[a] else { continue };
+        for b in 0..=a {
+            let Some(j) = dofs[b] else { continue };
+            m.add(i, j, ke[a][b]);
+        }
+    }
+}
+
+/// Assembles `M`, `C`, `K` of the rail on its support.
+///
+/// Rayleigh damping (eq. 7) is applied to the rail itself: `alpha M_R + beta K_R`
+/// with `K_R = K_B + K_F` for continuous support and `K_B` for discrete support
+/// (whose pads and ballast carry their own dampers); the geometric stiffness is
+/// left out of `C` so the axial force does not change the damping.
+pub fn assemble(
+    layout: &TrackLayout,
+    rail: &RailProperties,
+    support: &SupportModel,
+) -> TrackMatrices {
+    let n = layout.dofs;
+    let hb = layout.half_bandwidth();
+    let mut mass = SymBanded::zeros(n, hb);
+    let mut stiffness = SymBanded::zeros(n, hb);
+    let mut damping = SymBanded::zeros(n, hb);
+    let l = layout.element_length_m;
+    let me = beam::consistent(rail.mass_kg_per_m, l);
+    let kb = beam::bending_stiffness(rail.ei_n_m2, l);
+    let kg = beam::geometric_stiffness(rail.axial_force_n, l);
+    let (kf, cf) = match support {
+        SupportModel::Continuous {
+            modulus_n_per_m2,
+            damping_ns_per_m2,
+        } => (
+            Some(beam::consistent(*modulus_n_per_m2, l)),
+            Some(beam::consistent(*damping_ns_per_m2, l)),
+        ),
+        SupportModel::Discrete { .. } => (None, None),
+    };
+    let (alpha, beta) = (rail.rayleigh_alpha_per_s, rail.rayleigh_beta_s);
+    for e in 0..layout.elements {
+        let dofs = layout.element_dofs(e);
+        let mut k_rail = kb;
+        if let Some(kf) = &kf {
+            for a in 0..4 {
+                for b in 0..4 {
+                    k_rail[a][b] += kf[a][b];
+                }
+            }
+        }
+        let mut k_total = k_rail;
+        let mut c = [[0.0; 4]; 4];
+        for a in 0..4 {
+            for b in 0..4 {
+                k_total[a][b] += kg[a][b];
+                c[a][b] =
+                    alpha * me[a][b] + beta * k_rail[a][b] + cf.as_ref().map_or(0.0, |cf| cf[a][b]);
+            }
+        }
+        add_element(&mut mass, &dofs, &me);
+        add_element(&mut stiffness, &dofs, &k_total);
+        add_element(&mut damping, &dofs, &c);
+    }
+    if let SupportModel::Discrete {
+        pad_stiffness_n_per_m,
+        pad_damping_ns_per_m,
+        sleeper_mass_kg,
+        ballast_stiffness_n_per_m,
+        ballast_damping_ns_per_m,
+        ..
+    } = support
+    {
+        for s in &layout.sleepers {
+            mass.add(s.dof, s.dof, *sleeper_mass_kg);
+            // ballast: sleeper to ground
+            stiffness.add(s.dof, s.dof, *ballast_stiffness_n_per_m);
+            damping.add(s.dof, s.dof, *ballast_damping_ns_per_m);
+            // pad: rail node to sleeper (the rail node may be fixed by the boundary)
+            stiffness.add(s.dof, s.dof, *pad_stiffness_n_per_m);
+            damping.add(s.dof, s.dof, *pad_damping_ns_per_m);
+            if let Some(w) = layout.node_dofs[s.node][0] {
+                stiffness.add(w, w, *pad_stiffness_n_per_m);
+                stiffness.add(w, s.dof, -pad_stiffness_n_per_m);
+                damping.add(w, w, *pad_damping_ns_per_m);
+                damping.add(w, s.dof, -pad_damping_ns_per_m);
+            }
+        }
+    }
+    TrackMatrices {
+        mass,
+        stiffness,
+        damping,
+    }
+}

@@ -1,0 +1,643 @@
+//! The TOML model of one run. Every field carries its unit in its name; the
+//! defaults are the paper's Table 1 and 160 km/h (the heavy car on 62.3 MPa
+//! continuous support), so an empty file is the paper baseline.
+//!
+//! Conversions to SI happen once, in [`crate::model`]; this module only
+//! describes, parses, overrides (`--set`) and validates.
+
+use serde::{Deserialize, Serialize};
+
+mod overrides;
+mod validate;
+
+pub use overrides::{apply_override, parse_override};
+pub use validate::{ScenarioError, validate};
+
+/// One simulation run.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Free text shown in logs and summaries.
+    pub name: String,
+    /// The rail, its supports and its axial force.
+    pub track: Track,
+    /// What runs on the rail.
+    pub vehicle: Vehicle,
+    /// Wheel-rail contact law.
+    pub contact: Contact,
+    /// Rail-top irregularities, superposed.
+    pub irregularity: Vec<Irregularity>,
+    /// Time integration.
+    pub solver: Solver,
+    /// Positions along the track where responses are recorded.
+    pub probes: Vec<Probe>,
+    /// Logging rates (used by the MCAP log).
+    pub output: Output,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            name: "paper-baseline".into(),
+            track: Track::default(),
+            vehicle: Vehicle::default(),
+            contact: Contact::default(),
+            irregularity: Vec::new(),
+            solver: Solver::default(),
+            probes: vec![Probe {
+                name: "mid_track".into(),
+                x_m: 19.5,
+            }],
+            output: Output::default(),
+        }
+    }
+}
+
+/// The rail beam: one rail of the track (the half-car convention, see [`Car`]).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Track {
+    /// Length of the modelled rail (Table 1: 39 m).
+    pub length_m: f64,
+    /// Length of one Hermite beam element (independent of the sleeper spacing for
+    /// continuous support; must divide it for discrete support).
+    pub element_length_m: f64,
+    /// Condition at both rail ends.
+    pub boundary: Boundary,
+    /// Rail section and material.
+    pub rail: Rail,
+    /// Continuous or discrete support.
+    pub support: Support,
+    /// Rayleigh damping of the rail (eq. 7).
+    pub damping: RayleighDamping,
+    /// Axial (thermal) force of the rail (eq. 22-24).
+    pub axial: Axial,
+}
+
+impl Track {
+    /// Axial force of the rail in N, **tension positive**: from a temperature change
+    /// of the restrained rail `N = -E A alpha_0 dT` (eq. 23; a rise compresses) or given.
+    pub fn axial_force_n(&self) -> f64 {
+        match (self.axial.temperature_change_c, self.axial.force_kn) {
+            (Some(dt), _) => {
+                -self.rail.youngs_modulus_pa
+                    * self.rail.area_m2
+                    * self.rail.thermal_expansion_per_c
+                    * dt
+            }
+            (None, Some(f)) => f * 1e3,
+            (None, None) => 0.0,
+        }
+    }
+}
+
+impl Default for Track {
+    fn default() -> Self {
+        Self {
+            length_m: 39.0,
+            element_length_m: 0.1,
+            boundary: Boundary::Pinned,
+            rail: Rail::default(),
+            support: Support::default(),
+            damping: RayleighDamping::default(),
+            axial: Axial::default(),
+        }
+    }
+}
+
+/// End condition of the rail beam.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Boundary {
+    /// Deflection fixed, rotation free at both ends.
+    Pinned,
+    /// Deflection and rotation fixed at both ends.
+    Clamped,
+    /// Both ends free (the foundation holds the beam).
+    Free,
+}
+
+/// Rail section and material (Table 1: a UIC60-like rail).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Rail {
+    /// Young's modulus E.
+    pub youngs_modulus_pa: f64,
+    /// Second moment of area I about the horizontal axis.
+    pub second_moment_m4: f64,
+    /// Cross-section area A.
+    pub area_m2: f64,
+    /// Density rho; mass per length is rho*A (60.4 kg/m).
+    pub density_kg_m3: f64,
+    /// Thermal expansion coefficient alpha_0 (eq. 23).
+    pub thermal_expansion_per_c: f64,
+}
+
+impl Default for Rail {
+    fn default() -> Self {
+        Self {
+            youngs_modulus_pa: 210e9,
+            second_moment_m4: 3055e-8,
+            area_m2: 76.9e-4,
+            density_kg_m3: 7850.0,
+            thermal_expansion_per_c: 1.05e-5,
+        }
+    }
+}
+
+/// Kind of rail support.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SupportKind {
+    /// Winkler foundation with the consistent matrix of eq. 3.
+    Continuous,
+    /// Pad - sleeper mass - ballast at every sleeper.
+    Discrete,
+}
+
+/// Rail support. One table holds both kinds so that a sweep can switch `kind`;
+/// the fields of the other kind are ignored.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Support {
+    /// `continuous` or `discrete`.
+    pub kind: SupportKind,
+    /// Continuous: rail support modulus per rail, MPa = MN/m per m of rail.
+    pub modulus_mpa: f64,
+    /// Continuous: viscous damping of the foundation per m of rail (0: only Rayleigh).
+    pub damping_kns_per_m2: f64,
+    /// Discrete: sleeper spacing (Table 1: 0.6 m).
+    pub sleeper_spacing_m: f64,
+    /// Discrete: position of the first sleeper from the rail start.
+    pub first_sleeper_m: f64,
+    /// Discrete: rail pad stiffness per rail seat (Table 1: 200 MN/m).
+    pub pad_stiffness_mn_per_m: f64,
+    /// Discrete: rail pad damping per rail seat (not in the paper; default 50 kNs/m).
+    pub pad_damping_kns_per_m: f64,
+    /// Discrete: sleeper mass per rail seat, i.e. half a sleeper (not in the paper; default 150 kg).
+    pub sleeper_mass_kg: f64,
+    /// Discrete: ballast (bed) stiffness per rail seat (Table 1: 46 MN/m).
+    pub ballast_stiffness_mn_per_m: f64,
+    /// Discrete: ballast damping per rail seat (not in the paper; default 60 kNs/m).
+    pub ballast_damping_kns_per_m: f64,
+}
+
+impl Default for Support {
+    fn default() -> Self {
+        Self {
+            kind: SupportKind::Continuous,
+            modulus_mpa: 62.3,
+            damping_kns_per_m2: 0.0,
+            sleeper_spacing_m: 0.6,
+            first_sleeper_m: 0.3,
+            pad_stiffness_mn_per_m: 200.0,
+            pad_damping_kns_per_m: 50.0,
+            sleeper_mass_kg: 150.0,
+            ballast_stiffness_mn_per_m: 46.0,
+            ballast_damping_kns_per_m: 60.0,
+        }
+    }
+}
+
+/// Rayleigh damping `C = alpha M + beta K` of the rail (eq. 7, Table 1).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RayleighDamping {
+    /// Mass-proportional coefficient alpha.
+    pub alpha_per_s: f64,
+    /// Stiffness-proportional coefficient beta.
+    pub beta_s: f64,
+}
+
+impl Default for RayleighDamping {
+    fn default() -> Self {
+        Self {
+            alpha_per_s: 400.0,
+            beta_s: 4e-7,
+        }
+    }
+}
+
+/// Axial force of the rail. Sign convention: **tension positive**. Give either a
+/// temperature change of the fully restrained CWR rail (a rise compresses it:
+/// `N = -E A alpha_0 dT`, eq. 23) or the force itself, not both.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Axial {
+    /// Rail temperature change from the neutral (stress-free) temperature.
+    pub temperature_change_c: Option<f64>,
+    /// Axial force, tension positive.
+    pub force_kn: Option<f64>,
+}
+
+/// Kind of vehicle.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum VehicleKind {
+    /// The 10-DOF car of section 3 (or a train of them, see `cars`).
+    Car,
+    /// Constant forces moving along the rail, no vehicle dynamics.
+    MovingForces,
+    /// Wheel + primary suspension + sprung mass.
+    QuarterCar,
+}
+
+/// What runs on the rail, at constant speed from `start_m` to `end_m`.
+/// Positions are those of the leading wheel; the other wheels trail it.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Vehicle {
+    /// `car`, `moving_forces` or `quarter_car`.
+    pub kind: VehicleKind,
+    /// Constant speed.
+    pub speed_kmh: f64,
+    /// Leading-wheel position at t = 0.
+    pub start_m: f64,
+    /// Leading-wheel position at the end of the run.
+    pub end_m: f64,
+    /// Car parameters (kind = car).
+    pub car: Car,
+    /// Number of identical cars in the train (kind = car).
+    pub cars: usize,
+    /// Distance between the leading wheels of consecutive cars (kind = car).
+    pub car_spacing_m: f64,
+    /// Moving forces (kind = moving_forces).
+    pub forces: Vec<MovingForce>,
+    /// Quarter car (kind = quarter_car).
+    pub quarter_car: QuarterCar,
+}
+
+impl Default for Vehicle {
+    fn default() -> Self {
+        Self {
+            kind: VehicleKind::Car,
+            speed_kmh: 160.0,
+            start_m: 25.5,
+            end_m: 35.0,
+            car: Car::default(),
+            cars: 1,
+            car_spacing_m: 25.0,
+            forces: vec![MovingForce {
+                offset_m: 0.0,
+                force_kn: 97.85,
+            }],
+            quarter_car: QuarterCar::default(),
+        }
+    }
+}
+
+/// The car of section 3 and Table 1, as a whole car (both rails). The rail beam is
+/// one rail, so the model runs the symmetric **half car**: every mass, inertia,
+/// stiffness and damping below is multiplied by `rail_share` (0.5), which keeps
+/// the car's natural frequencies and gives 97.85 kN per wheel.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Car {
+    /// Carbody mass M_c.
+    pub carbody_mass_kg: f64,
+    /// Carbody pitch inertia J_c.
+    pub carbody_pitch_inertia_t_m2: f64,
+    /// Bogie mass M_t (each).
+    pub bogie_mass_kg: f64,
+    /// Bogie pitch inertia J_t (each).
+    pub bogie_pitch_inertia_t_m2: f64,
+    /// Wheelset mass M_w (each).
+    pub wheelset_mass_kg: f64,
+    /// Secondary suspension stiffness K_t per bogie.
+    pub secondary_stiffness_mn_per_m: f64,
+    /// Secondary suspension damping C_t per bogie.
+    pub secondary_damping_kns_per_m: f64,
+    /// Primary suspension stiffness K_w per wheelset.
+    pub primary_stiffness_mn_per_m: f64,
+    /// Primary suspension damping C_w per wheelset.
+    pub primary_damping_kns_per_m: f64,
+    /// Half distance between bogie centres L_c.
+    pub bogie_half_spacing_m: f64,
+    /// Half distance between the axles of a bogie L_t.
+    pub axle_half_spacing_m: f64,
+    /// Share of the car carried by the modelled rail (0.5: half car).
+    pub rail_share: f64,
+    /// If set, all masses and inertias are scaled by one factor so that the static
+    /// axle load (whole car weight / 4) equals this; suspensions are kept.
+    pub target_axle_load_t: Option<f64>,
+}
+
+impl Default for Car {
+    fn default() -> Self {
+        Self {
+            carbody_mass_kg: 49500.0,
+            carbody_pitch_inertia_t_m2: 1700.0,
+            bogie_mass_kg: 10750.0,
+            bogie_pitch_inertia_t_m2: 9.6,
+            wheelset_mass_kg: 2200.0,
+            secondary_stiffness_mn_per_m: 1.72,
+            secondary_damping_kns_per_m: 300.0,
+            primary_stiffness_mn_per_m: 4.36,
+            primary_damping_kns_per_m: 220.0,
+            bogie_half_spacing_m: 9.5,
+            axle_half_spacing_m: 1.25,
+            rail_share: 0.5,
+            target_axle_load_t: None,
+        }
+    }
+}
+
+/// A constant vertical force moving with the vehicle.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MovingForce {
+    /// Distance behind the leading force (>= 0).
+    #[serde(default)]
+    pub offset_m: f64,
+    /// Downward force on the rail.
+    pub force_kn: f64,
+}
+
+/// Quarter car: sprung mass on a spring-damper on the wheel.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct QuarterCar {
+    /// Sprung mass (per wheel).
+    pub sprung_mass_kg: f64,
+    /// Wheel (unsprung) mass.
+    pub wheel_mass_kg: f64,
+    /// Suspension stiffness.
+    pub stiffness_mn_per_m: f64,
+    /// Suspension damping.
+    pub damping_kns_per_m: f64,
+}
+
+impl Default for QuarterCar {
+    fn default() -> Self {
+        // one wheel's share of the Table 1 half car
+        Self {
+            sprung_mass_kg: (49500.0 / 4.0 + 10750.0 / 2.0) / 2.0,
+            wheel_mass_kg: 1100.0,
+            stiffness_mn_per_m: 2.18,
+            damping_kns_per_m: 110.0,
+        }
+    }
+}
+
+/// Contact law kind.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactModel {
+    /// `F = C_H d^1.5` for `d > 0`, 0 otherwise.
+    Hertz,
+    /// `F = k_H d` for `d > 0`, 0 otherwise; `k_H` is the Hertz tangent stiffness
+    /// at the wheel's static load unless `linear_stiffness_mn_per_m` is given.
+    Linear,
+}
+
+/// Wheel-rail contact (replaces the damaged eq. 19, see NOTES.md).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Contact {
+    /// `hertz` or `linear`.
+    pub model: ContactModel,
+    /// Hertz constant C_H per wheel-rail contact (Table 1: 1e11).
+    pub hertz_constant_n_per_m1_5: f64,
+    /// Linear model: stiffness; default from the Hertz tangent at static load.
+    pub linear_stiffness_mn_per_m: Option<f64>,
+}
+
+impl Default for Contact {
+    fn default() -> Self {
+        Self {
+            model: ContactModel::Hertz,
+            hertz_constant_n_per_m1_5: 1e11,
+            linear_stiffness_mn_per_m: None,
+        }
+    }
+}
+
+/// One rail-top irregularity; positive values lower the rail top (a dip).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Irregularity {
+    /// V-shaped dip (Fig. 6): linear down to `depth_mm` at `x_m`, back up, over `length_m` in all.
+    VDip {
+        /// Position of the bottom of the dip.
+        x_m: f64,
+        /// Depth at the bottom.
+        depth_mm: f64,
+        /// Total length (default 1 m).
+        #[serde(default = "default_dip_length")]
+        length_m: f64,
+    },
+    /// Cosine dip `depth/2 (1 - cos(2 pi (x - x0)/length))` centred at `x_m`.
+    CosineDip {
+        /// Centre of the dip.
+        x_m: f64,
+        /// Depth at the centre.
+        depth_mm: f64,
+        /// Total length (default 1 m).
+        #[serde(default = "default_dip_length")]
+        length_m: f64,
+    },
+    /// Measured profile from a CSV file of `x_m, r_mm` (header optional), linear
+    /// interpolation, zero outside the measured range.
+    Measured {
+        /// Path of the CSV file (relative to the working directory).
+        path: String,
+        /// Shift added to the file's x values.
+        #[serde(default)]
+        offset_m: f64,
+    },
+    /// Random profile from a one-sided vertical-profile PSD, as a sum of cosines.
+    Random {
+        /// Spectrum.
+        spectrum: Spectrum,
+        /// Random seed (same seed, same profile).
+        #[serde(default)]
+        seed: u64,
+        /// Shortest wavelength included.
+        #[serde(default = "default_min_wavelength")]
+        min_wavelength_m: f64,
+        /// Longest wavelength included.
+        #[serde(default = "default_max_wavelength")]
+        max_wavelength_m: f64,
+        /// Number of harmonics (log-spaced).
+        #[serde(default = "default_harmonics")]
+        harmonics: usize,
+    },
+}
+
+fn default_dip_length() -> f64 {
+    1.0
+}
+fn default_min_wavelength() -> f64 {
+    1.0
+}
+fn default_max_wavelength() -> f64 {
+    30.0
+}
+fn default_harmonics() -> usize {
+    400
+}
+
+/// Standard vertical track-irregularity spectra.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Spectrum {
+    /// German spectrum, low disturbance (ORE B176).
+    GermanLow,
+    /// German spectrum, high disturbance (ORE B176).
+    GermanHigh,
+    /// US FRA class 4 vertical profile.
+    FraClass4,
+    /// US FRA class 6 vertical profile.
+    FraClass6,
+}
+
+/// Newmark time integration settings.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Solver {
+    /// Time step.
+    pub dt_s: f64,
+    /// Newmark gamma (0.5: no numerical damping).
+    pub newmark_gamma: f64,
+    /// Newmark beta (0.25: average acceleration, unconditionally stable).
+    pub newmark_beta: f64,
+    /// Newton tolerance on the contact forces, relative to the static wheel load.
+    pub contact_tolerance: f64,
+    /// Newton iteration limit per step.
+    pub max_newton_iterations: usize,
+    /// A penetration above this stops the run as diverged.
+    pub max_penetration_mm: f64,
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Self {
+            dt_s: 5e-5,
+            newmark_gamma: 0.5,
+            newmark_beta: 0.25,
+            contact_tolerance: 1e-10,
+            max_newton_iterations: 50,
+            max_penetration_mm: 5.0,
+        }
+    }
+}
+
+/// A named position where the rail response is recorded.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Probe {
+    /// Name used in logs.
+    pub name: String,
+    /// Position along the rail.
+    pub x_m: f64,
+}
+
+/// How often each channel group is logged.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Output {
+    /// Vehicle state, every n-th step.
+    pub vehicle_every_n_steps: usize,
+    /// Contact, every n-th step.
+    pub contact_every_n_steps: usize,
+    /// Probes, every n-th step.
+    pub probes_every_n_steps: usize,
+    /// Solver diagnostics, every n-th step.
+    pub solver_every_n_steps: usize,
+    /// Rail deflection profile, in Hz of simulated time.
+    pub deflection_rate_hz: f64,
+    /// 3D scene, in Hz of simulated time.
+    pub scene_rate_hz: f64,
+    /// Scene: vertical exaggeration of the rail deflection.
+    pub scene_exaggeration: f64,
+    /// Longest wall time between two flushed MCAP chunks.
+    pub flush_interval_s: f64,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Self {
+            vehicle_every_n_steps: 1,
+            contact_every_n_steps: 1,
+            probes_every_n_steps: 1,
+            solver_every_n_steps: 1,
+            deflection_rate_hz: 500.0,
+            scene_rate_hz: 100.0,
+            scene_exaggeration: 500.0,
+            flush_interval_s: 1.0,
+        }
+    }
+}
+
+impl Scenario {
+    /// Parses a scenario from TOML text, applies `--set` overrides, validates.
+    /// `source` names the file in error messages.
+    pub fn from_toml_with_overrides(
+        text: &str,
+        source: &str,
+        overrides: &[(String, toml::Value)],
+    ) -> Result<Self, ScenarioError> {
+        let mut table: toml::Table =
+            text.parse()
+                .map_err(|e: toml::de::Error| ScenarioError::Parse {
+                    source_name: source.into(),
+                    message: e.to_string(),
+                })?;
+        for (key, value) in overrides {
+            apply_override(&mut table, key, value.clone()).map_err(|message| {
+                ScenarioError::Override {
+                    key: key.clone(),
+                    message,
+                }
+            })?;
+        }
+        let scenario: Scenario =
+            Scenario::deserialize(toml::Value::Table(table)).map_err(|e| ScenarioError::Parse {
+                source_name: source.into(),
+                message: e.to_string(),
+            })?;
+        validate(&scenario)?;
+        Ok(scenario)
+    }
+
+    /// Parses and validates TOML text without overrides.
+    pub fn from_toml(text: &str, source: &str) -> Result<Self, ScenarioError> {
+        Self::from_toml_with_overrides(text, source, &[])
+    }
+
+    /// The fully resolved scenario as TOML, every default filled in.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# cannot serialise scenario: {e}\n"))
+    }
+
+    /// Flattened `dotted.key = value` pairs of the resolved scenario (for logs).
+    pub fn flatten(&self) -> Vec<(String, String)> {
+        let mut out = Vec::new();
+        if let Ok(toml::Value::Table(t)) = toml::Value::try_from(self) {
+            flatten_into("", &toml::Value::Table(t), &mut out);
+        }
+        out
+    }
+}
+
+fn flatten_into(prefix: &str, value: &toml::Value, out: &mut Vec<(String, String)>) {
+    match value {
+        toml::Value::Table(t) => {
+            for (k, v) in t {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten_into(&key, v, out);
+            }
+        }
+        toml::Value::Array(a) => {
+            for (i, v) in a.iter().enumerate() {
+                flatten_into(&format!("{prefix}.{i}"), v, out);
+            }
+        }
+        toml::Value::String(s) => out.push((prefix.into(), s.clone())),
+        other => out.push((prefix.into(), other.to_string())),
+    }
+}

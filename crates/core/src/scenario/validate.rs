@@ -1,0 +1,510 @@
+//! Checks a parsed scenario: every error names the field, the value and what was
+//! expected. Checks that need the built model (the time step against the contact
+//! frequency, measured-profile files) live in [`crate::model`] and use the same error.
+
+use super::{Irregularity, Scenario, SupportKind, VehicleKind};
+
+/// A scenario that cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// The TOML text did not parse or did not match the scenario's fields.
+    #[error("{source_name}: {message}")]
+    Parse {
+        /// File (or `<built-in default>`).
+        source_name: String,
+        /// What the parser said.
+        message: String,
+    },
+    /// A `--set` override could not be applied.
+    #[error("--set {key}: {message}")]
+    Override {
+        /// The dotted key.
+        key: String,
+        /// Why.
+        message: String,
+    },
+    /// A field holds an impossible value.
+    #[error("{field} = {value}: expected {expected}")]
+    Invalid {
+        /// Dotted field path.
+        field: String,
+        /// The value found.
+        value: String,
+        /// The expected range or rule.
+        expected: String,
+    },
+}
+
+impl ScenarioError {
+    /// An `Invalid` error.
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl ToString,
+        expected: impl Into<String>,
+    ) -> Self {
+        Self::Invalid {
+            field: field.into(),
+            value: value.to_string(),
+            expected: expected.into(),
+        }
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ScenarioError::invalid(field, v, "a finite value > 0"))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(ScenarioError::invalid(field, v, "a finite value >= 0"))
+    }
+}
+
+fn finite(field: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(ScenarioError::invalid(field, v, "a finite number"))
+    }
+}
+
+/// True when `a / b` is (within rounding) a whole number >= 1.
+pub(crate) fn divides(b: f64, a: f64) -> bool {
+    let q = a / b;
+    q >= 1.0 - 1e-9 && (q - q.round()).abs() < 1e-6
+}
+
+/// Offsets of all wheels behind the leading wheel, for the position checks.
+pub(crate) fn wheel_offsets_m(s: &Scenario) -> Vec<f64> {
+    let v = &s.vehicle;
+    match v.kind {
+        VehicleKind::Car => {
+            let span = 2.0 * (v.car.bogie_half_spacing_m + v.car.axle_half_spacing_m);
+            let inner = 2.0 * (v.car.bogie_half_spacing_m - v.car.axle_half_spacing_m);
+            let axle = 2.0 * v.car.axle_half_spacing_m;
+            let one = [0.0, axle, axle + inner, span];
+            (0..v.cars)
+                .flat_map(|c| one.map(|o| o + c as f64 * v.car_spacing_m))
+                .collect()
+        }
+        VehicleKind::MovingForces => v.forces.iter().map(|f| f.offset_m).collect(),
+        VehicleKind::QuarterCar => vec![0.0],
+    }
+}
+
+/// Validates everything that can be checked from the scenario alone.
+pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
+    let t = &s.track;
+    positive("track.length_m", t.length_m)?;
+    positive("track.element_length_m", t.element_length_m)?;
+    if !divides(t.element_length_m, t.length_m) {
+        return Err(ScenarioError::invalid(
+            "track.element_length_m",
+            t.element_length_m,
+            format!(
+                "a length that divides track.length_m = {} into whole elements",
+                t.length_m
+            ),
+        ));
+    }
+    let elements = (t.length_m / t.element_length_m).round();
+    if !(2.0..=2.0e6).contains(&elements) {
+        return Err(ScenarioError::invalid(
+            "track.element_length_m",
+            t.element_length_m,
+            format!("between 2 and 2e6 elements on the track (got {elements})"),
+        ));
+    }
+    positive("track.rail.youngs_modulus_pa", t.rail.youngs_modulus_pa)?;
+    positive("track.rail.second_moment_m4", t.rail.second_moment_m4)?;
+    positive("track.rail.area_m2", t.rail.area_m2)?;
+    positive("track.rail.density_kg_m3", t.rail.density_kg_m3)?;
+    non_negative(
+        "track.rail.thermal_expansion_per_c",
+        t.rail.thermal_expansion_per_c,
+    )?;
+    non_negative("track.damping.alpha_per_s", t.damping.alpha_per_s)?;
+    non_negative("track.damping.beta_s", t.damping.beta_s)?;
+
+    let sp = &t.support;
+    let modulus_pa = match sp.kind {
+        SupportKind::Continuous => {
+            positive("track.support.modulus_mpa", sp.modulus_mpa)?;
+            non_negative("track.support.damping_kns_per_m2", sp.damping_kns_per_m2)?;
+            sp.modulus_mpa * 1e6
+        }
+        SupportKind::Discrete => {
+            positive("track.support.sleeper_spacing_m", sp.sleeper_spacing_m)?;
+            if !divides(t.element_length_m, sp.sleeper_spacing_m) {
+                return Err(ScenarioError::invalid(
+                    "track.element_length_m",
+                    t.element_length_m,
+                    format!(
+                        "a length that divides track.support.sleeper_spacing_m = {} (sleepers sit on nodes)",
+                        sp.sleeper_spacing_m
+                    ),
+                ));
+            }
+            non_negative("track.support.first_sleeper_m", sp.first_sleeper_m)?;
+            let on_node = (sp.first_sleeper_m / t.element_length_m).round() * t.element_length_m;
+            if sp.first_sleeper_m > t.length_m
+                || (on_node - sp.first_sleeper_m).abs() > 1e-6 * t.element_length_m.max(1.0)
+            {
+                return Err(ScenarioError::invalid(
+                    "track.support.first_sleeper_m",
+                    sp.first_sleeper_m,
+                    format!(
+                        "a node position (a multiple of track.element_length_m = {}) within the track",
+                        t.element_length_m
+                    ),
+                ));
+            }
+            positive(
+                "track.support.pad_stiffness_mn_per_m",
+                sp.pad_stiffness_mn_per_m,
+            )?;
+            positive(
+                "track.support.ballast_stiffness_mn_per_m",
+                sp.ballast_stiffness_mn_per_m,
+            )?;
+            positive("track.support.sleeper_mass_kg", sp.sleeper_mass_kg)?;
+            non_negative(
+                "track.support.pad_damping_kns_per_m",
+                sp.pad_damping_kns_per_m,
+            )?;
+            non_negative(
+                "track.support.ballast_damping_kns_per_m",
+                sp.ballast_damping_kns_per_m,
+            )?;
+            let kp = sp.pad_stiffness_mn_per_m;
+            let kb = sp.ballast_stiffness_mn_per_m;
+            kp * kb / (kp + kb) / sp.sleeper_spacing_m * 1e6
+        }
+    };
+
+    let ax = &t.axial;
+    if ax.temperature_change_c.is_some() && ax.force_kn.is_some() {
+        return Err(ScenarioError::invalid(
+            "track.axial",
+            "both temperature_change_c and force_kn",
+            "at most one of temperature_change_c and force_kn",
+        ));
+    }
+    if let Some(dt) = ax.temperature_change_c {
+        finite("track.axial.temperature_change_c", dt)?;
+    }
+    if let Some(f) = ax.force_kn {
+        finite("track.axial.force_kn", f)?;
+    }
+    let ei = t.rail.youngs_modulus_pa * t.rail.second_moment_m4;
+    let n = t.axial_force_n();
+    let critical = 2.0 * (ei * modulus_pa).sqrt();
+    if -n >= 0.9 * critical {
+        let (field, value) = match ax.temperature_change_c {
+            Some(dt) => ("track.axial.temperature_change_c", dt),
+            None => ("track.axial.force_kn", ax.force_kn.unwrap_or(0.0)),
+        };
+        return Err(ScenarioError::invalid(
+            field,
+            value,
+            format!(
+                "a compression below 90 % of the buckling force 2 sqrt(EI k) = {:.0} kN of the rail on its support (got {:.0} kN)",
+                critical / 1e3,
+                -n / 1e3
+            ),
+        ));
+    }
+
+    let v = &s.vehicle;
+    positive("vehicle.speed_kmh", v.speed_kmh)?;
+    finite("vehicle.start_m", v.start_m)?;
+    finite("vehicle.end_m", v.end_m)?;
+    if v.end_m <= v.start_m {
+        return Err(ScenarioError::invalid(
+            "vehicle.end_m",
+            v.end_m,
+            format!("a position beyond vehicle.start_m = {}", v.start_m),
+        ));
+    }
+    match v.kind {
+        VehicleKind::Car => {
+            let c = &v.car;
+            positive("vehicle.car.carbody_mass_kg", c.carbody_mass_kg)?;
+            positive(
+                "vehicle.car.carbody_pitch_inertia_t_m2",
+                c.carbody_pitch_inertia_t_m2,
+            )?;
+            positive("vehicle.car.bogie_mass_kg", c.bogie_mass_kg)?;
+            positive(
+                "vehicle.car.bogie_pitch_inertia_t_m2",
+                c.bogie_pitch_inertia_t_m2,
+            )?;
+            positive("vehicle.car.wheelset_mass_kg", c.wheelset_mass_kg)?;
+            positive(
+                "vehicle.car.secondary_stiffness_mn_per_m",
+                c.secondary_stiffness_mn_per_m,
+            )?;
+            positive(
+                "vehicle.car.primary_stiffness_mn_per_m",
+                c.primary_stiffness_mn_per_m,
+            )?;
+            non_negative(
+                "vehicle.car.secondary_damping_kns_per_m",
+                c.secondary_damping_kns_per_m,
+            )?;
+            non_negative(
+                "vehicle.car.primary_damping_kns_per_m",
+                c.primary_damping_kns_per_m,
+            )?;
+            positive("vehicle.car.axle_half_spacing_m", c.axle_half_spacing_m)?;
+            if !(c.bogie_half_spacing_m.is_finite()
+                && c.bogie_half_spacing_m > c.axle_half_spacing_m)
+            {
+                return Err(ScenarioError::invalid(
+                    "vehicle.car.bogie_half_spacing_m",
+                    c.bogie_half_spacing_m,
+                    format!(
+                        "more than vehicle.car.axle_half_spacing_m = {}",
+                        c.axle_half_spacing_m
+                    ),
+                ));
+            }
+            if !(c.rail_share > 0.0 && c.rail_share <= 1.0) {
+                return Err(ScenarioError::invalid(
+                    "vehicle.car.rail_share",
+                    c.rail_share,
+                    "a share in (0, 1]",
+                ));
+            }
+            if let Some(a) = c.target_axle_load_t {
+                positive("vehicle.car.target_axle_load_t", a)?;
+            }
+            if v.cars == 0 || v.cars > 100 {
+                return Err(ScenarioError::invalid(
+                    "vehicle.cars",
+                    v.cars,
+                    "1 to 100 cars",
+                ));
+            }
+            let span = 2.0 * (c.bogie_half_spacing_m + c.axle_half_spacing_m);
+            if v.cars > 1 && v.car_spacing_m.partial_cmp(&span) != Some(std::cmp::Ordering::Greater)
+            {
+                return Err(ScenarioError::invalid(
+                    "vehicle.car_spacing_m",
+                    v.car_spacing_m,
+                    format!("more than the wheel span of one car ({span} m)"),
+                ));
+            }
+        }
+        VehicleKind::MovingForces => {
+            if v.forces.is_empty() {
+                return Err(ScenarioError::invalid(
+                    "vehicle.forces",
+                    "[]",
+                    "at least one moving force",
+                ));
+            }
+            for (i, f) in v.forces.iter().enumerate() {
+                non_negative(&format!("vehicle.forces.{i}.offset_m"), f.offset_m)?;
+                finite(&format!("vehicle.forces.{i}.force_kn"), f.force_kn)?;
+            }
+        }
+        VehicleKind::QuarterCar => {
+            let q = &v.quarter_car;
+            positive("vehicle.quarter_car.sprung_mass_kg", q.sprung_mass_kg)?;
+            positive("vehicle.quarter_car.wheel_mass_kg", q.wheel_mass_kg)?;
+            positive(
+                "vehicle.quarter_car.stiffness_mn_per_m",
+                q.stiffness_mn_per_m,
+            )?;
+            non_negative("vehicle.quarter_car.damping_kns_per_m", q.damping_kns_per_m)?;
+        }
+    }
+    for (label, front) in [("vehicle.start_m", v.start_m), ("vehicle.end_m", v.end_m)] {
+        for (i, off) in wheel_offsets_m(s).iter().enumerate() {
+            let x = front - off;
+            if x < 0.0 || x > t.length_m {
+                return Err(ScenarioError::invalid(
+                    label,
+                    front,
+                    format!(
+                        "a leading-wheel position that keeps every wheel on the track [0, {}] m (wheel {} would be at {:.3} m)",
+                        t.length_m,
+                        i + 1,
+                        x
+                    ),
+                ));
+            }
+        }
+    }
+
+    positive(
+        "contact.hertz_constant_n_per_m1_5",
+        s.contact.hertz_constant_n_per_m1_5,
+    )?;
+    if let Some(k) = s.contact.linear_stiffness_mn_per_m {
+        positive("contact.linear_stiffness_mn_per_m", k)?;
+    }
+
+    for (i, irr) in s.irregularity.iter().enumerate() {
+        let p = format!("irregularity.{i}");
+        match irr {
+            Irregularity::VDip {
+                x_m,
+                depth_mm,
+                length_m,
+            }
+            | Irregularity::CosineDip {
+                x_m,
+                depth_mm,
+                length_m,
+            } => {
+                finite(&format!("{p}.x_m"), *x_m)?;
+                finite(&format!("{p}.depth_mm"), *depth_mm)?;
+                positive(&format!("{p}.length_m"), *length_m)?;
+            }
+            Irregularity::Measured { path, offset_m } => {
+                finite(&format!("{p}.offset_m"), *offset_m)?;
+                if path.is_empty() {
+                    return Err(ScenarioError::invalid(
+                        format!("{p}.path"),
+                        "\"\"",
+                        "a CSV file path",
+                    ));
+                }
+            }
+            Irregularity::Random {
+                min_wavelength_m,
+                max_wavelength_m,
+                harmonics,
+                ..
+            } => {
+                positive(&format!("{p}.min_wavelength_m"), *min_wavelength_m)?;
+                if !(*max_wavelength_m > *min_wavelength_m && max_wavelength_m.is_finite()) {
+                    return Err(ScenarioError::invalid(
+                        format!("{p}.max_wavelength_m"),
+                        max_wavelength_m,
+                        format!("more than min_wavelength_m = {min_wavelength_m}"),
+                    ));
+                }
+                if *harmonics == 0 || *harmonics > 100_000 {
+                    return Err(ScenarioError::invalid(
+                        format!("{p}.harmonics"),
+                        harmonics,
+                        "1 to 100000",
+                    ));
+                }
+            }
+        }
+    }
+
+    let so = &s.solver;
+    positive("solver.dt_s", so.dt_s)?;
+    if !(so.newmark_gamma >= 0.5 && so.newmark_gamma.is_finite()) {
+        return Err(ScenarioError::invalid(
+            "solver.newmark_gamma",
+            so.newmark_gamma,
+            "gamma >= 0.5",
+        ));
+    }
+    let beta_min = 0.25 * (0.5 + so.newmark_gamma).powi(2);
+    if !(so.newmark_beta >= beta_min - 1e-12 && so.newmark_beta.is_finite()) {
+        return Err(ScenarioError::invalid(
+            "solver.newmark_beta",
+            so.newmark_beta,
+            format!("beta >= (gamma + 1/2)^2 / 4 = {beta_min} (unconditional stability)"),
+        ));
+    }
+    if !(so.contact_tolerance > 0.0 && so.contact_tolerance < 1e-2) {
+        return Err(ScenarioError::invalid(
+            "solver.contact_tolerance",
+            so.contact_tolerance,
+            "a value in (0, 0.01)",
+        ));
+    }
+    if so.max_newton_iterations == 0 || so.max_newton_iterations > 10_000 {
+        return Err(ScenarioError::invalid(
+            "solver.max_newton_iterations",
+            so.max_newton_iterations,
+            "1 to 10000",
+        ));
+    }
+    positive("solver.max_penetration_mm", so.max_penetration_mm)?;
+    let steps = (v.end_m - v.start_m) / (v.speed_kmh / 3.6) / so.dt_s;
+    if steps > 1e8 {
+        return Err(ScenarioError::invalid(
+            "solver.dt_s",
+            so.dt_s,
+            format!("a step giving at most 1e8 steps for the run (got {steps:.3e})"),
+        ));
+    }
+
+    for (i, p) in s.probes.iter().enumerate() {
+        if !(p.x_m >= 0.0 && p.x_m <= t.length_m) {
+            return Err(ScenarioError::invalid(
+                format!("probes.{i}.x_m"),
+                p.x_m,
+                format!("a position on the track [0, {}] m", t.length_m),
+            ));
+        }
+    }
+
+    let o = &s.output;
+    for (f, n) in [
+        ("output.vehicle_every_n_steps", o.vehicle_every_n_steps),
+        ("output.contact_every_n_steps", o.contact_every_n_steps),
+        ("output.probes_every_n_steps", o.probes_every_n_steps),
+        ("output.solver_every_n_steps", o.solver_every_n_steps),
+    ] {
+        if n == 0 {
+            return Err(ScenarioError::invalid(f, n, "an integer >= 1"));
+        }
+    }
+    positive("output.deflection_rate_hz", o.deflection_rate_hz)?;
+    positive("output.scene_rate_hz", o.scene_rate_hz)?;
+    non_negative("output.scene_exaggeration", o.scene_exaggeration)?;
+    positive("output.flush_interval_s", o.flush_interval_s)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_valid() {
+        validate(&Scenario::default()).unwrap();
+    }
+
+    #[test]
+    fn errors_name_field_and_value() {
+        let mut s = Scenario::default();
+        s.vehicle.car.bogie_mass_kg = -5.0;
+        let e = validate(&s).unwrap_err().to_string();
+        assert!(
+            e.contains("vehicle.car.bogie_mass_kg") && e.contains("-5"),
+            "{e}"
+        );
+
+        let mut s = Scenario::default();
+        s.vehicle.start_m = 10.0;
+        let e = validate(&s).unwrap_err().to_string();
+        assert!(
+            e.contains("vehicle.start_m") && e.contains("on the track"),
+            "{e}"
+        );
+
+        let mut s = Scenario::default();
+        s.track.support.kind = SupportKind::Discrete;
+        s.track.element_length_m = 0.13;
+        s.track.length_m = 39.0;
+        let e = validate(&s).unwrap_err().to_string();
+        assert!(e.contains("track.element_length_m"), "{e}");
+    }
+}

@@ -1,0 +1,439 @@
+//! One Newmark step of the coupled vehicle-track system (eq. 20), exact and O(n):
+//!
+//! The track's effective matrix `K^ = K + a0 M + a1 C` is constant, factored
+//! once as `L L^T`. Each step (1) forward-solves the predictor `y* = L^-1 R`;
+//! (2) forward-solves each wheel's Hermite load vector `y_j = L^-1 N_j` locally
+//! (it decays within metres); then the rail under wheel `i` is
+//! `w_i = y_i . y* + sum_j (y_i . y_j) F_j`, since `N_i^T K^-1 N_j = y_i . y_j`;
+//! (3) solves the few nonlinear Hertz equations for the wheel forces by Newton,
+//! using the constant vehicle flexibility `E^T K^_v^-1 E`; (4) superposes and
+//! back-solves once: `u_t = L^-T (y* + sum_j y_j F_j)`. No allocation per step.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::newmark::Newmark;
+use crate::linalg::banded::{BandPair, BandedCholesky, NotPositiveDefinite};
+use crate::linalg::dense::solve_in_place;
+use crate::model::Model;
+use crate::state::{TrackState, VehicleMotion, WheelState};
+
+/// Why the integration could not be set up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SetupError {
+    /// The track's effective matrix `K + a0 M + a1 C` is not positive definite.
+    #[error("effective track matrix: {0}")]
+    Track(NotPositiveDefinite),
+    /// The vehicle's effective matrix cannot be inverted.
+    #[error("effective vehicle matrix is singular")]
+    VehicleSingular,
+}
+
+/// Why a step failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepFailure {
+    /// Newton on the contact forces did not converge.
+    Newton {
+        /// Iterations used.
+        iterations: usize,
+        /// Remaining force residual.
+        residual_n: f64,
+    },
+    /// A value became NaN or infinite.
+    NonFinite(&'static str),
+    /// A wheel penetrated the rail beyond the limit.
+    Penetration {
+        /// Wheel name.
+        wheel: String,
+        /// Penetration reached.
+        penetration_m: f64,
+    },
+}
+
+impl std::fmt::Display for StepFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Newton {
+                iterations,
+                residual_n,
+            } => write!(
+                f,
+                "the contact Newton iteration did not converge in {iterations} iterations (residual {residual_n:.3e} N)"
+            ),
+            Self::NonFinite(what) => write!(f, "{what} became NaN or infinite"),
+            Self::Penetration {
+                wheel,
+                penetration_m,
+            } => write!(
+                f,
+                "runaway penetration: {wheel} penetrates the rail by {:.3} mm (limit solver.max_penetration_mm)",
+                penetration_m * 1e3
+            ),
+        }
+    }
+}
+
+/// A forward-solved wheel load vector `L^-1 N_j`, nonzero on `start..end`.
+struct LocalVector {
+    start: usize,
+    end: usize,
+    values: Vec<f64>,
+}
+
+impl LocalVector {
+    fn dot_full(&self, full: &[f64]) -> f64 {
+        self.values[self.start..self.end]
+            .iter()
+            .zip(&full[self.start..self.end])
+            .map(|(a, b)| a * b)
+            .sum()
+    }
+
+    fn dot(&self, other: &LocalVector) -> f64 {
+        let (s, e) = (self.start.max(other.start), self.end.min(other.end));
+        if s >= e {
+            return 0.0;
+        }
+        self.values[s..e]
+            .iter()
+            .zip(&other.values[s..e])
+            .map(|(a, b)| a * b)
+            .sum()
+    }
+}
+
+/// Relative size below which a forward-solved load vector is cut off (its tail
+/// is then below double-precision round-off of the retained part).
+const LOCAL_CUTOFF: f64 = 1e-17;
+
+/// The integrator with its factorizations and work buffers.
+pub struct Integrator<'m> {
+    model: &'m Model,
+    nm: Newmark,
+    chol: BandedCholesky,
+    /// `M` and `C` of the track by full rows, for the predictor.
+    mass_damping: BandPair,
+    /// `K^_v^-1` of the vehicle.
+    hv: DMatrix<f64>,
+    /// Vehicle flexibility at the wheels `e_i^T K^_v^-1 e_j` (0 for moving forces).
+    yv: DMatrix<f64>,
+    // work buffers
+    p: Vec<f64>,
+    rhs: Vec<f64>,
+    u_new: Vec<f64>,
+    local: Vec<LocalVector>,
+    g: DMatrix<f64>,
+    pv: DVector<f64>,
+    qv: DVector<f64>,
+    rhs_v: DVector<f64>,
+    uv_star: DVector<f64>,
+    uv_new: DVector<f64>,
+    w_star: Vec<f64>,
+    c: Vec<f64>,
+    d: Vec<f64>,
+    f: Vec<f64>,
+    jac: Vec<f64>,
+    step_f: Vec<f64>,
+    active: Vec<usize>,
+}
+
+/// Result of one step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepReport {
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Final force residual `max |F - h(d)|`.
+    pub residual_n: f64,
+}
+
+impl<'m> Integrator<'m> {
+    /// Factors the effective matrices of `model`.
+    pub fn new(model: &'m Model) -> Result<Self, SetupError> {
+        let s = &model.scenario.solver;
+        let nm = Newmark::new(model.dt_s, s.newmark_gamma, s.newmark_beta);
+        let mut keff = model.track.stiffness.clone();
+        keff.add_scaled(nm.a0, &model.track.mass);
+        keff.add_scaled(nm.a1, &model.track.damping);
+        let chol = BandedCholesky::factor(&keff).map_err(SetupError::Track)?;
+        let veh = &model.vehicle;
+        let nv = veh.dof_names.len();
+        let kv = &veh.stiffness + &veh.mass * nm.a0 + &veh.damping * nm.a1;
+        let hv = if nv > 0 {
+            kv.try_inverse().ok_or(SetupError::VehicleSingular)?
+        } else {
+            DMatrix::zeros(0, 0)
+        };
+        let nw = veh.wheels.len();
+        let yv = DMatrix::from_fn(nw, nw, |i, j| {
+            match (veh.wheels[i].dof, veh.wheels[j].dof) {
+                (Some(a), Some(b)) => hv[(a, b)],
+                _ => 0.0,
+            }
+        });
+        let n = model.layout.dofs;
+        let active: Vec<usize> = (0..nw).filter(|&i| veh.wheels[i].dof.is_some()).collect();
+        Ok(Self {
+            model,
+            nm,
+            chol,
+            mass_damping: BandPair::new(&model.track.mass, &model.track.damping),
+            hv,
+            yv,
+            p: vec![0.0; n],
+            rhs: vec![0.0; n],
+            u_new: vec![0.0; n],
+            local: (0..nw)
+                .map(|_| LocalVector {
+                    start: 0,
+                    end: 0,
+                    values: vec![0.0; n],
+                })
+                .collect(),
+            g: DMatrix::zeros(nw, nw),
+            pv: DVector::zeros(nv),
+            qv: DVector::zeros(nv),
+            rhs_v: DVector::zeros(nv),
+            uv_star: DVector::zeros(nv),
+            uv_new: DVector::zeros(nv),
+            w_star: vec![0.0; nw],
+            c: vec![0.0; nw],
+            d: vec![0.0; nw],
+            f: vec![0.0; nw],
+            jac: vec![0.0; active.len() * active.len()],
+            step_f: vec![0.0; active.len()],
+            active,
+        })
+    }
+
+    /// Forward-solves the load vector of wheel `j` at `x` locally.
+    fn local_forward(&mut self, j: usize, x: f64) {
+        let (dofs, vals) = self.model.layout.interpolation(x);
+        let lv = &mut self.local[j];
+        let mut start = usize::MAX;
+        let mut last = 0;
+        for d in dofs.iter().flatten() {
+            start = start.min(*d);
+            last = last.max(*d);
+        }
+        if start == usize::MAX {
+            lv.start = 0;
+            lv.end = 0;
+            return;
+        }
+        for v in &mut lv.values[start..=last] {
+            *v = 0.0;
+        }
+        for (d, w) in dofs.iter().zip(vals) {
+            if let Some(i) = d {
+                lv.values[*i] += w;
+            }
+        }
+        let hb = self.model.track.mass.half_bandwidth();
+        let end = self
+            .chol
+            .forward_local(&mut lv.values, start, last, LOCAL_CUTOFF, hb + 1);
+        lv.start = start;
+        lv.end = end;
+    }
+
+    /// Advances `track`, `vehicle` and `wheels` from `t` to `t + dt`; `front_x_m`
+    /// is the leading-wheel position at `t + dt`.
+    pub fn step(
+        &mut self,
+        track: &mut TrackState,
+        vehicle: &mut VehicleMotion,
+        wheels: &mut [WheelState],
+        front_x_m: f64,
+    ) -> Result<StepReport, StepFailure> {
+        let nm = self.nm;
+        let model = self.model;
+        let n = model.layout.dofs;
+        // (1) track predictor: R = M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a)
+        for ((((p, q), u), v), a) in self
+            .p
+            .iter_mut()
+            .zip(self.u_new.iter_mut())
+            .zip(&track.u)
+            .zip(&track.v)
+            .zip(&track.a)
+        {
+            *p = nm.a0 * u + nm.a2 * v + nm.a3 * a;
+            *q = nm.a1 * u + nm.a4 * v + nm.a5 * a;
+        }
+        self.mass_damping.mul2(&self.p, &self.u_new, &mut self.rhs);
+        self.chol.forward(&mut self.rhs); // rhs = y*
+        // (2) wheels' local load vectors and the rail flexibility between wheels
+        let veh = &model.vehicle;
+        let nw = veh.wheels.len();
+        for (j, (state, wheel)) in wheels.iter_mut().zip(&veh.wheels).enumerate() {
+            let x = front_x_m - wheel.offset_m;
+            state.x_m = x;
+            state.irregularity_m = model.profile.at(x);
+            self.local_forward(j, x);
+        }
+        for i in 0..nw {
+            for j in 0..=i {
+                let gij = self.local[i].dot(&self.local[j]);
+                self.g[(i, j)] = gij;
+                self.g[(j, i)] = gij;
+            }
+        }
+        // vehicle predictor u_v* = K^_v^-1 (g + M_v p_v + C_v q_v)
+        let nv = veh.dof_names.len();
+        if nv > 0 {
+            self.pv.copy_from(&vehicle.u);
+            self.pv *= nm.a0;
+            self.pv.axpy(nm.a2, &vehicle.v, 1.0);
+            self.pv.axpy(nm.a3, &vehicle.a, 1.0);
+            self.qv.copy_from(&vehicle.u);
+            self.qv *= nm.a1;
+            self.qv.axpy(nm.a4, &vehicle.v, 1.0);
+            self.qv.axpy(nm.a5, &vehicle.a, 1.0);
+            self.rhs_v.copy_from(&veh.gravity_n);
+            self.rhs_v.gemv(1.0, &veh.mass, &self.pv, 1.0);
+            self.rhs_v.gemv(1.0, &veh.damping, &self.qv, 1.0);
+            self.uv_star.gemv(1.0, &self.hv, &self.rhs_v, 0.0);
+        }
+        // (3) contact: d_i = c_i - sum_j A_ij F_j, A = Y_v + G, F_i = h_i(d_i)
+        for (i, (state, wheel)) in wheels.iter().zip(&veh.wheels).enumerate() {
+            self.w_star[i] = self.local[i].dot_full(&self.rhs);
+            let z_star = wheel.dof.map_or(0.0, |d| self.uv_star[d]);
+            self.c[i] = z_star - self.w_star[i] - state.irregularity_m;
+            self.f[i] = if wheel.dof.is_some() {
+                state.force_n
+            } else {
+                wheel.static_load_n
+            };
+        }
+        let report = self.solve_contact()?;
+        // (4) superpose and back-solve
+        self.u_new.copy_from_slice(&self.rhs);
+        for (j, lv) in self.local.iter().enumerate() {
+            let fj = self.f[j];
+            for (a, b) in self.u_new[lv.start..lv.end]
+                .iter_mut()
+                .zip(&lv.values[lv.start..lv.end])
+            {
+                *a += fj * b;
+            }
+        }
+        self.chol.backward(&mut self.u_new);
+        // a NaN anywhere reaches every entry through the forward and backward
+        // solves, so the two ends tell whether the whole vector is finite
+        if !(self.u_new[0].is_finite() && self.u_new[n - 1].is_finite()) {
+            return Err(StepFailure::NonFinite("the rail displacement"));
+        }
+        for (((u, v), a), &un) in track
+            .u
+            .iter_mut()
+            .zip(track.v.iter_mut())
+            .zip(track.a.iter_mut())
+            .zip(&self.u_new)
+        {
+            let an = nm.a0 * (un - *u) - nm.a2 * *v - nm.a3 * *a;
+            *v += nm.a6 * *a + nm.a7 * an;
+            *a = an;
+            *u = un;
+        }
+        if !(track.a[0].is_finite() && track.a[n - 1].is_finite()) {
+            return Err(StepFailure::NonFinite("the track acceleration"));
+        }
+        if nv > 0 {
+            self.uv_new.copy_from(&self.uv_star);
+            for (j, w) in veh.wheels.iter().enumerate() {
+                if let Some(d) = w.dof {
+                    self.uv_new.axpy(-self.f[j], &self.hv.column(d), 1.0);
+                }
+            }
+            for i in 0..nv {
+                let un = self.uv_new[i];
+                let an = nm.a0 * (un - vehicle.u[i]) - nm.a2 * vehicle.v[i] - nm.a3 * vehicle.a[i];
+                vehicle.v[i] += nm.a6 * vehicle.a[i] + nm.a7 * an;
+                vehicle.a[i] = an;
+                vehicle.u[i] = un;
+            }
+            if !vehicle.a.iter().all(|x| x.is_finite()) {
+                return Err(StepFailure::NonFinite("the vehicle acceleration"));
+            }
+        }
+        let max_pen = model.scenario.solver.max_penetration_mm * 1e-3;
+        for (i, (w, wheel)) in wheels.iter_mut().zip(&veh.wheels).enumerate() {
+            w.force_n = self.f[i];
+            w.rail_w_m = self.w_star[i] + (0..nw).map(|j| self.g[(i, j)] * self.f[j]).sum::<f64>();
+            match wheel.dof {
+                Some(d) => {
+                    w.wheel_z_m = vehicle.u[d];
+                    w.penetration_m = self.d[i];
+                    w.in_contact = self.d[i] > 0.0;
+                    if self.d[i] > max_pen {
+                        return Err(StepFailure::Penetration {
+                            wheel: wheel.name.clone(),
+                            penetration_m: self.d[i],
+                        });
+                    }
+                }
+                None => {
+                    w.wheel_z_m = w.rail_w_m + w.irregularity_m;
+                    w.penetration_m = 0.0;
+                    w.in_contact = true;
+                }
+            }
+        }
+        Ok(report)
+    }
+
+    /// Newton on the contact forces of the wheels with DOFs (moving forces are fixed).
+    fn solve_contact(&mut self) -> Result<StepReport, StepFailure> {
+        let model = self.model;
+        let nw = self.f.len();
+        let na = self.active.len();
+        if na == 0 {
+            return Ok(StepReport::default());
+        }
+        let s = &model.scenario.solver;
+        let tol = s.contact_tolerance * model.static_wheel_load_n().max(1.0);
+        let mut residual = f64::INFINITY;
+        for iteration in 1..=s.max_newton_iterations {
+            // penetrations and residuals at the current forces
+            for &i in &self.active {
+                let mut d = self.c[i];
+                for j in 0..nw {
+                    d -= (self.yv[(i, j)] + self.g[(i, j)]) * self.f[j];
+                }
+                self.d[i] = d;
+            }
+            residual = 0.0;
+            for (a, &i) in self.active.iter().enumerate() {
+                let (h, slope) = model.contact[i].force_and_slope(self.d[i]);
+                let phi = self.f[i] - h;
+                residual = f64::max(residual, phi.abs());
+                self.step_f[a] = -phi;
+                for (b, &k) in self.active.iter().enumerate() {
+                    self.jac[a * na + b] =
+                        if a == b { 1.0 } else { 0.0 } + slope * (self.yv[(i, k)] + self.g[(i, k)]);
+                }
+            }
+            if !residual.is_finite() {
+                return Err(StepFailure::NonFinite("a contact force"));
+            }
+            if residual <= tol {
+                return Ok(StepReport {
+                    iterations: iteration - 1,
+                    residual_n: residual,
+                });
+            }
+            if !solve_in_place(&mut self.jac, &mut self.step_f, na) {
+                return Err(StepFailure::Newton {
+                    iterations: iteration,
+                    residual_n: residual,
+                });
+            }
+            for (a, &i) in self.active.iter().enumerate() {
+                self.f[i] += self.step_f[a];
+            }
+        }
+        Err(StepFailure::Newton {
+            iterations: s.max_newton_iterations,
+            residual_n: residual,
+        })
+    }
+}

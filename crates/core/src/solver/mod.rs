@@ -1,0 +1,9 @@
+//! How the system moves: Newmark integration with the wheel-rail contact
+//! solved every step, and the static start.
+
+pub mod integrator;
+pub mod newmark;
+pub mod run;
+pub mod statics;
+
+pub use run::{RunError, RunOutcome, RunStatus, simulate};

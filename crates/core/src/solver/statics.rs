@@ -1,0 +1,219 @@
+//! The static equilibrium of the coupled system at the start position, so a
+//! run starts without a start-up transient: `K_t u_t = sum N_j F_j`,
+//! `K_v u_v = g - E F`, `F_j = h_j(z_wj - w_r(x_j) - r(x_j))`, solved by Newton
+//! with a line search on `(u_v, F)` after condensing the track.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::linalg::banded::BandedCholesky;
+use crate::model::Model;
+use crate::state::{TrackState, VehicleMotion, WheelState};
+
+/// Why there is no static equilibrium.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StaticError {
+    /// The static track stiffness is not positive definite.
+    #[error(
+        "the track stiffness is not positive definite ({0}); an axial compression near the buckling force or a beam without support does this"
+    )]
+    Track(String),
+    /// Newton found no equilibrium.
+    #[error("no static equilibrium of the vehicle on the track: {0}")]
+    Vehicle(String),
+}
+
+/// Rail velocities of the static deflection bowl carried along at the vehicle's
+/// speed, `dw/dt = -V dw/dx` (so `dtheta/dt = -V d2w/dx2`), and the accelerations
+/// that satisfy the equations of motion with them, `M a = -C v` (since `K u = F`).
+/// Starting the rail at rest instead would shake it as the bowl starts to move.
+fn convected_rates(model: &Model, u: &[f64]) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
+    let layout = &model.layout;
+    let speed = model.speed_m_per_s;
+    let mut v = vec![0.0; u.len()];
+    for i in 0..layout.node_dofs.len() {
+        let [w, theta] = layout.node_dofs[i];
+        if let Some(d) = w {
+            v[d] = -speed * layout.node_theta(u, i);
+        }
+        if let Some(d) = theta {
+            v[d] = -speed * layout.node_curvature(u, i);
+        }
+    }
+    // sleepers follow their rail seat statically: u_s = k_p w / (k_p + k_b)
+    if let crate::model::support::SupportModel::Discrete {
+        pad_stiffness_n_per_m: kp,
+        ballast_stiffness_n_per_m: kb,
+        ..
+    } = model.support
+    {
+        for s in &layout.sleepers {
+            if let Some(w) = layout.node_dofs[s.node][0] {
+                v[s.dof] = v[w] * kp / (kp + kb);
+            }
+        }
+    }
+    let mut a = vec![0.0; u.len()];
+    model.track.damping.mul_vec(&v, &mut a);
+    a.iter_mut().for_each(|x| *x = -*x);
+    let mass = BandedCholesky::factor(&model.track.mass)
+        .map_err(|e| StaticError::Track(format!("mass matrix: {e}")))?;
+    mass.solve(&mut a);
+    Ok((v, a))
+}
+
+/// Static state at the start: track, vehicle and wheels (the rail's rates are
+/// those of the deflection bowl moving with the vehicle).
+pub struct StaticState {
+    /// Track displacements (velocities and accelerations zero).
+    pub track: TrackState,
+    /// Vehicle displacements (velocities and accelerations zero).
+    pub vehicle: VehicleMotion,
+    /// Wheels.
+    pub wheels: Vec<WheelState>,
+    /// Newton iterations used.
+    pub iterations: usize,
+}
+
+/// Computes the static equilibrium with the leading wheel at `front_x_m`.
+pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, StaticError> {
+    let n = model.layout.dofs;
+    let chol = BandedCholesky::factor(&model.track.stiffness)
+        .map_err(|e| StaticError::Track(e.to_string()))?;
+    let wheels = &model.vehicle.wheels;
+    let nw = wheels.len();
+    let xs: Vec<f64> = wheels.iter().map(|w| front_x_m - w.offset_m).collect();
+    // unit responses z_j = K_t^-1 N_j and flexibility G_ij = N_i^T z_j
+    let mut z = Vec::with_capacity(nw);
+    for &x in &xs {
+        let mut v = vec![0.0; n];
+        let (dofs, vals) = model.layout.interpolation(x);
+        for (d, w) in dofs.iter().zip(vals) {
+            if let Some(i) = d {
+                v[*i] += w;
+            }
+        }
+        chol.solve(&mut v);
+        z.push(v);
+    }
+    let g = DMatrix::from_fn(nw, nw, |i, j| model.layout.rail_value_at(&z[j], xs[i]));
+    let r: Vec<f64> = xs.iter().map(|&x| model.profile.at(x)).collect();
+
+    let veh = &model.vehicle;
+    let nv = veh.dof_names.len();
+    let active: Vec<usize> = (0..nw).filter(|&i| wheels[i].dof.is_some()).collect();
+    let mut f: DVector<f64> = DVector::from_iterator(nw, wheels.iter().map(|w| w.static_load_n));
+    let mut uv = DVector::zeros(nv);
+    let mut iterations = 0;
+    if !active.is_empty() {
+        let na = active.len();
+        let scale = model.static_wheel_load_n().max(1.0);
+        for &i in &active {
+            let d0 = model.contact[i].penetration_m(f[i]);
+            let w_r: f64 = (0..nw).map(|j| g[(i, j)] * f[j]).sum();
+            uv[wheels[i].dof.unwrap_or(0)] = w_r + r[i] + d0;
+        }
+        let residual = |uv: &DVector<f64>, f: &DVector<f64>| -> (DVector<f64>, Vec<f64>) {
+            let mut res = DVector::zeros(nv + na);
+            let mut r1 = &veh.stiffness * uv - &veh.gravity_n;
+            for &i in &active {
+                r1[wheels[i].dof.unwrap_or(0)] += f[i];
+            }
+            res.rows_mut(0, nv).copy_from(&r1);
+            let mut d = vec![0.0; nw];
+            for (a, &i) in active.iter().enumerate() {
+                let w_r: f64 = (0..nw).map(|j| g[(i, j)] * f[j]).sum();
+                d[i] = uv[wheels[i].dof.unwrap_or(0)] - w_r - r[i];
+                res[nv + a] = f[i] - model.contact[i].force_and_slope(d[i]).0;
+            }
+            (res, d)
+        };
+        let (mut res, mut d) = residual(&uv, &f);
+        let tol = model.scenario.solver.contact_tolerance * scale;
+        loop {
+            iterations += 1;
+            if iterations > 200 {
+                return Err(StaticError::Vehicle(format!(
+                    "Newton did not converge in 200 iterations (residual {:.3e} N)",
+                    res.amax()
+                )));
+            }
+            let mut jac = DMatrix::zeros(nv + na, nv + na);
+            jac.view_mut((0, 0), (nv, nv)).copy_from(&veh.stiffness);
+            for (a, &i) in active.iter().enumerate() {
+                let dof = wheels[i].dof.unwrap_or(0);
+                jac[(dof, nv + a)] = 1.0;
+                // regularised slope keeps the Jacobian regular while a wheel is off
+                let d_floor = 1e-3 * model.contact[i].penetration_m(wheels[i].static_load_n);
+                let slope = model.contact[i].force_and_slope(d[i].max(d_floor)).1;
+                jac[(nv + a, dof)] = -slope;
+                for (b, &k) in active.iter().enumerate() {
+                    jac[(nv + a, nv + b)] = if a == b { 1.0 } else { 0.0 } + slope * g[(i, k)];
+                }
+            }
+            let step = jac.lu().solve(&(-&res)).ok_or_else(|| {
+                StaticError::Vehicle("singular Jacobian (a wheel without load path)".into())
+            })?;
+            let norm0 = res.norm();
+            let mut t = 1.0;
+            let (mut uv_new, mut f_new);
+            loop {
+                uv_new = &uv + step.rows(0, nv) * t;
+                f_new = f.clone();
+                for (a, &i) in active.iter().enumerate() {
+                    f_new[i] += t * step[nv + a];
+                }
+                let (res_new, d_new) = residual(&uv_new, &f_new);
+                if res_new.norm() < norm0 || t < 1e-6 {
+                    res = res_new;
+                    d = d_new;
+                    break;
+                }
+                t *= 0.5;
+            }
+            let df = active
+                .iter()
+                .map(|&i| (f_new[i] - f[i]).abs())
+                .fold(0.0, f64::max);
+            uv = uv_new;
+            f = f_new;
+            if df <= tol && res.amax() <= tol {
+                break;
+            }
+        }
+    }
+    let mut u = vec![0.0; n];
+    for (j, zj) in z.iter().enumerate() {
+        for (a, b) in u.iter_mut().zip(zj) {
+            *a += f[j] * b;
+        }
+    }
+    let (v, a) = convected_rates(model, &u)?;
+    let wheel_states = (0..nw)
+        .map(|i| {
+            let rail = model.layout.rail_value_at(&u, xs[i]);
+            let (zw, d) = match wheels[i].dof {
+                Some(dof) => (uv[dof], uv[dof] - rail - r[i]),
+                None => (rail + r[i], 0.0),
+            };
+            WheelState {
+                x_m: xs[i],
+                force_n: f[i],
+                penetration_m: d,
+                rail_w_m: rail,
+                irregularity_m: r[i],
+                wheel_z_m: zw,
+                in_contact: f[i] > 0.0,
+            }
+        })
+        .collect();
+    Ok(StaticState {
+        track: TrackState { u, v, a },
+        vehicle: VehicleMotion {
+            u: uv,
+            v: DVector::zeros(nv),
+            a: DVector::zeros(nv),
+        },
+        wheels: wheel_states,
+        iterations,
+    })
+}

@@ -1,0 +1,53 @@
+//! MCAP logging: every channel of a run, with JSON Schemas from `schemas/`,
+//! streamed as the run goes and safe against a crash.
+//!
+//! The logger is an [`Observer`](railvti_core::Observer) like any other; the solver
+//! knows nothing of MCAP. Writing a run into memory and reading it back:
+//!
+//! ```
+//! use std::io::Cursor;
+//! use railvti_log::{LogOptions, McapObserver, ScenarioSource};
+//! use railvti_core::{Model, Scenario, simulate};
+//!
+//! let mut s = Scenario::default();
+//! s.vehicle.end_m = s.vehicle.start_m + 0.2;
+//! let model = Model::build(&s).unwrap();
+//! let mut log = McapObserver::new(Cursor::new(Vec::new()), "<memory>", &model, &ScenarioSource::default(), &LogOptions::default()).unwrap();
+//! simulate(&model, &mut [&mut log], None).unwrap();
+//! assert_eq!(log.summary().status, "complete");
+//! let bytes = log.into_inner().unwrap().into_inner();
+//! let contact = mcap::MessageStream::new(&bytes).unwrap()
+//!     .filter_map(Result::ok)
+//!     .filter(|m| m.channel.topic == railvti_log::schemas::WHEEL_RAIL)
+//!     .count();
+//! assert_eq!(contact, model.steps + 1); // step 0 (static) and every step
+//! ```
+//!
+//! On disk, [`OutputFile`] writes `run.mcap.partial` and renames it when the
+//! run has finished; [`recover()`] rescues a killed run's `.partial`; [`read_info`]
+//! and [`read_messages`] read logs back.
+
+#![warn(missing_docs)]
+
+pub mod capture;
+pub mod error;
+pub mod messages;
+pub mod metadata;
+pub mod numbers;
+pub mod output;
+pub mod parse;
+pub mod peaks;
+pub mod rates;
+pub mod read;
+pub mod recover;
+pub mod scene;
+pub mod schemas;
+pub mod worker;
+pub mod writer;
+
+pub use error::LogError;
+pub use metadata::ScenarioSource;
+pub use output::{OutputFile, partial_path};
+pub use read::{LogInfo, LogStatus, read_info, read_messages, read_scenario};
+pub use recover::{Recovery, recover};
+pub use writer::{Compression, LogOptions, McapObserver};

@@ -1,0 +1,449 @@
+//! The `/foxglove/scene` channel: Foxglove's `foxglove.SceneUpdate`, drawing the
+//! rail as a line strip with exaggerated deflection, the sleepers (discrete
+//! support) and every car's bodies as boxes, so the 3D panel shows the run.
+//!
+//! Frame `track`: x along the track (direction of travel), y across, z up, in
+//! metres. Vertical motions are multiplied by `output.scene_exaggeration`; the
+//! bodies are drawn at nominal heights moved by their exaggerated motion since
+//! the static start plus the car's static sink into the rail, so that the
+//! suspension's static compression (tens of mm) does not throw them off screen.
+
+use serde::{Deserialize, Serialize};
+
+use super::messages::{Timestamp, grid_m, time_ns};
+use railvti_core::model::Model;
+use railvti_core::observer::StepView;
+
+/// `foxglove.SceneUpdate`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SceneUpdate {
+    /// Entities to delete (none).
+    pub deletions: Vec<serde_json::Value>,
+    /// Entities to add or replace.
+    pub entities: Vec<SceneEntity>,
+}
+
+/// `foxglove.SceneEntity` (the primitives railvti uses; the others are empty).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SceneEntity {
+    /// Time of the entity.
+    pub timestamp: Timestamp,
+    /// Frame of reference.
+    pub frame_id: String,
+    /// Entity id (replaces the previous entity with this id).
+    pub id: String,
+    /// Lifetime (zero: until replaced).
+    pub lifetime: Timestamp,
+    /// Whether it follows `frame_id`.
+    pub frame_locked: bool,
+    /// Key/value pairs.
+    pub metadata: Vec<KeyValuePair>,
+    /// Arrows (unused).
+    pub arrows: Vec<serde_json::Value>,
+    /// Boxes.
+    pub cubes: Vec<CubePrimitive>,
+    /// Spheres (unused).
+    pub spheres: Vec<serde_json::Value>,
+    /// Cylinders (unused).
+    pub cylinders: Vec<serde_json::Value>,
+    /// Lines.
+    pub lines: Vec<LinePrimitive>,
+    /// Triangles (unused).
+    pub triangles: Vec<serde_json::Value>,
+    /// Texts (unused).
+    pub texts: Vec<serde_json::Value>,
+    /// Models (unused).
+    pub models: Vec<serde_json::Value>,
+}
+
+/// `foxglove.KeyValuePair`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct KeyValuePair {
+    /// Key.
+    pub key: String,
+    /// Value.
+    pub value: String,
+}
+
+/// `foxglove.Vector3` / `foxglove.Point3`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Vector3 {
+    /// x (m).
+    pub x: f64,
+    /// y (m).
+    pub y: f64,
+    /// z (m).
+    pub z: f64,
+}
+
+/// `foxglove.Quaternion`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Quaternion {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+    /// z.
+    pub z: f64,
+    /// w.
+    pub w: f64,
+}
+
+impl Default for Quaternion {
+    fn default() -> Self {
+        Self {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        }
+    }
+}
+
+impl Quaternion {
+    /// Rotation by `angle_rad` about +y (positive: +x end goes down, i.e. nose-down).
+    pub fn about_y(angle_rad: f64) -> Self {
+        let h = 0.5 * angle_rad;
+        Self {
+            x: 0.0,
+            y: h.sin(),
+            z: 0.0,
+            w: h.cos(),
+        }
+    }
+}
+
+/// `foxglove.Pose`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    /// Position (m).
+    pub position: Vector3,
+    /// Orientation.
+    pub orientation: Quaternion,
+}
+
+/// `foxglove.Color`, components 0 to 1.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Color {
+    /// Red.
+    pub r: f64,
+    /// Green.
+    pub g: f64,
+    /// Blue.
+    pub b: f64,
+    /// Alpha.
+    pub a: f64,
+}
+
+/// `foxglove.CubePrimitive`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CubePrimitive {
+    /// Centre and orientation.
+    pub pose: Pose,
+    /// Size along each axis (m).
+    pub size: Vector3,
+    /// Colour.
+    pub color: Color,
+}
+
+/// `foxglove.LinePrimitive`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LinePrimitive {
+    /// 0 = LINE_STRIP.
+    #[serde(rename = "type")]
+    pub kind: u8,
+    /// Origin.
+    pub pose: Pose,
+    /// Thickness (m).
+    pub thickness: f64,
+    /// Whether the thickness is in pixels.
+    pub scale_invariant: bool,
+    /// Points.
+    pub points: Vec<Vector3>,
+    /// Colour.
+    pub color: Color,
+    /// Per-point colours (none).
+    pub colors: Vec<Color>,
+    /// Indices (none).
+    pub indices: Vec<u32>,
+}
+
+/// `foxglove.LineType` LINE_STRIP.
+pub const LINE_STRIP: u8 = 0;
+
+/// The frame every entity is drawn in.
+pub const FRAME_ID: &str = "track";
+
+const RAIL_COLOR: Color = Color {
+    r: 0.75,
+    g: 0.78,
+    b: 0.85,
+    a: 1.0,
+};
+const SLEEPER_COLOR: Color = Color {
+    r: 0.55,
+    g: 0.45,
+    b: 0.35,
+    a: 1.0,
+};
+const CARBODY_COLOR: Color = Color {
+    r: 0.20,
+    g: 0.45,
+    b: 0.80,
+    a: 0.55,
+};
+const BOGIE_COLOR: Color = Color {
+    r: 0.90,
+    g: 0.55,
+    b: 0.15,
+    a: 0.8,
+};
+const WHEEL_COLOR: Color = Color {
+    r: 0.15,
+    g: 0.15,
+    b: 0.15,
+    a: 0.9,
+};
+const FORCE_COLOR: Color = Color {
+    r: 0.85,
+    g: 0.15,
+    b: 0.15,
+    a: 0.9,
+};
+
+/// How a vehicle body is drawn: nominal centre height and box size (m).
+fn body_shape(name: &str, length_m: f64) -> (f64, Vector3, Color) {
+    let last = name.rsplit('.').next().unwrap_or(name);
+    if last.starts_with("wheel") {
+        (
+            0.45,
+            Vector3 {
+                x: 0.9,
+                y: 0.25,
+                z: 0.9,
+            },
+            WHEEL_COLOR,
+        )
+    } else if last.starts_with("bogie") {
+        (
+            0.85,
+            Vector3 {
+                x: length_m,
+                y: 2.2,
+                z: 0.5,
+            },
+            BOGIE_COLOR,
+        )
+    } else {
+        (
+            2.6,
+            Vector3 {
+                x: length_m,
+                y: 3.0,
+                z: 2.6,
+            },
+            CARBODY_COLOR,
+        )
+    }
+}
+
+/// Builds the scene of every step from a kept template.
+#[derive(Clone, Debug)]
+pub struct SceneBuilder {
+    /// The message, refilled each time.
+    pub update: SceneUpdate,
+    exaggeration: f64,
+    /// Per car entity: (body index, nominal height) of each cube.
+    car_cubes: Vec<Vec<(usize, f64)>>,
+    /// Wheels without DOFs (moving forces), drawn as small cubes on the rail.
+    force_wheels: Vec<usize>,
+    /// Static reference per body: bounce and pitch at step 0 minus the car's sink.
+    reference: Option<Vec<(f64, f64)>>,
+    rail: usize,
+    sleepers: Option<usize>,
+    first_car: usize,
+    forces: Option<usize>,
+}
+
+impl SceneBuilder {
+    /// The scene template of `model`.
+    pub fn new(model: &Model) -> Self {
+        let entity = |id: &str| SceneEntity {
+            frame_id: FRAME_ID.into(),
+            id: id.into(),
+            ..SceneEntity::default()
+        };
+        let layout = &model.layout;
+        let mut entities = Vec::new();
+        let mut rail = entity("rail");
+        rail.lines.push(LinePrimitive {
+            kind: LINE_STRIP,
+            thickness: 0.07,
+            points: vec![Vector3::default(); layout.node_dofs.len()],
+            color: RAIL_COLOR,
+            ..LinePrimitive::default()
+        });
+        rail.metadata.push(KeyValuePair {
+            key: "vertical_exaggeration".into(),
+            value: model.scenario.output.scene_exaggeration.to_string(),
+        });
+        entities.push(rail);
+        let sleepers = (!layout.sleepers.is_empty()).then(|| {
+            let mut e = entity("sleepers");
+            e.cubes = layout
+                .sleepers
+                .iter()
+                .map(|s| CubePrimitive {
+                    pose: Pose {
+                        position: Vector3 {
+                            x: grid_m(s.x_m),
+                            y: 0.0,
+                            z: -0.2,
+                        },
+                        ..Pose::default()
+                    },
+                    size: Vector3 {
+                        x: 0.26,
+                        y: 2.6,
+                        z: 0.22,
+                    },
+                    color: SLEEPER_COLOR,
+                })
+                .collect();
+            entities.push(e);
+            entities.len() - 1
+        });
+        let first_car = entities.len();
+        let cars = super::capture::car_count(model);
+        let mut car_cubes = vec![Vec::new(); cars];
+        let mut car_entities: Vec<SceneEntity> = (0..cars)
+            .map(|c| entity(&format!("car{}", c + 1)))
+            .collect();
+        for (i, b) in model.vehicle.bodies.iter().enumerate() {
+            let (height, size, color) = body_shape(&b.name, b.length_m);
+            car_cubes[b.car].push((i, height));
+            car_entities[b.car].cubes.push(CubePrimitive {
+                size,
+                color,
+                ..CubePrimitive::default()
+            });
+        }
+        entities.extend(car_entities);
+        let force_wheels: Vec<usize> = (0..model.vehicle.wheels.len())
+            .filter(|&i| model.vehicle.wheels[i].dof.is_none())
+            .collect();
+        let forces = (!force_wheels.is_empty()).then(|| {
+            let mut e = entity("forces");
+            e.cubes = force_wheels
+                .iter()
+                .map(|_| CubePrimitive {
+                    size: Vector3 {
+                        x: 0.3,
+                        y: 0.3,
+                        z: 0.3,
+                    },
+                    color: FORCE_COLOR,
+                    ..CubePrimitive::default()
+                })
+                .collect();
+            entities.push(e);
+            entities.len() - 1
+        });
+        Self {
+            update: SceneUpdate {
+                deletions: Vec::new(),
+                entities,
+            },
+            exaggeration: model.scenario.output.scene_exaggeration,
+            car_cubes,
+            force_wheels,
+            reference: None,
+            rail: 0,
+            sleepers,
+            first_car,
+            forces,
+        }
+    }
+
+    /// Refills the scene for step `v`; false if a coordinate is not finite.
+    pub fn fill(&mut self, v: &StepView<'_>) -> bool {
+        let model = v.model;
+        let ex = self.exaggeration;
+        let ts = Timestamp::from_ns(time_ns(v.t_s));
+        let reference = self.reference.get_or_insert_with(|| static_reference(v));
+        let mut finite = true;
+        for e in &mut self.update.entities {
+            e.timestamp = ts;
+        }
+        let layout = &model.layout;
+        let u = &v.track.u;
+        for (i, p) in self.update.entities[self.rail].lines[0]
+            .points
+            .iter_mut()
+            .enumerate()
+        {
+            p.x = grid_m(layout.node_x_m(i));
+            p.z = -ex * layout.node_w(u, i);
+            finite &= p.z.is_finite();
+        }
+        if let Some(s) = self.sleepers {
+            for (c, s) in self.update.entities[s]
+                .cubes
+                .iter_mut()
+                .zip(&layout.sleepers)
+            {
+                c.pose.position.z = -0.2 - ex * u[s.dof];
+                finite &= c.pose.position.z.is_finite();
+            }
+        }
+        let vu = &v.vehicle.u;
+        for (car, cubes) in self.car_cubes.iter().enumerate() {
+            let entity = &mut self.update.entities[self.first_car + car];
+            for (cube, &(b, height)) in entity.cubes.iter_mut().zip(cubes) {
+                let body = &model.vehicle.bodies[b];
+                let (z_ref, p_ref) = reference[b];
+                cube.pose.position.x = v.front_x_m - body.offset_m;
+                cube.pose.position.z = height - ex * (vu[body.bounce_dof] - z_ref);
+                let pitch = body.pitch_dof.map_or(0.0, |p| vu[p] - p_ref);
+                cube.pose.orientation = Quaternion::about_y(ex * pitch);
+                finite &= cube.pose.position.z.is_finite() && cube.pose.orientation.w.is_finite();
+            }
+        }
+        if let Some(f) = self.forces {
+            for (cube, &w) in self.update.entities[f]
+                .cubes
+                .iter_mut()
+                .zip(&self.force_wheels)
+            {
+                let wheel = &v.wheels[w];
+                cube.pose.position.x = wheel.x_m;
+                cube.pose.position.z = 0.15 - ex * wheel.rail_w_m;
+                finite &= cube.pose.position.z.is_finite();
+            }
+        }
+        finite
+    }
+}
+
+/// Per body: the bounce and pitch of the static start, less the car's mean
+/// static wheel sink (so the car sits on the drawn rail).
+fn static_reference(v: &StepView<'_>) -> Vec<(f64, f64)> {
+    let veh = &v.model.vehicle;
+    let cars = super::capture::car_count(v.model);
+    let mut sink = vec![(0.0, 0usize); cars];
+    for (w, s) in veh.wheels.iter().zip(v.wheels) {
+        sink[w.car].0 += s.wheel_z_m;
+        sink[w.car].1 += 1;
+    }
+    veh.bodies
+        .iter()
+        .map(|b| {
+            let (sum, n) = sink[b.car];
+            let mean = if n > 0 { sum / n as f64 } else { 0.0 };
+            (
+                v.vehicle.u[b.bounce_dof] - mean,
+                b.pitch_dof.map_or(0.0, |p| v.vehicle.u[p]),
+            )
+        })
+        .collect()
+}

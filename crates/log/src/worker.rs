@@ -1,0 +1,294 @@
+//! The thread that owns the MCAP writer. The simulation thread copies the
+//! numbers of each due message into a batch (see [`super::numbers`]) and hands
+//! full batches over a bounded channel; this thread puts the numbers back into
+//! its own copy of each message, encodes it as JSON into one reused buffer and
+//! writes it into the open chunk, so the simulation waits neither for JSON,
+//! nor for zstd, nor for the disk. Memory stays bounded: at most
+//! [`QUEUE_BATCHES`] batches are in flight, and used batches come back for reuse.
+
+use std::io::{Seek, Write};
+use std::path::PathBuf;
+use std::sync::mpsc::{Receiver, Sender, SyncSender};
+use std::thread::JoinHandle;
+
+use mcap::Writer;
+use mcap::records::{MessageHeader, Metadata};
+
+use super::error::LogError;
+use super::numbers::Numbers;
+
+/// Batches that may wait in the queue before the observer blocks.
+pub const QUEUE_BATCHES: usize = 4;
+/// A batch is sent once it holds this many bytes.
+pub const BATCH_BYTES: usize = 64 * 1024;
+/// Bytes of a message's header inside a batch: channel index u8, sequence u32,
+/// log time u64, number count u32.
+const ENTRY_HEADER: usize = 1 + 4 + 8 + 4;
+
+/// Work for the writer thread.
+pub enum Command {
+    /// Messages as numbers (see [`MessageBatch`]).
+    Batch(Vec<u8>),
+    /// Close the open chunk and flush the file.
+    Flush,
+    /// Write the closing metadata records (`railvti.peaks`, `railvti.summary`),
+    /// finish the file and hand the sink back.
+    Finish(Vec<Metadata>),
+}
+
+/// Messages back to back: an entry header, then the message's numbers as
+/// little-endian `f64`s.
+pub struct MessageBatch {
+    /// The bytes.
+    pub bytes: Vec<u8>,
+}
+
+impl MessageBatch {
+    /// Appends message `msg` of channel `index` (into the writer's channel list).
+    pub fn push<T: Numbers>(&mut self, index: u8, sequence: u32, log_time_ns: u64, msg: &mut T) {
+        let at = self.bytes.len();
+        self.bytes.push(index);
+        self.bytes.extend_from_slice(&sequence.to_le_bytes());
+        self.bytes.extend_from_slice(&log_time_ns.to_le_bytes());
+        self.bytes.extend_from_slice(&0u32.to_le_bytes());
+        let mut n = 0u32;
+        let bytes = &mut self.bytes;
+        msg.numbers(&mut |x| {
+            bytes.extend_from_slice(&x.to_le_bytes());
+            n += 1;
+        });
+        self.bytes[at + 13..at + 17].copy_from_slice(&n.to_le_bytes());
+    }
+}
+
+/// The writer thread's copy of one channel: its id and message template.
+pub struct Slot {
+    /// MCAP channel id.
+    pub channel_id: u16,
+    /// Topic, for error messages.
+    pub topic: &'static str,
+    /// The message, refilled from each batch entry.
+    pub template: Box<dyn Template>,
+}
+
+/// A message the writer thread can refill and encode.
+pub trait Template: Send {
+    /// Takes the numbers back in the order [`Numbers`] visits them.
+    fn refill(&mut self, values: &mut dyn Iterator<Item = f64>);
+    /// Appends the JSON of the message to `out`.
+    fn encode(&self, out: &mut Vec<u8>) -> serde_json::Result<()>;
+}
+
+impl<T: Numbers + serde::Serialize + Send> Template for T {
+    fn refill(&mut self, values: &mut dyn Iterator<Item = f64>) {
+        self.numbers(&mut |x| {
+            if let Some(v) = values.next() {
+                *x = v;
+            }
+        });
+    }
+
+    fn encode(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+        serde_json::to_writer(out, self)
+    }
+}
+
+/// The MCAP writer with its channels: encodes batches, flushes chunks and
+/// finishes the file. The writer thread owns one ([`spawn`]); a log written
+/// inline (see [`super::LogOptions::writer_thread`]) keeps it on the
+/// simulation's thread.
+pub struct Encoder<W: Write + Seek> {
+    writer: Writer<W>,
+    slots: Vec<Slot>,
+    json: Vec<u8>,
+    path: PathBuf,
+}
+
+impl<W: Write + Seek> Encoder<W> {
+    /// `slots[i]` is the channel of batch entries with index `i`.
+    pub fn new(writer: Writer<W>, slots: Vec<Slot>, path: PathBuf) -> Self {
+        Self {
+            writer,
+            slots,
+            json: Vec::with_capacity(64 * 1024),
+            path,
+        }
+    }
+
+    /// Refills, encodes and writes every message of a batch.
+    pub fn write_batch(&mut self, mut bytes: &[u8]) -> Result<(), LogError> {
+        let Self {
+            writer,
+            slots,
+            json,
+            path,
+        } = self;
+        while bytes.len() >= ENTRY_HEADER {
+            let (head, rest) = bytes.split_at(ENTRY_HEADER);
+            let u32_at =
+                |i: usize| u32::from_le_bytes([head[i], head[i + 1], head[i + 2], head[i + 3]]);
+            let mut t = [0u8; 8];
+            t.copy_from_slice(&head[5..13]);
+            let log_time = u64::from_le_bytes(t);
+            let n = (u32_at(13) as usize).min(rest.len() / 8);
+            let (numbers, next) = rest.split_at(n * 8);
+            let slot = slots.get_mut(usize::from(head[0])).ok_or_else(|| {
+                LogError::invalid(&*path, format!("no channel {} in the log", head[0]))
+            })?;
+            slot.template.refill(&mut numbers.chunks_exact(8).map(|c| {
+                let mut b = [0u8; 8];
+                b.copy_from_slice(c);
+                f64::from_le_bytes(b)
+            }));
+            json.clear();
+            slot.template
+                .encode(json)
+                .map_err(|source| LogError::Json {
+                    path: path.clone(),
+                    topic: slot.topic.into(),
+                    source,
+                })?;
+            let header = MessageHeader {
+                channel_id: slot.channel_id,
+                sequence: u32_at(1),
+                log_time,
+                publish_time: log_time,
+            };
+            writer.write_to_known_channel(&header, json).map_err(|e| {
+                LogError::mcap(
+                    &*path,
+                    format!("cannot write a message on {}", slot.topic),
+                    e,
+                )
+            })?;
+            bytes = next;
+        }
+        Ok(())
+    }
+
+    /// Closes the open chunk and flushes the file.
+    pub fn flush(&mut self) -> Result<(), LogError> {
+        let path = &self.path;
+        (self.writer.flush()).map_err(|e| LogError::mcap(path, "cannot flush a chunk", e))
+    }
+
+    /// Writes the closing metadata records (`railvti.peaks`, `railvti.summary`)
+    /// and the summary section; returns the sink.
+    pub fn finish(mut self, records: Vec<Metadata>) -> Result<W, LogError> {
+        let path = &self.path;
+        for record in &records {
+            self.writer.write_metadata(record).map_err(|e| {
+                LogError::mcap(
+                    path,
+                    format!("cannot write the {} metadata", record.name),
+                    e,
+                )
+            })?;
+        }
+        (self.writer.finish())
+            .map_err(|e| LogError::mcap(path, "cannot finish the MCAP file", e))?;
+        Ok(self.writer.into_inner())
+    }
+}
+
+/// Handle of the running writer thread.
+pub struct Worker<W> {
+    /// Commands to the thread.
+    pub tx: SyncSender<Command>,
+    /// Used batch buffers coming back.
+    pub recycled: Receiver<Vec<u8>>,
+    /// The thread; returns the finished sink.
+    pub handle: JoinHandle<Result<W, LogError>>,
+}
+
+/// Starts the thread that owns `encoder`.
+pub fn spawn<W: Write + Seek + Send + 'static>(encoder: Encoder<W>) -> Result<Worker<W>, LogError> {
+    let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE_BATCHES);
+    let (back_tx, recycled) = std::sync::mpsc::channel();
+    let path = encoder.path.clone();
+    let handle = std::thread::Builder::new()
+        .name("railvti-mcap".into())
+        .spawn(move || run(encoder, rx, back_tx))
+        .map_err(|e| LogError::io(path, "cannot start the log writer thread", e))?;
+    Ok(Worker {
+        tx,
+        recycled,
+        handle,
+    })
+}
+
+fn run<W: Write + Seek>(
+    mut encoder: Encoder<W>,
+    rx: Receiver<Command>,
+    back: Sender<Vec<u8>>,
+) -> Result<W, LogError> {
+    while let Ok(cmd) = rx.recv() {
+        match cmd {
+            Command::Batch(mut bytes) => {
+                encoder.write_batch(&bytes)?;
+                bytes.clear();
+                let _ = back.send(bytes);
+            }
+            Command::Flush => encoder.flush()?,
+            Command::Finish(records) => return encoder.finish(records),
+        }
+    }
+    // The observer went away without finishing (the run failed): the writer's
+    // drop still closes the file, without `railvti.summary`.
+    Err(LogError::invalid(
+        encoder.path,
+        "the log was abandoned before the run finished",
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::messages::{SolverStep, Timestamp};
+    use std::collections::BTreeMap;
+
+    #[test]
+    fn batches_carry_messages_through_the_thread() {
+        let mut w = Writer::new(std::io::Cursor::new(Vec::new())).unwrap();
+        let schema = w.add_schema("s", "jsonschema", b"{}").unwrap();
+        let id = w
+            .add_channel(schema, "/t", "json", &BTreeMap::new())
+            .unwrap();
+        let slots = vec![Slot {
+            channel_id: id,
+            topic: "/t",
+            template: Box::new(SolverStep::default()),
+        }];
+        let worker = spawn(Encoder::new(w, slots, "<memory>".into())).unwrap();
+        let mut batch = MessageBatch { bytes: Vec::new() };
+        let mut sent = Vec::new();
+        for step in 1..=3u64 {
+            let mut m = SolverStep {
+                timestamp: Timestamp::from_ns(step * 10),
+                t_s: step as f64 * 1e-8,
+                step,
+                newton_iterations: step + 1,
+                newton_residual_n: 0.5 / step as f64,
+                ..SolverStep::default()
+            };
+            batch.push(0, step as u32, step * 10, &mut m);
+            sent.push((step as u32, step * 10, m));
+        }
+        worker.tx.send(Command::Batch(batch.bytes)).unwrap();
+        worker.tx.send(Command::Finish(Vec::new())).unwrap();
+        let bytes = worker.handle.join().unwrap().unwrap().into_inner();
+        let got: Vec<(u32, u64, SolverStep)> = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(|m| m.unwrap())
+            .map(|m| {
+                (
+                    m.sequence,
+                    m.log_time,
+                    serde_json::from_slice(&m.data).unwrap(),
+                )
+            })
+            .collect();
+        assert_eq!(got, sent);
+        assert_eq!(worker.recycled.try_recv().map(|b| b.is_empty()), Ok(true));
+    }
+}

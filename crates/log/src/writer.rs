@@ -1,0 +1,557 @@
+//! [`McapObserver`]: an [`Observer`] that streams every channel of a run into
+//! an MCAP file as the steps are produced. Nothing is collected for the end:
+//! each due message is filled (no allocation), its numbers are copied into a
+//! reused batch buffer, and full batches go to the writer thread
+//! ([`super::worker`]), which encodes the JSON and compresses it into the open
+//! chunk (or, with [`LogOptions::writer_thread`] off, are encoded on the
+//! calling thread: one core per run, for sweeps that fill every core with
+//! runs). A chunk is closed when it reaches the chunk size or when
+//! `flush_interval_s` of wall time has passed, so a killed run loses at most
+//! that much.
+//!
+//! File layout: header (`library = railvti <version>`), the metadata records
+//! `railvti.scenario` and `railvti.run` and the two scenario attachments (all
+//! before the first chunk, so they split none), the chunks with the schemas,
+//! channels and messages, then `railvti.summary`, the summary section with
+//! chunk indexes, and the footer.
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::io::{Seek, Write};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use mcap::records::Metadata;
+use mcap::{Attachment, WriteOptions, Writer};
+
+use super::capture::Capture;
+use super::error::LogError;
+use super::messages::time_ns;
+use super::metadata::{self, LogSettings, ScenarioSource};
+use super::rates::{Rates, due};
+use super::scene::SceneBuilder;
+use super::schemas::{CHANNELS, MESSAGE_ENCODING, SCHEMA_ENCODING};
+use super::worker::{self, BATCH_BYTES, Command, Encoder, MessageBatch, Slot, Worker};
+use crate::peaks::{LivePeaks, record};
+use railvti_core::model::Model;
+use railvti_core::observer::{Observer, ObserverError, StepView};
+use railvti_core::solver::RunOutcome;
+use railvti_core::summary::{Summary, SummaryObserver};
+
+/// Chunk compression.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Compression {
+    /// Uncompressed chunks.
+    None,
+    /// LZ4 frames.
+    Lz4,
+    /// Zstandard (the default).
+    #[default]
+    Zstd,
+}
+
+impl Compression {
+    /// `none`, `lz4` or `zstd`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Lz4 => "lz4",
+            Self::Zstd => "zstd",
+        }
+    }
+
+    fn mcap(self) -> Option<mcap::Compression> {
+        match self {
+            Self::None => None,
+            Self::Lz4 => Some(mcap::Compression::Lz4),
+            Self::Zstd => Some(mcap::Compression::Zstd),
+        }
+    }
+}
+
+impl std::str::FromStr for Compression {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "none" => Ok(Self::None),
+            "lz4" => Ok(Self::Lz4),
+            "zstd" => Ok(Self::Zstd),
+            other => Err(format!(
+                "unknown compression `{other}`: expected none, lz4 or zstd"
+            )),
+        }
+    }
+}
+
+/// How the log is written.
+#[derive(Clone, Debug)]
+pub struct LogOptions {
+    /// Chunk compression (default zstd).
+    pub compression: Compression,
+    /// Compression level (zstd default 1: fast, most of the ratio on this data; lz4 0 = default).
+    pub compression_level: u32,
+    /// Target uncompressed chunk size (default 1 MiB).
+    pub chunk_size_bytes: u64,
+    /// Longest wall time between two flushed chunks; None: the scenario's `output.flush_interval_s`.
+    pub flush_interval_s: Option<f64>,
+    /// zstd worker threads (0: compress on the thread that encodes).
+    pub compression_threads: u32,
+    /// Encode and compress on a writer thread of its own (default), so the
+    /// simulation waits for neither; off, everything runs on the calling
+    /// thread: a bit slower for one run, but one core per run, which is what a
+    /// sweep running one run per core wants.
+    pub writer_thread: bool,
+}
+
+impl Default for LogOptions {
+    fn default() -> Self {
+        Self {
+            compression: Compression::Zstd,
+            compression_level: 1,
+            chunk_size_bytes: WriteOptions::DEFAULT_CHUNK_SIZE,
+            flush_interval_s: None,
+            compression_threads: 0,
+            writer_thread: true,
+        }
+    }
+}
+
+impl LogOptions {
+    /// Options with the given compression and default settings otherwise.
+    pub fn with_compression(compression: Compression) -> Self {
+        Self {
+            compression,
+            compression_level: if compression == Compression::Zstd {
+                1
+            } else {
+                0
+            },
+            ..Self::default()
+        }
+    }
+}
+
+/// Index of each channel in [`CHANNELS`].
+mod ch {
+    pub const VEHICLE: usize = 0;
+    pub const CONTACT: usize = 1;
+    pub const AXIAL: usize = 2;
+    pub const DEFLECTION: usize = 3;
+    pub const PROBES: usize = 4;
+    pub const SOLVER: usize = 5;
+    pub const SCENE: usize = 6;
+}
+
+/// Where the batches are encoded.
+enum Backend<W: Write + Seek + Send + 'static> {
+    /// On the writer thread.
+    Thread(Worker<W>),
+    /// On the simulation's thread.
+    Inline(Box<Encoder<W>>),
+}
+
+/// Streams a run into an MCAP file (any `Write + Seek + Send`, e.g. a `BufWriter<File>`).
+pub struct McapObserver<W: Write + Seek + Send + 'static> {
+    backend: Option<Backend<W>>,
+    finished: Option<W>,
+    path: PathBuf,
+    sequence: [u32; CHANNELS.len()],
+    capture: Capture,
+    scene: SceneBuilder,
+    rates: Rates,
+    batch: MessageBatch,
+    peaks: SummaryObserver,
+    /// The analysis peaks of the messages logged, for `railvti.peaks`.
+    live: LivePeaks,
+    last_axial_n: Option<f64>,
+    flush_every: Duration,
+    last_flush: Instant,
+    messages: u64,
+}
+
+/// The library string of the MCAP header.
+pub fn library() -> String {
+    format!("railvti {}", env!("CARGO_PKG_VERSION"))
+}
+
+impl<W: Write + Seek + Send + 'static> McapObserver<W> {
+    /// Starts the log of `model` on `sink`: header, metadata, attachments,
+    /// schemas and channels, then the writer thread. `path` names the file in
+    /// error messages.
+    pub fn new(
+        sink: W,
+        path: impl Into<PathBuf>,
+        model: &Model,
+        source: &ScenarioSource,
+        options: &LogOptions,
+    ) -> Result<Self, LogError> {
+        let path = path.into();
+        let err = |action: &str| {
+            let path = path.clone();
+            let action = action.to_string();
+            move |e| LogError::mcap(path, action, e)
+        };
+        let flush_interval_s = options
+            .flush_interval_s
+            .unwrap_or(model.scenario.output.flush_interval_s);
+        let opts = WriteOptions::new()
+            .library(library())
+            .compression(options.compression.mcap())
+            .compression_level(options.compression_level)
+            .compression_threads(options.compression_threads)
+            .chunk_size(Some(options.chunk_size_bytes));
+        let mut writer =
+            Writer::with_options(sink, opts).map_err(err("cannot start the MCAP file"))?;
+        let rates = Rates::new(&model.scenario.output, model.dt_s);
+        let (start_ns, start_utc) = metadata::now_utc();
+        let settings = LogSettings {
+            compression: options.compression.label().into(),
+            chunk_size_bytes: options.chunk_size_bytes,
+            flush_interval_s,
+        };
+        writer
+            .write_metadata(&Metadata {
+                name: metadata::SCENARIO.into(),
+                metadata: metadata::scenario_metadata(model),
+            })
+            .map_err(err("cannot write the scenario metadata"))?;
+        writer
+            .write_metadata(&Metadata {
+                name: metadata::RUN.into(),
+                metadata: metadata::run_metadata(model, source, &start_utc, &rates, &settings),
+            })
+            .map_err(err("cannot write the run metadata"))?;
+        for (name, text) in [
+            (metadata::SCENARIO_GIVEN, source.text.clone()),
+            (metadata::SCENARIO_RESOLVED, model.scenario.to_toml()),
+        ] {
+            writer
+                .attach(&Attachment {
+                    log_time: 0,
+                    create_time: start_ns,
+                    name: name.into(),
+                    media_type: metadata::TOML_MEDIA_TYPE.into(),
+                    data: Cow::Owned(text.into_bytes()),
+                })
+                .map_err(err("cannot attach the scenario"))?;
+        }
+        let periods: BTreeMap<&str, usize> = rates.by_topic().into_iter().collect();
+        let mut ids = [0u16; CHANNELS.len()];
+        for (id, c) in ids.iter_mut().zip(&CHANNELS) {
+            let schema = writer
+                .add_schema(c.schema_name, SCHEMA_ENCODING, c.schema.as_bytes())
+                .map_err(err("cannot add a schema"))?;
+            let mut meta = BTreeMap::new();
+            let every = periods.get(c.topic).copied();
+            meta.insert(
+                "every_n_steps".to_string(),
+                every.map_or("on change".to_string(), |n| n.to_string()),
+            );
+            if let Some(n) = every {
+                meta.insert(
+                    "rate_hz".to_string(),
+                    (1.0 / (n as f64 * model.dt_s)).to_string(),
+                );
+            }
+            *id = writer
+                .add_channel(schema, c.topic, MESSAGE_ENCODING, &meta)
+                .map_err(err("cannot add a channel"))?;
+        }
+        // The first chunk (schemas and channels) goes out now, so that even a
+        // run killed at once leaves a readable file.
+        writer
+            .flush()
+            .map_err(err("cannot flush the file header"))?;
+        let (capture, scene) = (Capture::new(model), SceneBuilder::new(model));
+        let templates: [Box<dyn worker::Template>; CHANNELS.len()] = [
+            Box::new(capture.vehicle.clone()),
+            Box::new(capture.contact.clone()),
+            Box::new(capture.axial.clone()),
+            Box::new(capture.deflection.clone()),
+            Box::new(capture.probes.clone()),
+            Box::new(capture.solver.clone()),
+            Box::new(scene.update.clone()),
+        ];
+        let slots = templates
+            .into_iter()
+            .zip(ids)
+            .zip(&CHANNELS)
+            .map(|((template, channel_id), c)| Slot {
+                channel_id,
+                topic: c.topic,
+                template,
+            })
+            .collect();
+        let encoder = Encoder::new(writer, slots, path.clone());
+        let backend = if options.writer_thread {
+            Backend::Thread(worker::spawn(encoder)?)
+        } else {
+            Backend::Inline(Box::new(encoder))
+        };
+        Ok(Self {
+            backend: Some(backend),
+            finished: None,
+            path,
+            sequence: [0; CHANNELS.len()],
+            capture,
+            scene,
+            rates,
+            batch: MessageBatch {
+                bytes: Vec::with_capacity(BATCH_BYTES + 64 * 1024),
+            },
+            peaks: SummaryObserver::new(),
+            live: LivePeaks::new(),
+            last_axial_n: None,
+            flush_every: Duration::from_secs_f64(flush_interval_s.max(1e-3)),
+            last_flush: Instant::now(),
+            messages: 0,
+        })
+    }
+
+    /// The run's peaks so far (complete once the run has finished): the same
+    /// numbers the log stores as `railvti.summary`.
+    pub fn summary(&self) -> &Summary {
+        &self.peaks.summary
+    }
+
+    /// Messages written so far.
+    pub fn messages(&self) -> u64 {
+        self.messages
+    }
+
+    /// The finished sink, once the run has finished (None before).
+    pub fn into_inner(mut self) -> Option<W> {
+        self.finished.take()
+    }
+
+    fn finished_error(&self) -> LogError {
+        LogError::invalid(&self.path, "the log was already finished")
+    }
+
+    /// Sends `cmd` to the writer thread; if it has stopped, returns its error.
+    fn send(&mut self, cmd: Command) -> Result<(), LogError> {
+        let Some(Backend::Thread(w)) = &self.backend else {
+            return Err(self.finished_error());
+        };
+        if w.tx.send(cmd).is_ok() {
+            return Ok(());
+        }
+        Err(self
+            .join()
+            .err()
+            .unwrap_or_else(|| LogError::invalid(&self.path, "the log writer stopped")))
+    }
+
+    /// Waits for the writer thread and returns its result; an inline encoder
+    /// is dropped, which closes the file without `railvti.summary`.
+    fn join(&mut self) -> Result<W, LogError> {
+        match self.backend.take() {
+            None => Err(self.finished_error()),
+            Some(Backend::Inline(encoder)) => {
+                drop(encoder);
+                Err(LogError::invalid(
+                    &self.path,
+                    "the log was abandoned before the run finished",
+                ))
+            }
+            Some(Backend::Thread(w)) => {
+                drop(w.tx);
+                w.handle.join().unwrap_or_else(|_| {
+                    Err(LogError::invalid(
+                        &self.path,
+                        "the log writer thread panicked",
+                    ))
+                })
+            }
+        }
+    }
+
+    /// Hands the current batch (if any) on and starts a fresh one.
+    fn send_batch(&mut self) -> Result<(), LogError> {
+        if self.batch.bytes.is_empty() {
+            return Ok(());
+        }
+        match &mut self.backend {
+            None => Err(self.finished_error()),
+            Some(Backend::Inline(encoder)) => {
+                let written = encoder.write_batch(&self.batch.bytes);
+                self.batch.bytes.clear();
+                written
+            }
+            Some(Backend::Thread(w)) => {
+                let fresh = w
+                    .recycled
+                    .try_recv()
+                    .unwrap_or_else(|_| Vec::with_capacity(BATCH_BYTES + 64 * 1024));
+                let full = std::mem::replace(&mut self.batch.bytes, fresh);
+                self.send(Command::Batch(full))
+            }
+        }
+    }
+
+    fn observe_step(&mut self, v: &StepView<'_>) -> Result<(), LogError> {
+        if self.backend.is_none() {
+            return Err(self.finished_error());
+        }
+        let step = v.step;
+        let r = self.rates;
+        let axial_changed = self.last_axial_n != Some(v.model.rail.axial_force_n);
+        let Self {
+            path,
+            sequence,
+            capture,
+            scene,
+            batch,
+            messages,
+            live,
+            ..
+        } = self;
+        let log_time = time_ns(v.t_s);
+        macro_rules! emit {
+            ($c:expr, $ok:expr, $msg:expr) => {{
+                if !$ok {
+                    return Err(LogError::NonFinite {
+                        path: path.clone(),
+                        topic: CHANNELS[$c].topic.into(),
+                        step,
+                    });
+                }
+                sequence[$c] += 1;
+                batch.push($c as u8, sequence[$c], log_time, $msg);
+                *messages += 1;
+            }};
+        }
+        if due(step, r.vehicle) {
+            emit!(ch::VEHICLE, capture.fill_vehicle(v), &mut capture.vehicle);
+            live.vehicle(&capture.vehicle);
+        }
+        if due(step, r.contact) {
+            emit!(ch::CONTACT, capture.fill_contact(v), &mut capture.contact);
+            live.contact(&capture.contact);
+        }
+        if axial_changed {
+            emit!(ch::AXIAL, capture.fill_axial(v), &mut capture.axial);
+            live.axial(&capture.axial);
+        }
+        if due(step, r.probes) {
+            emit!(ch::PROBES, capture.fill_probes(v), &mut capture.probes);
+            live.probes(&capture.probes);
+        }
+        if due(step, r.solver) {
+            emit!(ch::SOLVER, capture.fill_solver(v), &mut capture.solver);
+        }
+        if due(step, r.deflection) {
+            emit!(
+                ch::DEFLECTION,
+                capture.fill_deflection(v),
+                &mut capture.deflection
+            );
+            live.deflection(&capture.deflection);
+        }
+        if due(step, r.scene) {
+            emit!(ch::SCENE, scene.fill(v), &mut scene.update);
+        }
+        self.last_axial_n = Some(v.model.rail.axial_force_n);
+        if self.batch.bytes.len() >= BATCH_BYTES {
+            self.send_batch()?;
+        }
+        if self.last_flush.elapsed() >= self.flush_every {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Sends what is batched, then closes the open chunk and flushes it to the
+    /// sink, so that everything written so far survives a kill.
+    pub fn flush(&mut self) -> Result<(), LogError> {
+        self.send_batch()?;
+        match &mut self.backend {
+            Some(Backend::Inline(encoder)) => encoder.flush()?,
+            _ => self.send(Command::Flush)?,
+        }
+        self.last_flush = Instant::now();
+        Ok(())
+    }
+
+    /// Sends the rest, writes `railvti.peaks` (if the peaks of what was
+    /// logged are complete), `railvti.summary` and the summary section; the
+    /// sink is then available from [`Self::into_inner`].
+    fn close(&mut self) -> Result<(), LogError> {
+        self.send_batch()?;
+        let mut records = Vec::new();
+        if let Some(peaks) = std::mem::take(&mut self.live).finish() {
+            records.push(Metadata {
+                name: record::PEAKS_RECORD.into(),
+                metadata: record::to_metadata(&peaks),
+            });
+        }
+        records.push(Metadata {
+            name: metadata::SUMMARY.into(),
+            metadata: metadata::summary_metadata(&self.peaks.summary),
+        });
+        self.finished = Some(match self.backend.take() {
+            Some(Backend::Inline(encoder)) => encoder.finish(records)?,
+            backend => {
+                self.backend = backend;
+                self.send(Command::Finish(records))?;
+                self.join()?
+            }
+        });
+        Ok(())
+    }
+}
+
+impl<W: Write + Seek + Send + 'static> Drop for McapObserver<W> {
+    /// A run that failed: let the writer thread close the file (without
+    /// `railvti.summary`) before the caller looks at it.
+    fn drop(&mut self) {
+        let _ = self.send_batch();
+        let _ = self.join();
+    }
+}
+
+impl<W: Write + Seek + Send + 'static> Observer for McapObserver<W> {
+    fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
+        self.peaks.observe(view)?;
+        Ok(self.observe_step(view)?)
+    }
+
+    fn finish(&mut self, model: &Model, outcome: &RunOutcome) -> Result<(), ObserverError> {
+        self.peaks.finish(model, outcome)?;
+        Ok(self.close()?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::schemas::*;
+
+    #[test]
+    fn channel_indices_match_the_channel_table() {
+        for (i, topic) in [
+            (ch::VEHICLE, VEHICLE_STATE),
+            (ch::CONTACT, WHEEL_RAIL),
+            (ch::AXIAL, AXIAL_FORCE),
+            (ch::DEFLECTION, RAIL_DEFLECTION),
+            (ch::PROBES, TRACK_PROBES),
+            (ch::SOLVER, SOLVER_STEP),
+            (ch::SCENE, SCENE),
+        ] {
+            assert_eq!(CHANNELS[i].topic, topic);
+        }
+    }
+
+    #[test]
+    fn compression_parses_its_labels() {
+        for c in [Compression::None, Compression::Lz4, Compression::Zstd] {
+            assert_eq!(c.label().parse::<Compression>(), Ok(c));
+        }
+        assert!(
+            "brotli"
+                .parse::<Compression>()
+                .unwrap_err()
+                .contains("none, lz4 or zstd")
+        );
+    }
+}

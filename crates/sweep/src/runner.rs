@@ -1,0 +1,323 @@
+//! Running a study (or one shard of it) into a folder: resolve every
+//! combination, skip those already complete, run the others in parallel (one
+//! single-threaded run per rayon worker), and keep `manifest.csv` up to date
+//! after every finished run, so an interrupted sweep leaves a correct manifest
+//! of what finished.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::error::{EXIT_INTERRUPTED, EXIT_OK, EXIT_RUN_FAILED, SweepError};
+use super::execute::execute;
+use super::manifest::{self, MANIFEST, Manifest, Row, RunState, shard_manifest_name, write_atomic};
+use super::plan::{Plan, PlannedRun, Shard, resolve, value_text};
+use super::progress::{Progress, ProgressMode};
+use super::resume::{self, Existing};
+use super::study::Study;
+use railvti_core::scenario::Scenario;
+use railvti_log::ScenarioSource;
+
+/// File name of the resolved study in the output folder.
+pub const STUDY_FILE: &str = "study.toml";
+
+/// How to run a sweep.
+#[derive(Clone, Debug)]
+pub struct SweepOptions {
+    /// Output folder (created if needed).
+    pub out: PathBuf,
+    /// Runs at a time (>= 1).
+    pub jobs: usize,
+    /// The slice of the plan to run.
+    pub shard: Shard,
+    /// Redo every run, even complete ones.
+    pub force: bool,
+    /// How progress is shown.
+    pub progress: ProgressMode,
+    /// Set to stop: running runs end at their current step, no new one starts.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+impl SweepOptions {
+    /// All cores, the whole plan, resuming, silent, not stoppable.
+    pub fn new(out: impl Into<PathBuf>) -> Self {
+        Self {
+            out: out.into(),
+            jobs: default_jobs(),
+            shard: Shard::ALL,
+            force: false,
+            progress: ProgressMode::Silent,
+            stop: None,
+        }
+    }
+}
+
+/// The number of cores (1 if unknown).
+pub fn default_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// What a sweep did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepReport {
+    /// The manifest written.
+    pub manifest: PathBuf,
+    /// Runs in the study.
+    pub study_runs: usize,
+    /// Runs in this shard.
+    pub planned: usize,
+    /// Runs skipped as already complete.
+    pub skipped: usize,
+    /// Runs run now.
+    pub ran: usize,
+    /// Rows `ok` (skipped ones included).
+    pub ok: usize,
+    /// Rows `failed` (impossible combinations included).
+    pub failed: usize,
+    /// Rows `interrupted`.
+    pub interrupted: usize,
+    /// Whether the sweep was stopped by a signal.
+    pub stopped: bool,
+    /// Wall time of the sweep.
+    pub wall_s: f64,
+}
+
+impl SweepReport {
+    /// 130 if stopped, 1 if any run failed, 0 otherwise.
+    pub fn exit_code(&self) -> u8 {
+        if self.stopped {
+            EXIT_INTERRUPTED
+        } else if self.failed > 0 || self.interrupted > 0 {
+            EXIT_RUN_FAILED
+        } else {
+            EXIT_OK
+        }
+    }
+}
+
+/// The manifest file of `shard` in `out`: `manifest.csv` for the whole plan.
+pub fn manifest_path(out: &Path, shard: Shard) -> PathBuf {
+    if shard.is_all() {
+        out.join(MANIFEST)
+    } else {
+        out.join(shard_manifest_name(shard.index, shard.count))
+    }
+}
+
+/// The scenario of every run of `plan`, or why it is impossible. An error if
+/// no combination at all gives a valid scenario.
+pub fn resolve_all(
+    study: &Study,
+    plan: &Plan,
+) -> Result<Vec<Result<Scenario, String>>, SweepError> {
+    let scenarios: Vec<_> = plan.runs.iter().map(|r| resolve(study, r)).collect();
+    if let Some(Err(first)) = scenarios.first()
+        && scenarios.iter().all(Result::is_err)
+    {
+        return Err(SweepError::NoValidCombination {
+            path: study.path.clone(),
+            runs: scenarios.len(),
+            first_run: plan.runs[0].name.clone(),
+            first_error: first.clone(),
+        });
+    }
+    Ok(scenarios)
+}
+
+fn params_text(run: &PlannedRun) -> Vec<String> {
+    run.params.iter().map(|(_, v)| value_text(v)).collect()
+}
+
+/// A row for a run that finished (or could not start) now.
+fn finished_row(
+    run: &PlannedRun,
+    result: Result<railvti_core::Summary, String>,
+    wall_s: f64,
+) -> Row {
+    let params = params_text(run);
+    match result {
+        Ok(s) => {
+            let (status, error) = match s.status.as_str() {
+                "complete" => (RunState::Ok, String::new()),
+                "interrupted" => (RunState::Interrupted, "interrupted by a signal".to_string()),
+                "diverged" => (
+                    RunState::Failed,
+                    format!("diverged {}", s.diverged_reason.as_deref().unwrap_or("")),
+                ),
+                other => (
+                    RunState::Failed,
+                    format!("the run ended with status `{other}`"),
+                ),
+            };
+            Row::new(run.index, &run.name, params, status, error)
+                .with_summary(&s)
+                .with_file(run.file_name())
+        }
+        Err(e) => Row::new(run.index, &run.name, params, RunState::Failed, e),
+    }
+    .with_wall_s(wall_s)
+}
+
+/// Runs one run, turning a panic of the solver into a failed row.
+fn run_one(
+    study: &Study,
+    run: &PlannedRun,
+    scenario: &Scenario,
+    out: &Path,
+    stop: Option<&AtomicBool>,
+) -> Row {
+    let started = Instant::now();
+    let source = ScenarioSource {
+        text: study.base.text.clone(),
+        source: format!(
+            "{} (study {}, run {})",
+            study.base.source,
+            study.path.display(),
+            run.name
+        ),
+        overrides: run.override_texts(),
+    };
+    let path = out.join(run.file_name());
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        execute(scenario, &source, &path, stop)
+    }))
+    .unwrap_or_else(|panic| {
+        let what = panic
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_default();
+        Err(format!(
+            "the run panicked (a bug; please report it): {what}"
+        ))
+    });
+    finished_row(run, result, started.elapsed().as_secs_f64())
+}
+
+/// Runs the shard `options.shard` of `study` into `options.out`.
+pub fn run_sweep(study: &Study, options: &SweepOptions) -> Result<SweepReport, SweepError> {
+    let started = Instant::now();
+    let plan = Plan::new(study);
+    let scenarios = resolve_all(study, &plan)?;
+    let out = &options.out;
+    std::fs::create_dir_all(out)
+        .map_err(|e| SweepError::io(out, "cannot create the output folder", e))?;
+    write_atomic(&out.join(STUDY_FILE), &study.to_resolved_toml())?;
+    let manifest_file = manifest_path(out, options.shard);
+    let _lock = manifest::lock(&manifest_file)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs.max(1))
+        .stack_size(8 << 20)
+        .thread_name(|i| format!("railvti-sweep-{i}"))
+        .build()
+        .map_err(|e| {
+            SweepError::io(
+                out,
+                "cannot start the worker threads",
+                std::io::Error::other(e),
+            )
+        })?;
+    let mine = plan.shard(options.shard);
+
+    // What is already there (in parallel: each check reads a file's summary section).
+    let existing: Vec<Option<Existing>> = pool.install(|| {
+        mine.par_iter()
+            .map(|r| match &scenarios[r.index] {
+                Ok(s) if !options.force => Some(resume::check(&out.join(r.file_name()), s)),
+                _ => None,
+            })
+            .collect()
+    });
+    let mut manifest = Manifest::new(plan.parameters.clone());
+    let mut todo: Vec<(&PlannedRun, &Scenario)> = Vec::new();
+    let mut skipped = 0;
+    for (run, existing) in mine.iter().zip(existing) {
+        match (&scenarios[run.index], existing) {
+            (Err(e), _) => manifest.put(Row::new(
+                run.index,
+                &run.name,
+                params_text(run),
+                RunState::Failed,
+                format!("impossible combination: {e}"),
+            )),
+            (Ok(_), Some(Existing::Done(summary))) => {
+                skipped += 1;
+                manifest.put(
+                    Row::new(run.index, &run.name, params_text(run), RunState::Ok, "")
+                        .with_summary(&summary)
+                        .with_file(run.file_name())
+                        .with_wall_s(summary.wall_s),
+                );
+            }
+            (Ok(s), _) => todo.push((run, s)),
+        }
+    }
+    manifest.write(&manifest_file)?;
+
+    let mut progress = Progress::new(options.progress, todo.len());
+    let shard_text = if options.shard.is_all() {
+        String::new()
+    } else {
+        format!(", shard {} has {}", options.shard, mine.len())
+    };
+    progress.println(&format!(
+        "study `{}`: {} runs{shard_text}; {} already complete, {} impossible, {} to run on {} thread(s) into {}",
+        study.name,
+        plan.runs.len(),
+        skipped,
+        mine.len() - skipped - todo.len(),
+        todo.len(),
+        options.jobs.max(1),
+        out.display()
+    ));
+    let stop = options.stop.as_deref();
+    let stopped = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
+    let mut write_error = None;
+    let mut ran = 0;
+    std::thread::scope(|scope| {
+        let (tx, rx) = mpsc::channel::<Row>();
+        let todo = &todo;
+        scope.spawn(move || {
+            pool.install(|| {
+                todo.par_iter()
+                    .with_max_len(1)
+                    .for_each_with(tx, |tx, (run, scenario)| {
+                        if stopped() {
+                            return;
+                        }
+                        let _ = tx.send(run_one(study, run, scenario, out, stop));
+                    });
+            });
+        });
+        for row in rx {
+            ran += 1;
+            progress.finished(&row);
+            manifest.put(row);
+            if let Err(e) = manifest.write(&manifest_file) {
+                write_error.get_or_insert(e);
+            }
+        }
+    });
+    progress.finish();
+    if let Some(e) = write_error {
+        return Err(e);
+    }
+    manifest.write(&manifest_file)?;
+    let (ok, failed, interrupted, _) = manifest.counts();
+    Ok(SweepReport {
+        manifest: manifest_file,
+        study_runs: plan.runs.len(),
+        planned: mine.len(),
+        skipped,
+        ran,
+        ok,
+        failed,
+        interrupted,
+        stopped: stopped(),
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
