@@ -23,6 +23,9 @@ use railvti::log::{LogOptions, LogStatus, McapObserver, ScenarioSource, read_inf
 use railvti::observer::ObserverError;
 use railvti::{Model, Observer, Scenario, StepView, simulate};
 
+#[path = "common/schema_subset.rs"]
+mod schema_subset;
+
 /// Overrides that make the committed sample log (under 2 MB).
 const SAMPLE_ARGS: &[&str] = &[
     "--set",
@@ -359,26 +362,28 @@ fn the_inline_writer_writes_the_same_messages_as_the_writer_thread() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
-/// Compiles every schema of `path` and validates every message against its own.
+/// Checks every schema of `path` and validates every message against its own.
 fn validate_all(path: &Path) -> usize {
     let bytes = fs::read(path).unwrap();
     let summary = mcap::Summary::read(&bytes)
         .unwrap()
         .expect("a summary section");
-    let mut validators = BTreeMap::new();
+    let mut schemas = BTreeMap::new();
     for c in summary.channels.values() {
         let schema = c.schema.as_ref().expect("every channel has a schema");
         assert_eq!(schema.encoding, "jsonschema", "{}", c.topic);
         assert_eq!(c.message_encoding, "json", "{}", c.topic);
         let v: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
-        validators.insert(c.topic.clone(), jsonschema::validator_for(&v).unwrap());
+        if let Err(e) = schema_subset::check_supported(&v, &schema.name) {
+            panic!("{}: {e}", path.display());
+        }
+        schemas.insert(c.topic.clone(), v);
     }
     let mut n = 0;
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
-        let val = &validators[&m.channel.topic];
-        if let Err(e) = val.validate(&v) {
+        if let Err(e) = schema_subset::validate(&schemas[&m.channel.topic], &v, "message") {
             panic!(
                 "{}: message on {} does not match its schema: {e}\n{v}",
                 path.display(),
@@ -388,6 +393,65 @@ fn validate_all(path: &Path) -> usize {
         n += 1;
     }
     n
+}
+
+/// The test validator rejects each kind of mismatch the schemas can express,
+/// on a real message of the baseline log, and any keyword it does not know.
+#[test]
+fn the_schema_validator_rejects_each_kind_of_mismatch() {
+    use serde_json::json;
+    let schema: serde_json::Value =
+        serde_json::from_str(include_str!("../schemas/railvti.WheelRailContact.json")).unwrap();
+    schema_subset::check_supported(&schema, "contact").unwrap();
+    let bytes = fs::read(SAMPLE).unwrap();
+    let m = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .find(|m| m.channel.topic == WHEEL_RAIL)
+        .unwrap();
+    let good: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+    schema_subset::validate(&schema, &good, "m").unwrap();
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let edits: Vec<(&str, Edit)> = vec![
+        ("type", Box::new(|v| v["t_s"] = json!("soon"))),
+        (
+            "required",
+            Box::new(|v| {
+                v.as_object_mut().unwrap().remove("wheels");
+            }),
+        ),
+        (
+            "items",
+            Box::new(|v| v["wheels"][0]["in_contact"] = json!(1)),
+        ),
+        ("integer", Box::new(|v| v["step"] = json!(1.5))),
+        ("minimum", Box::new(|v| v["step"] = json!(-1))),
+    ];
+    for (what, edit) in &edits {
+        let mut bad = good.clone();
+        edit(&mut bad);
+        assert!(
+            schema_subset::validate(&schema, &bad, "m").is_err(),
+            "a message with a broken {what} passed: {bad}"
+        );
+    }
+    let strict = json!({"type": "object", "properties": {"a": {"enum": [1, 2]}, "b": {"const": "x"},
+        "c": {"oneOf": [{"type": "number"}, {"type": "integer"}]}, "d": {"maximum": 3}},
+        "additionalProperties": false});
+    schema_subset::validate(&strict, &json!({"a": 1, "b": "x", "c": 0.5, "d": 3}), "s").unwrap();
+    for bad in [
+        json!({"a": 3}),
+        json!({"b": "y"}),
+        json!({"c": 1}),
+        json!({"d": 4}),
+        json!({"e": 0}),
+    ] {
+        assert!(
+            schema_subset::validate(&strict, &bad, "s").is_err(),
+            "{bad} passed"
+        );
+    }
+    assert!(schema_subset::check_supported(&json!({"pattern": "a+"}), "s").is_err());
 }
 
 #[test]
