@@ -7,7 +7,7 @@
 //! (simulation thread + log writer thread) and in CPU time of the simulation
 //! thread alone, best of 15 runs each, the cases interleaved.
 //!
-//! `cargo bench --bench logging`
+//! `cargo bench -p railvti-bench --bench logging`
 
 use std::fs::File;
 use std::io::BufWriter;

@@ -2,13 +2,13 @@
 //! paper-baseline run (4275 steps; every channel of issue 3), read, reduced to
 //! peaks and fitted. Reports MB/s and files/s.
 //!
-//! `cargo bench --bench analyze`; with `RAILVTI_BENCH_RUNS=DIR` it analyzes
+//! `cargo bench -p railvti-bench --bench analyze`; with `RAILVTI_BENCH_RUNS=DIR` it analyzes
 //! the `*.mcap` files of DIR instead (real logs of a sweep). Two ways: as
 //! `railvti analyze` does (a finished log's peaks from its `railvti.peaks`
 //! record; the synthetic logs have none, so they are read whole) and as
 //! `railvti analyze --from-channels` does (every log read whole).
 
-#[path = "../tests/common/analyze_fixture.rs"]
+#[path = "../../../tests/common/analyze_fixture.rs"]
 mod fixture;
 
 use std::path::PathBuf;

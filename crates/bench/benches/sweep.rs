@@ -3,9 +3,9 @@
 //! medians, with the load average before each repetition so interference from
 //! other processes shows.
 //!
-//!   cargo bench --bench sweep                       # 24 runs, -j 1 vs -j 2, 3 repeats
-//!   SWEEP_BENCH_STUDY=samples/paper/fig7-table2-dips.toml cargo bench --bench sweep   # the paper's 72 runs
-//!   SWEEP_BENCH_REPEATS=5 SWEEP_BENCH_JOBS=4 cargo bench --bench sweep
+//!   cargo bench -p railvti-bench --bench sweep                       # 24 runs, -j 1 vs -j 2, 3 repeats
+//!   SWEEP_BENCH_STUDY=samples/paper/fig7-table2-dips.toml cargo bench -p railvti-bench --bench sweep   # the paper's 72 runs
+//!   SWEEP_BENCH_REPEATS=5 SWEEP_BENCH_JOBS=4 cargo bench -p railvti-bench --bench sweep
 //!
 //! The study is a representative subset of the paper's Fig. 7 study: support
 //! modulus 10, 30, 62.3, 200 MPa x V-dip depth 0, 1, 2 mm x axle load 4, 20 t
@@ -119,9 +119,14 @@ fn main() {
     let repeats = env_usize("SWEEP_BENCH_REPEATS", 3).max(1);
     let jobs = env_usize("SWEEP_BENCH_JOBS", 2).max(2);
     let study = match std::env::var_os("SWEEP_BENCH_STUDY") {
-        Some(path) => {
-            Study::from_path(Path::new(&path)).expect("SWEEP_BENCH_STUDY is a valid study")
-        }
+        // cargo runs a bench in its package folder: a relative path is taken
+        // from the workspace root, where the README's commands run
+        Some(path) => Study::from_path(
+            &Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../..")
+                .join(path),
+        )
+        .expect("SWEEP_BENCH_STUDY is a valid study"),
         None => Study::from_toml(STUDY, Path::new("<bench>"), Path::new("."))
             .expect("the bench study is valid"),
     };
