@@ -1,7 +1,7 @@
 //! A JSON Schema validator for exactly the keywords railvti's schemas use
 //! (`schemas/`, draft 2020-12): `type`, `properties`, `required`,
 //! `additionalProperties`, `items`, `minimum`, `maximum`, `enum`, `const` and
-//! `oneOf`; `title`, `description`, `$schema` and `contentEncoding` are
+//! `oneOf`; `title`, `description`, `$comment`, `$schema` and `contentEncoding` are
 //! annotations. Any other keyword is an error, so a schema that starts using
 //! one fails the test instead of passing unchecked.
 //!
@@ -15,7 +15,13 @@
 use serde_json::Value;
 
 /// The keywords that carry no constraint.
-const ANNOTATIONS: &[&str] = &["title", "description", "$schema", "contentEncoding"];
+const ANNOTATIONS: &[&str] = &[
+    "title",
+    "description",
+    "$comment",
+    "$schema",
+    "contentEncoding",
+];
 
 /// Checks that `schema` uses only the supported keywords (recursively).
 pub fn check_supported(schema: &Value, at: &str) -> Result<(), String> {
