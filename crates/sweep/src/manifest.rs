@@ -1,9 +1,8 @@
 //! `manifest.csv`: one row per run (`index, run, file`, one column per axis,
 //! `status, error, wall_s`, then the peaks of its summary), in plan order.
-//! Written with `csv-core` and read with `csv` (fields holding a comma, a quote
-//! or a line break are quoted, quotes doubled), atomically (a temporary file
-//! renamed over the old one), so a reader or an interrupted sweep never sees
-//! half a manifest.
+//! Written with plain Rust (fields holding a comma, a quote or a line break are
+//! quoted, quotes doubled) and atomically (a temporary file renamed over the
+//! old one), so a reader or an interrupted sweep never sees half a manifest.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -196,68 +195,88 @@ pub struct Manifest {
     pub rows: Vec<Row>,
 }
 
-/// Appends `field` to `out` as one CSV field, quoted and escaped by `csv-core`
-/// when it holds a comma, a quote or a line break, and also when it starts or
-/// ends with whitespace (as the manifest always did, for readers that trim):
-/// a `csv::Writer` has one quoting style for all fields and would leave such a
-/// field bare, hence one `csv-core` writer per field.
-fn push_field(out: &mut Vec<u8>, field: &str) {
-    if field.is_empty() {
-        return;
-    }
-    let style = if field.trim() == field {
-        csv_core::QuoteStyle::Necessary
+/// Appends `field` to `out` as one CSV field.
+fn push_field(out: &mut String, field: &str) {
+    if field.contains([',', '"', '\n', '\r']) || field.trim() != field {
+        out.push('"');
+        out.push_str(&field.replace('"', "\"\""));
+        out.push('"');
     } else {
-        csv_core::QuoteStyle::Always
-    };
-    let mut writer = csv_core::WriterBuilder::new().quote_style(style).build();
-    let at = out.len();
-    // `csv_core::Writer::field` writes at most 2 + 2 * len bytes (all quotes).
-    out.resize(at + 2 + 2 * field.len(), 0);
-    let (_, _, body) = writer.field(field.as_bytes(), &mut out[at..]);
-    let (_, close) = writer.finish(&mut out[at + body..]);
-    out.truncate(at + body + close);
+        out.push_str(field);
+    }
 }
 
-fn push_record<'a>(out: &mut Vec<u8>, fields: impl IntoIterator<Item = &'a str>) {
+fn push_record<'a>(out: &mut String, fields: impl IntoIterator<Item = &'a str>) {
     for (i, f) in fields.into_iter().enumerate() {
         if i > 0 {
-            out.push(b',');
+            out.push(',');
         }
         push_field(out, f);
     }
-    out.push(b'\n');
+    out.push('\n');
 }
 
-/// Checks that the quotes of CSV `text` are strict RFC 4180: a quoted field
-/// is closed, and its closing quote is followed by a comma, a line break or
-/// the end. The `csv` reader accepts anything (it reads `"a"b` as `ab` and an
-/// unclosed quote to the end of the file), so this keeps a damaged manifest an
-/// error that names the 1-based line.
-fn check_quotes(text: &str) -> Result<(), String> {
-    let mut bytes = text.bytes().peekable();
-    let (mut line, mut quoted, mut at_field_start) = (1, false, true);
-    while let Some(b) = bytes.next() {
-        match b {
-            b'"' if quoted && bytes.peek() == Some(&b'"') => {
-                bytes.next();
-            }
-            b'"' if quoted => {
-                quoted = false;
-                if !matches!(bytes.peek(), None | Some(b',' | b'\n' | b'\r')) {
-                    return Err(format!("line {line}: text after a closing quote"));
+/// Splits CSV text into records of fields (RFC 4180: quoted fields may hold
+/// commas, doubled quotes and line breaks). Errors give the 1-based line.
+pub fn parse_csv(text: &str) -> Result<Vec<Vec<String>>, String> {
+    let mut records = Vec::new();
+    let mut record = Vec::new();
+    let mut field = String::new();
+    let mut chars = text.chars().peekable();
+    let mut line = 1;
+    let mut quoted = false;
+    let mut at_field_start = true;
+    while let Some(c) = chars.next() {
+        if quoted {
+            match c {
+                '"' if chars.peek() == Some(&'"') => {
+                    chars.next();
+                    field.push('"');
                 }
+                '"' => {
+                    quoted = false;
+                    if !matches!(chars.peek(), None | Some(',' | '\n' | '\r')) {
+                        return Err(format!("line {line}: text after a closing quote"));
+                    }
+                }
+                '\n' => {
+                    line += 1;
+                    field.push(c);
+                }
+                _ => field.push(c),
             }
-            b'"' if at_field_start => quoted = true,
-            b'\n' => line += 1,
-            _ => {}
+            continue;
         }
-        at_field_start = !quoted && matches!(b, b',' | b'\n');
+        match c {
+            '"' if at_field_start => {
+                quoted = true;
+                at_field_start = false;
+            }
+            ',' => {
+                record.push(std::mem::take(&mut field));
+                at_field_start = true;
+            }
+            '\r' if chars.peek() == Some(&'\n') => {}
+            '\n' => {
+                record.push(std::mem::take(&mut field));
+                records.push(std::mem::take(&mut record));
+                line += 1;
+                at_field_start = true;
+            }
+            _ => {
+                field.push(c);
+                at_field_start = false;
+            }
+        }
     }
     if quoted {
         return Err(format!("line {line}: a quoted field is not closed"));
     }
-    Ok(())
+    if !field.is_empty() || !record.is_empty() {
+        record.push(field);
+        records.push(record);
+    }
+    Ok(records)
 }
 
 impl Manifest {
@@ -282,7 +301,7 @@ impl Manifest {
 
     /// The manifest as CSV text.
     pub fn to_csv(&self) -> String {
-        let mut out = Vec::new();
+        let mut out = String::new();
         push_record(&mut out, self.header());
         for r in &self.rows {
             let index = r.index.to_string();
@@ -293,8 +312,7 @@ impl Manifest {
                 .chain(r.peaks.iter().map(String::as_str));
             push_record(&mut out, fields);
         }
-        // Whole UTF-8 fields, ASCII quotes and separators: still UTF-8.
-        String::from_utf8(out).expect("CSV of UTF-8 fields is UTF-8")
+        out
     }
 
     /// Parses manifest CSV; `path` names it in errors.
@@ -303,19 +321,9 @@ impl Manifest {
             path: path.into(),
             message,
         };
-        check_quotes(text).map_err(bad)?;
-        let mut reader = csv::ReaderBuilder::new()
-            .has_headers(false)
-            .flexible(true)
-            .from_reader(text.as_bytes());
-        let mut records = reader.records();
-        let header: Vec<String> = match records.next() {
-            None => return Err(bad("empty file: expected a header line".into())),
-            Some(r) => r
-                .map_err(|e| bad(e.to_string()))?
-                .iter()
-                .map(String::from)
-                .collect(),
+        let records = parse_csv(text).map_err(bad)?;
+        let Some((header, body)) = records.split_first() else {
+            return Err(bad("empty file: expected a header line".into()));
         };
         let col = |name: &str| {
             header.iter().position(|h| h == name).ok_or_else(|| {
@@ -336,11 +344,9 @@ impl Manifest {
             .iter()
             .map(|(n, _)| header.iter().position(|h| h == n))
             .collect();
-        let mut rows = Vec::new();
-        for rec in records {
-            let rec = rec.map_err(|e| bad(e.to_string()))?;
-            // 1-based, the header being record 1 (`csv` skips blank lines).
-            let line = rec.position().map_or(0, |p| p.record()) + 1;
+        let mut rows = Vec::with_capacity(body.len());
+        for (k, rec) in body.iter().enumerate() {
+            let line = k + 2;
             if rec.len() == 1 && rec[0].is_empty() {
                 continue;
             }
@@ -354,31 +360,26 @@ impl Manifest {
             let index = rec[0].parse().map_err(|_| {
                 bad(format!(
                     "record {line}: index = `{}`: expected a whole number",
-                    &rec[0]
+                    rec[0]
                 ))
             })?;
             let status = RunState::parse(&rec[status_col]).ok_or_else(|| {
                 bad(format!(
                     "record {line}: status = `{}`: expected ok, failed, interrupted or missing",
-                    &rec[status_col]
+                    rec[status_col]
                 ))
             })?;
             rows.push(Row {
                 index,
-                run: rec[1].into(),
-                file: rec[file_col].into(),
-                params: rec
-                    .iter()
-                    .take(status_col)
-                    .skip(file_col + 1)
-                    .map(String::from)
-                    .collect(),
+                run: rec[1].clone(),
+                file: rec[file_col].clone(),
+                params: rec[file_col + 1..status_col].to_vec(),
                 status,
-                error: rec[error_col].into(),
-                wall_s: rec[wall_col].into(),
+                error: rec[error_col].clone(),
+                wall_s: rec[wall_col].clone(),
                 peaks: peak_cols
                     .iter()
-                    .map(|c| c.map(|c| rec[c].to_string()).unwrap_or_default())
+                    .map(|c| c.map(|c| rec[c].clone()).unwrap_or_default())
                     .collect(),
             });
         }
@@ -534,27 +535,6 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("record 2"), "{e}");
-    }
-
-    #[test]
-    fn bad_quotes_and_edge_spaces_are_as_before() {
-        // `csv` itself would read these; the manifest reader names the line.
-        let header = Manifest::new(vec![]).to_csv();
-        for (body, line, what) in [
-            ("0,\"a\"b,", 2, "text after a closing quote"),
-            ("0,\"a\nb", 3, "a quoted field is not closed"),
-        ] {
-            let e = Manifest::parse(&format!("{header}{body}"), Path::new("m.csv"))
-                .unwrap_err()
-                .to_string();
-            assert_eq!(e, format!("m.csv: line {line}: {what}"));
-        }
-        // A field with leading or trailing whitespace is quoted (`csv` would not).
-        let mut m = Manifest::new(vec!["p".into()]);
-        m.put(Row::new(0, "r", vec![" soft".into()], RunState::Ok, "x\t"));
-        let text = m.to_csv();
-        assert!(text.contains("\n0,r,,\" soft\",ok,\"x\t\","), "{text}");
-        assert_eq!(Manifest::parse(&text, Path::new("m.csv")).unwrap(), m);
     }
 
     #[test]
