@@ -3,7 +3,7 @@
 //!
 //! ```no_run
 //! use std::path::PathBuf;
-//! use railvti_analyze::{self, BatchOptions, FitModel, FitSpec};
+//! use railvti_analyze::{self as analyze, BatchOptions, FitModel, FitSpec};
 //!
 //! let files = analyze::discover(&[PathBuf::from("runs/")]).unwrap();
 //! let batch = analyze::analyze_files(&files, &BatchOptions::default(), false).unwrap();
