@@ -6,10 +6,10 @@
 #      analyze tables (runs, peaks, fits) of a small sweep's logs;
 #   2. speed, medians of ROUNDS alternating runs: the time loop alone (no log),
 #      a logged run, and the analysis of the sweep's logs from their channels.
-# Usage: benches/compare-binaries.sh OLD NEW [ROUNDS]   (prints a report; exit 1 on a difference)
+# Usage: crates/bench/benches/compare-binaries.sh OLD NEW [ROUNDS]   (prints a report; exit 1 on a difference)
 set -euo pipefail
 old=$1 new=$2 rounds=${3:-7}
-here=$(cd "$(dirname "$0")/.." && pwd)
+here=$(cd "$(dirname "$0")/../../.." && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail=0
