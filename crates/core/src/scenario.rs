@@ -117,10 +117,14 @@ pub enum Boundary {
     Free,
 }
 
-/// Rail section and material (Table 1: a UIC60-like rail).
+/// Rail section and material (Table 1: a UIC60-like rail), and the beam theory
+/// of its elements.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct Rail {
+    /// Beam theory of the rail elements: `euler_bernoulli` (the paper's Hermite
+    /// cubic element, eq. 2-6; the default and, so far, the only one).
+    pub beam: BeamTheory,
     /// Young's modulus E.
     pub youngs_modulus_pa: f64,
     /// Second moment of area I about the horizontal axis.
@@ -136,6 +140,7 @@ pub struct Rail {
 impl Default for Rail {
     fn default() -> Self {
         Self {
+            beam: BeamTheory::EulerBernoulli,
             youngs_modulus_pa: 210e9,
             second_moment_m4: 3055e-8,
             area_m2: 76.9e-4,
@@ -143,6 +148,16 @@ impl Default for Rail {
             thermal_expansion_per_c: 1.05e-5,
         }
     }
+}
+
+/// Beam theory of the rail elements (`track.rail.beam`); each is one
+/// [`RailBeam`](crate::model::rail::RailBeam) variant.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BeamTheory {
+    /// Euler-Bernoulli: Hermite cubic elements, `theta = dw/dx`, no shear
+    /// deformation or rotary inertia (eq. 2-6, 22).
+    EulerBernoulli,
 }
 
 /// Kind of rail support.

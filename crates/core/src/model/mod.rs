@@ -1,16 +1,18 @@
-//! What the system is: the rail on its supports, the vehicle, the contact law,
-//! the irregularity and the axial force, in SI units, built from a [`Scenario`].
+//! What the system is: the rail (its beam element) on its supports, the vehicle,
+//! the contact law, the excitations (rail irregularities) and the axial force, in
+//! SI units, built from a [`Scenario`].
 
-pub mod beam;
 pub mod contact;
-pub mod irregularity;
+pub mod excitation;
+pub mod rail;
 pub mod support;
 pub mod track;
 pub mod vehicle;
 
 use crate::scenario::{ContactModel, Scenario, ScenarioError, VehicleKind};
 use contact::ContactLaw;
-use irregularity::RailProfile;
+use excitation::Excitations;
+use rail::RailBeam;
 use support::SupportModel;
 use track::{RailProperties, TrackLayout, TrackMatrices};
 use vehicle::VehicleModel;
@@ -20,7 +22,7 @@ use vehicle::VehicleModel;
 pub struct Model {
     /// The resolved scenario it was built from.
     pub scenario: Scenario,
-    /// Track DOF numbering.
+    /// Track DOF numbering and the rail element (`layout.element`).
     pub layout: TrackLayout,
     /// Rail properties (SI).
     pub rail: RailProperties,
@@ -32,8 +34,9 @@ pub struct Model {
     pub vehicle: VehicleModel,
     /// Contact law per wheel.
     pub contact: Vec<ContactLaw>,
-    /// Rail-top irregularity.
-    pub profile: RailProfile,
+    /// Offsets between wheels and rail top, summed per wheel: the rail-fixed
+    /// irregularity first.
+    pub excitation: Excitations,
     /// Speed (m/s).
     pub speed_m_per_s: f64,
     /// Leading-wheel start and end positions.
@@ -54,7 +57,6 @@ impl Model {
         let support = SupportModel::from_scenario(&t.support);
         let elements = (t.length_m / t.element_length_m).round() as usize;
         let sleeper_nodes = support.sleeper_nodes(elements, t.element_length_m);
-        let layout = TrackLayout::new(t.length_m, t.element_length_m, t.boundary, &sleeper_nodes);
         let rail = RailProperties {
             ei_n_m2: t.rail.youngs_modulus_pa * t.rail.second_moment_m4,
             mass_kg_per_m: t.rail.density_kg_m3 * t.rail.area_m2,
@@ -62,6 +64,14 @@ impl Model {
             rayleigh_alpha_per_s: t.damping.alpha_per_s,
             rayleigh_beta_s: t.damping.beta_s,
         };
+        let element = RailBeam::from_scenario(&t.rail, &rail)?;
+        let layout = TrackLayout::new(
+            element,
+            t.length_m,
+            t.element_length_m,
+            t.boundary,
+            &sleeper_nodes,
+        );
         let track = track::assemble(&layout, &rail, &support);
         let v = &scenario.vehicle;
         let vehicle = match v.kind {
@@ -90,7 +100,7 @@ impl Model {
                 },
             })
             .collect();
-        let profile = RailProfile::from_scenario(&scenario.irregularity)?;
+        let excitation = Excitations::from_scenario(scenario)?;
         let speed = v.speed_kmh / 3.6;
         let dt = scenario.solver.dt_s;
         check_time_step(&vehicle, &contact, dt)?;
@@ -103,7 +113,7 @@ impl Model {
             track,
             vehicle,
             contact,
-            profile,
+            excitation,
             speed_m_per_s: speed,
             start_m: v.start_m,
             end_m: v.end_m,
@@ -120,6 +130,20 @@ impl Model {
     /// Leading-wheel position at time `t`.
     pub fn front_x_m(&self, t_s: f64) -> f64 {
         self.start_m + self.speed_m_per_s * t_s
+    }
+
+    /// Position of wheel `wheel` at the start (step 0), from which the distance it
+    /// has travelled is measured for [`Excitations::offset_m`].
+    pub fn wheel_start_x_m(&self, wheel: usize) -> f64 {
+        self.start_m - self.vehicle.wheels[wheel].offset_m
+    }
+
+    /// The summed excitation of wheel `wheel` at `x_m`, the distance it has
+    /// travelled being `x_m` minus its start position.
+    #[inline]
+    pub fn wheel_excitation_m(&self, wheel: usize, x_m: f64) -> f64 {
+        self.excitation
+            .offset_m(wheel, x_m, x_m - self.wheel_start_x_m(wheel))
     }
 
     /// Static load of the heaviest wheel.

@@ -1,7 +1,8 @@
 //! The track as a finite-element system: the rail beam (eq. 2-6, 22) on its
-//! supports, assembled into banded `M`, `C`, `K` (eq. 8, 24).
+//! supports, assembled into banded `M`, `C`, `K` (eq. 8, 24). The beam theory is
+//! the layout's [`RailBeam`]; everything here goes through [`RailElement`].
 
-use super::beam;
+use super::rail::{ElementMatrix, RailBeam, RailElement};
 use super::support::SupportModel;
 use crate::linalg::banded::SymBanded;
 use crate::scenario::Boundary;
@@ -17,9 +18,12 @@ pub struct Sleeper {
     pub dof: usize,
 }
 
-/// Where each unknown of the track lives.
+/// Where each unknown of the track lives, and the rail element that
+/// interpolates between the nodes.
 #[derive(Clone, Debug)]
 pub struct TrackLayout {
+    /// The rail's beam element (`track.rail.beam`).
+    pub element: RailBeam,
     /// Element length.
     pub element_length_m: f64,
     /// Number of beam elements.
@@ -37,6 +41,7 @@ impl TrackLayout {
     /// Numbers the DOFs node by node (w, theta, then the sleeper under the node),
     /// which keeps the half-bandwidth at 3 (continuous) or 4 (discrete).
     pub fn new(
+        element: RailBeam,
         length_m: f64,
         element_length_m: f64,
         boundary: Boundary,
@@ -76,6 +81,7 @@ impl TrackLayout {
             }
         }
         Self {
+            element,
             element_length_m,
             elements,
             node_dofs,
@@ -109,14 +115,15 @@ impl TrackLayout {
         (e, local)
     }
 
-    /// Hermite load/interpolation vector at `x` (eq. 2): the DOFs and weights such
-    /// that `w(x) = sum N_k u[dof_k]`; a unit downward force at `x` loads the same
-    /// DOFs with the same weights.
+    /// The element's load/interpolation vector at `x` (eq. 2): the DOFs and
+    /// weights such that `w(x) = sum N_k u[dof_k]`; a unit downward force at `x`
+    /// loads the same DOFs with the same weights.
+    #[inline]
     pub fn interpolation(&self, x_m: f64) -> ([Option<usize>; 4], [f64; 4]) {
         let (e, local) = self.locate(x_m);
         (
             self.element_dofs(e),
-            beam::shape(local, self.element_length_m),
+            self.element.shape(local, self.element_length_m),
         )
     }
 
@@ -133,21 +140,34 @@ impl TrackLayout {
     pub fn rail_slope_at(&self, u: &[f64], x_m: f64) -> f64 {
         let (e, local) = self.locate(x_m);
         let dofs = self.element_dofs(e);
-        let n = beam::shape_slope(local, self.element_length_m);
+        let n = self.element.slope(local, self.element_length_m);
         dofs.iter()
             .zip(n)
             .map(|(d, w)| d.map_or(0.0, |i| u[i] * w))
             .sum()
     }
 
-    /// Rail curvature `d2w/dx2` at node `i`, the mean of the two adjacent elements.
+    /// Rail slope `dw/dx` at node `i`, the mean of the two adjacent elements (for
+    /// Euler-Bernoulli exactly the nodal rotation `theta`).
+    pub fn node_slope(&self, u: &[f64], i: usize) -> f64 {
+        self.node_mean(u, i, RailElement::slope)
+    }
+
+    /// Bending curvature `dtheta/dx` (Euler-Bernoulli: `d2w/dx2`) at node `i`, the
+    /// mean of the two adjacent elements.
     pub fn node_curvature(&self, u: &[f64], i: usize) -> f64 {
+        self.node_mean(u, i, RailElement::curvature)
+    }
+
+    /// Mean over the elements next to node `i` of the field whose weights at a local
+    /// coordinate `field` gives.
+    fn node_mean(&self, u: &[f64], i: usize, field: fn(&RailBeam, f64, f64) -> [f64; 4]) -> f64 {
         let l = self.element_length_m;
         let mut sum = 0.0;
         let mut count = 0.0;
         for (e, local) in [(i.wrapping_sub(1), l), (i, 0.0)] {
             if e < self.elements {
-                let n = beam::shape_curvature(local, l);
+                let n = field(&self.element, local, l);
                 sum += self
                     .element_dofs(e)
                     .iter()
@@ -215,7 +235,7 @@ pub struct TrackMatrices {
 }
 
 /// Adds a 4x4 element matrix at DOFs that may be fixed (None entries are skipped).
-fn add_element(m: &mut SymBanded, dofs: &[Option<usize>; 4], ke: &beam::ElementMatrix) {
+fn add_element(m: &mut SymBanded, dofs: &[Option<usize>; 4], ke: &ElementMatrix) {
     for a in 0..4 {
         let Some(i) = dofs[a] else { continue };
         for b in 0..=a {
@@ -242,16 +262,17 @@ pub fn assemble(
     let mut stiffness = SymBanded::zeros(n, hb);
     let mut damping = SymBanded::zeros(n, hb);
     let l = layout.element_length_m;
-    let me = beam::consistent(rail.mass_kg_per_m, l);
-    let kb = beam::bending_stiffness(rail.ei_n_m2, l);
-    let kg = beam::geometric_stiffness(rail.axial_force_n, l);
+    let element = &layout.element;
+    let me = element.mass(l);
+    let kb = element.bending_stiffness(l);
+    let kg = element.geometric_stiffness(rail.axial_force_n, l);
     let (kf, cf) = match support {
         SupportModel::Continuous {
             modulus_n_per_m2,
             damping_ns_per_m2,
         } => (
-            Some(beam::consistent(*modulus_n_per_m2, l)),
-            Some(beam::consistent(*damping_ns_per_m2, l)),
+            Some(element.foundation(*modulus_n_per_m2, l)),
+            Some(element.foundation(*damping_ns_per_m2, l)),
         ),
         SupportModel::Discrete { .. } => (None, None),
     };

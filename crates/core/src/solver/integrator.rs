@@ -267,7 +267,7 @@ impl<'m> Integrator<'m> {
         for (j, (state, wheel)) in wheels.iter_mut().zip(&veh.wheels).enumerate() {
             let x = front_x_m - wheel.offset_m;
             state.x_m = x;
-            state.irregularity_m = model.profile.at(x);
+            state.irregularity_m = model.wheel_excitation_m(j, x);
             self.local_forward(j, x);
         }
         for i in 0..nw {

@@ -1,6 +1,7 @@
 //! The static equilibrium of the coupled system at the start position, so a
 //! run starts without a start-up transient: `K_t u_t = sum N_j F_j`,
-//! `K_v u_v = g - E F`, `F_j = h_j(z_wj - w_r(x_j) - r(x_j))`, solved by Newton
+//! `K_v u_v = g - E F`, `F_j = h_j(z_wj - w_r(x_j) - r_j)` (`r_j` the summed
+//! excitation of wheel `j`), solved by Newton
 //! with a line search on `(u_v, F)` after condensing the track.
 
 use nalgebra::{DMatrix, DVector};
@@ -23,7 +24,8 @@ pub enum StaticError {
 }
 
 /// Rail velocities of the static deflection bowl carried along at the vehicle's
-/// speed, `dw/dt = -V dw/dx` (so `dtheta/dt = -V d2w/dx2`), and the accelerations
+/// speed, `dw/dt = -V dw/dx` and `dtheta/dt = -V dtheta/dx` (slope and curvature
+/// from the rail element; Euler-Bernoulli: `theta = dw/dx`), and the accelerations
 /// that satisfy the equations of motion with them, `M a = -C v` (since `K u = F`).
 /// Starting the rail at rest instead would shake it as the bowl starts to move.
 fn convected_rates(model: &Model, u: &[f64]) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
@@ -33,7 +35,7 @@ fn convected_rates(model: &Model, u: &[f64]) -> Result<(Vec<f64>, Vec<f64>), Sta
     for i in 0..layout.node_dofs.len() {
         let [w, theta] = layout.node_dofs[i];
         if let Some(d) = w {
-            v[d] = -speed * layout.node_theta(u, i);
+            v[d] = -speed * layout.node_slope(u, i);
         }
         if let Some(d) = theta {
             v[d] = -speed * layout.node_curvature(u, i);
@@ -96,7 +98,11 @@ pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, 
         z.push(v);
     }
     let g = DMatrix::from_fn(nw, nw, |i, j| model.layout.rail_value_at(&z[j], xs[i]));
-    let r: Vec<f64> = xs.iter().map(|&x| model.profile.at(x)).collect();
+    let r: Vec<f64> = xs
+        .iter()
+        .enumerate()
+        .map(|(j, &x)| model.wheel_excitation_m(j, x))
+        .collect();
 
     let veh = &model.vehicle;
     let nv = veh.dof_names.len();

@@ -1,6 +1,9 @@
-//! Rail-top irregularities `r(x)`, superposed. Sign: **positive lowers the rail
-//! top** (a dip), so the penetration is `d = z_wheel - w_rail - r` (eq. 19).
+//! Rail-top irregularities `r(x)`, superposed: the rail-fixed [`Excitation`],
+//! the same for every wheel (the scenario's `[[irregularity]]` list: `v_dip`,
+//! `cosine_dip`, `measured`, `random`). Sign: **positive lowers the rail top** (a
+//! dip), so the penetration is `d = z_wheel - w_rail - r` (eq. 19).
 
+use super::Excitation;
 use crate::scenario::{Irregularity, ScenarioError, Spectrum};
 use std::f64::consts::PI;
 
@@ -145,6 +148,15 @@ impl RailProfile {
             });
         }
         Ok(Self { parts })
+    }
+}
+
+impl Excitation for RailProfile {
+    /// Fixed to the rail: the profile under the wheel, whichever wheel it is and
+    /// however far it has come.
+    #[inline]
+    fn offset_m(&self, _wheel: usize, x_m: f64, _travelled_m: f64) -> f64 {
+        self.at(x_m)
     }
 }
 
