@@ -30,6 +30,7 @@
 #![warn(missing_docs)]
 
 pub mod capture;
+pub mod channels;
 pub mod error;
 pub mod messages;
 pub mod metadata;
@@ -40,11 +41,11 @@ pub mod peaks;
 pub mod rates;
 pub mod read;
 pub mod recover;
-pub mod scene;
 pub mod schemas;
 pub mod worker;
 pub mod writer;
 
+pub use channels::scene;
 pub use error::LogError;
 pub use metadata::ScenarioSource;
 pub use output::{OutputFile, partial_path};

@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use super::rates::Rates;
+use super::rates::Schedule;
 use railvti_core::model::Model;
 use railvti_core::summary::Summary;
 
@@ -88,7 +88,7 @@ pub fn run_metadata(
     model: &Model,
     source: &ScenarioSource,
     start: &str,
-    rates: &Rates,
+    schedule: &Schedule,
     log: &LogSettings,
 ) -> BTreeMap<String, String> {
     let s = &model.scenario.solver;
@@ -131,7 +131,7 @@ pub fn run_metadata(
     put("compression", log.compression.clone());
     put("chunk_size_bytes", log.chunk_size_bytes.to_string());
     put("flush_interval_s", log.flush_interval_s.to_string());
-    for (topic, every) in rates.by_topic() {
+    for (topic, every) in schedule.by_topic() {
         put(&format!("channel{topic}.every_n_steps"), every.to_string());
     }
     m

@@ -1,11 +1,112 @@
 //! How often each channel is written, from the scenario's `output` settings:
 //! every n-th step for the full-rate groups, a rate in Hz of simulated time
-//! (rounded to a whole number of steps) for the deflection profile and the scene.
+//! (rounded to a whole number of steps) for the deflection profile and the
+//! scene, on change for the axial force. Each channel's [`Rate`] names its
+//! `[output]` key; a [`Schedule`] holds the periods of every channel of
+//! [`CHANNELS`] for one run.
 
 use railvti_core::scenario::Output;
 
-/// Steps between two messages of each channel (1 = every step). Step 0 (the
-/// static start) is always written.
+use crate::channels::CHANNELS;
+
+/// How often a channel is written; step 0 (the static start) always is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rate {
+    /// Every n-th step, n from the `[output]` key (an integer).
+    EveryNSteps(&'static str),
+    /// At a rate in Hz of simulated time from the `[output]` key, rounded to
+    /// a whole number of steps.
+    Hz(&'static str),
+    /// At step 0 and whenever the channel's value changes.
+    OnChange,
+}
+
+impl Rate {
+    /// The `[output]` key that sets the rate (None: on change).
+    pub fn key(&self) -> Option<&'static str> {
+        match self {
+            Self::EveryNSteps(k) | Self::Hz(k) => Some(k),
+            Self::OnChange => None,
+        }
+    }
+
+    /// The period for the settings `output` and time step `dt_s`; None if
+    /// `output` has no number under the rate's key.
+    pub fn period(&self, output: &Output, dt_s: f64) -> Option<Period> {
+        match *self {
+            Self::EveryNSteps(key) => {
+                let n = output_setting(output, key)?.as_integer()?;
+                Some(Period::Every(usize::try_from(n).ok()?.max(1)))
+            }
+            Self::Hz(key) => {
+                let hz = output_setting(output, key)?.as_float()?;
+                Some(Period::Every(steps_for_rate(hz, dt_s)))
+            }
+            Self::OnChange => Some(Period::OnChange),
+        }
+    }
+}
+
+/// The value of `output.<key>`, found through the settings' serialized form
+/// (so the registry can name a key without a hand-kept match).
+pub fn output_setting(output: &Output, key: &str) -> Option<toml::Value> {
+    toml::Value::try_from(output).ok()?.get(key).cloned()
+}
+
+/// When a channel is due in a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Period {
+    /// Every n-th step (n >= 1), from step 0.
+    Every(usize),
+    /// At step 0 and whenever the value changes.
+    OnChange,
+}
+
+impl Period {
+    /// Steps between two messages; None for an on-change channel.
+    pub fn every_n_steps(self) -> Option<usize> {
+        match self {
+            Self::Every(n) => Some(n),
+            Self::OnChange => None,
+        }
+    }
+}
+
+/// The period of every channel of [`CHANNELS`] for one run, in that order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Schedule {
+    /// Per channel.
+    pub periods: [Period; CHANNELS.len()],
+}
+
+impl Schedule {
+    /// The periods for `output` and time step `dt_s`; a channel whose rate
+    /// key `output` lacks is written every step (a test keeps every key present).
+    pub fn new(output: &Output, dt_s: f64) -> Self {
+        let mut periods = [Period::Every(1); CHANNELS.len()];
+        for (p, c) in periods.iter_mut().zip(&CHANNELS) {
+            *p = c.rate.period(output, dt_s).unwrap_or(Period::Every(1));
+        }
+        Self { periods }
+    }
+
+    /// `(topic, period in steps)` of every periodic channel, for the metadata.
+    pub fn by_topic(&self) -> impl Iterator<Item = (&'static str, usize)> + '_ {
+        CHANNELS
+            .iter()
+            .zip(&self.periods)
+            .filter_map(|(c, p)| Some((c.topic, p.every_n_steps()?)))
+    }
+
+    /// The period of `topic`, if it is one of ours.
+    pub fn of(&self, topic: &str) -> Option<Period> {
+        let i = CHANNELS.iter().position(|c| c.topic == topic)?;
+        Some(self.periods[i])
+    }
+}
+
+/// Steps between two messages of the built-in periodic channels by name (1 =
+/// every step): a convenience for tests and tools, read off the [`Schedule`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Rates {
     /// `/vehicle/state`.
@@ -25,27 +126,17 @@ pub struct Rates {
 impl Rates {
     /// The periods for time step `dt_s`.
     pub fn new(output: &Output, dt_s: f64) -> Self {
+        use crate::channels::{contact, deflection, probes, scene, solver, vehicle};
+        let s = Schedule::new(output, dt_s);
+        let every = |topic| s.of(topic).and_then(Period::every_n_steps).unwrap_or(1);
         Self {
-            vehicle: output.vehicle_every_n_steps.max(1),
-            contact: output.contact_every_n_steps.max(1),
-            probes: output.probes_every_n_steps.max(1),
-            solver: output.solver_every_n_steps.max(1),
-            deflection: steps_for_rate(output.deflection_rate_hz, dt_s),
-            scene: steps_for_rate(output.scene_rate_hz, dt_s),
+            vehicle: every(vehicle::TOPIC),
+            contact: every(contact::TOPIC),
+            probes: every(probes::TOPIC),
+            solver: every(solver::TOPIC),
+            deflection: every(deflection::TOPIC),
+            scene: every(scene::TOPIC),
         }
-    }
-
-    /// `(topic, period in steps)` of every periodic channel, for the run metadata.
-    pub fn by_topic(&self) -> [(&'static str, usize); 6] {
-        use super::schemas::*;
-        [
-            (VEHICLE_STATE, self.vehicle),
-            (WHEEL_RAIL, self.contact),
-            (TRACK_PROBES, self.probes),
-            (SOLVER_STEP, self.solver),
-            (RAIL_DEFLECTION, self.deflection),
-            (SCENE, self.scene),
-        ]
     }
 }
 
@@ -78,5 +169,30 @@ mod tests {
         assert_eq!(r.vehicle, 1);
         assert_eq!(steps_for_rate(1e9, 5e-5), 1);
         assert!(due(0, 40) && due(80, 40) && !due(81, 40));
+    }
+
+    #[test]
+    fn every_rate_key_is_an_output_setting() {
+        let o = Output::default();
+        for c in &CHANNELS {
+            assert!(
+                c.rate.period(&o, 5e-5).is_some(),
+                "{}: {:?}",
+                c.topic,
+                c.rate
+            );
+        }
+        let o = Output {
+            probes_every_n_steps: 3,
+            deflection_rate_hz: 1000.0,
+            ..Output::default()
+        };
+        let s = Schedule::new(&o, 5e-5);
+        assert_eq!(s.of(crate::channels::probes::TOPIC), Some(Period::Every(3)));
+        assert_eq!(
+            s.of(crate::channels::deflection::TOPIC),
+            Some(Period::Every(20))
+        );
+        assert_eq!(s.of(crate::channels::axial::TOPIC), Some(Period::OnChange));
     }
 }

@@ -1,81 +1,24 @@
-//! The channels of a railvti log and their JSON Schemas, embedded from
-//! `schemas/` at build time. Every channel uses schema encoding `jsonschema`
-//! and message encoding `json`; `schemas/README.md` documents every field.
+//! The JSON Schemas of a railvti log's channels, embedded from `schemas/` at
+//! build time by the channel definitions ([`crate::channels`]), and the
+//! topics by name. Every channel uses schema encoding `jsonschema` and message
+//! encoding `json`; `schemas/README.md` documents every field.
 
-/// MCAP schema encoding of every channel.
-pub const SCHEMA_ENCODING: &str = "jsonschema";
-/// MCAP message encoding of every channel.
-pub const MESSAGE_ENCODING: &str = "json";
+pub use crate::channels::{CHANNELS, ChannelDef, MESSAGE_ENCODING, SCHEMA_ENCODING, channel};
 
-/// Topic of the vehicle state.
-pub const VEHICLE_STATE: &str = "/vehicle/state";
-/// Topic of the wheel-rail contact.
-pub const WHEEL_RAIL: &str = "/contact/wheel_rail";
 /// Topic of the rail axial force.
-pub const AXIAL_FORCE: &str = "/rail/axial_force";
+pub use crate::channels::axial::TOPIC as AXIAL_FORCE;
+/// Topic of the wheel-rail contact.
+pub use crate::channels::contact::TOPIC as WHEEL_RAIL;
 /// Topic of the rail deflection profile.
-pub const RAIL_DEFLECTION: &str = "/rail/deflection";
+pub use crate::channels::deflection::TOPIC as RAIL_DEFLECTION;
 /// Topic of the track probes.
-pub const TRACK_PROBES: &str = "/track/probes";
-/// Topic of the solver diagnostics.
-pub const SOLVER_STEP: &str = "/solver/step";
+pub use crate::channels::probes::TOPIC as TRACK_PROBES;
 /// Topic of the Foxglove 3D scene.
-pub const SCENE: &str = "/foxglove/scene";
-
-/// One channel: its topic and the schema of its messages.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct ChannelSpec {
-    /// MCAP topic.
-    pub topic: &'static str,
-    /// MCAP schema name (`railvti.<Type>`, or `foxglove.SceneUpdate`).
-    pub schema_name: &'static str,
-    /// JSON Schema text.
-    pub schema: &'static str,
-}
-
-/// Every channel of a railvti log, in the order they are registered.
-pub const CHANNELS: [ChannelSpec; 7] = [
-    ChannelSpec {
-        topic: VEHICLE_STATE,
-        schema_name: "railvti.VehicleState",
-        schema: include_str!("../../../schemas/railvti.VehicleState.json"),
-    },
-    ChannelSpec {
-        topic: WHEEL_RAIL,
-        schema_name: "railvti.WheelRailContact",
-        schema: include_str!("../../../schemas/railvti.WheelRailContact.json"),
-    },
-    ChannelSpec {
-        topic: AXIAL_FORCE,
-        schema_name: "railvti.AxialForce",
-        schema: include_str!("../../../schemas/railvti.AxialForce.json"),
-    },
-    ChannelSpec {
-        topic: RAIL_DEFLECTION,
-        schema_name: "railvti.RailDeflection",
-        schema: include_str!("../../../schemas/railvti.RailDeflection.json"),
-    },
-    ChannelSpec {
-        topic: TRACK_PROBES,
-        schema_name: "railvti.TrackProbes",
-        schema: include_str!("../../../schemas/railvti.TrackProbes.json"),
-    },
-    ChannelSpec {
-        topic: SOLVER_STEP,
-        schema_name: "railvti.SolverStep",
-        schema: include_str!("../../../schemas/railvti.SolverStep.json"),
-    },
-    ChannelSpec {
-        topic: SCENE,
-        schema_name: "foxglove.SceneUpdate",
-        schema: include_str!("../../../schemas/foxglove.SceneUpdate.json"),
-    },
-];
-
-/// The channel of `topic`, if it is one of ours.
-pub fn channel(topic: &str) -> Option<&'static ChannelSpec> {
-    CHANNELS.iter().find(|c| c.topic == topic)
-}
+pub use crate::channels::scene::TOPIC as SCENE;
+/// Topic of the solver diagnostics.
+pub use crate::channels::solver::TOPIC as SOLVER_STEP;
+/// Topic of the vehicle state.
+pub use crate::channels::vehicle::TOPIC as VEHICLE_STATE;
 
 #[cfg(test)]
 mod tests {

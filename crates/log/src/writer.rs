@@ -25,12 +25,10 @@ use mcap::records::Metadata;
 use mcap::{Attachment, WriteOptions, Writer};
 
 use super::capture::Capture;
+use super::channels::{CHANNELS, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use super::error::LogError;
-use super::messages::time_ns;
 use super::metadata::{self, LogSettings, ScenarioSource};
-use super::rates::{Rates, due};
-use super::scene::SceneBuilder;
-use super::schemas::{CHANNELS, MESSAGE_ENCODING, SCHEMA_ENCODING};
+use super::rates::Schedule;
 use super::worker::{self, BATCH_BYTES, Command, Encoder, MessageBatch, Slot, Worker};
 use crate::peaks::{LivePeaks, record};
 use railvti_core::model::Model;
@@ -131,17 +129,6 @@ impl LogOptions {
     }
 }
 
-/// Index of each channel in [`CHANNELS`].
-mod ch {
-    pub const VEHICLE: usize = 0;
-    pub const CONTACT: usize = 1;
-    pub const AXIAL: usize = 2;
-    pub const DEFLECTION: usize = 3;
-    pub const PROBES: usize = 4;
-    pub const SOLVER: usize = 5;
-    pub const SCENE: usize = 6;
-}
-
 /// Where the batches are encoded.
 enum Backend<W: Write + Seek + Send + 'static> {
     /// On the writer thread.
@@ -155,15 +142,12 @@ pub struct McapObserver<W: Write + Seek + Send + 'static> {
     backend: Option<Backend<W>>,
     finished: Option<W>,
     path: PathBuf,
-    sequence: [u32; CHANNELS.len()],
+    /// Every channel's message, refilled from each step.
     capture: Capture,
-    scene: SceneBuilder,
-    rates: Rates,
     batch: MessageBatch,
     peaks: SummaryObserver,
     /// The analysis peaks of the messages logged, for `railvti.peaks`.
     live: LivePeaks,
-    last_axial_n: Option<f64>,
     flush_every: Duration,
     last_flush: Instant,
     messages: u64,
@@ -202,7 +186,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
             .chunk_size(Some(options.chunk_size_bytes));
         let mut writer =
             Writer::with_options(sink, opts).map_err(err("cannot start the MCAP file"))?;
-        let rates = Rates::new(&model.scenario.output, model.dt_s);
+        let schedule = Schedule::new(&model.scenario.output, model.dt_s);
         let (start_ns, start_utc) = metadata::now_utc();
         let settings = LogSettings {
             compression: options.compression.label().into(),
@@ -218,7 +202,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         writer
             .write_metadata(&Metadata {
                 name: metadata::RUN.into(),
-                metadata: metadata::run_metadata(model, source, &start_utc, &rates, &settings),
+                metadata: metadata::run_metadata(model, source, &start_utc, &schedule, &settings),
             })
             .map_err(err("cannot write the run metadata"))?;
         for (name, text) in [
@@ -235,14 +219,13 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
                 })
                 .map_err(err("cannot attach the scenario"))?;
         }
-        let periods: BTreeMap<&str, usize> = rates.by_topic().into_iter().collect();
         let mut ids = [0u16; CHANNELS.len()];
-        for (id, c) in ids.iter_mut().zip(&CHANNELS) {
+        for ((id, c), period) in ids.iter_mut().zip(&CHANNELS).zip(&schedule.periods) {
             let schema = writer
                 .add_schema(c.schema_name, SCHEMA_ENCODING, c.schema.as_bytes())
                 .map_err(err("cannot add a schema"))?;
             let mut meta = BTreeMap::new();
-            let every = periods.get(c.topic).copied();
+            let every = period.every_n_steps();
             meta.insert(
                 "every_n_steps".to_string(),
                 every.map_or("on change".to_string(), |n| n.to_string()),
@@ -262,17 +245,9 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         writer
             .flush()
             .map_err(err("cannot flush the file header"))?;
-        let (capture, scene) = (Capture::new(model), SceneBuilder::new(model));
-        let templates: [Box<dyn worker::Template>; CHANNELS.len()] = [
-            Box::new(capture.vehicle.clone()),
-            Box::new(capture.contact.clone()),
-            Box::new(capture.axial.clone()),
-            Box::new(capture.deflection.clone()),
-            Box::new(capture.probes.clone()),
-            Box::new(capture.solver.clone()),
-            Box::new(scene.update.clone()),
-        ];
-        let slots = templates
+        let capture = Capture::new(model, schedule);
+        let slots = capture
+            .templates()
             .into_iter()
             .zip(ids)
             .zip(&CHANNELS)
@@ -292,16 +267,12 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
             backend: Some(backend),
             finished: None,
             path,
-            sequence: [0; CHANNELS.len()],
             capture,
-            scene,
-            rates,
             batch: MessageBatch {
                 bytes: Vec::with_capacity(BATCH_BYTES + 64 * 1024),
             },
             peaks: SummaryObserver::new(),
             live: LivePeaks::new(),
-            last_axial_n: None,
             flush_every: Duration::from_secs_f64(flush_interval_s.max(1e-3)),
             last_flush: Instant::now(),
             messages: 0,
@@ -393,65 +364,21 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         if self.backend.is_none() {
             return Err(self.finished_error());
         }
-        let step = v.step;
-        let r = self.rates;
-        let axial_changed = self.last_axial_n != Some(v.model.rail.axial_force_n);
         let Self {
             path,
-            sequence,
             capture,
-            scene,
             batch,
             messages,
             live,
             ..
         } = self;
-        let log_time = time_ns(v.t_s);
-        macro_rules! emit {
-            ($c:expr, $ok:expr, $msg:expr) => {{
-                if !$ok {
-                    return Err(LogError::NonFinite {
-                        path: path.clone(),
-                        topic: CHANNELS[$c].topic.into(),
-                        step,
-                    });
-                }
-                sequence[$c] += 1;
-                batch.push($c as u8, sequence[$c], log_time, $msg);
-                *messages += 1;
-            }};
-        }
-        if due(step, r.vehicle) {
-            emit!(ch::VEHICLE, capture.fill_vehicle(v), &mut capture.vehicle);
-            live.vehicle(&capture.vehicle);
-        }
-        if due(step, r.contact) {
-            emit!(ch::CONTACT, capture.fill_contact(v), &mut capture.contact);
-            live.contact(&capture.contact);
-        }
-        if axial_changed {
-            emit!(ch::AXIAL, capture.fill_axial(v), &mut capture.axial);
-            live.axial(&capture.axial);
-        }
-        if due(step, r.probes) {
-            emit!(ch::PROBES, capture.fill_probes(v), &mut capture.probes);
-            live.probes(&capture.probes);
-        }
-        if due(step, r.solver) {
-            emit!(ch::SOLVER, capture.fill_solver(v), &mut capture.solver);
-        }
-        if due(step, r.deflection) {
-            emit!(
-                ch::DEFLECTION,
-                capture.fill_deflection(v),
-                &mut capture.deflection
-            );
-            live.deflection(&capture.deflection);
-        }
-        if due(step, r.scene) {
-            emit!(ch::SCENE, scene.fill(v), &mut scene.update);
-        }
-        self.last_axial_n = Some(v.model.rail.axial_force_n);
+        capture
+            .capture(v, batch, messages, live)
+            .map_err(|e| LogError::NonFinite {
+                path: path.clone(),
+                topic: e.topic.into(),
+                step: v.step,
+            })?;
         if self.batch.bytes.len() >= BATCH_BYTES {
             self.send_batch()?;
         }
@@ -525,22 +452,6 @@ impl<W: Write + Seek + Send + 'static> Observer for McapObserver<W> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::schemas::*;
-
-    #[test]
-    fn channel_indices_match_the_channel_table() {
-        for (i, topic) in [
-            (ch::VEHICLE, VEHICLE_STATE),
-            (ch::CONTACT, WHEEL_RAIL),
-            (ch::AXIAL, AXIAL_FORCE),
-            (ch::DEFLECTION, RAIL_DEFLECTION),
-            (ch::PROBES, TRACK_PROBES),
-            (ch::SOLVER, SOLVER_STEP),
-            (ch::SCENE, SCENE),
-        ] {
-            assert_eq!(CHANNELS[i].topic, topic);
-        }
-    }
 
     #[test]
     fn compression_parses_its_labels() {

@@ -245,15 +245,12 @@ pub fn assemble(
     let me = beam::consistent(rail.mass_kg_per_m, l);
     let kb = beam::bending_stiffness(rail.ei_n_m2, l);
     let kg = beam::geometric_stiffness(rail.axial_force_n, l);
-    let (kf, cf) = match support {
-        SupportModel::Continuous {
-            modulus_n_per_m2,
-            damping_ns_per_m2,
-        } => (
-            Some(beam::consistent(*modulus_n_per_m2, l)),
-            Some(beam::consistent(*damping_ns_per_m2, l)),
+    let (kf, cf) = match support.foundation() {
+        Some(f) => (
+            Some(beam::consistent(f.modulus_n_per_m2, l)),
+            Some(beam::consistent(f.damping_ns_per_m2, l)),
         ),
-        SupportModel::Discrete { .. } => (None, None),
+        None => (None, None),
     };
     let (alpha, beta) = (rail.rayleigh_alpha_per_s, rail.rayleigh_beta_s);
     for e in 0..layout.elements {
@@ -279,31 +276,7 @@ pub fn assemble(
         add_element(&mut stiffness, &dofs, &k_total);
         add_element(&mut damping, &dofs, &c);
     }
-    if let SupportModel::Discrete {
-        pad_stiffness_n_per_m,
-        pad_damping_ns_per_m,
-        sleeper_mass_kg,
-        ballast_stiffness_n_per_m,
-        ballast_damping_ns_per_m,
-        ..
-    } = support
-    {
-        for s in &layout.sleepers {
-            mass.add(s.dof, s.dof, *sleeper_mass_kg);
-            // ballast: sleeper to ground
-            stiffness.add(s.dof, s.dof, *ballast_stiffness_n_per_m);
-            damping.add(s.dof, s.dof, *ballast_damping_ns_per_m);
-            // pad: rail node to sleeper (the rail node may be fixed by the boundary)
-            stiffness.add(s.dof, s.dof, *pad_stiffness_n_per_m);
-            damping.add(s.dof, s.dof, *pad_damping_ns_per_m);
-            if let Some(w) = layout.node_dofs[s.node][0] {
-                stiffness.add(w, w, *pad_stiffness_n_per_m);
-                stiffness.add(w, s.dof, -pad_stiffness_n_per_m);
-                damping.add(w, w, *pad_damping_ns_per_m);
-                damping.add(w, s.dof, -pad_damping_ns_per_m);
-            }
-        }
-    }
+    support.add_to(layout, &mut mass, &mut stiffness, &mut damping);
     TrackMatrices {
         mass,
         stiffness,

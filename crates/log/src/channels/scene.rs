@@ -10,9 +10,26 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::messages::{Timestamp, grid_m, time_ns};
+use super::vehicle::car_count;
+use super::{ChannelDef, Source, recorder};
+use crate::messages::{Timestamp, grid_m, time_ns};
+use crate::numbers::Numbers;
+use crate::rates::Rate;
 use railvti_core::model::Model;
 use railvti_core::observer::StepView;
+
+/// Topic of the Foxglove 3D scene.
+pub const TOPIC: &str = "/foxglove/scene";
+
+/// The channel.
+pub const CHANNEL: ChannelDef = ChannelDef {
+    topic: TOPIC,
+    schema_name: "foxglove.SceneUpdate",
+    schema: include_str!("../../../../schemas/foxglove.SceneUpdate.json"),
+    rate: Rate::Hz("scene_rate_hz"),
+    what: "the rail (exaggerated deflection), sleepers and car bodies for the 3D panel",
+    recorder: recorder::<SceneBuilder>,
+};
 
 /// `foxglove.SceneUpdate`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -249,7 +266,7 @@ fn body_shape(name: &str, length_m: f64) -> (f64, Vector3, Color) {
 
 /// Builds the scene of every step from a kept template.
 #[derive(Clone, Debug)]
-pub struct SceneBuilder {
+pub(crate) struct SceneBuilder {
     /// The message, refilled each time.
     pub update: SceneUpdate,
     exaggeration: f64,
@@ -265,9 +282,11 @@ pub struct SceneBuilder {
     forces: Option<usize>,
 }
 
-impl SceneBuilder {
+impl Source for SceneBuilder {
+    type Message = SceneUpdate;
+
     /// The scene template of `model`.
-    pub fn new(model: &Model) -> Self {
+    fn new(model: &Model) -> Self {
         let entity = |id: &str| SceneEntity {
             frame_id: FRAME_ID.into(),
             id: id.into(),
@@ -314,7 +333,7 @@ impl SceneBuilder {
             entities.len() - 1
         });
         let first_car = entities.len();
-        let cars = super::capture::car_count(model);
+        let cars = car_count(model);
         let mut car_cubes = vec![Vec::new(); cars];
         let mut car_entities: Vec<SceneEntity> = (0..cars)
             .map(|c| entity(&format!("car{}", c + 1)))
@@ -365,8 +384,16 @@ impl SceneBuilder {
         }
     }
 
+    fn message(&self) -> &SceneUpdate {
+        &self.update
+    }
+
+    fn message_mut(&mut self) -> &mut SceneUpdate {
+        &mut self.update
+    }
+
     /// Refills the scene for step `v`; false if a coordinate is not finite.
-    pub fn fill(&mut self, v: &StepView<'_>) -> bool {
+    fn fill(&mut self, v: &StepView<'_>) -> bool {
         let model = v.model;
         let ex = self.exaggeration;
         let ts = Timestamp::from_ns(time_ns(v.t_s));
@@ -425,11 +452,48 @@ impl SceneBuilder {
     }
 }
 
+fn vector(v: &mut Vector3, f: &mut dyn FnMut(&mut f64)) {
+    f(&mut v.x);
+    f(&mut v.y);
+    f(&mut v.z);
+}
+
+fn pose(p: &mut Pose, f: &mut dyn FnMut(&mut f64)) {
+    vector(&mut p.position, f);
+    let q = &mut p.orientation;
+    f(&mut q.x);
+    f(&mut q.y);
+    f(&mut q.z);
+    f(&mut q.w);
+}
+
+fn entity(e: &mut SceneEntity, f: &mut dyn FnMut(&mut f64)) {
+    e.timestamp.numbers(f);
+    for CubePrimitive { pose: p, .. } in &mut e.cubes {
+        pose(p, f);
+    }
+    for LinePrimitive {
+        pose: p, points, ..
+    } in &mut e.lines
+    {
+        pose(p, f);
+        points.iter_mut().for_each(|v| vector(v, f));
+    }
+}
+
+impl Numbers for SceneUpdate {
+    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        for e in &mut self.entities {
+            entity(e, f);
+        }
+    }
+}
+
 /// Per body: the bounce and pitch of the static start, less the car's mean
 /// static wheel sink (so the car sits on the drawn rail).
 fn static_reference(v: &StepView<'_>) -> Vec<(f64, f64)> {
     let veh = &v.model.vehicle;
-    let cars = super::capture::car_count(v.model);
+    let cars = car_count(v.model);
     let mut sink = vec![(0.0, 0usize); cars];
     for (w, s) in veh.wheels.iter().zip(v.wheels) {
         sink[w.car].0 += s.wheel_z_m;

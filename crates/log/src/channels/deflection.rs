@@ -1,0 +1,110 @@
+//! `/rail/deflection` (`railvti.RailDeflection`): the deflection and rotation
+//! of every rail node (and the sleepers' displacements) as arrays.
+
+use serde::{Deserialize, Serialize};
+
+use super::{ChannelDef, Source, recorder};
+use crate::messages::{Timestamp, grid_m, time_ns};
+use crate::numbers::{Numbers, head};
+use crate::peaks::LivePeaks;
+use crate::rates::Rate;
+use railvti_core::model::Model;
+use railvti_core::observer::StepView;
+
+/// Topic of the rail deflection profile.
+pub const TOPIC: &str = "/rail/deflection";
+
+/// The channel.
+pub const CHANNEL: ChannelDef = ChannelDef {
+    topic: TOPIC,
+    schema_name: "railvti.RailDeflection",
+    schema: include_str!("../../../../schemas/railvti.RailDeflection.json"),
+    rate: Rate::Hz("deflection_rate_hz"),
+    what: "deflection and rotation of every rail node, as arrays against `x_m[]`",
+    recorder: recorder::<DeflectionSource>,
+};
+
+/// `/rail/deflection` (`railvti.RailDeflection`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RailDeflection {
+    /// Simulation time.
+    pub timestamp: Timestamp,
+    /// Simulation time (s).
+    pub t_s: f64,
+    /// Step number.
+    pub step: u64,
+    /// Node positions (m).
+    pub x_m: Vec<f64>,
+    /// Node deflections (m).
+    pub w_m: Vec<f64>,
+    /// Node rotations (rad).
+    pub theta_rad: Vec<f64>,
+    /// Sleeper positions (m), discrete support.
+    pub sleeper_x_m: Vec<f64>,
+    /// Sleeper displacements (m), discrete support.
+    pub sleeper_w_m: Vec<f64>,
+}
+
+impl Numbers for RailDeflection {
+    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        head(&mut self.timestamp, &mut self.t_s, &mut self.step, f);
+        // x_m and sleeper_x_m are fixed for the run
+        self.w_m.iter_mut().for_each(&mut *f);
+        self.theta_rad.iter_mut().for_each(&mut *f);
+        self.sleeper_w_m.iter_mut().for_each(&mut *f);
+    }
+}
+
+/// Fills [`RailDeflection`].
+pub(crate) struct DeflectionSource {
+    message: RailDeflection,
+}
+
+impl Source for DeflectionSource {
+    type Message = RailDeflection;
+
+    fn new(model: &Model) -> Self {
+        let layout = &model.layout;
+        let nodes = layout.node_dofs.len();
+        let message = RailDeflection {
+            x_m: (0..nodes).map(|i| grid_m(layout.node_x_m(i))).collect(),
+            w_m: vec![0.0; nodes],
+            theta_rad: vec![0.0; nodes],
+            sleeper_x_m: layout.sleepers.iter().map(|s| grid_m(s.x_m)).collect(),
+            sleeper_w_m: vec![0.0; layout.sleepers.len()],
+            ..RailDeflection::default()
+        };
+        Self { message }
+    }
+
+    fn message(&self) -> &RailDeflection {
+        &self.message
+    }
+
+    fn message_mut(&mut self) -> &mut RailDeflection {
+        &mut self.message
+    }
+
+    fn fill(&mut self, v: &StepView<'_>) -> bool {
+        let m = &mut self.message;
+        (m.timestamp, m.t_s, m.step) = (Timestamp::from_ns(time_ns(v.t_s)), v.t_s, v.step as u64);
+        let layout = &v.model.layout;
+        let u = &v.track.u;
+        let mut finite = true;
+        for (i, (w, th)) in m.w_m.iter_mut().zip(m.theta_rad.iter_mut()).enumerate() {
+            *w = layout.node_w(u, i);
+            *th = layout.node_theta(u, i);
+            finite &= w.is_finite() && th.is_finite();
+        }
+        for (w, s) in m.sleeper_w_m.iter_mut().zip(&layout.sleepers) {
+            *w = u[s.dof];
+            finite &= w.is_finite();
+        }
+        finite
+    }
+
+    fn offer(&self, live: &mut LivePeaks) {
+        live.deflection(&self.message);
+    }
+}

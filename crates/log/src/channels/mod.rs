@@ -1,0 +1,91 @@
+//! The channel registry: one definition per channel of a railvti log, from
+//! which everything else about the channel is derived.
+//!
+//! A [`ChannelDef`] holds the topic, the schema name and text (embedded from
+//! `schemas/`), the rate (which `[output]` key sets it), a line for the docs,
+//! and how its message is made and refilled from a step (a [`Source`]). The
+//! writer registers and fills the channels by iterating [`CHANNELS`]; the run
+//! metadata lists their periods from it; the schema files, the Foxglove layout
+//! and the channel table of `schemas/README.md` ([`docs::markdown_table`]) are
+//! checked against it by tests.
+//!
+//! Adding a channel: a file here with its message type, its [`Numbers`]
+//! order, its [`Source`] and its `CHANNEL` definition, its entry in
+//! [`CHANNELS`], and its schema file in `schemas/`; then regenerate the
+//! README's tables (`RAILVTI_BLESS=1 cargo test --test channels`).
+//!
+//! [`Numbers`]: crate::numbers::Numbers
+
+pub mod axial;
+pub mod contact;
+pub mod deflection;
+pub mod docs;
+mod ordered;
+pub mod probes;
+pub mod scene;
+pub mod solver;
+mod source;
+pub mod vehicle;
+
+pub(crate) use source::{Recorder, Source, recorder};
+
+use crate::rates::Rate;
+use railvti_core::model::Model;
+
+/// MCAP schema encoding of every channel.
+pub const SCHEMA_ENCODING: &str = "jsonschema";
+/// MCAP message encoding of every channel.
+pub const MESSAGE_ENCODING: &str = "json";
+
+/// The definition of one channel.
+#[derive(Clone, Copy)]
+pub struct ChannelDef {
+    /// MCAP topic.
+    pub topic: &'static str,
+    /// MCAP schema name (`railvti.<Type>`, or `foxglove.SceneUpdate`), the
+    /// `title` of its schema and the stem of its file in `schemas/`.
+    pub schema_name: &'static str,
+    /// JSON Schema text (the file `schemas/<schema_name>.json`).
+    pub schema: &'static str,
+    /// How often it is written.
+    pub rate: Rate,
+    /// What it holds, one line for the channel table of the docs.
+    pub what: &'static str,
+    /// Makes the channel's message for a model, ready to be refilled.
+    pub(crate) recorder: fn(&Model) -> Box<dyn Recorder>,
+}
+
+impl ChannelDef {
+    /// The schema's file name in `schemas/`.
+    pub fn schema_file(&self) -> String {
+        format!("{}.json", self.schema_name)
+    }
+}
+
+impl std::fmt::Debug for ChannelDef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ChannelDef")
+            .field("topic", &self.topic)
+            .field("schema_name", &self.schema_name)
+            .field("rate", &self.rate)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Every channel of a railvti log, in the order they are registered (the
+/// order of their MCAP schema and channel ids; within a step, the channels
+/// sampled in Hz are written after the others, see [`crate::capture`]).
+pub const CHANNELS: [ChannelDef; 7] = [
+    vehicle::CHANNEL,
+    contact::CHANNEL,
+    axial::CHANNEL,
+    deflection::CHANNEL,
+    probes::CHANNEL,
+    solver::CHANNEL,
+    scene::CHANNEL,
+];
+
+/// The channel of `topic`, if it is one of ours.
+pub fn channel(topic: &str) -> Option<&'static ChannelDef> {
+    CHANNELS.iter().find(|c| c.topic == topic)
+}

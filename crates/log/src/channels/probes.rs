@@ -1,0 +1,193 @@
+//! `/track/probes` (`railvti.TrackProbes`): the rail's response at the
+//! scenario's named probes and the support force there, from the support's
+//! own force law ([`SupportModel::forces_at`]).
+
+use serde::{Deserialize, Serialize};
+
+use super::{ChannelDef, Source, recorder};
+use crate::messages::{Timestamp, grid_m, time_ns};
+use crate::numbers::{Numbers, head, opt};
+use crate::peaks::LivePeaks;
+use crate::rates::Rate;
+use railvti_core::model::Model;
+use railvti_core::model::support::{SupportForces, SupportModel, SupportPoint};
+use railvti_core::observer::StepView;
+
+/// Topic of the track probes.
+pub const TOPIC: &str = "/track/probes";
+
+/// The channel.
+pub const CHANNEL: ChannelDef = ChannelDef {
+    topic: TOPIC,
+    schema_name: "railvti.TrackProbes",
+    schema: include_str!("../../../../schemas/railvti.TrackProbes.json"),
+    rate: Rate::EveryNSteps("probes_every_n_steps"),
+    what: "at the scenario's named probes: rail displacement, velocity, acceleration and support force (and sleeper)",
+    recorder: recorder::<ProbesSource>,
+};
+
+/// `/track/probes` (`railvti.TrackProbes`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackProbes {
+    /// Simulation time.
+    pub timestamp: Timestamp,
+    /// Simulation time (s).
+    pub t_s: f64,
+    /// Step number.
+    pub step: u64,
+    /// Probes in scenario order.
+    pub probes: Vec<ProbeSample>,
+}
+
+/// One probe of [`TrackProbes`].
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSample {
+    /// Probe name.
+    pub name: String,
+    /// Probe position (m).
+    pub x_m: f64,
+    /// Rail deflection (m).
+    pub displacement_m: f64,
+    /// Rail velocity (m/s).
+    pub velocity_m_per_s: f64,
+    /// Rail acceleration (m/s^2).
+    pub acceleration_m_per_s2: f64,
+    /// Continuous support: foundation force per metre of rail (N/m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub foundation_pressure_n_per_m: Option<f64>,
+    /// Discrete support: the nearest sleeper's position (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sleeper_x_m: Option<f64>,
+    /// Discrete support: that sleeper's displacement (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sleeper_displacement_m: Option<f64>,
+    /// Discrete support: pad force (N), compression positive.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pad_force_n: Option<f64>,
+    /// Discrete support: ballast force (N), compression positive.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ballast_force_n: Option<f64>,
+}
+
+impl Numbers for TrackProbes {
+    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        head(&mut self.timestamp, &mut self.t_s, &mut self.step, f);
+        for p in &mut self.probes {
+            f(&mut p.displacement_m);
+            f(&mut p.velocity_m_per_s);
+            f(&mut p.acceleration_m_per_s2);
+            opt(&mut p.foundation_pressure_n_per_m, f);
+            opt(&mut p.sleeper_displacement_m, f);
+            opt(&mut p.pad_force_n, f);
+            opt(&mut p.ballast_force_n, f);
+        }
+    }
+}
+
+/// Fills [`TrackProbes`].
+pub(crate) struct ProbesSource {
+    message: TrackProbes,
+    /// Per probe: the point of the support under it (None: a discrete
+    /// support without sleepers).
+    support_at: Vec<Option<SupportPoint>>,
+}
+
+impl Source for ProbesSource {
+    type Message = TrackProbes;
+
+    fn new(model: &Model) -> Self {
+        let layout = &model.layout;
+        let support: &SupportModel = &model.support;
+        let support_at: Vec<Option<SupportPoint>> = model
+            .scenario
+            .probes
+            .iter()
+            .map(|p| support.point_near(layout, p.x_m))
+            .collect();
+        let message = TrackProbes {
+            probes: model
+                .scenario
+                .probes
+                .iter()
+                .zip(&support_at)
+                .map(|(p, at)| {
+                    // which support fields a probe carries is fixed for the run
+                    let sleeper = match at {
+                        Some(SupportPoint::Sleeper { index }) => Some(*index),
+                        _ => None,
+                    };
+                    let foundation = matches!(at, Some(SupportPoint::Foundation { .. }));
+                    let present = sleeper.map(|_| 0.0);
+                    ProbeSample {
+                        name: p.name.clone(),
+                        x_m: p.x_m,
+                        foundation_pressure_n_per_m: foundation.then_some(0.0),
+                        sleeper_x_m: sleeper.map(|i| grid_m(layout.sleepers[i].x_m)),
+                        sleeper_displacement_m: present,
+                        pad_force_n: present,
+                        ballast_force_n: present,
+                        ..ProbeSample::default()
+                    }
+                })
+                .collect(),
+            ..TrackProbes::default()
+        };
+        Self {
+            message,
+            support_at,
+        }
+    }
+
+    fn message(&self) -> &TrackProbes {
+        &self.message
+    }
+
+    fn message_mut(&mut self) -> &mut TrackProbes {
+        &mut self.message
+    }
+
+    fn fill(&mut self, v: &StepView<'_>) -> bool {
+        let m = &mut self.message;
+        (m.timestamp, m.t_s, m.step) = (Timestamp::from_ns(time_ns(v.t_s)), v.t_s, v.step as u64);
+        let layout = &v.model.layout;
+        let tr = v.track;
+        let mut finite = true;
+        for (p, at) in m.probes.iter_mut().zip(&self.support_at) {
+            let (w, wv) = (
+                layout.rail_value_at(&tr.u, p.x_m),
+                layout.rail_value_at(&tr.v, p.x_m),
+            );
+            p.displacement_m = w;
+            p.velocity_m_per_s = wv;
+            p.acceleration_m_per_s2 = layout.rail_value_at(&tr.a, p.x_m);
+            finite &= w.is_finite() && wv.is_finite() && p.acceleration_m_per_s2.is_finite();
+            let forces = at.and_then(|at| v.model.support.forces_at(layout, &tr.u, &tr.v, at));
+            match forces {
+                Some(SupportForces::Foundation { pressure_n_per_m }) => {
+                    p.foundation_pressure_n_per_m = Some(pressure_n_per_m);
+                    finite &= pressure_n_per_m.is_finite();
+                }
+                Some(SupportForces::Sleeper {
+                    sleeper_w_m,
+                    pad_force_n,
+                    ballast_force_n,
+                }) => {
+                    p.sleeper_displacement_m = Some(sleeper_w_m);
+                    p.pad_force_n = Some(pad_force_n);
+                    p.ballast_force_n = Some(ballast_force_n);
+                    finite &= pad_force_n.is_finite()
+                        && ballast_force_n.is_finite()
+                        && sleeper_w_m.is_finite();
+                }
+                None => {}
+            }
+        }
+        finite
+    }
+
+    fn offer(&self, live: &mut LivePeaks) {
+        live.probes(&self.message);
+    }
+}

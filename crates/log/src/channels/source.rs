@@ -1,0 +1,87 @@
+//! How a channel's message is filled from a step: a [`Source`] keeps one
+//! message for the run (names, positions and array lengths fixed when the run
+//! starts) and overwrites only its numbers, so logging a step allocates
+//! nothing. The writer holds the sources as [`Recorder`]s, one per entry of
+//! [`super::CHANNELS`].
+
+use serde::Serialize;
+
+use crate::numbers::Numbers;
+use crate::peaks::LivePeaks;
+use crate::worker::{MessageBatch, Template};
+use railvti_core::model::Model;
+use railvti_core::observer::StepView;
+
+/// The simulation side of one channel: its message, refilled from each due step.
+pub(crate) trait Source: Send + 'static {
+    /// The message type (the struct of the channel's schema).
+    type Message: Numbers + Serialize + Clone + Send + 'static;
+
+    /// The message shaped for `model`, its numbers not yet filled.
+    fn new(model: &Model) -> Self
+    where
+        Self: Sized;
+
+    /// The message as last filled.
+    fn message(&self) -> &Self::Message;
+
+    /// The message, to have its numbers copied out.
+    fn message_mut(&mut self) -> &mut Self::Message;
+
+    /// Refills the message from step `v`; false if a value is not finite.
+    fn fill(&mut self, v: &StepView<'_>) -> bool;
+
+    /// For a channel written on change: whether step `v` changes its value
+    /// (the first call, at step 0, always does).
+    fn changed(&mut self, v: &StepView<'_>) -> bool {
+        v.step == 0
+    }
+
+    /// Offers the filled message to the analysis peaks the log records.
+    fn offer(&self, _live: &mut LivePeaks) {}
+}
+
+/// A [`Source`] as the writer holds it, whatever its message type.
+pub(crate) trait Recorder: Send {
+    /// See [`Source::fill`].
+    fn fill(&mut self, v: &StepView<'_>) -> bool;
+    /// See [`Source::changed`].
+    fn changed(&mut self, v: &StepView<'_>) -> bool;
+    /// Appends the message's numbers to `batch` as entry `index` (its channel).
+    fn push(&mut self, batch: &mut MessageBatch, index: u8, sequence: u32, log_time_ns: u64);
+    /// See [`Source::offer`].
+    fn offer(&self, live: &mut LivePeaks);
+    /// The writer thread's copy of the message, into which it puts the numbers back.
+    fn template(&self) -> Box<dyn Template>;
+}
+
+impl<S: Source> Recorder for S {
+    #[inline]
+    fn fill(&mut self, v: &StepView<'_>) -> bool {
+        Source::fill(self, v)
+    }
+
+    #[inline]
+    fn changed(&mut self, v: &StepView<'_>) -> bool {
+        Source::changed(self, v)
+    }
+
+    #[inline]
+    fn push(&mut self, batch: &mut MessageBatch, index: u8, sequence: u32, log_time_ns: u64) {
+        batch.push(index, sequence, log_time_ns, self.message_mut());
+    }
+
+    #[inline]
+    fn offer(&self, live: &mut LivePeaks) {
+        Source::offer(self, live)
+    }
+
+    fn template(&self) -> Box<dyn Template> {
+        Box::new(self.message().clone())
+    }
+}
+
+/// The recorder of source `S` for `model` (the `recorder` of a [`super::ChannelDef`]).
+pub(crate) fn recorder<S: Source>(model: &Model) -> Box<dyn Recorder> {
+    Box::new(S::new(model))
+}

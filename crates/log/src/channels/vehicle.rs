@@ -1,0 +1,209 @@
+//! `/vehicle/state` (`railvti.VehicleState`): displacement, velocity and
+//! acceleration of every vehicle DOF, per car and rigid body.
+
+use serde::{Deserialize, Serialize};
+
+use super::{ChannelDef, Source, recorder};
+use crate::messages::{Timestamp, time_ns};
+use crate::numbers::{Numbers, head, opt};
+use crate::peaks::LivePeaks;
+use crate::rates::Rate;
+use railvti_core::model::Model;
+use railvti_core::observer::StepView;
+
+/// Topic of the vehicle state.
+pub const TOPIC: &str = "/vehicle/state";
+
+/// The channel.
+pub const CHANNEL: ChannelDef = ChannelDef {
+    topic: TOPIC,
+    schema_name: "railvti.VehicleState",
+    schema: include_str!("../../../../schemas/railvti.VehicleState.json"),
+    rate: Rate::EveryNSteps("vehicle_every_n_steps"),
+    what: "displacement, velocity, acceleration of every vehicle DOF, per car and body; car positions",
+    recorder: recorder::<VehicleSource>,
+};
+
+/// `/vehicle/state` (`railvti.VehicleState`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleState {
+    /// Simulation time.
+    pub timestamp: Timestamp,
+    /// Simulation time (s).
+    pub t_s: f64,
+    /// Step number (0 = static start).
+    pub step: u64,
+    /// Cars from the front.
+    pub cars: Vec<CarState>,
+}
+
+/// One car of [`VehicleState`].
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CarState {
+    /// Car name (`car1`).
+    pub car: String,
+    /// Position of the car's leading wheel (m).
+    pub x_m: f64,
+    /// Rigid bodies of the car.
+    pub bodies: Vec<BodyState>,
+}
+
+/// One rigid body of a [`CarState`].
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyState {
+    /// Body name (`car1.carbody`).
+    pub name: String,
+    /// Position of the body's centre (m).
+    pub x_m: f64,
+    /// Bounce, positive downward (m).
+    pub bounce_m: f64,
+    /// Bounce velocity (m/s).
+    pub bounce_m_per_s: f64,
+    /// Bounce acceleration (m/s^2).
+    pub bounce_m_per_s2: f64,
+    /// Pitch, positive nose-down (rad); None for a body without pitch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_rad: Option<f64>,
+    /// Pitch rate (rad/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_rad_per_s: Option<f64>,
+    /// Pitch acceleration (rad/s^2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_rad_per_s2: Option<f64>,
+}
+
+impl Numbers for VehicleState {
+    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        head(&mut self.timestamp, &mut self.t_s, &mut self.step, f);
+        for car in &mut self.cars {
+            f(&mut car.x_m);
+            for b in &mut car.bodies {
+                f(&mut b.x_m);
+                f(&mut b.bounce_m);
+                f(&mut b.bounce_m_per_s);
+                f(&mut b.bounce_m_per_s2);
+                opt(&mut b.pitch_rad, f);
+                opt(&mut b.pitch_rad_per_s, f);
+                opt(&mut b.pitch_rad_per_s2, f);
+            }
+        }
+    }
+}
+
+/// Number of cars of the vehicle (at least 1).
+pub fn car_count(model: &Model) -> usize {
+    let v = &model.vehicle;
+    v.wheels
+        .iter()
+        .map(|w| w.car)
+        .chain(v.bodies.iter().map(|b| b.car))
+        .max()
+        .map_or(1, |c| c + 1)
+}
+
+/// Fills [`VehicleState`].
+pub(crate) struct VehicleSource {
+    message: VehicleState,
+    /// Per car: indices into `model.vehicle.bodies`.
+    car_bodies: Vec<Vec<usize>>,
+    /// Per car: the smallest offset behind the leading wheel of its wheels.
+    car_offset_m: Vec<f64>,
+}
+
+impl Source for VehicleSource {
+    type Message = VehicleState;
+
+    fn new(model: &Model) -> Self {
+        let v = &model.vehicle;
+        let cars = car_count(model);
+        let mut car_bodies = vec![Vec::new(); cars];
+        for (i, b) in v.bodies.iter().enumerate() {
+            car_bodies[b.car].push(i);
+        }
+        let car_offset_m = (0..cars)
+            .map(|c| {
+                v.wheels
+                    .iter()
+                    .filter(|w| w.car == c)
+                    .map(|w| w.offset_m)
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .map(|o| if o.is_finite() { o } else { 0.0 })
+            .collect();
+        let message = VehicleState {
+            cars: car_bodies
+                .iter()
+                .enumerate()
+                .map(|(c, bodies)| CarState {
+                    car: format!("car{}", c + 1),
+                    x_m: 0.0,
+                    bodies: bodies
+                        .iter()
+                        .map(|&b| {
+                            let body = &v.bodies[b];
+                            let pitch = body.pitch_dof.map(|_| 0.0);
+                            BodyState {
+                                name: body.name.clone(),
+                                pitch_rad: pitch,
+                                pitch_rad_per_s: pitch,
+                                pitch_rad_per_s2: pitch,
+                                ..BodyState::default()
+                            }
+                        })
+                        .collect(),
+                })
+                .collect(),
+            ..VehicleState::default()
+        };
+        Self {
+            message,
+            car_bodies,
+            car_offset_m,
+        }
+    }
+
+    fn message(&self) -> &VehicleState {
+        &self.message
+    }
+
+    fn message_mut(&mut self) -> &mut VehicleState {
+        &mut self.message
+    }
+
+    fn fill(&mut self, v: &StepView<'_>) -> bool {
+        let (ts, t) = (Timestamp::from_ns(time_ns(v.t_s)), v.t_s);
+        let m = &mut self.message;
+        (m.timestamp, m.t_s, m.step) = (ts, t, v.step as u64);
+        let (u, vel, acc) = (&v.vehicle.u, &v.vehicle.v, &v.vehicle.a);
+        let bodies = &v.model.vehicle.bodies;
+        let mut finite = true;
+        for ((car, idx), offset) in m
+            .cars
+            .iter_mut()
+            .zip(&self.car_bodies)
+            .zip(&self.car_offset_m)
+        {
+            car.x_m = v.front_x_m - offset;
+            for (b, &i) in car.bodies.iter_mut().zip(idx) {
+                let body = &bodies[i];
+                let z = body.bounce_dof;
+                b.x_m = v.front_x_m - body.offset_m;
+                (b.bounce_m, b.bounce_m_per_s, b.bounce_m_per_s2) = (u[z], vel[z], acc[z]);
+                finite &= u[z].is_finite() && vel[z].is_finite() && acc[z].is_finite();
+                if let Some(p) = body.pitch_dof {
+                    (b.pitch_rad, b.pitch_rad_per_s, b.pitch_rad_per_s2) =
+                        (Some(u[p]), Some(vel[p]), Some(acc[p]));
+                    finite &= u[p].is_finite() && vel[p].is_finite() && acc[p].is_finite();
+                }
+            }
+        }
+        finite
+    }
+
+    fn offer(&self, live: &mut LivePeaks) {
+        live.vehicle(&self.message);
+    }
+}

@@ -1,0 +1,165 @@
+//! The channel registry against everything derived from it: the schema files,
+//! the scenario's `[output]` rate keys, the Foxglove layout, the peaks' topics
+//! and the generated tables of `schemas/README.md`.
+//!
+//! After changing a channel, regenerate the README's tables with
+//! `RAILVTI_BLESS=1 cargo test --release --test channels`.
+
+use std::collections::BTreeSet;
+use std::fs;
+
+use railvti::log::channels::{CHANNELS, channel, docs};
+use railvti::log::peaks::fields::PEAK_TOPICS;
+use railvti::scenario::Scenario;
+
+const README: &str = "schemas/README.md";
+const LAYOUT: &str = "samples/foxglove-layout.json";
+
+#[test]
+fn every_schema_file_belongs_to_exactly_one_channel_and_back() {
+    let files: BTreeSet<String> = fs::read_dir("schemas")
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".json"))
+        .collect();
+    for f in &files {
+        let owners: Vec<&str> = CHANNELS
+            .iter()
+            .filter(|c| &c.schema_file() == f)
+            .map(|c| c.topic)
+            .collect();
+        assert_eq!(
+            owners.len(),
+            1,
+            "schemas/{f} belongs to {owners:?}: every schema file needs exactly one channel in railvti_log::channels::CHANNELS"
+        );
+    }
+    for c in &CHANNELS {
+        let file = c.schema_file();
+        assert!(files.contains(&file), "{}: no schemas/{file}", c.topic);
+        let text = fs::read_to_string(format!("schemas/{file}")).unwrap();
+        assert_eq!(
+            c.schema, text,
+            "{}: the embedded schema is not schemas/{file}",
+            c.topic
+        );
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(v["title"], c.schema_name, "schemas/{file}: title");
+    }
+}
+
+#[test]
+fn topics_and_schema_names_are_unique() {
+    let topics: BTreeSet<&str> = CHANNELS.iter().map(|c| c.topic).collect();
+    let names: BTreeSet<&str> = CHANNELS.iter().map(|c| c.schema_name).collect();
+    assert_eq!(topics.len(), CHANNELS.len());
+    assert_eq!(names.len(), CHANNELS.len());
+    assert!(CHANNELS.len() <= usize::from(u8::MAX), "batch entries index channels by a u8");
+    for c in &CHANNELS {
+        assert!(c.topic.starts_with('/'), "{}", c.topic);
+        assert_eq!(channel(c.topic).map(|d| d.schema_name), Some(c.schema_name));
+    }
+}
+
+#[test]
+fn every_rate_key_is_an_output_setting_of_the_scenario() {
+    let output = toml::Value::try_from(Scenario::default().output).unwrap();
+    let settings = output.as_table().unwrap();
+    for c in &CHANNELS {
+        let Some(key) = c.rate.key() else { continue };
+        let value = settings.get(key).unwrap_or_else(|| {
+            panic!(
+                "{}: rate key `{key}` is not in the scenario's [output] ({:?})",
+                c.topic,
+                settings.keys().collect::<Vec<_>>()
+            )
+        });
+        assert!(
+            value.is_integer() || value.is_float(),
+            "{}: output.{key} = {value} is not a number",
+            c.topic
+        );
+    }
+}
+
+#[test]
+fn the_rates_table_of_the_readme_names_every_rate_key_with_its_channel() {
+    let readme = fs::read_to_string(README).unwrap();
+    for c in &CHANNELS {
+        let Some(key) = c.rate.key() else { continue };
+        let row = format!("| `{key}` |");
+        let line = readme
+            .lines()
+            .find(|l| l.starts_with(&row))
+            .unwrap_or_else(|| panic!("{README}: the rates table lacks `{key}`"));
+        assert!(
+            line.contains(&format!("`{}`", c.topic)),
+            "{README}: the row of `{key}` does not name {}",
+            c.topic
+        );
+    }
+}
+
+#[test]
+fn the_foxglove_layout_shows_registered_topics() {
+    let text = fs::read_to_string(LAYOUT).unwrap();
+    let layout: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut topics = BTreeSet::new();
+    for (id, panel) in layout["configById"].as_object().unwrap() {
+        if let Some(paths) = panel.get("paths").and_then(|p| p.as_array()) {
+            for p in paths {
+                let v = p["value"].as_str().unwrap();
+                topics.insert(v[..v.find('.').unwrap_or(v.len())].to_string());
+            }
+        }
+        if let Some(x) = panel.get("xAxisPath") {
+            let v = x["value"].as_str().unwrap();
+            topics.insert(v[..v.find('.').unwrap_or(v.len())].to_string());
+        }
+        if let Some(t) = panel.get("topics").and_then(|t| t.as_object()) {
+            topics.extend(t.keys().cloned());
+        }
+        assert!(!id.is_empty());
+    }
+    assert!(!topics.is_empty());
+    for t in &topics {
+        assert!(channel(t).is_some(), "{LAYOUT} shows {t}, which is no registered channel");
+    }
+}
+
+#[test]
+fn the_peaks_read_registered_topics() {
+    for t in PEAK_TOPICS {
+        assert!(channel(t).is_some(), "the peaks read {t}, which is no registered channel");
+    }
+}
+
+#[test]
+fn the_readme_tables_are_generated_from_the_registry() {
+    let text = fs::read_to_string(README).unwrap();
+    let fresh = docs::regenerate(&text).unwrap_or_else(|| {
+        panic!(
+            "{README} lacks the markers <!-- generated:{0} --> / <!-- end:{0} --> or <!-- generated:{1} --> / <!-- end:{1} -->",
+            docs::TABLE,
+            docs::MESSAGES
+        )
+    });
+    if fresh == text {
+        return;
+    }
+    if std::env::var_os("RAILVTI_BLESS").is_some() {
+        fs::write(README, &fresh).unwrap();
+        return;
+    }
+    let first = text
+        .lines()
+        .zip(fresh.lines())
+        .position(|(a, b)| a != b)
+        .unwrap_or(0);
+    panic!(
+        "{README} is not what the channel registry generates (first difference at line {}):\n  file:      {:?}\n  generated: {:?}\nregenerate it with `RAILVTI_BLESS=1 cargo test --release --test channels`",
+        first + 1,
+        text.lines().nth(first).unwrap_or(""),
+        fresh.lines().nth(first).unwrap_or("")
+    );
+}
