@@ -266,19 +266,18 @@ pub fn assemble(
     let me = element.mass(l);
     let kb = element.bending_stiffness(l);
     let kg = element.geometric_stiffness(rail.axial_force_n, l);
-    let (kf, cf) = match support {
-        SupportModel::Continuous {
-            modulus_n_per_m2,
-            damping_ns_per_m2,
-        } => (
-            Some(element.foundation(*modulus_n_per_m2, l)),
-            Some(element.foundation(*damping_ns_per_m2, l)),
-        ),
-        SupportModel::Discrete { .. } => (None, None),
-    };
     let (alpha, beta) = (rail.rayleigh_alpha_per_s, rail.rayleigh_beta_s);
     for e in 0..layout.elements {
         let dofs = layout.element_dofs(e);
+        // the foundation under the element's middle (eq. 3)
+        let middle_m = (e as f64 + 0.5) * l;
+        let (kf, cf) = match support.foundation_at(middle_m) {
+            Some(f) => (
+                Some(element.foundation(f.modulus_n_per_m2, l)),
+                Some(element.foundation(f.damping_ns_per_m2, l)),
+            ),
+            None => (None, None),
+        };
         let mut k_rail = kb;
         if let Some(kf) = &kf {
             for a in 0..4 {
@@ -300,31 +299,7 @@ pub fn assemble(
         add_element(&mut stiffness, &dofs, &k_total);
         add_element(&mut damping, &dofs, &c);
     }
-    if let SupportModel::Discrete {
-        pad_stiffness_n_per_m,
-        pad_damping_ns_per_m,
-        sleeper_mass_kg,
-        ballast_stiffness_n_per_m,
-        ballast_damping_ns_per_m,
-        ..
-    } = support
-    {
-        for s in &layout.sleepers {
-            mass.add(s.dof, s.dof, *sleeper_mass_kg);
-            // ballast: sleeper to ground
-            stiffness.add(s.dof, s.dof, *ballast_stiffness_n_per_m);
-            damping.add(s.dof, s.dof, *ballast_damping_ns_per_m);
-            // pad: rail node to sleeper (the rail node may be fixed by the boundary)
-            stiffness.add(s.dof, s.dof, *pad_stiffness_n_per_m);
-            damping.add(s.dof, s.dof, *pad_damping_ns_per_m);
-            if let Some(w) = layout.node_dofs[s.node][0] {
-                stiffness.add(w, w, *pad_stiffness_n_per_m);
-                stiffness.add(w, s.dof, -pad_stiffness_n_per_m);
-                damping.add(w, w, *pad_damping_ns_per_m);
-                damping.add(w, s.dof, -pad_damping_ns_per_m);
-            }
-        }
-    }
+    support.add_to(layout, &mut mass, &mut stiffness, &mut damping);
     TrackMatrices {
         mass,
         stiffness,

@@ -41,17 +41,10 @@ fn convected_rates(model: &Model, u: &[f64]) -> Result<(Vec<f64>, Vec<f64>), Sta
             v[d] = -speed * layout.node_curvature(u, i);
         }
     }
-    // sleepers follow their rail seat statically: u_s = k_p w / (k_p + k_b)
-    if let crate::model::support::SupportModel::Discrete {
-        pad_stiffness_n_per_m: kp,
-        ballast_stiffness_n_per_m: kb,
-        ..
-    } = model.support
-    {
-        for s in &layout.sleepers {
-            if let Some(w) = layout.node_dofs[s.node][0] {
-                v[s.dof] = v[w] * kp / (kp + kb);
-            }
+    // sleepers follow their rail seat statically (the support's own law)
+    for (index, s) in layout.sleepers.iter().enumerate() {
+        if let Some(w) = layout.node_dofs[s.node][0] {
+            v[s.dof] = model.support.sleeper_static_share(index, v[w]);
         }
     }
     let mut a = vec![0.0; u.len()];
