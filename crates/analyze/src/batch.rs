@@ -12,8 +12,8 @@ use super::error::AnalyzeError;
 use super::load::{ChannelFilter, Damage, RunLog, read_log};
 use super::peaks::{channels_for, peak_row, peaks, record};
 use super::runs::run_row;
-use super::summary_section::read_finished;
 use super::table::{Cell, TableBuilder};
+use railvti_log::read::read_finished;
 
 /// How to run a batch.
 #[derive(Clone, Debug, Default)]

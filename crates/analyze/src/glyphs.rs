@@ -4,9 +4,15 @@
 //! Y axis title). An SVG keeps its `<text>` elements and only gets better
 //! measurements.
 //!
-//! plotters' own font features are left off on purpose: enabling its
-//! `ab_glyph` feature would switch every plotters user in the build to a
-//! font registry that starts empty (criterion's benchmark plots among them).
+//! Kept over plotters' own text, which plotters 0.3.7 draws worse: without a
+//! font feature (as built here) it panics on any bitmap text (see the test
+//! below) and guesses text widths for SVG; with its `ab_glyph` feature it
+//! draws only after `plotters::style::register_font` has filled a global
+//! registry (until then every chart of every plotters user in the build fails
+//! with `FontUnavailable`), snaps each glyph to whole pixels (uneven letter
+//! spacing), sets the baseline half the font size below the top of the text's
+//! box (so text rises about 0.4 of its size above where it is anchored), and
+//! measures text otherwise, which would move every label of today's plots.
 
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont, point};
 use plotters_backend::text_anchor::{HPos, VPos};
@@ -204,5 +210,41 @@ impl<B: DrawingBackend> DrawingBackend for WithFont<B> {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plotters::prelude::*;
+
+    const SIZE: (u32, u32) = (80, 24);
+
+    /// Draws `text` into a white bitmap, through [`WithFont`] or not.
+    fn draw(text: &str, with_font: bool) -> Vec<u8> {
+        let mut pixels = vec![255u8; (SIZE.0 * SIZE.1 * 3) as usize];
+        let style = ("sans-serif", 16).into_font().color(&BLACK);
+        let backend = BitMapBackend::with_buffer(&mut pixels, SIZE);
+        if with_font {
+            let root = WithFont::new(backend, true).into_drawing_area();
+            root.draw_text(text, &style, (2, 2)).unwrap();
+            root.present().unwrap();
+        } else {
+            let root = backend.into_drawing_area();
+            root.draw_text(text, &style, (2, 2)).unwrap();
+            root.present().unwrap();
+        }
+        pixels
+    }
+
+    #[test]
+    fn plotters_alone_cannot_draw_bitmap_text_and_with_the_font_it_is_drawn() {
+        // plotters without a font feature panics ("unable to draw text"):
+        // the PNG plots have text only through this file.
+        let alone = std::panic::catch_unwind(|| draw("Ty 1.5", false));
+        assert!(alone.is_err(), "plotters drew text by itself");
+        let drawn = draw("Ty 1.5", true);
+        let dark = drawn.chunks(3).filter(|p| p[0] < 128).count();
+        assert!(dark > 20, "{dark} dark pixels");
     }
 }

@@ -38,7 +38,6 @@ pub mod plot;
 pub mod records;
 pub mod report;
 pub mod runs;
-pub mod summary_section;
 pub mod table;
 
 pub use batch::{Batch, BatchOptions, FileResult, analyze_file, analyze_files};

@@ -2,6 +2,7 @@
 //! scenario, channels) and the messages of one channel, decoded into the types
 //! of [`super::messages`]. A finished file is read through its summary section
 //! (no chunk is decompressed); an unfinished `.partial` by one linear pass.
+//! [`read_finished`] is the summary section alone, for `railvti analyze`.
 //!
 //! ```no_run
 //! use railvti_log::{read_info, read_messages, messages::WheelRailContact, schemas::WHEEL_RAIL};
@@ -13,21 +14,21 @@
 //! }
 //! ```
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fs::File;
 use std::io::{BufReader, ErrorKind, Read, Seek, SeekFrom};
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use mcap::records::{Record, op};
-use mcap::sans_io::{
-    LinearReadEvent, LinearReader, LinearReaderOptions, SummaryReadEvent, SummaryReader,
-    SummaryReaderOptions,
-};
+use mcap::read::ChannelAccumulator;
+use mcap::records::{AttachmentIndex, MetadataIndex, Record, Statistics, op};
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use serde::de::DeserializeOwned;
 
 use super::error::LogError;
 use super::metadata;
+use super::parse::parse_record;
 use railvti_core::scenario::Scenario;
 use railvti_core::summary::Summary;
 
@@ -120,8 +121,11 @@ fn open(path: &Path) -> Result<File, LogError> {
 /// Reads what `path` says about its run: status, summary, metadata, channels.
 pub fn read_info(path: &Path) -> Result<LogInfo, LogError> {
     let mut file = open(path)?;
-    // no footer: an unfinished file, read it linearly
-    let summary = read_summary_section(&mut file).unwrap_or_default();
+    // no sound summary section (e.g. a `.partial`): read the file linearly
+    let summary = file
+        .metadata()
+        .ok()
+        .and_then(|m| summary_section(&mut file, m.len()));
     let mut info = match summary {
         Some(s) => info_from_summary(path, &mut file, &s)?,
         None => info_from_scan(path, file)?,
@@ -166,13 +170,16 @@ pub fn read_scenario(path: &Path) -> Result<Scenario, LogError> {
 /// The bytes of attachment `name`.
 pub fn read_attachment(path: &Path, name: &str) -> Result<Vec<u8>, LogError> {
     let mut file = open(path)?;
-    if let Ok(Some(summary)) = read_summary_section(&mut file) {
+    let size = file.metadata().map_or(0, |m| m.len());
+    if let Some(summary) = summary_section(&mut file, size) {
         let Some(idx) = summary.attachment_indexes.iter().find(|a| a.name == name) else {
             return Err(LogError::invalid(path, format!("no attachment `{name}`")));
         };
-        let buf = read_span(path, &mut file, idx.offset, idx.length)?;
-        if let Some(Ok(Record::Attachment { data, .. })) =
-            mcap::read::LinearReader::sans_magic(&buf).next()
+        let body = indexed_record(&mut file, &summary, idx.offset, idx.length, op::ATTACHMENT)
+            .map_err(|e| span_error(path, idx.offset, idx.length, e))?;
+        if let Some(Ok(Record::Attachment { header, data, .. })) =
+            body.as_deref().map(|b| parse_record(op::ATTACHMENT, b))
+            && header.name == name
         {
             return Ok(data.into_owned());
         }
@@ -241,28 +248,6 @@ impl<T: DeserializeOwned> Iterator for TopicMessages<T> {
     }
 }
 
-/// The summary section of a finished file (None if it has none); an error if
-/// the file has no valid footer (e.g. a `.partial`).
-fn read_summary_section(file: &mut File) -> Result<Option<mcap::Summary>, mcap::McapError> {
-    let size = file.metadata()?.len();
-    file.seek(SeekFrom::Start(0))?;
-    let mut r =
-        SummaryReader::new_with_options(SummaryReaderOptions::default().with_file_size(size));
-    while let Some(event) = r.next_event() {
-        match event? {
-            SummaryReadEvent::ReadRequest(n) => {
-                let got = read_retrying(file, r.insert(n))?;
-                r.notify_read(got);
-            }
-            SummaryReadEvent::SeekRequest(to) => {
-                let pos = file.seek(to)?;
-                r.notify_seeked(pos);
-            }
-        }
-    }
-    Ok(r.finish())
-}
-
 fn read_retrying(src: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
     loop {
         match src.read(buf) {
@@ -270,22 +255,6 @@ fn read_retrying(src: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> 
             other => return other,
         }
     }
-}
-
-fn read_span(path: &Path, file: &mut File, offset: u64, length: u64) -> Result<Vec<u8>, LogError> {
-    let len = usize::try_from(length)
-        .map_err(|_| LogError::invalid(path, "a record is larger than memory"))?;
-    let mut buf = vec![0; len];
-    file.seek(SeekFrom::Start(offset))
-        .and_then(|_| file.read_exact(&mut buf))
-        .map_err(|e| {
-            LogError::io(
-                path,
-                format!("cannot read {length} bytes at offset {offset}"),
-                e,
-            )
-        })?;
-    Ok(buf)
 }
 
 fn read_library(path: &Path, file: &mut File) -> Result<String, LogError> {
@@ -301,38 +270,27 @@ fn read_library(path: &Path, file: &mut File) -> Result<String, LogError> {
     Ok(library)
 }
 
-fn info_from_summary(path: &Path, file: &mut File, s: &mcap::Summary) -> Result<LogInfo, LogError> {
-    let mut metadata = BTreeMap::new();
-    for idx in &s.metadata_indexes {
-        let buf = read_span(path, file, idx.offset, idx.length)?;
-        match mcap::read::LinearReader::sans_magic(&buf).next() {
-            Some(Ok(Record::Metadata(m))) => {
-                metadata.insert(m.name, m.metadata);
-            }
-            _ => {
-                return Err(LogError::invalid(
-                    path,
-                    format!(
-                        "the index of metadata `{}` does not point to a metadata record",
-                        idx.name
-                    ),
-                ));
-            }
-        }
-    }
-    let counts = s
-        .stats
-        .as_ref()
-        .map(|st| st.channel_message_counts.clone())
-        .unwrap_or_default();
-    let mut ids: Vec<u16> = s.channels.keys().copied().collect();
-    ids.sort_unstable();
-    let channels = ids
+fn info_from_summary(
+    path: &Path,
+    file: &mut File,
+    s: &SummarySection,
+) -> Result<LogInfo, LogError> {
+    let metadata = metadata_records(file, s).map_err(|e| match e {
+        IndexError::Io {
+            offset,
+            length,
+            source,
+        } => span_error(path, offset, length, source),
+        IndexError::NotMetadata(name) => LogError::invalid(
+            path,
+            format!("the index of metadata `{name}` does not point to a metadata record"),
+        ),
+    })?;
+    let counts = s.stats.as_ref().map(|st| &st.channel_message_counts);
+    let channels = s
+        .channels
         .iter()
-        .map(|id| {
-            let c = &s.channels[id];
-            channel_info(c, counts.get(id).copied().unwrap_or(0))
-        })
+        .map(|c| channel_info(c, counts.and_then(|n| n.get(&c.id)).copied().unwrap_or(0)))
         .collect();
     let stats = s.stats.as_ref();
     Ok(LogInfo {
@@ -474,7 +432,7 @@ pub(crate) fn scan_records<R: Read>(
             }
             Ok(LinearReadEvent::Record { opcode, data }) => {
                 seen_record = true;
-                let record = match super::parse::parse_record(opcode, data) {
+                let record = match parse_record(opcode, data) {
                     Ok(r) => r,
                     Err(e) => return Ok(Some(e)),
                 };
@@ -499,4 +457,363 @@ pub(crate) fn scan_records<R: Read>(
         }
     }
     Ok(None)
+}
+
+/// What `railvti analyze` needs of a finished log, from its summary section
+/// alone (see [`read_finished`]).
+#[derive(Debug, Default)]
+pub struct Finished {
+    /// The file's size.
+    pub bytes: u64,
+    /// Messages in the file (the statistics record).
+    pub messages: u64,
+    /// Metadata records by name.
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+}
+
+/// A finished log's message count and metadata, read from its summary section
+/// without touching its chunks, or `None` if the file has no sound summary
+/// section with statistics, a metadata index points to anything but the
+/// metadata record it names, or the file cannot be read (a killed run's
+/// `.partial`, damage: the caller then reads the whole file, which names the
+/// problem).
+pub fn read_finished(path: &Path) -> Option<Finished> {
+    let file = File::open(path).ok()?;
+    let bytes = file.metadata().ok()?.len();
+    finished_from(file, bytes)
+}
+
+/// [`read_finished`] of a source of `bytes` bytes.
+pub fn finished_from(mut file: impl Read + Seek, bytes: u64) -> Option<Finished> {
+    let summary = summary_section(&mut file, bytes)?;
+    Some(Finished {
+        bytes,
+        messages: summary.stats.as_ref()?.message_count,
+        metadata: metadata_records(&mut file, &summary).ok()?,
+    })
+}
+
+/// What the summary section of a finished log says. The one reader of it, for
+/// [`read_info`], [`read_attachment`] and [`read_finished`]: hand-written
+/// because the `mcap` crate's summary reader checks no CRC, reads a summary of
+/// any size and parses every record with the parser that panics on a short
+/// attachment (see [`super::parse`]).
+pub(crate) struct SummarySection {
+    /// Where the summary section starts (where the data section ends).
+    summary_start: u64,
+    /// The statistics record, if any.
+    stats: Option<Statistics>,
+    /// Channels, with their schemas, in id order.
+    channels: Vec<Arc<mcap::Channel<'static>>>,
+    /// Where each metadata record is.
+    metadata_indexes: Vec<MetadataIndex>,
+    /// Where each attachment is.
+    attachment_indexes: Vec<AttachmentIndex>,
+}
+
+/// Footer record (opcode, length, 20-byte body) and closing magic.
+const FOOTER_BYTES: u64 = 1 + 8 + 20 + 8;
+/// Records that may only be in the data section.
+const DATA_SECTION_ONLY: [u8; 8] = [
+    op::HEADER,
+    op::FOOTER,
+    op::MESSAGE,
+    op::CHUNK,
+    op::MESSAGE_INDEX,
+    op::ATTACHMENT,
+    op::METADATA,
+    op::DATA_END,
+];
+/// The largest summary section read (a railvti log's is a few hundred bytes
+/// per chunk): a larger one is left to the linear reader.
+const MAX_SUMMARY_BYTES: u64 = 64 << 20;
+
+/// The summary section of a source of `bytes` bytes, or `None` if it ends
+/// with no sound footer and summary section: the footer must be whole, the
+/// section within the file and at most [`MAX_SUMMARY_BYTES`], its CRC (when
+/// not 0) right, its records fill it exactly, are of the kinds a summary
+/// section holds and parse (through the guarded parser), and its schemas and
+/// channels agree as the `mcap` crate requires.
+/// Only statistics, schemas, channels and metadata and attachment indexes
+/// are parsed; the chunks are not looked at.
+pub(crate) fn summary_section(file: &mut (impl Read + Seek), bytes: u64) -> Option<SummarySection> {
+    if bytes < 8 + FOOTER_BYTES {
+        return None;
+    }
+    let footer_at = bytes - FOOTER_BYTES;
+    let mut tail = [0u8; FOOTER_BYTES as usize];
+    file.seek(SeekFrom::Start(footer_at)).ok()?;
+    file.read_exact(&mut tail).ok()?;
+    if tail[29..] != mcap::MAGIC[..] || tail[0] != op::FOOTER || tail[1..9] != 20u64.to_le_bytes() {
+        return None;
+    }
+    let word = |at: usize| u64::from_le_bytes(tail[at..at + 8].try_into().unwrap_or([0; 8]));
+    let summary_start = word(9);
+    let crc = u32::from_le_bytes(tail[25..29].try_into().unwrap_or([0; 4]));
+    if summary_start < 8
+        || summary_start >= footer_at
+        || footer_at - summary_start > MAX_SUMMARY_BYTES
+    {
+        return None;
+    }
+    let mut summary = vec![0u8; usize::try_from(footer_at - summary_start).ok()?];
+    file.seek(SeekFrom::Start(summary_start)).ok()?;
+    file.read_exact(&mut summary).ok()?;
+    if crc != 0 {
+        // The CRC covers the summary section and the footer up to the CRC itself.
+        let mut hasher = crc32fast::Hasher::new();
+        hasher.update(&summary);
+        hasher.update(&tail[..25]);
+        if hasher.finalize() != crc {
+            return None;
+        }
+    }
+    let mut section = SummarySection {
+        summary_start,
+        stats: None,
+        channels: Vec::new(),
+        metadata_indexes: Vec::new(),
+        attachment_indexes: Vec::new(),
+    };
+    let mut channels = ChannelAccumulator::default();
+    let mut channel_ids = BTreeSet::new();
+    for (opcode, body) in records(&summary)? {
+        // A record of the data section has no place here (MCAP spec); of the
+        // others, only the kinds needed are parsed (and only as what they say
+        // they are): chunk indexes, summary offsets and custom records are not.
+        if DATA_SECTION_ONLY.contains(&opcode) {
+            return None;
+        }
+        if ![
+            op::STATISTICS,
+            op::METADATA_INDEX,
+            op::ATTACHMENT_INDEX,
+            op::SCHEMA,
+            op::CHANNEL,
+        ]
+        .contains(&opcode)
+        {
+            continue;
+        }
+        match parse_record(opcode, body).ok()? {
+            Record::Statistics(s) => section.stats = Some(s),
+            Record::MetadataIndex(i) => section.metadata_indexes.push(i),
+            Record::AttachmentIndex(i) => section.attachment_indexes.push(i),
+            Record::Schema { header, data } => {
+                channels.add_schema_from_slice(header, &data).ok()?
+            }
+            Record::Channel(c) => {
+                channel_ids.insert(c.id);
+                channels.add_channel(c).ok()?;
+            }
+            _ => return None,
+        }
+    }
+    section.channels = channel_ids
+        .into_iter()
+        .filter_map(|id| channels.get(id))
+        .collect();
+    Some(section)
+}
+
+/// Why a metadata index could not be followed.
+enum IndexError {
+    /// Reading the record failed.
+    Io {
+        /// Where the record is.
+        offset: u64,
+        /// Its length.
+        length: u64,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The index (of this name) points outside the data section or to
+    /// anything but the one metadata record of its name.
+    NotMetadata(String),
+}
+
+/// The metadata records the summary section's indexes point to, by name.
+fn metadata_records(
+    file: &mut (impl Read + Seek),
+    s: &SummarySection,
+) -> Result<BTreeMap<String, BTreeMap<String, String>>, IndexError> {
+    let mut metadata = BTreeMap::new();
+    for index in &s.metadata_indexes {
+        let body = indexed_record(file, s, index.offset, index.length, op::METADATA).map_err(
+            |source| IndexError::Io {
+                offset: index.offset,
+                length: index.length,
+                source,
+            },
+        )?;
+        match body.as_deref().map(|b| parse_record(op::METADATA, b)) {
+            Some(Ok(Record::Metadata(m))) if m.name == index.name => {
+                metadata.insert(m.name, m.metadata);
+            }
+            _ => return Err(IndexError::NotMetadata(index.name.clone())),
+        }
+    }
+    Ok(metadata)
+}
+
+/// The body of the record an index points to: `Ok(None)` unless the span
+/// (`offset`, `length`) lies in the data section and holds exactly one record
+/// of kind `opcode`.
+fn indexed_record(
+    file: &mut (impl Read + Seek),
+    s: &SummarySection,
+    offset: u64,
+    length: u64,
+    opcode: u8,
+) -> std::io::Result<Option<Vec<u8>>> {
+    let Some(end) = offset.checked_add(length) else {
+        return Ok(None);
+    };
+    let Ok(len) = usize::try_from(length) else {
+        return Ok(None);
+    };
+    if offset < 8 || end > s.summary_start {
+        return Ok(None);
+    }
+    let mut record = vec![0u8; len];
+    file.seek(SeekFrom::Start(offset))?;
+    file.read_exact(&mut record)?;
+    if !matches!(records(&record).as_deref(), Some([(op, _)]) if *op == opcode) {
+        return Ok(None);
+    }
+    record.drain(..9);
+    Ok(Some(record))
+}
+
+fn span_error(path: &Path, offset: u64, length: u64, e: std::io::Error) -> LogError {
+    LogError::io(
+        path,
+        format!("cannot read {length} bytes at offset {offset}"),
+        e,
+    )
+}
+
+/// The records (opcode, body) that exactly fill `buf`, or `None`.
+fn records(mut buf: &[u8]) -> Option<Vec<(u8, &[u8])>> {
+    let mut out = Vec::new();
+    while !buf.is_empty() {
+        if buf.len() < 9 {
+            return None;
+        }
+        let len = usize::try_from(u64::from_le_bytes(buf[1..9].try_into().ok()?)).ok()?;
+        let body = buf.get(9..9usize.checked_add(len)?)?;
+        out.push((buf[0], body));
+        buf = &buf[9 + len..];
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{LogOptions, McapObserver, ScenarioSource};
+    use railvti_core::{Model, Scenario, simulate};
+
+    /// A short real log, written to a temporary file.
+    fn real_log(name: &str) -> (std::path::PathBuf, Vec<u8>) {
+        let mut s = Scenario::default();
+        s.vehicle.end_m = s.vehicle.start_m + 0.05;
+        let model = Model::build(&s).unwrap();
+        let sink = std::io::Cursor::new(Vec::new());
+        let options = LogOptions::default();
+        let source = ScenarioSource::default();
+        let mut log = McapObserver::new(sink, "<memory>", &model, &source, &options).unwrap();
+        simulate(&model, &mut [&mut log], None).unwrap();
+        let bytes = log.into_inner().unwrap().into_inner();
+        let path = std::env::temp_dir().join(format!("railvti-{}-{name}", std::process::id()));
+        std::fs::write(&path, &bytes).unwrap();
+        (path, bytes)
+    }
+
+    #[test]
+    fn a_finished_log_is_read_from_its_end_and_damage_gives_none() {
+        let (path, bytes) = real_log("finished.mcap");
+        let f = read_finished(&path).expect("a sound finished log");
+        // The summary section says what a pass over the whole file finds.
+        let info = read_info(&path).unwrap();
+        let scan = info_from_scan(&path, File::open(&path).unwrap()).unwrap();
+        assert!(info.finished_file && !scan.finished_file);
+        assert_eq!(info.channels, scan.channels);
+        assert_eq!(info.metadata, scan.metadata);
+        assert_eq!(info.attachments, scan.attachments);
+        assert_eq!(info.library, scan.library);
+        assert_eq!(
+            (info.messages, info.time_range_ns),
+            (scan.messages, scan.time_range_ns)
+        );
+        assert_eq!(f.metadata, info.metadata);
+        let scenario = read_attachment(&path, metadata::SCENARIO_RESOLVED).unwrap();
+        assert!(!scenario.is_empty());
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(f.bytes, bytes.len() as u64);
+        for record in [
+            "railvti.scenario",
+            "railvti.run",
+            "railvti.peaks",
+            "railvti.summary",
+        ] {
+            assert!(f.metadata.contains_key(record), "{record}");
+        }
+        let all = mcap::MessageStream::new(&bytes).unwrap().count() as u64;
+        assert_eq!(f.messages, all);
+        let read = |b: &[u8]| finished_from(std::io::Cursor::new(b), b.len() as u64);
+        // Cut anywhere in the summary section or footer: no footer, no summary.
+        let summary_start = summary_start(&bytes);
+        for keep in (summary_start..bytes.len()).step_by(3) {
+            assert!(read(&bytes[..keep]).is_none(), "cut to {keep}");
+        }
+        // Any byte of the summary section or footer changed: its CRC (or the
+        // footer's own checks) says so, never a panic.
+        let mut b = bytes.clone();
+        for at in (summary_start..bytes.len()).step_by(3) {
+            b[at] ^= 0x5a;
+            assert!(read(&b).is_none(), "byte {at} changed");
+            b[at] ^= 0x5a;
+        }
+        assert!(read(&b).is_some());
+    }
+
+    /// Where the summary section starts, from the footer.
+    fn summary_start(bytes: &[u8]) -> usize {
+        let footer = &bytes[bytes.len() - FOOTER_BYTES as usize..];
+        u64::from_le_bytes(footer[9..17].try_into().unwrap()) as usize
+    }
+
+    #[test]
+    fn a_short_attachment_in_the_summary_is_none_not_a_panic() {
+        let mut file = mcap::MAGIC.to_vec();
+        let summary_start = file.len() as u64;
+        file.push(op::ATTACHMENT);
+        file.extend_from_slice(&32u64.to_le_bytes());
+        file.extend_from_slice(&[0u8; 32]);
+        file.push(op::FOOTER);
+        file.extend_from_slice(&20u64.to_le_bytes());
+        file.extend_from_slice(&summary_start.to_le_bytes());
+        file.extend_from_slice(&0u64.to_le_bytes());
+        file.extend_from_slice(&0u32.to_le_bytes());
+        file.extend_from_slice(mcap::MAGIC);
+        let path = std::env::temp_dir().join(format!("railvti-{}-evil.mcap", std::process::id()));
+        std::fs::write(&path, &file).unwrap();
+        assert!(read_finished(&path).is_none());
+        // The `mcap` crate's summary reader, which `read_info` used, panics here.
+        let info = read_info(&path).unwrap();
+        assert!(!info.finished_file);
+        assert!(read_attachment(&path, "x").is_err());
+        let _ = std::fs::remove_file(&path);
+    }
+
+    #[test]
+    fn records_must_fill_the_buffer_exactly() {
+        let mut buf = vec![op::DATA_END];
+        buf.extend_from_slice(&4u64.to_le_bytes());
+        buf.extend_from_slice(&[0, 0, 0, 0]);
+        assert_eq!(records(&buf).unwrap(), vec![(op::DATA_END, &[0u8; 4][..])]);
+        assert!(records(&buf[..buf.len() - 1]).is_none());
+        assert!(records(&buf[..5]).is_none());
+    }
 }
