@@ -5,6 +5,8 @@
 
 use std::path::PathBuf;
 
+use railvti_log::error::FileError;
+
 /// Exit code: every run finished and is complete.
 pub const EXIT_OK: u8 = 0;
 /// Exit code: at least one run failed (or, for `--merge`, is failed or missing).
@@ -100,34 +102,22 @@ pub enum SweepError {
         lock: PathBuf,
     },
     /// A file or folder of the sweep could not be written or read.
-    #[error("{}: {action}: {source}", .path.display())]
-    Io {
-        /// The file or folder.
-        path: PathBuf,
-        /// What was being done.
-        action: String,
-        /// The I/O error.
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Io(#[from] FileError),
 }
 
 impl SweepError {
     /// The process exit code for this error: 2 for bad input, 1 otherwise.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Io { .. } | Self::Busy { .. } => EXIT_RUN_FAILED,
+            Self::Io(_) | Self::Busy { .. } => EXIT_RUN_FAILED,
             _ => EXIT_BAD_INPUT,
         }
     }
 
     /// An [`SweepError::Io`] error.
     pub fn io(path: impl Into<PathBuf>, action: impl Into<String>, source: std::io::Error) -> Self {
-        Self::Io {
-            path: path.into(),
-            action: action.into(),
-            source,
-        }
+        Self::Io(FileError::new(path, action, source))
     }
 
     /// A [`SweepError::StudyInvalid`] error.

@@ -1,8 +1,11 @@
 //! `manifest.csv`: one row per run (`index, run, file`, one column per axis,
 //! `status, error, wall_s`, then the peaks of its summary), in plan order.
-//! Written with plain Rust (fields holding a comma, a quote or a line break are
-//! quoted, quotes doubled) and atomically (a temporary file renamed over the
-//! old one), so a reader or an interrupted sweep never sees half a manifest.
+//! Written and read with `csv-core` (fields holding a comma, a quote or a line
+//! break are quoted, quotes doubled), atomically (a temporary file renamed
+//! over the old one), so a reader or an interrupted sweep never sees half a
+//! manifest. Not the `csv` crate: it turns on `serde_core`'s default features,
+//! which rebuilds serde and polars for the whole workspace (about 25 minutes
+//! here), and its reader is as lenient as `csv-core`'s.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -195,88 +198,106 @@ pub struct Manifest {
     pub rows: Vec<Row>,
 }
 
-/// Appends `field` to `out` as one CSV field.
-fn push_field(out: &mut String, field: &str) {
-    if field.contains([',', '"', '\n', '\r']) || field.trim() != field {
-        out.push('"');
-        out.push_str(&field.replace('"', "\"\""));
-        out.push('"');
-    } else {
-        out.push_str(field);
+/// Appends `field` to `out` as one CSV field, quoted and escaped by `csv-core`
+/// when it holds a comma, a quote or a line break, and also when it starts or
+/// ends with whitespace (as the manifest always did, for readers that trim).
+fn push_field(out: &mut Vec<u8>, field: &str) {
+    if field.is_empty() {
+        return;
     }
+    let style = if field.trim() == field {
+        csv_core::QuoteStyle::Necessary
+    } else {
+        csv_core::QuoteStyle::Always
+    };
+    let mut writer = csv_core::WriterBuilder::new().quote_style(style).build();
+    let at = out.len();
+    // `csv_core::Writer::field` writes at most 2 + 2 * len bytes (all quotes).
+    out.resize(at + 2 + 2 * field.len(), 0);
+    let (_, _, body) = writer.field(field.as_bytes(), &mut out[at..]);
+    let (_, close) = writer.finish(&mut out[at + body..]);
+    out.truncate(at + body + close);
 }
 
-fn push_record<'a>(out: &mut String, fields: impl IntoIterator<Item = &'a str>) {
+fn push_record<'a>(out: &mut Vec<u8>, fields: impl IntoIterator<Item = &'a str>) {
     for (i, f) in fields.into_iter().enumerate() {
         if i > 0 {
-            out.push(',');
+            out.push(b',');
         }
         push_field(out, f);
     }
-    out.push('\n');
+    out.push(b'\n');
 }
 
-/// Splits CSV text into records of fields (RFC 4180: quoted fields may hold
-/// commas, doubled quotes and line breaks). Errors give the 1-based line.
-pub fn parse_csv(text: &str) -> Result<Vec<Vec<String>>, String> {
-    let mut records = Vec::new();
-    let mut record = Vec::new();
-    let mut field = String::new();
-    let mut chars = text.chars().peekable();
-    let mut line = 1;
-    let mut quoted = false;
-    let mut at_field_start = true;
-    while let Some(c) = chars.next() {
-        if quoted {
-            match c {
-                '"' if chars.peek() == Some(&'"') => {
-                    chars.next();
-                    field.push('"');
-                }
-                '"' => {
-                    quoted = false;
-                    if !matches!(chars.peek(), None | Some(',' | '\n' | '\r')) {
-                        return Err(format!("line {line}: text after a closing quote"));
-                    }
-                }
-                '\n' => {
-                    line += 1;
-                    field.push(c);
-                }
-                _ => field.push(c),
+/// Checks that the quotes of CSV `text` are strict RFC 4180: a quoted field
+/// is closed, and its closing quote is followed by a comma, a line break or
+/// the end. `csv-core` reads any input (`"a"b` as `ab`, an unclosed quote to
+/// the end of the file), so this keeps a damaged manifest an error that names
+/// the 1-based line.
+fn check_quotes(text: &str) -> Result<(), String> {
+    let mut bytes = text.bytes().peekable();
+    let (mut line, mut quoted, mut at_field_start) = (1, false, true);
+    while let Some(b) = bytes.next() {
+        match b {
+            b'"' if quoted && bytes.peek() == Some(&b'"') => {
+                bytes.next();
             }
-            continue;
+            b'"' if quoted => {
+                quoted = false;
+                if !matches!(bytes.peek(), None | Some(b',' | b'\n' | b'\r')) {
+                    return Err(format!("line {line}: text after a closing quote"));
+                }
+            }
+            b'"' if at_field_start => quoted = true,
+            b'\n' => line += 1,
+            _ => {}
         }
-        match c {
-            '"' if at_field_start => {
-                quoted = true;
-                at_field_start = false;
-            }
-            ',' => {
-                record.push(std::mem::take(&mut field));
-                at_field_start = true;
-            }
-            '\r' if chars.peek() == Some(&'\n') => {}
-            '\n' => {
-                record.push(std::mem::take(&mut field));
-                records.push(std::mem::take(&mut record));
-                line += 1;
-                at_field_start = true;
-            }
-            _ => {
-                field.push(c);
-                at_field_start = false;
-            }
-        }
+        at_field_start = !quoted && matches!(b, b',' | b'\n');
     }
     if quoted {
         return Err(format!("line {line}: a quoted field is not closed"));
     }
-    if !field.is_empty() || !record.is_empty() {
-        record.push(field);
-        records.push(record);
+    Ok(())
+}
+
+/// Splits CSV text into records of fields with `csv-core` (RFC 4180: quoted
+/// fields may hold commas, doubled quotes and line breaks; blank lines are
+/// skipped), after [`check_quotes`]. Errors give the 1-based line.
+pub fn parse_csv(text: &str) -> Result<Vec<Vec<String>>, String> {
+    use csv_core::ReadRecordResult as R;
+    check_quotes(text)?;
+    let mut reader = csv_core::Reader::new();
+    let mut input = text.as_bytes();
+    let (mut out, mut ends) = (vec![0u8; 1024], vec![0usize; 64]);
+    let (mut n_out, mut n_ends) = (0, 0);
+    let mut records = Vec::new();
+    loop {
+        let (result, n_in, o, e) =
+            reader.read_record(input, &mut out[n_out..], &mut ends[n_ends..]);
+        input = &input[n_in..];
+        n_out += o;
+        n_ends += e;
+        match result {
+            R::InputEmpty => {}
+            R::OutputFull => out.resize(2 * out.len(), 0),
+            R::OutputEndsFull => ends.resize(2 * ends.len(), 0),
+            R::Record => {
+                let mut start = 0;
+                let mut record = Vec::with_capacity(n_ends);
+                for &end in &ends[..n_ends] {
+                    // fields end at ASCII separators of UTF-8 text: still UTF-8
+                    let field = std::str::from_utf8(&out[start..end]).map_err(|_| {
+                        format!("record {}: a field is not UTF-8", records.len() + 1)
+                    })?;
+                    record.push(field.to_owned());
+                    start = end;
+                }
+                records.push(record);
+                (n_out, n_ends) = (0, 0);
+            }
+            R::End => return Ok(records),
+        }
     }
-    Ok(records)
 }
 
 impl Manifest {
@@ -301,7 +322,7 @@ impl Manifest {
 
     /// The manifest as CSV text.
     pub fn to_csv(&self) -> String {
-        let mut out = String::new();
+        let mut out = Vec::new();
         push_record(&mut out, self.header());
         for r in &self.rows {
             let index = r.index.to_string();
@@ -312,7 +333,8 @@ impl Manifest {
                 .chain(r.peaks.iter().map(String::as_str));
             push_record(&mut out, fields);
         }
-        out
+        // Whole UTF-8 fields, ASCII quotes and separators: still UTF-8.
+        String::from_utf8(out).expect("CSV of UTF-8 fields is UTF-8")
     }
 
     /// Parses manifest CSV; `path` names it in errors.
@@ -521,6 +543,24 @@ mod tests {
         assert_eq!(back.rows[0].peak("max_rail_deflection_mm"), Some(1.25));
         assert_eq!(back.rows[0].peak("separations"), Some(2.0));
         assert_eq!(back.counts(), (1, 1, 0, 0));
+    }
+
+    #[test]
+    fn csv_records_split_on_rfc_4180_and_damaged_quoting_is_an_error() {
+        let text = "a,b\r\n\"x\"\"y\",\"1\n2\"\r\n\r\nc,\n";
+        let records = parse_csv(text).unwrap();
+        assert_eq!(
+            records,
+            [vec!["a", "b"], vec!["x\"y", "1\n2"], vec!["c", ""]]
+        );
+        let e = parse_csv("h\n\"a\"b,c\n").unwrap_err();
+        assert_eq!(e, "line 2: text after a closing quote");
+        let e = parse_csv("h\nx,\"open\nmore\n").unwrap_err();
+        assert_eq!(e, "line 4: a quoted field is not closed");
+        let long = "x".repeat(5000);
+        let wide = vec!["1"; 300].join(",");
+        let records = parse_csv(&format!("{long},{wide}\n")).unwrap();
+        assert_eq!((records[0][0].len(), records[0].len()), (5000, 301));
     }
 
     #[test]
