@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use railvti_log::FileError;
 use thiserror::Error;
 
 /// An error of `railvti analyze`.
@@ -27,14 +28,9 @@ pub enum AnalyzeError {
         /// What was found instead.
         reason: String,
     },
-    /// The file cannot be read at all.
-    #[error("{path}: cannot read: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
+    /// The file cannot be read at all (`<file>: cannot read: <why>`).
+    #[error(transparent)]
+    Io(FileError),
     /// The file holds no `railvti.scenario` metadata record.
     #[error(
         "{path}: no `{record}` metadata record: not a railvti log, or the run was killed before it was written"
@@ -124,7 +120,7 @@ impl AnalyzeError {
         matches!(
             self,
             AnalyzeError::NotMcap { .. }
-                | AnalyzeError::Io { .. }
+                | AnalyzeError::Io(_)
                 | AnalyzeError::MissingScenario { .. }
                 | AnalyzeError::MissingChannel { .. }
                 | AnalyzeError::BadMessage { .. }

@@ -23,6 +23,7 @@ use super::error::AnalyzeError;
 use super::flatten::Flattener;
 use super::records::{QuickReader, Step};
 use super::table::Cell;
+use railvti_log::FileError;
 use railvti_log::peaks::fields;
 
 pub use railvti_log::peaks::fields::LOG_TIME_COLUMN;
@@ -298,10 +299,7 @@ thread_local! {
 /// A sound file is read the quick way ([`QuickReader`]); one that is not, or
 /// that the quick way does not know, is read again the careful way.
 pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeError> {
-    let io_err = |source| AnalyzeError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
+    let io_err = |source| AnalyzeError::Io(FileError::new(path, "cannot read", source));
     let file = File::open(path).map_err(io_err)?;
     let bytes = file.metadata().map_err(io_err)?.len();
     let mut source = BufReader::with_capacity(1 << 18, file);
@@ -334,10 +332,7 @@ fn read_carefully(
     bytes: u64,
     mut source: impl Read,
 ) -> Result<RunLog, AnalyzeError> {
-    let io_err = |source| AnalyzeError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
+    let io_err = |source| AnalyzeError::Io(FileError::new(path, "cannot read", source));
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default().with_prevalidate_chunk_crcs(true),
     );

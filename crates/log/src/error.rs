@@ -3,6 +3,37 @@
 
 use std::path::PathBuf;
 
+/// A file or folder that could not be created, opened, read, renamed or
+/// written: the one I/O error of railvti's file boundaries (the log's
+/// [`LogError::Io`] and the sweep's `SweepError::Io` hold it), naming the path
+/// and what was being done.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {action}: {source}", .path.display())]
+pub struct FileError {
+    /// The file or folder.
+    pub path: PathBuf,
+    /// What was being done (`cannot create`, `cannot rename to run.mcap`).
+    pub action: String,
+    /// The I/O error.
+    #[source]
+    pub source: std::io::Error,
+}
+
+impl FileError {
+    /// The error of `action` on `path`.
+    pub fn new(
+        path: impl Into<PathBuf>,
+        action: impl Into<String>,
+        source: std::io::Error,
+    ) -> Self {
+        Self {
+            path: path.into(),
+            action: action.into(),
+            source,
+        }
+    }
+}
+
 /// An error writing, reading or recovering a railvti MCAP log.
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {
@@ -31,16 +62,8 @@ pub enum LogError {
         path: PathBuf,
     },
     /// A file could not be created, opened, renamed or written.
-    #[error("{}: {action}: {source}", .path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// What was being done (`cannot create`, `cannot rename to run.mcap`).
-        action: String,
-        /// The I/O error.
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Io(#[from] FileError),
     /// The MCAP writer or reader failed.
     #[error("{}: {action}: {source}", .path.display())]
     Mcap {
@@ -90,11 +113,7 @@ impl LogError {
         action: impl Into<String>,
         source: std::io::Error,
     ) -> Self {
-        Self::Io {
-            path: path.into(),
-            action: action.into(),
-            source,
-        }
+        Self::Io(FileError::new(path, action, source))
     }
 
     /// An [`LogError::Mcap`] error.

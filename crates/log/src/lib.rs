@@ -46,7 +46,7 @@ pub mod worker;
 pub mod writer;
 
 pub use channels::scene;
-pub use error::LogError;
+pub use error::{FileError, LogError};
 pub use metadata::ScenarioSource;
 pub use output::{OutputFile, partial_path};
 pub use read::{LogInfo, LogStatus, read_info, read_messages, read_scenario};
