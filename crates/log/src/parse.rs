@@ -2,7 +2,8 @@
 //! body is shorter than its own header says (a damaged or hostile file) makes
 //! the `mcap` crate (0.26) slice out of bounds. Every reader of this program
 //! parses records through [`parse_record`], which reports such a record as
-//! [`mcap::McapError::BadAttachmentLength`] instead.
+//! [`mcap::McapError::BadAttachmentLength`] instead. Kept (rather than the
+//! crate's own parser) until the `mcap` crate stops panicking on such records.
 
 use mcap::McapError;
 use mcap::records::{Record, op};
