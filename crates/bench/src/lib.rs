@@ -4,4 +4,6 @@
 //! as `cargo build --release` (one polars build serves both).
 //!
 //! Run them from the workspace root: `cargo bench -p railvti-bench --bench solver`
-//! (also `factorization`, `sweep`, `logging`, `analyze`).
+//! (also `factorization`, `sweep`, `logging`, `analyze`, `json`).
+
+#![warn(missing_docs)]

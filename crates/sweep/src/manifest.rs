@@ -262,7 +262,7 @@ fn check_quotes(text: &str) -> Result<(), String> {
 
 /// Splits CSV text into records of fields with `csv-core` (RFC 4180: quoted
 /// fields may hold commas, doubled quotes and line breaks; blank lines are
-/// skipped), after [`check_quotes`]. Errors give the 1-based line.
+/// skipped), after `check_quotes`. Errors give the 1-based line.
 pub fn parse_csv(text: &str) -> Result<Vec<Vec<String>>, String> {
     use csv_core::ReadRecordResult as R;
     check_quotes(text)?;
