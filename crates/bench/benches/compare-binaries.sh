@@ -6,7 +6,7 @@
 #      analyze tables (runs, peaks, fits) of a small sweep's logs;
 #   2. speed, medians of ROUNDS alternating runs: the time loop alone (no log),
 #      a logged run, and the analysis of the sweep's logs from their channels.
-# Usage: crates/bench/benches/compare-binaries.sh OLD NEW [ROUNDS]   (prints a report; exit 1 on a difference)
+# Usage: [NEW_KEYS=key,...] crates/bench/benches/compare-binaries.sh OLD NEW [ROUNDS]   (prints a report; exit 1 on a difference)
 set -euo pipefail
 old=$1 new=$2 rounds=${3:-7}
 here=$(cd "$(dirname "$0")/../../.." && pwd)
@@ -30,7 +30,23 @@ for b in old new; do
   "$bin" analyze "$work/$b-runs" --from-channels --format csv --out "$work/$b-tables-ch" \
     --fit max_rail_deflection_mm:track.support.modulus_mpa > /dev/null
 done
-same() { if cmp -s "$1" "$2"; then echo "same      $3"; else echo "DIFFERENT $3"; diff <(head -c 2000 "$1") <(head -c 2000 "$2") | head -20; fail=1; fi; }
+same() { if cmp -s "$1" "$2"; then echo "same      $3"; else echo "DIFFERENT $3"; diff <(head -c 2000 "$1") <(head -c 2000 "$2") | head -20 || true; fail=1; fi; }
+# The runs tables are compared without their timing columns, and without a
+# scenario key added since OLD (NEW_KEYS, comma-separated, e.g.
+# track.rail.beam: a column of NEW's table only) and the logs' sizes it changes.
+drop_new_keys() { python3 - "$1" "${NEW_KEYS:-}" <<'PY'
+import csv, sys
+path, keys = sys.argv[1], [k for k in sys.argv[2].split(',') if k]
+# timings and start times differ between any two runs; with new keys the logs' sizes grow too
+keys += ['summary.wall_s', 'summary.loop_wall_s', 'summary.dof_steps_per_s', 'summary.peak_memory_mb', 'run.start_time_utc']
+keys += ['bytes'] if len(keys) > 5 else []
+rows = list(csv.reader(open(path, newline='')))
+keep = [i for i, h in enumerate(rows[0]) if h not in keys] if rows else []
+w = csv.writer(open(path, 'w', newline=''), lineterminator='\n')
+for r in rows:
+    w.writerow([r[i] for i in keep])
+PY
+}
 same "$work/old-baseline.json" "$work/new-baseline.json" "simulate --json, baseline (timing fields dropped)"
 same "$work/old-dip.json" "$work/new-dip.json" "simulate --json, 2 mm dip at 30 m"
 python3 - "$work/old-export" "$work/new-export" <<'PY' || fail=1
@@ -60,6 +76,7 @@ for t in runs peaks fits; do
     # the runs table names each log's path: compare with the folder names made equal
     sed "s#$work/old-runs#RUNS#g" "$work/old-tables$suffix/$f" > "$work/o.csv"
     sed "s#$work/new-runs#RUNS#g" "$work/new-tables$suffix/$f" > "$work/n.csv"
+    if [ "$t" = runs ]; then drop_new_keys "$work/o.csv"; drop_new_keys "$work/n.csv"; fi
     same "$work/o.csv" "$work/n.csv" "analyze${suffix:+ --from-channels} table $f"
   done
 done
