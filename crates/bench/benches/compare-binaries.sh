@@ -34,12 +34,12 @@ same() { if cmp -s "$1" "$2"; then echo "same      $3"; else echo "DIFFERENT $3"
 # The runs tables are compared without their timing columns, and without a
 # scenario key added since OLD (NEW_KEYS, comma-separated, e.g.
 # track.rail.beam: a column of NEW's table only) and the logs' sizes it changes.
-drop_new_keys() { python3 - "$1" "${NEW_KEYS:-}" <<'PY'
+strip_run_specific_columns() { python3 - "$1" "${NEW_KEYS:-}" <<'PY'
 import csv, sys
-path, keys = sys.argv[1], [k for k in sys.argv[2].split(',') if k]
-# timings and start times differ between any two runs; with new keys the logs' sizes grow too
-keys += ['summary.wall_s', 'summary.loop_wall_s', 'summary.dof_steps_per_s', 'summary.peak_memory_mb', 'run.start_time_utc']
-keys += ['bytes'] if len(keys) > 5 else []
+path, new_keys = sys.argv[1], [k for k in sys.argv[2].split(',') if k]
+# timings and start times differ between any two runs; new keys also grow the logs
+timing = ['summary.wall_s', 'summary.loop_wall_s', 'summary.dof_steps_per_s', 'summary.peak_memory_mb', 'run.start_time_utc']
+keys = timing + new_keys + (['bytes'] if new_keys else [])
 rows = list(csv.reader(open(path, newline='')))
 keep = [i for i, h in enumerate(rows[0]) if h not in keys] if rows else []
 w = csv.writer(open(path, 'w', newline=''), lineterminator='\n')
@@ -76,7 +76,7 @@ for t in runs peaks fits; do
     # the runs table names each log's path: compare with the folder names made equal
     sed "s#$work/old-runs#RUNS#g" "$work/old-tables$suffix/$f" > "$work/o.csv"
     sed "s#$work/new-runs#RUNS#g" "$work/new-tables$suffix/$f" > "$work/n.csv"
-    if [ "$t" = runs ]; then drop_new_keys "$work/o.csv"; drop_new_keys "$work/n.csv"; fi
+    if [ "$t" = runs ]; then strip_run_specific_columns "$work/o.csv"; strip_run_specific_columns "$work/n.csv"; fi
     same "$work/o.csv" "$work/n.csv" "analyze${suffix:+ --from-channels} table $f"
   done
 done
