@@ -3,7 +3,9 @@
 //! summary, the MCAP log and tests are observers; the solver knows none of them.
 
 use crate::model::Model;
+use crate::model::track::TrackLayout;
 use crate::solver::RunOutcome;
+use crate::solver::integrator::Integrator;
 use crate::state::{TrackState, VehicleMotion, WheelState};
 
 /// An error raised by an observer (an I/O error of a log, say); it stops the run.
@@ -19,6 +21,11 @@ pub struct StepView<'a> {
     pub front_x_m: f64,
     /// The model being run.
     pub model: &'a Model,
+    /// The simulated rail at this step: the whole track (`model.layout`), or
+    /// the moving window where it is now. Chainages go through it.
+    pub layout: &'a TrackLayout,
+    /// The integrator after the step (its work vectors, the window's moves).
+    pub integrator: &'a Integrator<'a>,
     /// Track state.
     pub track: &'a TrackState,
     /// Vehicle state.

@@ -195,6 +195,26 @@ pub struct Support {
     pub ballast_stiffness_mn_per_m: f64,
     /// Discrete: ballast damping per rail seat (not in the paper; default 60 kNs/m).
     pub ballast_damping_kns_per_m: f64,
+    /// Continuous: sections of the line with their own modulus (and damping),
+    /// piecewise constant by chainage; `modulus_mpa` holds outside them.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub sections: Vec<SupportSection>,
+}
+
+/// A stretch of line `from_m..to_m` whose continuous support differs from the
+/// track's (`track.support.sections`).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SupportSection {
+    /// Chainage where the section starts.
+    pub from_m: f64,
+    /// Chainage where it ends.
+    pub to_m: f64,
+    /// Support modulus in the section, MPa.
+    pub modulus_mpa: f64,
+    /// Foundation damping in the section (default: the track's `damping_kns_per_m2`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_kns_per_m2: Option<f64>,
 }
 
 impl Default for Support {
@@ -210,6 +230,7 @@ impl Default for Support {
             sleeper_mass_kg: 150.0,
             ballast_stiffness_mn_per_m: 46.0,
             ballast_damping_kns_per_m: 60.0,
+            sections: Vec::new(),
         }
     }
 }
@@ -522,6 +543,56 @@ pub struct Solver {
     pub max_newton_iterations: usize,
     /// A penetration above this stops the run as diverged.
     pub max_penetration_mm: f64,
+    /// The simulated rail: `"off"` (the whole track), `"auto"` (a moving
+    /// window on tracks longer than a few windows, else the whole track) or a
+    /// window length in metres.
+    pub window: Window,
+}
+
+/// `solver.window`: how much of the line is simulated at once.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Window {
+    /// The whole track, as one finite-element system.
+    Off,
+    /// A moving window of the length `model::window` derives from the vehicle and
+    /// the track's decay length, when the track is longer than a few of them.
+    #[default]
+    Auto,
+    /// A moving window of this length (m).
+    LengthM(f64),
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(untagged)]
+enum WindowText {
+    Word(String),
+    Length(f64),
+}
+
+impl Serialize for Window {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::Off => s.serialize_str("off"),
+            Self::Auto => s.serialize_str("auto"),
+            Self::LengthM(m) => s.serialize_f64(*m),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Window {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        match WindowText::deserialize(d) {
+            Ok(WindowText::Word(w)) if w == "off" => Ok(Self::Off),
+            Ok(WindowText::Word(w)) if w == "auto" => Ok(Self::Auto),
+            Ok(WindowText::Length(m)) => Ok(Self::LengthM(m)),
+            Ok(WindowText::Word(w)) => Err(serde::de::Error::custom(format!(
+                "solver.window = {w:?}: expected \"off\", \"auto\" or a length in metres"
+            ))),
+            Err(_) => Err(serde::de::Error::custom(
+                "solver.window: expected \"off\", \"auto\" or a length in metres",
+            )),
+        }
+    }
 }
 
 impl Default for Solver {
@@ -533,6 +604,7 @@ impl Default for Solver {
             contact_tolerance: 1e-10,
             max_newton_iterations: 50,
             max_penetration_mm: 5.0,
+            window: Window::Auto,
         }
     }
 }

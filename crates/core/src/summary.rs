@@ -83,7 +83,7 @@ impl Observer for SummaryObserver {
             s.axle_load_t = v.model.vehicle.axle_load_t;
             s.axial_force_kn = v.model.rail.axial_force_n / 1e3;
         }
-        let layout = &v.model.layout;
+        let layout = v.layout;
         let (mut wmax, mut xmax) = (f64::NEG_INFINITY, 0.0);
         for (i, dofs) in layout.node_dofs.iter().enumerate() {
             if let Some(d) = dofs[0] {

@@ -9,6 +9,24 @@
 //! faster than `nalgebra-sparse`'s `CscCholesky` on the 2 km track's matrix
 //! (`cargo bench -p railvti-bench --bench factorization`; figures in the README).
 
+/// Magnitude below which the solves and the time step store zero (issue 13).
+///
+/// Far from a load the track's response decays like `e^(-beta x)`; on a long
+/// track it would pass below `f64::MIN_POSITIVE` (2.2e-308) into subnormal
+/// numbers, which Intel CPUs compute through microcode assists about 100 times
+/// slower. A value of 1e-200 m (or m/s, m/s^2) is physically nothing, yet it
+/// leaves a margin of 10^108 above the subnormal range, so no single product or
+/// difference of stored values and matrix coefficients becomes subnormal.
+/// Flushing in software (rather than the CPU's flush-to-zero mode, which Rust
+/// treats as undefined behaviour) keeps the result the same on every CPU.
+pub const FLUSH_BELOW: f64 = 1e-200;
+
+/// `x`, or 0 when `|x| < FLUSH_BELOW` (branch-free).
+#[inline(always)]
+pub fn flush_tiny(x: f64) -> f64 {
+    if x.abs() < FLUSH_BELOW { 0.0 } else { x }
+}
+
 /// A symmetric matrix stored by its lower band.
 #[derive(Clone, Debug)]
 pub struct SymBanded {
@@ -176,7 +194,7 @@ impl BandedCholesky {
             5 => forward_kernel::<6>(band, d, x),
             _ => {
                 for i in 0..x.len() {
-                    x[i] = self.forward_row(x, i, 0);
+                    x[i] = flush_tiny(self.forward_row(x, i, 0));
                 }
             }
         }
@@ -204,7 +222,7 @@ impl BandedCholesky {
             if i > last {
                 x[i] = 0.0;
             }
-            let y = self.forward_row(x, i, start);
+            let y = flush_tiny(self.forward_row(x, i, start));
             x[i] = y;
             max_abs = max_abs.max(y.abs());
         }
@@ -216,7 +234,7 @@ impl BandedCholesky {
             for (l, xv) in row[..b].iter().zip(&x[i - b..i]) {
                 s -= l * xv;
             }
-            let y = s * self.inv_diag[i];
+            let y = flush_tiny(s * self.inv_diag[i]);
             x[i] = y;
             if y.abs() <= cutoff * max_abs {
                 calm += 1;
@@ -318,7 +336,7 @@ fn forward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64])
         for j in 0..i {
             s -= band[i * W + b - (i - j)] * x[j];
         }
-        x[i] = s * inv_diag[i];
+        x[i] = flush_tiny(s * inv_diag[i]);
     }
     for i in b..n {
         let row: &[f64; W] = band[i * W..i * W + W].try_into().expect("row of width W");
@@ -328,7 +346,7 @@ fn forward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64])
         for k in 0..b {
             s -= row[k] * xw[k];
         }
-        rest[0] = s * inv_diag[i];
+        rest[0] = flush_tiny(s * inv_diag[i]);
     }
 }
 
@@ -337,7 +355,7 @@ fn backward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]
     let n = x.len();
     for i in (b..n).rev() {
         let row: &[f64; W] = band[i * W..i * W + W].try_into().expect("row of width W");
-        let xi = x[i] * inv_diag[i];
+        let xi = flush_tiny(x[i] * inv_diag[i]);
         x[i] = xi;
         let xw = &mut x[i - b..i];
         for k in 0..b {
@@ -355,7 +373,7 @@ fn backward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]
 fn backward_any(band: &[f64], b: usize, inv_diag: &[f64], x: &mut [f64]) {
     let w = b + 1;
     for i in (0..x.len()).rev() {
-        let xi = x[i] * inv_diag[i];
+        let xi = flush_tiny(x[i] * inv_diag[i]);
         x[i] = xi;
         let j0 = i.saturating_sub(b);
         let row = &band[i * w..(i + 1) * w];

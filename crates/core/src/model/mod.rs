@@ -8,6 +8,7 @@ pub mod rail;
 pub mod support;
 pub mod track;
 pub mod vehicle;
+pub mod window;
 
 use crate::scenario::{ContactModel, Scenario, ScenarioError, VehicleKind};
 use contact::ContactLaw;
@@ -16,19 +17,23 @@ use rail::RailBeam;
 use support::SupportModel;
 use track::{RailProperties, TrackLayout, TrackMatrices};
 use vehicle::VehicleModel;
+use window::WindowSpec;
 
 /// The built model of one run.
 #[derive(Clone, Debug)]
 pub struct Model {
     /// The resolved scenario it was built from.
     pub scenario: Scenario,
-    /// Track DOF numbering and the rail element (`layout.element`).
+    /// Track DOF numbering and the rail element (`layout.element`): the whole
+    /// track, or the moving window at the start.
     pub layout: TrackLayout,
+    /// The moving window (`solver.window`), None for the whole track.
+    pub window: Option<WindowSpec>,
     /// Rail properties (SI).
     pub rail: RailProperties,
     /// Support (SI).
     pub support: SupportModel,
-    /// Track matrices.
+    /// Track matrices (of the window at the start, on a moving window).
     pub track: TrackMatrices,
     /// Vehicle.
     pub vehicle: VehicleModel,
@@ -55,8 +60,6 @@ impl Model {
         crate::scenario::validate(scenario)?;
         let t = &scenario.track;
         let support = SupportModel::from_scenario(&t.support);
-        let elements = (t.length_m / t.element_length_m).round() as usize;
-        let sleeper_nodes = support.sleeper_nodes(elements, t.element_length_m);
         let rail = RailProperties {
             ei_n_m2: t.rail.youngs_modulus_pa * t.rail.second_moment_m4,
             mass_kg_per_m: t.rail.density_kg_m3 * t.rail.area_m2,
@@ -65,19 +68,36 @@ impl Model {
             rayleigh_beta_s: t.damping.beta_s,
         };
         let element = RailBeam::from_scenario(&t.rail, &rail)?;
-        let layout = TrackLayout::new(
-            element,
-            t.length_m,
-            t.element_length_m,
-            t.boundary,
-            &sleeper_nodes,
-        );
-        let track = track::assemble(&layout, &rail, &support);
         let v = &scenario.vehicle;
         let vehicle = match v.kind {
             VehicleKind::Car => vehicle::car_train(&v.car, v.cars, v.car_spacing_m),
             VehicleKind::MovingForces => vehicle::moving_forces(&v.forces),
             VehicleKind::QuarterCar => vehicle::quarter_car(&v.quarter_car),
+        };
+        let offsets = vehicle.wheels.iter().map(|w| w.offset_m);
+        let train_length_m = offsets.clone().fold(0.0, f64::max) - offsets.fold(0.0, f64::min);
+        let window = WindowSpec::from_scenario(scenario, &support, &rail, train_length_m);
+        let (layout, track) = match &window {
+            None => {
+                let elements = (t.length_m / t.element_length_m).round() as usize;
+                let sleeper_nodes = support.sleeper_nodes(elements, t.element_length_m);
+                let layout = TrackLayout::new(
+                    element,
+                    t.length_m,
+                    t.element_length_m,
+                    t.boundary,
+                    &sleeper_nodes,
+                );
+                let track = track::assemble(&layout, &rail, &support);
+                (layout, track)
+            }
+            Some(w) => {
+                let first = w.first_node_for(v.start_m, t.element_length_m);
+                let discrete = matches!(support, SupportModel::Discrete { .. });
+                let layout = w.layout(element, t.element_length_m, first, discrete);
+                let track = w.assemble(&layout, &rail, &support);
+                (layout, track)
+            }
         };
         let c = &scenario.contact;
         let contact: Vec<ContactLaw> = vehicle
@@ -108,6 +128,7 @@ impl Model {
         Ok(Self {
             scenario: scenario.clone(),
             layout,
+            window,
             rail,
             support,
             track,

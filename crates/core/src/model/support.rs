@@ -22,6 +22,9 @@ pub enum SupportModel {
         modulus_n_per_m2: f64,
         /// Viscous damping per m of rail.
         damping_ns_per_m2: f64,
+        /// Stretches of line with their own foundation, in chainage order
+        /// (`track.support.sections`); the fields above hold elsewhere.
+        sections: Vec<FoundationSection>,
     },
     /// Sleepers at a spacing, each on a pad above and ballast below.
     Discrete {
@@ -49,6 +52,17 @@ pub struct Foundation {
     pub modulus_n_per_m2: f64,
     /// Viscous damping per m of rail (N s/m per m).
     pub damping_ns_per_m2: f64,
+}
+
+/// A stretch `from_m..to_m` of the line on its own continuous foundation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FoundationSection {
+    /// Start chainage.
+    pub from_m: f64,
+    /// End chainage.
+    pub to_m: f64,
+    /// The foundation there.
+    pub foundation: Foundation,
 }
 
 /// Where a support force is evaluated.
@@ -93,6 +107,21 @@ impl SupportModel {
             SupportKind::Continuous => Self::Continuous {
                 modulus_n_per_m2: s.modulus_mpa * 1e6,
                 damping_ns_per_m2: s.damping_kns_per_m2 * 1e3,
+                sections: s
+                    .sections
+                    .iter()
+                    .map(|sec| FoundationSection {
+                        from_m: sec.from_m,
+                        to_m: sec.to_m,
+                        foundation: Foundation {
+                            modulus_n_per_m2: sec.modulus_mpa * 1e6,
+                            damping_ns_per_m2: sec
+                                .damping_kns_per_m2
+                                .unwrap_or(s.damping_kns_per_m2)
+                                * 1e3,
+                        },
+                    })
+                    .collect(),
             },
             SupportKind::Discrete => Self::Discrete {
                 spacing_m: s.sleeper_spacing_m,
@@ -138,18 +167,37 @@ impl SupportModel {
     }
 
     /// The continuous foundation's modulus and damping under the rail at
-    /// `x_m` (None for discrete support). Uniform today; a support that varies
-    /// along the line answers by position here.
-    pub fn foundation_at(&self, _x_m: f64) -> Option<Foundation> {
+    /// chainage `x_m` (None for discrete support): that of the section holding
+    /// `x_m` (a section holds `from_m <= x < to_m`), else the track's.
+    pub fn foundation_at(&self, x_m: f64) -> Option<Foundation> {
         match self {
             Self::Continuous {
                 modulus_n_per_m2,
                 damping_ns_per_m2,
-            } => Some(Foundation {
-                modulus_n_per_m2: *modulus_n_per_m2,
-                damping_ns_per_m2: *damping_ns_per_m2,
-            }),
+                sections,
+            } => {
+                let after = sections.partition_point(|sec| sec.from_m <= x_m);
+                match after.checked_sub(1).map(|i| &sections[i]) {
+                    Some(sec) if x_m < sec.to_m => Some(sec.foundation),
+                    _ => Some(Foundation {
+                        modulus_n_per_m2: *modulus_n_per_m2,
+                        damping_ns_per_m2: *damping_ns_per_m2,
+                    }),
+                }
+            }
             Self::Discrete { .. } => None,
+        }
+    }
+
+    /// The softest foundation anywhere on the line (the equivalent modulus for
+    /// discrete support): it decays slowest, so it sizes the moving window.
+    pub fn softest_modulus_n_per_m2(&self) -> f64 {
+        match self {
+            Self::Continuous { sections, .. } => sections
+                .iter()
+                .map(|s| s.foundation.modulus_n_per_m2)
+                .fold(self.equivalent_modulus_n_per_m2(), f64::min),
+            Self::Discrete { .. } => self.equivalent_modulus_n_per_m2(),
         }
     }
 
@@ -336,6 +384,7 @@ mod tests {
         let s = SupportModel::Continuous {
             modulus_n_per_m2: 62.3e6,
             damping_ns_per_m2: 30e3,
+            sections: Vec::new(),
         };
         let l = layout(&s);
         assert!(l.sleepers.is_empty());
@@ -430,6 +479,7 @@ mod tests {
         let s = SupportModel::Continuous {
             modulus_n_per_m2: 1e6,
             damping_ns_per_m2: 0.0,
+            sections: Vec::new(),
         };
         let l = layout(&s);
         let mut k = SymBanded::zeros(l.dofs, 3);
@@ -441,5 +491,38 @@ mod tests {
             discrete().sleeper_static_share(0, 2.46),
             2.46 * 200e6 / 246e6
         );
+    }
+
+    #[test]
+    fn sections_give_their_own_foundation_by_chainage() {
+        let found = |k: f64| Foundation {
+            modulus_n_per_m2: k,
+            damping_ns_per_m2: 5.0,
+        };
+        let s = SupportModel::Continuous {
+            modulus_n_per_m2: 60e6,
+            damping_ns_per_m2: 5.0,
+            sections: vec![
+                FoundationSection {
+                    from_m: 100.0,
+                    to_m: 200.0,
+                    foundation: found(30e6),
+                },
+                FoundationSection {
+                    from_m: 200.0,
+                    to_m: 250.0,
+                    foundation: found(150e6),
+                },
+            ],
+        };
+        let k = |x: f64| s.foundation_at(x).unwrap().modulus_n_per_m2;
+        assert_eq!(k(0.0), 60e6);
+        assert_eq!(k(99.999), 60e6);
+        assert_eq!(k(100.0), 30e6);
+        assert_eq!(k(199.999), 30e6);
+        assert_eq!(k(200.0), 150e6);
+        assert_eq!(k(250.0), 60e6);
+        assert_eq!(k(1e6), 60e6);
+        assert_eq!(s.softest_modulus_n_per_m2(), 30e6);
     }
 }

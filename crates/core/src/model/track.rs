@@ -26,6 +26,12 @@ pub struct TrackLayout {
     pub element: RailBeam,
     /// Element length.
     pub element_length_m: f64,
+    /// Line node of node 0: 0 for a whole track; on a moving window
+    /// (`solver.window`) the line node where the window starts, which grows by
+    /// whole bays as the window travels.
+    pub first_node: usize,
+    /// Chainage of node 0, `first_node` element lengths.
+    pub origin_m: f64,
     /// Number of beam elements.
     pub elements: usize,
     /// Per node: DOF index of the deflection `w` and rotation `theta` (None where
@@ -47,17 +53,36 @@ impl TrackLayout {
         boundary: Boundary,
         sleeper_nodes: &[usize],
     ) -> Self {
+        let end = match boundary {
+            Boundary::Pinned => [true, false],
+            Boundary::Clamped => [true, true],
+            Boundary::Free => [false, false],
+        };
+        Self::with_ends(element, length_m, element_length_m, end, end, sleeper_nodes)
+    }
+
+    /// Like [`Self::new`] with each end's fixed DOFs given (`[w, theta]`, true
+    /// where fixed) for the first and the last node.
+    pub fn with_ends(
+        element: RailBeam,
+        length_m: f64,
+        element_length_m: f64,
+        first_fixed: [bool; 2],
+        last_fixed: [bool; 2],
+        sleeper_nodes: &[usize],
+    ) -> Self {
         let elements = (length_m / element_length_m).round() as usize;
         let mut node_dofs = Vec::with_capacity(elements + 1);
         let mut sleepers = Vec::with_capacity(sleeper_nodes.len());
         let mut next = 0usize;
         let mut sleeper_iter = sleeper_nodes.iter().peekable();
         for node in 0..=elements {
-            let end = node == 0 || node == elements;
-            let (fix_w, fix_theta) = match boundary {
-                Boundary::Pinned => (end, false),
-                Boundary::Clamped => (end, end),
-                Boundary::Free => (false, false),
+            let [fix_w, fix_theta] = if node == 0 {
+                first_fixed
+            } else if node == elements {
+                last_fixed
+            } else {
+                [false, false]
             };
             let mut take = |fixed: bool| {
                 if fixed {
@@ -83,6 +108,8 @@ impl TrackLayout {
         Self {
             element,
             element_length_m,
+            first_node: 0,
+            origin_m: 0.0,
             elements,
             node_dofs,
             sleepers,
@@ -90,14 +117,31 @@ impl TrackLayout {
         }
     }
 
-    /// Track length.
+    /// Length of the simulated rail (the whole track, or the window).
     pub fn length_m(&self) -> f64 {
         self.elements as f64 * self.element_length_m
     }
 
-    /// Position of node `i`.
+    /// Chainage of node `i`.
     pub fn node_x_m(&self, i: usize) -> f64 {
-        i as f64 * self.element_length_m
+        self.origin_m + i as f64 * self.element_length_m
+    }
+
+    /// Whether chainage `x_m` lies on the simulated rail.
+    pub fn covers(&self, x_m: f64) -> bool {
+        let local = x_m - self.origin_m;
+        (0.0..=self.length_m()).contains(&local)
+    }
+
+    /// Moves the layout `elements` elements along the line: node `i` becomes
+    /// the rail at the chainage of node `i + elements` before (the DOF
+    /// numbering is unchanged, the sleepers' chainages follow).
+    pub fn advance(&mut self, elements: usize) {
+        self.first_node += elements;
+        self.origin_m = self.first_node as f64 * self.element_length_m;
+        for s in &mut self.sleepers {
+            s.x_m = self.origin_m + s.node as f64 * self.element_length_m;
+        }
     }
 
     /// DOFs of element `e`: `[w_i, theta_i, w_i+1, theta_i+1]`.
@@ -110,8 +154,9 @@ impl TrackLayout {
     /// Element holding position `x` and the local coordinate in it (clamped to the track).
     pub fn locate(&self, x_m: f64) -> (usize, f64) {
         let l = self.element_length_m;
-        let e = ((x_m / l).floor().max(0.0) as usize).min(self.elements - 1);
-        let local = (x_m - e as f64 * l).clamp(0.0, l);
+        let x = x_m - self.origin_m;
+        let e = ((x / l).floor().max(0.0) as usize).min(self.elements - 1);
+        let local = (x - e as f64 * l).clamp(0.0, l);
         (e, local)
     }
 
@@ -270,7 +315,7 @@ pub fn assemble(
     for e in 0..layout.elements {
         let dofs = layout.element_dofs(e);
         // the foundation under the element's middle (eq. 3)
-        let middle_m = (e as f64 + 0.5) * l;
+        let middle_m = layout.origin_m + (e as f64 + 0.5) * l;
         let (kf, cf) = match support.foundation_at(middle_m) {
             Some(f) => (
                 Some(element.foundation(f.modulus_n_per_m2, l)),

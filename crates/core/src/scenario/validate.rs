@@ -137,7 +137,39 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         SupportKind::Continuous => {
             positive("track.support.modulus_mpa", sp.modulus_mpa)?;
             non_negative("track.support.damping_kns_per_m2", sp.damping_kns_per_m2)?;
-            sp.modulus_mpa * 1e6
+            let mut previous_end = f64::NEG_INFINITY;
+            for (i, sec) in sp.sections.iter().enumerate() {
+                let field = |name: &str| format!("track.support.sections.{i}.{name}");
+                if !(sec.from_m.is_finite() && sec.from_m >= previous_end && sec.from_m >= 0.0) {
+                    return Err(ScenarioError::invalid(
+                        field("from_m"),
+                        sec.from_m,
+                        format!(
+                            "a chainage >= 0 and >= the end of the section before ({previous_end} m): sections are in order and do not overlap"
+                        ),
+                    ));
+                }
+                if !(sec.to_m.is_finite() && sec.to_m > sec.from_m && sec.to_m <= t.length_m) {
+                    return Err(ScenarioError::invalid(
+                        field("to_m"),
+                        sec.to_m,
+                        format!(
+                            "a chainage in ({}, track.length_m = {}] m",
+                            sec.from_m, t.length_m
+                        ),
+                    ));
+                }
+                positive(&field("modulus_mpa"), sec.modulus_mpa)?;
+                if let Some(c) = sec.damping_kns_per_m2 {
+                    non_negative(&field("damping_kns_per_m2"), c)?;
+                }
+                previous_end = sec.to_m;
+            }
+            sp.sections
+                .iter()
+                .map(|sec| sec.modulus_mpa)
+                .fold(sp.modulus_mpa, f64::min)
+                * 1e6
         }
         SupportKind::Discrete => {
             positive("track.support.sleeper_spacing_m", sp.sleeper_spacing_m)?;
@@ -436,6 +468,25 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         ));
     }
     positive("solver.max_penetration_mm", so.max_penetration_mm)?;
+    if let super::Window::LengthM(m) = so.window {
+        if !(m.is_finite() && m > 0.0 && m <= t.length_m) {
+            return Err(ScenarioError::invalid(
+                "solver.window",
+                m,
+                format!(
+                    "\"off\", \"auto\" or a window length in (0, track.length_m = {}] m",
+                    t.length_m
+                ),
+            ));
+        }
+    }
+    if !sp.sections.is_empty() && sp.kind == SupportKind::Discrete {
+        return Err(ScenarioError::invalid(
+            "track.support.sections",
+            format!("{} sections", sp.sections.len()),
+            "no sections on discrete support (sections set the continuous support's modulus)",
+        ));
+    }
     let steps = (v.end_m - v.start_m) / (v.speed_kmh / 3.6) / so.dt_s;
     if steps > 1e8 {
         return Err(ScenarioError::invalid(

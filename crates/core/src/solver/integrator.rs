@@ -12,9 +12,11 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::newmark::Newmark;
-use crate::linalg::banded::{BandPair, BandedCholesky, NotPositiveDefinite};
+use crate::linalg::banded::{BandPair, BandedCholesky, NotPositiveDefinite, flush_tiny};
 use crate::linalg::dense::solve_in_place;
 use crate::model::Model;
+use crate::model::track::TrackLayout;
+use crate::model::window::WindowSpec;
 use crate::state::{TrackState, VehicleMotion, WheelState};
 
 /// Why the integration could not be set up.
@@ -105,9 +107,25 @@ impl LocalVector {
 /// is then below double-precision round-off of the retained part).
 const LOCAL_CUTOFF: f64 = 1e-17;
 
+/// The moving window as the integrator keeps it (see [`crate::model::window`]).
+struct MovingWindow {
+    spec: WindowSpec,
+    /// DOFs per bay: how far the state vectors shift per bay.
+    bay_dofs: usize,
+    /// The support under each element of the window, to tell when it changes.
+    signature: Vec<[f64; 2]>,
+    /// Times the window was refactored because the track under it changed.
+    refactors: usize,
+    /// Bays the window has advanced.
+    bays: usize,
+}
+
 /// The integrator with its factorizations and work buffers.
 pub struct Integrator<'m> {
     model: &'m Model,
+    /// The simulated rail now: the whole track, or the window where it is.
+    layout: TrackLayout,
+    window: Option<MovingWindow>,
     nm: Newmark,
     chol: BandedCholesky,
     /// `M` and `C` of the track by full rows, for the predictor.
@@ -136,6 +154,17 @@ pub struct Integrator<'m> {
     active: Vec<usize>,
 }
 
+/// The factor of the effective matrix `K + a0 M + a1 C` of `track`.
+fn effective_factor(
+    track: &crate::model::track::TrackMatrices,
+    nm: Newmark,
+) -> Result<BandedCholesky, SetupError> {
+    let mut keff = track.stiffness.clone();
+    keff.add_scaled(nm.a0, &track.mass);
+    keff.add_scaled(nm.a1, &track.damping);
+    BandedCholesky::factor(&keff).map_err(SetupError::Track)
+}
+
 /// Result of one step.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct StepReport {
@@ -150,10 +179,14 @@ impl<'m> Integrator<'m> {
     pub fn new(model: &'m Model) -> Result<Self, SetupError> {
         let s = &model.scenario.solver;
         let nm = Newmark::new(model.dt_s, s.newmark_gamma, s.newmark_beta);
-        let mut keff = model.track.stiffness.clone();
-        keff.add_scaled(nm.a0, &model.track.mass);
-        keff.add_scaled(nm.a1, &model.track.damping);
-        let chol = BandedCholesky::factor(&keff).map_err(SetupError::Track)?;
+        let chol = effective_factor(&model.track, nm)?;
+        let window = model.window.as_ref().map(|spec| MovingWindow {
+            spec: spec.clone(),
+            bay_dofs: spec.bay_dofs(&model.layout),
+            signature: WindowSpec::support_signature(&model.layout, &model.support),
+            refactors: 0,
+            bays: 0,
+        });
         let veh = &model.vehicle;
         let nv = veh.dof_names.len();
         let kv = &veh.stiffness + &veh.mass * nm.a0 + &veh.damping * nm.a1;
@@ -173,6 +206,8 @@ impl<'m> Integrator<'m> {
         let active: Vec<usize> = (0..nw).filter(|&i| veh.wheels[i].dof.is_some()).collect();
         Ok(Self {
             model,
+            layout: model.layout.clone(),
+            window,
             nm,
             chol,
             mass_damping: BandPair::new(&model.track.mass, &model.track.damping),
@@ -204,9 +239,86 @@ impl<'m> Integrator<'m> {
         })
     }
 
+    /// The simulated rail now (on a moving window, where the window is).
+    pub fn layout(&self) -> &TrackLayout {
+        &self.layout
+    }
+
+    /// Bays the moving window has advanced and times it was refactored
+    /// because the track under it changed (0, 0 on a whole track).
+    pub fn window_moves(&self) -> (usize, usize) {
+        self.window
+            .as_ref()
+            .map_or((0, 0), |w| (w.bays, w.refactors))
+    }
+
+    /// The work vectors of the last step (predictor, right-hand side, new
+    /// displacements, the wheels' forward-solved load vectors, the vehicle's
+    /// predictor and the contact unknowns), for diagnostics such as counting
+    /// subnormal values.
+    pub fn work_vectors(&self) -> Vec<&[f64]> {
+        let mut out: Vec<&[f64]> = vec![&self.p, &self.rhs, &self.u_new];
+        out.extend(self.local.iter().map(|lv| lv.values.as_slice()));
+        out.extend([
+            self.g.as_slice(),
+            self.pv.as_slice(),
+            self.qv.as_slice(),
+            self.rhs_v.as_slice(),
+            self.uv_star.as_slice(),
+            self.uv_new.as_slice(),
+            self.w_star.as_slice(),
+            &self.c,
+            &self.d,
+            &self.f,
+            &self.jac,
+            &self.step_f,
+        ]);
+        out
+    }
+
+    /// Moves the window with the vehicle (nothing on a whole track): when the
+    /// leading wheel at `front_x_m` has advanced a bay, the window drops the
+    /// bays behind, appends bays ahead at rest, shifts `track` with it, and
+    /// refactors only if the support under the window changed. Returns the
+    /// number of bays moved.
+    pub fn follow(&mut self, front_x_m: f64, track: &mut TrackState) -> Result<usize, SetupError> {
+        let Some(w) = &mut self.window else {
+            return Ok(0);
+        };
+        let l = self.layout.element_length_m;
+        let first = w.spec.first_node_for(front_x_m, l);
+        if first <= self.layout.first_node {
+            return Ok(0);
+        }
+        let bays = (first - self.layout.first_node) / w.spec.bay_elements;
+        let shift = bays * w.bay_dofs;
+        for x in [&mut track.u, &mut track.v, &mut track.a] {
+            let n = x.len();
+            if shift < n {
+                x.copy_within(shift.., 0);
+                x[n - shift..].fill(0.0);
+            } else {
+                x.fill(0.0);
+            }
+        }
+        self.layout.advance(bays * w.spec.bay_elements);
+        w.bays += bays;
+        let signature = WindowSpec::support_signature(&self.layout, &self.model.support);
+        if signature != w.signature {
+            let m = w
+                .spec
+                .assemble(&self.layout, &self.model.rail, &self.model.support);
+            self.chol = effective_factor(&m, self.nm)?;
+            self.mass_damping = BandPair::new(&m.mass, &m.damping);
+            w.signature = signature;
+            w.refactors += 1;
+        }
+        Ok(bays)
+    }
+
     /// Forward-solves the load vector of wheel `j` at `x` locally.
     fn local_forward(&mut self, j: usize, x: f64) {
-        let (dofs, vals) = self.model.layout.interpolation(x);
+        let (dofs, vals) = self.layout.interpolation(x);
         let lv = &mut self.local[j];
         let mut start = usize::MAX;
         let mut last = 0;
@@ -246,7 +358,7 @@ impl<'m> Integrator<'m> {
     ) -> Result<StepReport, StepFailure> {
         let nm = self.nm;
         let model = self.model;
-        let n = model.layout.dofs;
+        let n = self.layout.dofs;
         // (1) track predictor: R = M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a)
         for ((((p, q), u), v), a) in self
             .p
@@ -329,8 +441,9 @@ impl<'m> Integrator<'m> {
             .zip(track.a.iter_mut())
             .zip(&self.u_new)
         {
-            let an = nm.a0 * (un - *u) - nm.a2 * *v - nm.a3 * *a;
-            *v += nm.a6 * *a + nm.a7 * an;
+            // flushed like the solves, so the far field stays exactly zero
+            let an = flush_tiny(nm.a0 * (un - *u) - nm.a2 * *v - nm.a3 * *a);
+            *v = flush_tiny(*v + (nm.a6 * *a + nm.a7 * an));
             *a = an;
             *u = un;
         }

@@ -90,6 +90,8 @@ pub fn simulate(
         t_s: 0.0,
         front_x_m: model.start_m,
         model,
+        layout: integrator.layout(),
+        integrator: &integrator,
         track: &track,
         vehicle: &vehicle,
         wheels: &wheels,
@@ -110,6 +112,9 @@ pub fn simulate(
             break;
         }
         let t = step as f64 * model.dt_s;
+        integrator
+            .follow(model.front_x_m(t), &mut track)
+            .map_err(RunError::Setup)?;
         let report =
             match integrator.step(&mut track, &mut vehicle, &mut wheels, model.front_x_m(t)) {
                 Ok(r) => r,
@@ -133,6 +138,8 @@ pub fn simulate(
             t_s: t,
             front_x_m: model.front_x_m(t),
             model,
+            layout: integrator.layout(),
+            integrator: &integrator,
             track: &track,
             vehicle: &vehicle,
             wheels: &wheels,

@@ -59,6 +59,9 @@ impl Numbers for RailDeflection {
 /// Fills [`RailDeflection`].
 pub(crate) struct DeflectionSource {
     message: RailDeflection,
+    /// Line node of the rail's first node in `message.x_m` (a moving window
+    /// rewrites the chainages when it has moved).
+    first_node: usize,
 }
 
 impl Source for DeflectionSource {
@@ -75,7 +78,10 @@ impl Source for DeflectionSource {
             sleeper_w_m: vec![0.0; layout.sleepers.len()],
             ..RailDeflection::default()
         };
-        Self { message }
+        Self {
+            message,
+            first_node: layout.first_node,
+        }
     }
 
     fn message(&self) -> &RailDeflection {
@@ -89,7 +95,16 @@ impl Source for DeflectionSource {
     fn fill(&mut self, v: &StepView<'_>) -> bool {
         let m = &mut self.message;
         (m.timestamp, m.t_s, m.step) = (Timestamp::from_ns(time_ns(v.t_s)), v.t_s, v.step as u64);
-        let layout = &v.model.layout;
+        let layout = v.layout;
+        if layout.first_node != self.first_node {
+            self.first_node = layout.first_node;
+            for (i, x) in m.x_m.iter_mut().enumerate() {
+                *x = grid_m(layout.node_x_m(i));
+            }
+            for (x, s) in m.sleeper_x_m.iter_mut().zip(&layout.sleepers) {
+                *x = grid_m(s.x_m);
+            }
+        }
         let u = &v.track.u;
         let mut finite = true;
         for (i, (w, th)) in m.w_m.iter_mut().zip(m.theta_rad.iter_mut()).enumerate() {

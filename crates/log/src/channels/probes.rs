@@ -92,6 +92,9 @@ pub(crate) struct ProbesSource {
     /// Per probe: the point of the support under it (None: a discrete
     /// support without sleepers).
     support_at: Vec<Option<SupportPoint>>,
+    /// Line node of the rail's first node when `support_at` was found (a
+    /// moving window renumbers its sleepers as it moves).
+    first_node: usize,
 }
 
 impl Source for ProbesSource {
@@ -137,6 +140,7 @@ impl Source for ProbesSource {
         Self {
             message,
             support_at,
+            first_node: layout.first_node,
         }
     }
 
@@ -151,10 +155,33 @@ impl Source for ProbesSource {
     fn fill(&mut self, v: &StepView<'_>) -> bool {
         let m = &mut self.message;
         (m.timestamp, m.t_s, m.step) = (Timestamp::from_ns(time_ns(v.t_s)), v.t_s, v.step as u64);
-        let layout = &v.model.layout;
+        let layout = v.layout;
+        if layout.first_node != self.first_node {
+            self.first_node = layout.first_node;
+            for (at, p) in self.support_at.iter_mut().zip(&m.probes) {
+                *at = v.model.support.point_near(layout, p.x_m);
+            }
+        }
         let tr = v.track;
         let mut finite = true;
         for (p, at) in m.probes.iter_mut().zip(&self.support_at) {
+            if !on_rail(v, p, *at) {
+                // off a moving window: the line there is at rest
+                p.displacement_m = 0.0;
+                p.velocity_m_per_s = 0.0;
+                p.acceleration_m_per_s2 = 0.0;
+                for f in [
+                    &mut p.foundation_pressure_n_per_m,
+                    &mut p.sleeper_displacement_m,
+                    &mut p.pad_force_n,
+                    &mut p.ballast_force_n,
+                ] {
+                    if let Some(f) = f {
+                        *f = 0.0;
+                    }
+                }
+                continue;
+            }
             let (w, wv) = (
                 layout.rail_value_at(&tr.u, p.x_m),
                 layout.rail_value_at(&tr.v, p.x_m),
@@ -189,5 +216,22 @@ impl Source for ProbesSource {
 
     fn offer(&self, live: &mut LivePeaks) {
         live.probes(&self.message);
+    }
+}
+
+/// Whether probe `p` (and the sleeper it reports, `at`) lies on the simulated
+/// rail: always on a whole track, on a moving window only while the window
+/// covers it.
+fn on_rail(v: &StepView<'_>, p: &ProbeSample, at: Option<SupportPoint>) -> bool {
+    let layout = v.layout;
+    if !layout.covers(p.x_m) {
+        return false;
+    }
+    match (at, p.sleeper_x_m) {
+        (Some(SupportPoint::Sleeper { index }), Some(x)) => layout
+            .sleepers
+            .get(index)
+            .is_some_and(|s| grid_m(s.x_m) == x),
+        _ => true,
     }
 }

@@ -402,7 +402,7 @@ impl Source for SceneBuilder {
         for e in &mut self.update.entities {
             e.timestamp = ts;
         }
-        let layout = &model.layout;
+        let layout = v.layout;
         let u = &v.track.u;
         for (i, p) in self.update.entities[self.rail].lines[0]
             .points
@@ -419,6 +419,8 @@ impl Source for SceneBuilder {
                 .iter_mut()
                 .zip(&layout.sleepers)
             {
+                // the sleepers follow a moving window (a whole track's stay put)
+                c.pose.position.x = grid_m(s.x_m);
                 c.pose.position.z = -0.2 - ex * u[s.dof];
                 finite &= c.pose.position.z.is_finite();
             }
