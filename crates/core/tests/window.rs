@@ -94,8 +94,13 @@ fn window_matches_the_whole_track_within_half_a_percent() {
                 whole.solver.window = Window::Off;
                 let mut windowed = whole.clone();
                 windowed.solver.window = Window::Auto;
-                // auto leaves a 300 m track whole (under three windows): ask for it
-                windowed.solver.window = Window::LengthM(100.0);
+                let model = Model::build(&windowed).unwrap();
+                let w = model.window.as_ref().expect("auto gives a window on 300 m");
+                assert!(
+                    w.length_m(0.3) < 100.0,
+                    "{case}: auto window {} m",
+                    w.length_m(0.3)
+                );
                 let (a, b) = (run(&whole), run(&windowed));
                 assert!(
                     b.bays >= 60,

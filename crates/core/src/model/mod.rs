@@ -120,7 +120,18 @@ impl Model {
                 },
             })
             .collect();
-        let excitation = Excitations::from_scenario(scenario)?;
+        let max_offset = vehicle
+            .wheels
+            .iter()
+            .map(|w| w.offset_m)
+            .fold(0.0, f64::max);
+        let min_offset = vehicle
+            .wheels
+            .iter()
+            .map(|w| w.offset_m)
+            .fold(0.0, f64::min);
+        let wheels_m = (v.start_m - max_offset - 1.0, v.end_m - min_offset + 1.0);
+        let excitation = Excitations::from_scenario(scenario, wheels_m)?;
         let speed = v.speed_kmh / 3.6;
         let dt = scenario.solver.dt_s;
         check_time_step(&vehicle, &contact, dt)?;

@@ -30,11 +30,11 @@ use crate::scenario::{Scenario, Window};
 
 /// Margin between the vehicle and each absorbing zone, in decay lengths
 /// `1 / beta` of the softest support on the line; at least [`MIN_MARGIN_M`].
-pub const MARGIN_DECAY_LENGTHS: f64 = 20.0;
+pub const MARGIN_DECAY_LENGTHS: f64 = 12.0;
 /// Smallest margin between the vehicle and an absorbing zone.
-pub const MIN_MARGIN_M: f64 = 20.0;
+pub const MIN_MARGIN_M: f64 = 10.0;
 /// Length of each absorbing end zone.
-pub const ABSORBER_M: f64 = 20.0;
+pub const ABSORBER_M: f64 = 10.0;
 /// Peak damping of the absorbing zones in multiples of the critical damping
 /// per metre of rail, `2 sqrt(k m)`, of the softest support.
 pub const ABSORBER_CRITICAL_MULTIPLE: f64 = 4.0;

@@ -44,9 +44,11 @@ pub struct Excitations {
 
 impl Excitations {
     /// The scenario's excitations: the rail-fixed irregularities (reads measured
-    /// files).
-    pub fn from_scenario(scenario: &Scenario) -> Result<Self, ScenarioError> {
-        let profile = RailProfile::from_scenario(&scenario.irregularity)?;
+    /// files), sums of cosines tabulated over `wheels_m`, the chainages the
+    /// wheels pass ([`RailProfile::tabulate`]).
+    pub fn from_scenario(scenario: &Scenario, wheels_m: (f64, f64)) -> Result<Self, ScenarioError> {
+        let mut profile = RailProfile::from_scenario(&scenario.irregularity)?;
+        profile.tabulate(wheels_m.0, wheels_m.1);
         Ok(Self {
             list: vec![Arc::new(profile)],
         })

@@ -44,7 +44,27 @@ pub enum Profile {
         /// Phases.
         phase_rad: Vec<f64>,
     },
+    /// A sum of cosines tabulated for speed (see [`RailProfile::tabulate`]):
+    /// value and slope on a grid, cubic Hermite interpolation between grid
+    /// points, the exact sum outside the grid.
+    Tabulated {
+        /// Chainage of the first grid point.
+        x0_m: f64,
+        /// Grid spacing.
+        h_m: f64,
+        /// Value and slope at each grid point.
+        value_slope: Vec<[f64; 2]>,
+        /// The sum of cosines it tabulates (a [`Profile::Harmonics`]).
+        exact: Box<Profile>,
+    },
 }
+
+/// Grid points per shortest wavelength of a tabulated sum of cosines: the
+/// cubic Hermite error is at most `(2 pi / 32)^4 / 384 = 3.9e-6` of the
+/// amplitude of the shortest wavelengths (a few nanometres of a micrometre),
+/// while a 10 km line costs one evaluation instead of 400 cosines per wheel
+/// and step.
+pub const TABLE_POINTS_PER_WAVELENGTH: f64 = 32.0;
 
 impl Profile {
     /// Value at `x`.
@@ -91,21 +111,186 @@ impl Profile {
                 .zip(phase_rad)
                 .map(|((w, a), p)| a * (w * x + p).cos())
                 .sum(),
+            Self::Tabulated {
+                x0_m,
+                h_m,
+                value_slope,
+                exact,
+            } => {
+                let s = (x - x0_m) / h_m;
+                let i = s.floor();
+                if !(i >= 0.0 && (i as usize) + 1 < value_slope.len()) {
+                    return exact.at(x);
+                }
+                let i = i as usize;
+                let t = s - i as f64;
+                let ([f0, d0], [f1, d1]) = (value_slope[i], value_slope[i + 1]);
+                let (t2, t3) = (t * t, t * t * t);
+                (2.0 * t3 - 3.0 * t2 + 1.0) * f0
+                    + (t3 - 2.0 * t2 + t) * h_m * d0
+                    + (-2.0 * t3 + 3.0 * t2) * f1
+                    + (t3 - t2) * h_m * d1
+            }
         }
     }
+}
+
+/// Value and slope of `sum A_k cos(w_k x + p_k)` at `x0 + i h`, `i < n`, by
+/// rotating each harmonic's phasor one grid step at a time (re-anchored with
+/// an exact `cos`/`sin` every 256 points, so round-off does not accumulate).
+fn tabulate_harmonics(w: &[f64], a: &[f64], p: &[f64], x0: f64, h: f64, n: usize) -> Vec<[f64; 2]> {
+    const ANCHOR: usize = 256;
+    let mut out = vec![[0.0; 2]; n];
+    for ((&wk, &ak), &pk) in w.iter().zip(a).zip(p) {
+        let (rs, rc) = (wk * h).sin_cos();
+        for (block, chunk) in out.chunks_mut(ANCHOR).enumerate() {
+            let (mut s, mut c) = (wk * (x0 + (block * ANCHOR) as f64 * h) + pk).sin_cos();
+            for vs in chunk {
+                vs[0] += ak * c;
+                vs[1] -= ak * wk * s;
+                (c, s) = (c * rc - s * rs, s * rc + c * rs);
+            }
+        }
+    }
+    out
 }
 
 /// All irregularities of a run, superposed.
 #[derive(Clone, Debug, Default)]
 pub struct RailProfile {
     /// The parts.
-    pub parts: Vec<Profile>,
+    parts: Vec<Profile>,
+    /// The dips (parts nonzero only on a short stretch) by where they start,
+    /// so a line with hundreds of welds costs a binary search, not a sum over
+    /// all of them.
+    dips: Vec<DipSpan>,
+    /// Parts that are not dips, in list order.
+    others: Vec<usize>,
+    /// Longest dip.
+    longest_dip_m: f64,
 }
 
+/// Where a dip of [`RailProfile`] is nonzero: `from_m < x < to_m`.
+#[derive(Clone, Copy, Debug)]
+struct DipSpan {
+    from_m: f64,
+    to_m: f64,
+    part: usize,
+}
+
+/// Most dips that may overlap at one chainage before `at` falls back to
+/// the plain sum.
+const MAX_OVERLAPPING_DIPS: usize = 8;
+
 impl RailProfile {
-    /// Total irregularity at `x`.
+    /// Tabulates every sum of cosines over `from_m..=to_m` (the chainages
+    /// the wheels pass), [`TABLE_POINTS_PER_WAVELENGTH`] points per shortest
+    /// wavelength: O(1) per evaluation instead of O(harmonics).
+    pub fn tabulate(&mut self, from_m: f64, to_m: f64) {
+        for part in &mut self.parts {
+            let Profile::Harmonics {
+                wavenumber_rad_per_m: w,
+                amplitude_m: a,
+                phase_rad: p,
+            } = part
+            else {
+                continue;
+            };
+            let w_max = w.iter().cloned().fold(0.0, f64::max);
+            if w_max <= 0.0 || !(to_m > from_m) {
+                continue;
+            }
+            let h = 2.0 * PI / w_max / TABLE_POINTS_PER_WAVELENGTH;
+            let n = ((to_m - from_m) / h).ceil() as usize + 2;
+            let value_slope = tabulate_harmonics(w, a, p, from_m, h, n);
+            let exact = Box::new(std::mem::replace(
+                part,
+                Profile::Measured {
+                    x_m: vec![],
+                    r_m: vec![],
+                },
+            ));
+            *part = Profile::Tabulated {
+                x0_m: from_m,
+                h_m: h,
+                value_slope,
+                exact,
+            };
+        }
+    }
+
+    /// A profile of these parts, superposed in this order.
+    pub fn new(parts: Vec<Profile>) -> Self {
+        let mut dips = Vec::new();
+        let mut others = Vec::new();
+        for (part, p) in parts.iter().enumerate() {
+            let span = match p {
+                Profile::VDip {
+                    x_m, half_length_m, ..
+                } => Some((x_m - half_length_m, x_m + half_length_m)),
+                Profile::CosineDip { x_m, length_m, .. } => {
+                    Some((x_m - 0.5 * length_m, x_m + 0.5 * length_m))
+                }
+                _ => None,
+            };
+            match span {
+                Some((from_m, to_m)) if from_m.is_finite() && to_m.is_finite() => {
+                    dips.push(DipSpan { from_m, to_m, part })
+                }
+                _ => others.push(part),
+            }
+        }
+        dips.sort_by(|a, b| a.from_m.total_cmp(&b.from_m));
+        let longest_dip_m = dips.iter().map(|d| d.to_m - d.from_m).fold(0.0, f64::max);
+        Self {
+            parts,
+            dips,
+            others,
+            longest_dip_m,
+        }
+    }
+
+    /// The parts, in summation order.
+    pub fn parts(&self) -> &[Profile] {
+        &self.parts
+    }
+
+    /// Total irregularity at `x`: the parts summed in list order. Dips that are
+    /// zero at `x` are skipped (adding an exact zero changes no bit), found by a
+    /// binary search among the dips.
     pub fn at(&self, x: f64) -> f64 {
-        self.parts.iter().map(|p| p.at(x)).sum()
+        let lo = self
+            .dips
+            .partition_point(|d| d.from_m < x - self.longest_dip_m);
+        let hi = self.dips.partition_point(|d| d.from_m < x);
+        let mut near = [usize::MAX; MAX_OVERLAPPING_DIPS];
+        let mut count = 0;
+        for d in &self.dips[lo..hi] {
+            if x < d.to_m {
+                if count == MAX_OVERLAPPING_DIPS {
+                    return self.parts.iter().map(|p| p.at(x)).sum();
+                }
+                near[count] = d.part;
+                count += 1;
+            }
+        }
+        let near = &mut near[..count];
+        near.sort_unstable();
+        // merge the other parts and the dips near x back into list order
+        let (mut i, mut j) = (0, 0);
+        let mut sum = -0.0;
+        while i < self.others.len() || j < near.len() {
+            let take_other = j == near.len() || (i < self.others.len() && self.others[i] < near[j]);
+            let part = if take_other {
+                i += 1;
+                self.others[i - 1]
+            } else {
+                j += 1;
+                near[j - 1]
+            };
+            sum += self.parts[part].at(x);
+        }
+        sum
     }
 
     /// Converts the scenario's list (reads measured files).
@@ -147,7 +332,7 @@ impl RailProfile {
                 ),
             });
         }
-        Ok(Self { parts })
+        Ok(Self::new(parts))
     }
 }
 
@@ -334,5 +519,60 @@ mod tests {
         // same seed, same profile
         let q = random_profile(Spectrum::GermanHigh, 7, 1.0, 30.0, 2000);
         assert_eq!(p.at(3.3), q.at(3.3));
+    }
+
+    #[test]
+    fn skipping_far_dips_changes_no_bit() {
+        let mut parts = vec![random_profile(Spectrum::GermanLow, 3, 1.0, 30.0, 50)];
+        for i in 0..60 {
+            let x_m = 10.0 + 3.7 * i as f64;
+            parts.push(if i % 3 == 0 {
+                Profile::CosineDip {
+                    x_m,
+                    depth_m: 1e-3,
+                    length_m: 2.5,
+                }
+            } else {
+                Profile::VDip {
+                    x_m,
+                    depth_m: 1.5e-3 + 1e-5 * i as f64,
+                    half_length_m: 1.9,
+                }
+            });
+        }
+        parts.push(Profile::Measured {
+            x_m: vec![0.0, 300.0],
+            r_m: vec![0.0, 1e-3],
+        });
+        let p = RailProfile::new(parts.clone());
+        for k in 0..30_000 {
+            let x = -5.0 + k as f64 * 0.0083;
+            let plain: f64 = parts.iter().map(|q| q.at(x)).sum();
+            assert_eq!(p.at(x).to_bits(), plain.to_bits(), "x = {x}");
+        }
+    }
+
+    #[test]
+    fn a_tabulated_profile_matches_the_sum_of_cosines() {
+        let exact = random_profile(Spectrum::GermanHigh, 11, 1.0, 30.0, 400);
+        let mut table = RailProfile::new(vec![exact.clone()]);
+        table.tabulate(100.0, 2100.0);
+        assert!(matches!(table.parts[0], Profile::Tabulated { .. }));
+        let Profile::Harmonics { amplitude_m, .. } = &exact else {
+            panic!()
+        };
+        // the error bound: (2 pi / 32)^4 / 384 of the amplitudes summed
+        let bound = (2.0 * PI / TABLE_POINTS_PER_WAVELENGTH).powi(4) / 384.0
+            * amplitude_m.iter().sum::<f64>();
+        let mut worst: f64 = 0.0;
+        for i in 0..200_000 {
+            let x = 100.0 + i as f64 * 0.01 + 0.003;
+            worst = worst.max((table.at(x) - exact.at(x)).abs());
+        }
+        assert!(worst < bound, "worst {worst:.3e} m, bound {bound:.3e} m");
+        assert!(worst < 1e-9, "worst {worst:.3e} m");
+        // outside the table: the exact sum
+        assert_eq!(table.at(50.0), exact.at(50.0));
+        assert_eq!(table.at(2200.0), exact.at(2200.0));
     }
 }
