@@ -1,18 +1,33 @@
-//! Cost of the time loop in nanoseconds per DOF-step, for the paper baseline
-//! (39 m track, 0.1 m elements) and a 2 km track with the same car.
+//! Cost of the time loop, as users get it on this machine.
+//!
+//! - `time_loop`: nanoseconds per DOF-step of whole tracks (`solver.window =
+//!   "off"`): the paper baseline (39 m, 0.1 m elements) and the same car on
+//!   1 km and 3 km whole tracks for 2000 steps from mid-track, long enough for
+//!   the far field (the static bowl decaying towards subnormal numbers,
+//!   flushed to zero below 1e-200) to matter.
+//! - `window`: wall time per simulated second on a moving window, the car at
+//!   160 km/h over 900 m of a 1 km and of a 10 km line at the long-line sample's
+//!   settings (dt 1e-4 s, 0.5 m elements), and an 8-car train over 700 m of a
+//!   1 km line.
+//! - `long_line`: the whole of `samples/long-line.toml` (225 s simulated),
+//!   without a log.
+//!
 //! DOF-steps = (DOFs of the coupled system) x (time steps); the time measured
-//! is that of the time loop only (`RunOutcome::loop_wall_s`), without observers.
+//! is that of the time loop (`RunOutcome::loop_wall_s`) for `time_loop` and of
+//! the whole run (`wall_s`: setup, static start, loop) for the others, without
+//! observers.
 
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use railvti::scenario::Window;
 use railvti::{Model, Scenario, simulate};
 
-/// The baseline car on a 2 km track, `steps` steps from mid-track.
-fn scenario_2km(steps: usize) -> Scenario {
-    let length_m = 2000.0;
+/// The baseline car on a whole track of `length_m`, `steps` steps from mid-track.
+fn whole_track(length_m: f64, steps: usize) -> Scenario {
     let mut s = Scenario::default();
     s.track.length_m = length_m;
+    s.solver.window = Window::Off;
     s.probes.clear();
     let v = s.vehicle.speed_kmh / 3.6;
     s.vehicle.start_m = length_m / 2.0;
@@ -20,38 +35,121 @@ fn scenario_2km(steps: usize) -> Scenario {
     s
 }
 
-fn bench_loop(c: &mut Criterion, label: &str, s: Scenario) {
+/// `cars` baseline cars at 160 km/h, the leading wheel from `start_m` to
+/// `end_m` of a line of `length_m`, on an auto window, at the long-line
+/// sample's time step and element length.
+fn windowed_line(length_m: f64, cars: usize, start_m: f64, end_m: f64) -> Scenario {
+    let mut s = Scenario::default();
+    s.track.length_m = length_m;
+    s.track.element_length_m = 0.5;
+    s.solver.dt_s = 1e-4;
+    s.solver.window = Window::Auto;
+    s.probes.clear();
+    s.vehicle.cars = cars;
+    s.vehicle.start_m = start_m;
+    s.vehicle.end_m = end_m;
+    s
+}
+
+fn long_line_sample() -> Scenario {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../samples/long-line.toml");
+    let text = std::fs::read_to_string(path).expect("samples/long-line.toml is readable");
+    Scenario::from_toml(&text, path).expect("samples/long-line.toml is valid")
+}
+
+/// What one run costs: the loop alone or the whole run.
+#[derive(Clone, Copy)]
+enum Timed {
+    Loop,
+    Run,
+}
+
+fn bench_run(c: &mut Criterion, group: &str, label: &str, s: Scenario, timed: Timed) {
     let model = Model::build(&s).expect("benchmark scenario is valid");
-    let per_run = (model.dofs() * model.steps) as f64;
-    let mut group = c.benchmark_group("time_loop");
-    group.sample_size(10);
-    group.bench_function(label, |b| {
+    let mut g = c.benchmark_group(group);
+    g.sample_size(10);
+    g.bench_function(label, |b| {
         b.iter_custom(|iters| {
             let mut total = Duration::ZERO;
             for _ in 0..iters {
                 let out = simulate(&model, &mut [], None).expect("benchmark run");
-                total += Duration::from_secs_f64(out.loop_wall_s);
+                total += Duration::from_secs_f64(match timed {
+                    Timed::Loop => out.loop_wall_s,
+                    Timed::Run => out.wall_s,
+                });
             }
             total
         })
     });
-    group.finish();
-    // one more run to print the figure the README quotes
+    g.finish();
+    // one more run for the figures the README quotes
     let out = simulate(&model, &mut [], None).expect("benchmark run");
+    let dof_steps = (model.dofs() * model.steps) as f64;
+    let simulated_s = model.steps as f64 * model.dt_s;
     println!(
-        "{label}: {} DOFs x {} steps: {:.2} ns per DOF-step, {:.1} M DOF-steps/s",
+        "{group}/{label}: {} DOFs x {} steps ({simulated_s:.1} s simulated): {:.1} ns per DOF-step (loop), run {:.2} s wall, {:.3} s wall per simulated second, {:.1}x real time",
         model.dofs(),
         model.steps,
-        out.loop_wall_s * 1e9 / per_run,
-        per_run / out.loop_wall_s / 1e6
+        out.loop_wall_s * 1e9 / dof_steps,
+        out.wall_s,
+        out.wall_s / simulated_s,
+        simulated_s / out.wall_s,
     );
 }
 
 fn time_loop(c: &mut Criterion) {
     // the paper baseline as it is: 39 m, 0.1 m elements, 4275 steps
-    bench_loop(c, "track_39m_dx0.1m", Scenario::default());
-    bench_loop(c, "track_2km_dx0.1m", scenario_2km(400));
+    bench_run(
+        c,
+        "time_loop",
+        "track_39m_dx0.1m",
+        Scenario::default(),
+        Timed::Loop,
+    );
+    for km in [1.0, 3.0] {
+        bench_run(
+            c,
+            "time_loop",
+            &format!("whole_track_{km}km_dx0.1m_2000_steps"),
+            whole_track(km * 1000.0, 2000),
+            Timed::Loop,
+        );
+    }
 }
 
-criterion_group!(benches, time_loop);
+fn window(c: &mut Criterion) {
+    bench_run(
+        c,
+        "window",
+        "line_1km_car_900m",
+        windowed_line(1000.0, 1, 75.0, 975.0),
+        Timed::Run,
+    );
+    bench_run(
+        c,
+        "window",
+        "line_10km_car_900m",
+        windowed_line(10_000.0, 1, 4575.0, 5475.0),
+        Timed::Run,
+    );
+    bench_run(
+        c,
+        "window",
+        "line_1km_8_cars_700m",
+        windowed_line(1000.0, 8, 260.0, 960.0),
+        Timed::Run,
+    );
+}
+
+fn long_line(c: &mut Criterion) {
+    bench_run(
+        c,
+        "long_line",
+        "samples_long_line_225s",
+        long_line_sample(),
+        Timed::Run,
+    );
+}
+
+criterion_group!(benches, time_loop, window, long_line);
 criterion_main!(benches);
