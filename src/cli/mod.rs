@@ -11,6 +11,7 @@ use railvti::Scenario;
 use railvti::scenario::parse_override;
 
 mod analyze;
+mod progress;
 mod recover;
 mod reproduce;
 mod signals;

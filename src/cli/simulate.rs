@@ -4,9 +4,11 @@
 use std::path::{Path, PathBuf};
 
 use railvti::log::{self, LogOptions, McapObserver, OutputFile, ScenarioSource};
+use railvti::observer::Observer;
 use railvti::solver::run::RunError;
 use railvti::{Model, RunOutcome, RunStatus, Summary, SummaryObserver, simulate};
 
+use super::progress::ProgressObserver;
 use super::{EXIT_INTERRUPTED, Failure, ScenarioInput, signals};
 
 /// Chunk compression of the log.
@@ -38,6 +40,10 @@ pub struct SimulateArgs {
     /// Chunk compression of the log.
     #[arg(long, value_enum, default_value_t = CompressionArg::Zstd, requires = "output")]
     compression: CompressionArg,
+    /// No progress bar (drawn on stderr only when stderr is a terminal and the
+    /// run lasts more than about 2 s; nothing else changes).
+    #[arg(short, long)]
+    quiet: bool,
 }
 
 /// Where the log went.
@@ -53,10 +59,15 @@ pub fn run(args: &SimulateArgs) -> Result<u8, Failure> {
     let model = Model::build(&scenario)
         .map_err(|e| Failure::bad_input(format!("invalid scenario: {e}")))?;
     let stop = signals::stop_flag()?;
+    // Last among the observers, so its clock reading is the step's end; it
+    // clears its bar in `finish` (any status) or when dropped (an error).
+    let mut progress = ProgressObserver::detect(&model, args.quiet);
     let (outcome, summary, logged) = match &args.output {
         None => {
             let mut peaks = SummaryObserver::new();
-            let outcome = simulate(&model, &mut [&mut peaks], Some(&stop))
+            let mut observers: Vec<&mut dyn Observer> = vec![&mut peaks];
+            observers.extend(progress.as_mut().map(|p| p as &mut dyn Observer));
+            let outcome = simulate(&model, &mut observers, Some(&stop))
                 .map_err(|e| Failure::run_failed(e.to_string()))?;
             (outcome, peaks.summary, None)
         }
@@ -66,7 +77,8 @@ pub fn run(args: &SimulateArgs) -> Result<u8, Failure> {
                 source,
                 overrides: args.input.set.clone(),
             };
-            let (outcome, summary, logged) = run_logged(&model, path, args, &source, &stop)?;
+            let (outcome, summary, logged) =
+                run_logged(&model, path, args, &source, &stop, progress.as_mut())?;
             (outcome, summary, Some(logged))
         }
     };
@@ -121,6 +133,7 @@ fn run_logged(
     args: &SimulateArgs,
     source: &ScenarioSource,
     stop: &std::sync::atomic::AtomicBool,
+    progress: Option<&mut ProgressObserver>,
 ) -> Result<(RunOutcome, Summary, Logged), Failure> {
     let compression = match args.compression {
         CompressionArg::None => log::Compression::None,
@@ -141,7 +154,10 @@ fn run_logged(
             return Err(e.into());
         }
     };
-    let result = simulate(model, &mut [&mut logger], Some(stop));
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut logger];
+    observers.extend(progress.map(|p| p as &mut dyn Observer));
+    let result = simulate(model, &mut observers, Some(stop));
+    drop(observers);
     match result {
         Ok(outcome) => {
             let summary = logger.summary().clone();
