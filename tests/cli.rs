@@ -279,3 +279,97 @@ fn reproduce_quick_runs_the_whole_pipeline() {
     assert!(said.contains("18 runs; 18 already complete"), "{said}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A run of the baseline at 10 km/h: 68 400 steps (3.42 s simulated), 3-6 s
+/// of wall time here, longer than the 2 s after which a terminal would show
+/// the progress bar.
+const LONGER: &[&str] = &["--set", "vehicle.speed_kmh=10"];
+
+#[test]
+fn a_long_run_whose_stderr_is_not_a_terminal_prints_only_the_summary() {
+    let mut args = vec!["simulate"];
+    args.extend_from_slice(LONGER);
+    let o = railvti(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Nothing on stderr, and stdout is the summary as before: six lines, no
+    // bar, no carriage return, no escape sequence.
+    assert_eq!(stderr(&o), "");
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(!text.contains(['\r', '\x1b', '>']), "{text:?}");
+    let lines: Vec<&str> = text.lines().collect();
+    let starts = [
+        "railvti ",
+        "  max rail deflection  ",
+        "  contact force        max ",
+        "  dynamic factor       ",
+        "  790 DOFs x 68400 steps in ",
+        "  peak memory          ",
+    ];
+    assert_eq!(lines.len(), starts.len(), "{text}");
+    for (line, start) in lines.iter().zip(starts) {
+        assert!(line.starts_with(start), "`{line}` should start `{start}`");
+    }
+    assert!(lines[0].ends_with("scenario `paper-baseline`: complete"));
+}
+
+/// Runs `railvti ARGS` with stdout and stderr on a pseudo-terminal (util-linux
+/// `script`); `None` when `script` is not on the machine.
+fn railvti_on_a_terminal(args: &[&str]) -> Option<(Option<i32>, String)> {
+    let mut line = format!("'{}'", env!("CARGO_BIN_EXE_railvti"));
+    for a in args {
+        line.push_str(&format!(" '{a}'"));
+    }
+    let o = Command::new("script")
+        .args(["-qec", &line, "/dev/null"])
+        .stdin(std::process::Stdio::null())
+        .output()
+        .ok()?;
+    Some((
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+    ))
+}
+
+#[test]
+fn on_a_terminal_a_long_run_shows_progress_then_clears_it() {
+    let mut args = vec!["simulate", "--json"];
+    args.extend_from_slice(LONGER);
+    let Some((code, out)) = railvti_on_a_terminal(&args) else {
+        eprintln!("no `script` on this machine: the terminal path is not tested");
+        return;
+    };
+    assert_eq!(code, Some(0), "{out:?}");
+    // The summary comes after the last erase of the bar's line, on a clean line.
+    let clear = "\r\x1b[2K";
+    let after = out.rsplit(clear).next().unwrap();
+    let v: serde_json::Value = serde_json::from_str(after.trim_end())
+        .unwrap_or_else(|e| panic!("{e}: the output ends {after:?}"));
+    assert_eq!(v["status"], "complete");
+    let wall = v["wall_s"].as_f64().unwrap();
+    if wall < 2.5 {
+        eprintln!("the run took {wall} s only: too short for the bar to be drawn");
+        return;
+    }
+    let bar = &out[..out.len() - after.len()];
+    for part in [" m  ", "/3.42 s  ", "x real time  ", "s left"] {
+        assert!(bar.contains(part), "no `{part}` in the bar: {bar:?}");
+    }
+    assert!(bar.ends_with(clear));
+}
+
+#[test]
+fn on_a_terminal_quiet_prints_no_progress() {
+    let mut args = vec!["simulate", "--json", "--quiet"];
+    args.extend_from_slice(LONGER);
+    let Some((code, out)) = railvti_on_a_terminal(&args) else {
+        eprintln!("no `script` on this machine: the terminal path is not tested");
+        return;
+    };
+    assert_eq!(code, Some(0), "{out:?}");
+    assert!(!out.contains(['\x1b', '>']), "{out:?}");
+    let v: serde_json::Value = serde_json::from_str(out.trim_end()).unwrap();
+    assert_eq!(v["status"], "complete");
+    if v["wall_s"].as_f64().unwrap() < 2.5 {
+        eprintln!("the run was too short for a bar to be drawn anyway");
+    }
+}
