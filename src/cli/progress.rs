@@ -76,7 +76,7 @@ impl Tracker {
             self.loop_start = Some(now());
             return None;
         }
-        if step % CHECK_EVERY != 0 {
+        if !step.is_multiple_of(CHECK_EVERY) {
             return None;
         }
         let now = now();
