@@ -197,7 +197,7 @@ impl RailProfile {
                 continue;
             };
             let w_max = w.iter().cloned().fold(0.0, f64::max);
-            if w_max <= 0.0 || !(to_m > from_m) {
+            if w_max <= 0.0 || to_m.partial_cmp(&from_m) != Some(std::cmp::Ordering::Greater) {
                 continue;
             }
             let h = 2.0 * PI / w_max / TABLE_POINTS_PER_WAVELENGTH;
