@@ -111,6 +111,7 @@ fn window_matches_the_whole_track_within_half_a_percent() {
                     rel(b.max_deflection_mm, a.max_deflection_mm),
                     rel(b.max_force_kn, a.max_force_kn),
                 );
+                eprintln!("{case}: peak deflection {dw:.2e}, peak force {df:.2e} relative");
                 assert!(dw < 0.005, "{case}: peak deflection differs by {dw:.2e}");
                 assert!(df < 0.005, "{case}: peak contact force differs by {df:.2e}");
                 for (wheel, (fa, fb)) in
@@ -119,6 +120,9 @@ fn window_matches_the_whole_track_within_half_a_percent() {
                     let ms = fa.iter().zip(fb).map(|(x, y)| (x - y).powi(2)).sum::<f64>()
                         / fa.len() as f64;
                     let rms = ms.sqrt() / a.static_load_n;
+                    eprintln!(
+                        "{case}: wheel {wheel} force RMS difference {rms:.2e} of the static load"
+                    );
                     assert!(
                         rms < 0.005,
                         "{case}: wheel {wheel} force history RMS difference {rms:.2e} of the static load"
@@ -193,6 +197,13 @@ fn a_moving_load_at_half_the_critical_speed_keeps_the_infinite_beam_deflection()
     };
     let early = spread(&w[settle..settle + span]);
     let late = spread(&w[w.len() - span..]);
+    eprintln!(
+        "under the load {:.4}..{:.4} of the infinite beam; spread {:.2e} m early, {:.2e} m late",
+        lo / expected,
+        hi / expected,
+        early,
+        late
+    );
     assert!(
         late <= early,
         "spread of the deflection: {early:.3e} m early, {late:.3e} m late"
@@ -240,6 +251,7 @@ fn a_static_load_far_from_a_section_change_gives_its_sections_hetenyi_value() {
             let beta = (k / (4.0 * ei)).powf(0.25);
             let hetenyi = 100e3 * beta / (2.0 * k);
             let w = st.wheels[0].rail_w_m;
+            eprintln!("{window:?} at {x} m: {:.2e} from Hetenyi", rel(w, hetenyi));
             assert!(
                 rel(w, hetenyi) < 0.01,
                 "{window:?} at {x} m: {w:.6e} m, Hetényi {hetenyi:.6e} m"
