@@ -3,6 +3,11 @@
 //! banded `L L^T` of `railvti::linalg::banded` against `nalgebra-sparse`'s
 //! `CscCholesky` on the same matrix. The time loop does one forward and one
 //! backward solve per step, so the solve time is what counts.
+//!
+//! `window_refactor`: what a moving window pays where the support under it
+//! changes: assembling the window's matrices at the new chainage, the
+//! effective matrix and its factor, and the fused M/C product's rows, for the
+//! window of `samples/long-line.toml`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DMatrix;
@@ -23,6 +28,29 @@ fn effective_matrix(length_m: f64) -> SymBanded {
     k.add_scaled(nm.a0, &model.track.mass);
     k.add_scaled(nm.a1, &model.track.damping);
     k
+}
+
+fn window_refactor(c: &mut Criterion) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../samples/long-line.toml");
+    let text = std::fs::read_to_string(path).expect("samples/long-line.toml is readable");
+    let s = Scenario::from_toml(&text, path).expect("valid sample");
+    let model = Model::build(&s).expect("valid scenario");
+    let spec = model.window.clone().expect("the sample runs on a window");
+    let nm = Newmark::new(model.dt_s, 0.5, 0.25);
+    let mut group = c.benchmark_group("window_refactor");
+    group.sample_size(20);
+    group.bench_function(format!("long_line_{}_dofs", model.layout.dofs), |b| {
+        b.iter(|| {
+            let m = spec.assemble(&model.layout, &model.rail, &model.support);
+            let mut k = m.stiffness.clone();
+            k.add_scaled(nm.a0, &m.mass);
+            k.add_scaled(nm.a1, &m.damping);
+            let chol = BandedCholesky::factor(&k).expect("SPD");
+            let pair = railvti::linalg::banded::BandPair::new(&m.mass, &m.damping);
+            (chol, pair)
+        })
+    });
+    group.finish();
 }
 
 fn to_csc(a: &SymBanded) -> CscMatrix<f64> {
@@ -86,5 +114,5 @@ fn factorization(c: &mut Criterion) {
     );
 }
 
-criterion_group!(benches, factorization);
+criterion_group!(benches, factorization, window_refactor);
 criterion_main!(benches);
