@@ -10,7 +10,8 @@
 //! TOML model, defaults and validation) -> [`model`] (the system in SI) ->
 //! [`linalg`] and [`solver`] (statics, the coupled Newmark step, the time
 //! loop) -> [`observer`] (the seam to whatever watches a run) and
-//! [`summary`] (the peaks every run reports). Nothing here logs or analyzes.
+//! [`summary`] (the peaks every run reports) and [`envelope`] (the extremes
+//! along the line). Nothing here logs or analyzes.
 //!
 //! ```
 //! use railvti_core::{Model, Scenario, SummaryObserver, simulate};
@@ -24,6 +25,7 @@
 
 #![warn(missing_docs)]
 
+pub mod envelope;
 pub mod linalg;
 pub mod model;
 pub mod observer;
@@ -32,6 +34,7 @@ pub mod solver;
 pub mod state;
 pub mod summary;
 
+pub use envelope::{EnvelopeObserver, LineEnvelope};
 pub use model::Model;
 pub use observer::{Observer, StepView};
 pub use scenario::Scenario;

@@ -639,6 +639,10 @@ pub struct Output {
     pub scene_exaggeration: f64,
     /// Longest wall time between two flushed MCAP chunks.
     pub flush_interval_s: f64,
+    /// Chainage step of the envelopes along the line (`/line/envelope`), m;
+    /// 0: the element length on continuous support, the sleeper spacing on
+    /// discrete support.
+    pub envelope_step_m: f64,
 }
 
 impl Default for Output {
@@ -652,6 +656,7 @@ impl Default for Output {
             scene_rate_hz: 100.0,
             scene_exaggeration: 500.0,
             flush_interval_s: 1.0,
+            envelope_step_m: 0.0,
         }
     }
 }

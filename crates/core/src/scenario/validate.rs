@@ -50,6 +50,9 @@ impl ScenarioError {
     }
 }
 
+/// Most chainage bins of the envelopes along the line (memory: about 80 bytes a bin).
+pub const MAX_ENVELOPE_BINS: f64 = 1e7;
+
 fn positive(field: &str, v: f64) -> Result<(), ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -521,6 +524,20 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
     positive("output.scene_rate_hz", o.scene_rate_hz)?;
     non_negative("output.scene_exaggeration", o.scene_exaggeration)?;
     positive("output.flush_interval_s", o.flush_interval_s)?;
+    if o.envelope_step_m != 0.0 {
+        positive("output.envelope_step_m", o.envelope_step_m)?;
+    }
+    let bins = t.length_m / crate::envelope::step_m(s);
+    if bins > MAX_ENVELOPE_BINS {
+        return Err(ScenarioError::invalid(
+            "output.envelope_step_m",
+            o.envelope_step_m,
+            format!(
+                "a step giving at most {MAX_ENVELOPE_BINS:e} bins over track.length_m = {} m (got {bins:.3e})",
+                t.length_m
+            ),
+        ));
+    }
     Ok(())
 }
 
@@ -557,5 +574,27 @@ mod tests {
         s.track.length_m = 39.0;
         let e = validate(&s).unwrap_err().to_string();
         assert!(e.contains("track.element_length_m"), "{e}");
+    }
+
+    #[test]
+    fn the_envelope_step_is_positive_or_the_default() {
+        let mut s = Scenario::default();
+        assert_eq!(crate::envelope::step_m(&s), s.track.element_length_m);
+        s.track.support.kind = SupportKind::Discrete;
+        assert_eq!(
+            crate::envelope::step_m(&s),
+            s.track.support.sleeper_spacing_m
+        );
+        s.output.envelope_step_m = 0.25;
+        validate(&s).unwrap();
+        assert_eq!(crate::envelope::step_m(&s), 0.25);
+        for bad in [-1.0, f64::NAN, f64::INFINITY, 1e-9] {
+            s.output.envelope_step_m = bad;
+            let e = validate(&s).unwrap_err().to_string();
+            assert!(e.contains("output.envelope_step_m"), "{bad}: {e}");
+            if bad.is_finite() {
+                assert!(e.contains(&bad.to_string()), "{e}");
+            }
+        }
     }
 }

@@ -1,0 +1,217 @@
+//! Envelopes along the line: for every chainage bin of the whole line, the
+//! extremes of the rail deflection and of the contact force over the whole
+//! run, and on discrete support the largest pad and ballast force of every
+//! sleeper of the line, kept by an observer at every step at full resolution.
+//!
+//! Bins are centred at `k * step_m` for `k = 0..=round(length_m / step_m)`
+//! (`output.envelope_step_m`, see [`step_m`]); a value at chainage `x` goes
+//! to bin `round(x / step_m)`, clamped to the line. The deflection takes
+//! exactly the values the summary takes (every rail node of the simulated
+//! rail with a `w` DOF, and every wheel's `rail_w_m` at the wheel's `x_m`), and
+//! the contact force every wheel's `force_n`, so the maximum over the bins is
+//! the summary's peak: `max(bins) * 1e3` is `max_rail_deflection_mm` and
+//! `max(bins) / 1e3` is `max_contact_force_kn`, to the bit (both factors are
+//! monotonic roundings, so they commute with the maximum).
+//!
+//! Memory is O(bins + sleepers of the line), never O(steps); a step touches
+//! only the bins the simulated rail covers (on a moving window, O(window)).
+//! A bin never reached holds `-inf` as its maximum and `+inf` as its minimum.
+
+use crate::model::Model;
+use crate::model::support::{SupportForces, SupportModel, SupportPoint};
+use crate::observer::{Observer, ObserverError, StepView};
+use crate::scenario::{Scenario, SupportKind};
+
+/// The chainage step of the envelope bins: `output.envelope_step_m` if set
+/// (> 0), else the element length on continuous support and the sleeper
+/// spacing on discrete support.
+pub fn step_m(s: &Scenario) -> f64 {
+    let set = s.output.envelope_step_m;
+    if set > 0.0 {
+        set
+    } else {
+        match s.track.support.kind {
+            SupportKind::Continuous => s.track.element_length_m,
+            SupportKind::Discrete => s.track.support.sleeper_spacing_m,
+        }
+    }
+}
+
+/// Number of chainage bins of a line of `length_m` at `step_m`.
+pub fn bin_count(length_m: f64, step_m: f64) -> usize {
+    (length_m / step_m).round() as usize + 1
+}
+
+/// The envelopes of one run along the whole line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LineEnvelope {
+    /// Chainage step between bin centres (m).
+    pub step_m: f64,
+    /// Per bin: largest rail deflection, positive downward (m).
+    pub max_rail_w_m: Vec<f64>,
+    /// Per bin: when the largest deflection first occurred (s).
+    pub max_rail_w_t_s: Vec<f64>,
+    /// Per bin: smallest rail deflection (most upward) (m).
+    pub min_rail_w_m: Vec<f64>,
+    /// Per bin: largest contact force of any wheel passing it (N).
+    pub max_contact_force_n: Vec<f64>,
+    /// Per bin: when the largest contact force first occurred (s).
+    pub max_contact_force_t_s: Vec<f64>,
+    /// Per bin: smallest contact force of any wheel passing it (N).
+    pub min_contact_force_n: Vec<f64>,
+    /// Chainage of every sleeper of the line (discrete support; else empty) (m).
+    pub sleeper_x_m: Vec<f64>,
+    /// Per sleeper: largest pad force, compression positive (N).
+    pub max_pad_force_n: Vec<f64>,
+    /// Per sleeper: largest ballast force, compression positive (N).
+    pub max_ballast_force_n: Vec<f64>,
+}
+
+impl LineEnvelope {
+    /// Number of chainage bins.
+    pub fn bins(&self) -> usize {
+        self.max_rail_w_m.len()
+    }
+
+    /// Chainage of the centre of bin `k` (m).
+    pub fn bin_x_m(&self, k: usize) -> f64 {
+        k as f64 * self.step_m
+    }
+
+    /// The largest rail deflection of all bins (m), `-inf` before any step.
+    pub fn max_rail_w_m(&self) -> f64 {
+        self.max_rail_w_m
+            .iter()
+            .fold(f64::NEG_INFINITY, |a, &b| if b > a { b } else { a })
+    }
+
+    /// The largest contact force of all bins (N), `-inf` if no wheel passed.
+    pub fn max_contact_force_n(&self) -> f64 {
+        self.max_contact_force_n
+            .iter()
+            .fold(f64::NEG_INFINITY, |a, &b| if b > a { b } else { a })
+    }
+}
+
+/// Observer that keeps the [`LineEnvelope`] of a run.
+pub struct EnvelopeObserver {
+    /// The envelopes so far.
+    pub envelope: LineEnvelope,
+    /// `1 / step_m`, for the bin of a chainage.
+    per_m: f64,
+    /// Line node of every sleeper of the line, ascending (discrete support).
+    sleeper_nodes: Vec<usize>,
+}
+
+impl EnvelopeObserver {
+    /// Empty envelopes over the whole line of `model` (`track.length_m`).
+    pub fn new(model: &Model) -> Self {
+        let s = &model.scenario;
+        let step = step_m(s);
+        let n = bin_count(s.track.length_m, step);
+        let l = s.track.element_length_m;
+        let line_elements = (s.track.length_m / l).round() as usize;
+        let sleeper_nodes = match &model.support {
+            SupportModel::Discrete { .. } => model.support.sleeper_nodes(line_elements, l),
+            SupportModel::Continuous { .. } => Vec::new(),
+        };
+        let sleepers = sleeper_nodes.len();
+        Self {
+            envelope: LineEnvelope {
+                step_m: step,
+                max_rail_w_m: vec![f64::NEG_INFINITY; n],
+                max_rail_w_t_s: vec![f64::NAN; n],
+                min_rail_w_m: vec![f64::INFINITY; n],
+                max_contact_force_n: vec![f64::NEG_INFINITY; n],
+                max_contact_force_t_s: vec![f64::NAN; n],
+                min_contact_force_n: vec![f64::INFINITY; n],
+                sleeper_x_m: sleeper_nodes.iter().map(|&i| i as f64 * l).collect(),
+                max_pad_force_n: vec![f64::NEG_INFINITY; sleepers],
+                max_ballast_force_n: vec![f64::NEG_INFINITY; sleepers],
+            },
+            per_m: 1.0 / step,
+            sleeper_nodes,
+        }
+    }
+
+    /// The bin of chainage `x_m` (clamped to the line; None if not finite).
+    #[inline]
+    fn bin(&self, x_m: f64) -> Option<usize> {
+        let k = (x_m * self.per_m).round();
+        if !k.is_finite() {
+            return None;
+        }
+        let last = self.envelope.bins() - 1;
+        Some((k.max(0.0) as usize).min(last))
+    }
+
+    /// Takes the deflection `w` at chainage `x_m` at time `t_s`.
+    #[inline]
+    fn deflection(&mut self, x_m: f64, w: f64, t_s: f64) {
+        let Some(k) = self.bin(x_m) else { return };
+        let e = &mut self.envelope;
+        if w > e.max_rail_w_m[k] {
+            e.max_rail_w_m[k] = w;
+            e.max_rail_w_t_s[k] = t_s;
+        }
+        if w < e.min_rail_w_m[k] {
+            e.min_rail_w_m[k] = w;
+        }
+    }
+
+    /// Takes step `v` (infallible; [`Observer::observe`] calls it).
+    pub fn observe_step(&mut self, v: &StepView<'_>) {
+        let layout = v.layout;
+        let u = &v.track.u;
+        for (i, dofs) in layout.node_dofs.iter().enumerate() {
+            if let Some(d) = dofs[0] {
+                self.deflection(layout.node_x_m(i), u[d], v.t_s);
+            }
+        }
+        for w in v.wheels {
+            self.deflection(w.x_m, w.rail_w_m, v.t_s);
+            let Some(k) = self.bin(w.x_m) else { continue };
+            let e = &mut self.envelope;
+            if w.force_n > e.max_contact_force_n[k] {
+                e.max_contact_force_n[k] = w.force_n;
+                e.max_contact_force_t_s[k] = v.t_s;
+            }
+            if w.force_n < e.min_contact_force_n[k] {
+                e.min_contact_force_n[k] = w.force_n;
+            }
+        }
+        if self.sleeper_nodes.is_empty() {
+            return;
+        }
+        for (index, s) in layout.sleepers.iter().enumerate() {
+            let Ok(j) = self
+                .sleeper_nodes
+                .binary_search(&(layout.first_node + s.node))
+            else {
+                continue;
+            };
+            let at = SupportPoint::Sleeper { index };
+            if let Some(SupportForces::Sleeper {
+                pad_force_n,
+                ballast_force_n,
+                ..
+            }) = v.model.support.forces_at(layout, u, &v.track.v, at)
+            {
+                let e = &mut self.envelope;
+                if pad_force_n > e.max_pad_force_n[j] {
+                    e.max_pad_force_n[j] = pad_force_n;
+                }
+                if ballast_force_n > e.max_ballast_force_n[j] {
+                    e.max_ballast_force_n[j] = ballast_force_n;
+                }
+            }
+        }
+    }
+}
+
+impl Observer for EnvelopeObserver {
+    fn observe(&mut self, v: &StepView<'_>) -> Result<(), ObserverError> {
+        self.observe_step(v);
+        Ok(())
+    }
+}
