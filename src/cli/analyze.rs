@@ -1,4 +1,5 @@
-//! `railvti analyze`: peaks and fits from MCAP logs, and `analyze export`.
+//! `railvti analyze`: peaks and fits from MCAP logs, `analyze export` and
+//! `analyze line` (the envelopes along the line).
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -32,6 +33,32 @@ enum AnalyzeCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// The envelopes along the line (`/line/envelope`): hot spots, threshold
+    /// exceedances, the `line` table (--out) and a plot (--plot).
+    Line(LineArgs),
+}
+
+/// Arguments of `analyze line`.
+#[derive(clap::Args, Debug)]
+struct LineArgs {
+    /// Log files, and folders searched recursively for `*.mcap`.
+    #[arg(required = true, value_name = "LOG")]
+    paths: Vec<PathBuf>,
+    /// Write the line table (one row per chainage bin and log) to FILE.csv, .parquet or .json.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Hot spots listed per quantity: the N highest bins, each at least --spacing-m from a higher one.
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    top: usize,
+    /// Least distance between two hot spots of one quantity (m), so one peak gives one entry.
+    #[arg(long, value_name = "M", default_value_t = 10.0)]
+    spacing_m: f64,
+    /// List every stretch where COLUMN exceeds VALUE, e.g. `max_contact_force_kn=200` (repeatable).
+    #[arg(long = "threshold", value_name = "COLUMN=VALUE")]
+    threshold: Vec<String>,
+    /// Plot the envelopes against chainage into FILE.png or FILE.svg.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
 }
 
 /// Arguments of a batch analysis.
@@ -93,6 +120,7 @@ fn fail(e: AnalyzeError) -> Failure {
 pub fn run(args: &AnalyzeArgs) -> Result<u8, Failure> {
     match &args.command {
         Some(AnalyzeCommand::Export { file, out }) => export(file, out),
+        Some(AnalyzeCommand::Line(a)) => line(a),
         None => batch(&args.batch),
     }
 }
@@ -107,6 +135,121 @@ fn export(file: &std::path::Path, out: &std::path::Path) -> Result<u8, Failure> 
     }
     for (topic, n) in &done.skipped {
         eprintln!("note: channel `{topic}` ({n} messages) is not JSON and was not exported");
+    }
+    Ok(0)
+}
+
+fn line(a: &LineArgs) -> Result<u8, Failure> {
+    use analyze::line::{self as l, Threshold};
+    let thresholds = a
+        .threshold
+        .iter()
+        .map(|t| t.parse::<Threshold>())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(fail)?;
+    if !(a.spacing_m.is_finite() && a.spacing_m >= 0.0) {
+        return Err(Failure::bad_input(format!(
+            "--spacing-m {}: expected a finite distance >= 0 (m)",
+            a.spacing_m
+        )));
+    }
+    let format = match &a.out {
+        None => None,
+        Some(path) => match path.extension().and_then(|e| e.to_str()) {
+            Some("csv") => Some(Format::Csv),
+            Some("parquet") => Some(Format::Parquet),
+            Some("json") => Some(Format::Json),
+            _ => {
+                return Err(Failure::bad_input(format!(
+                    "--out {}: expected a file ending in .csv, .parquet or .json",
+                    path.display()
+                )));
+            }
+        },
+    };
+    if let Some(p) = &a.plot
+        && !p
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| matches!(e, "png" | "svg"))
+    {
+        return Err(Failure::bad_input(format!(
+            "--plot {}: expected a file ending in .png or .svg",
+            p.display()
+        )));
+    }
+    let files = analyze::discover(&a.paths).map_err(fail)?;
+    let lines = files
+        .iter()
+        .map(|f| l::read_line(f))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(fail)?;
+    let bins: usize = lines.iter().map(|l| l.chainage_m.len()).sum();
+    println!("line: {} logs, {bins} chainage bins", lines.len());
+    for one in &lines {
+        let reached = |c: &str| one.column(c).map_or(0, |v| v.iter().flatten().count());
+        println!(
+            "  {}: {} bins of {} m, deflection reached in {}, wheels passed {}",
+            one.file,
+            one.chainage_m.len(),
+            one.step_m,
+            reached(l::MAX_DEFLECTION),
+            reached(l::MAX_FORCE)
+        );
+    }
+    let quantities = [l::MAX_FORCE, l::MAX_DEFLECTION];
+    let spots = l::hot_spot_table(&lines, &quantities, a.top, a.spacing_m).map_err(fail)?;
+    println!(
+        "\nhot spots (the {} highest bins per quantity, at least {} m apart):",
+        a.top, a.spacing_m
+    );
+    let spot_columns: Vec<String> = if lines.len() > 1 {
+        vec!["file", "quantity", "rank", "chainage_m", "value", "t_s"]
+    } else {
+        vec!["quantity", "rank", "chainage_m", "value", "t_s"]
+    }
+    .into_iter()
+    .map(String::from)
+    .collect();
+    print!(
+        "{}",
+        report::render(&report::short_files(&spots), &spot_columns)
+    );
+    if !thresholds.is_empty() {
+        let over = l::exceedance_table(&lines, &thresholds).map_err(fail)?;
+        println!("\nthresholds exceeded (stretches of consecutive bins above the threshold):");
+        if over.height() == 0 {
+            for t in &thresholds {
+                println!("  {} > {}: nowhere", t.column, t.value);
+            }
+        } else {
+            let columns: Vec<String> = over
+                .get_column_names()
+                .iter()
+                .map(|c| c.to_string())
+                .filter(|c| lines.len() > 1 || c != "file")
+                .collect();
+            print!("{}", report::render(&report::short_files(&over), &columns));
+            for t in &thresholds {
+                if !lines.iter().any(|one| !l::exceedances(one, t).is_empty()) {
+                    println!("  {} > {}: nowhere", t.column, t.value);
+                }
+            }
+        }
+    }
+    if let (Some(path), Some(f)) = (&a.out, format) {
+        let df = l::line_table(&lines).map_err(fail)?;
+        write_table(&df, path, f).map_err(fail)?;
+        println!(
+            "wrote {} ({} rows, {} columns)",
+            path.display(),
+            df.height(),
+            df.width()
+        );
+    }
+    if let Some(path) = &a.plot {
+        analyze::plot_line(&lines, path).map_err(fail)?;
+        println!("plotted {}", path.display());
     }
     Ok(0)
 }

@@ -17,6 +17,7 @@
 //! one table per channel, via [`flatten`] and [`table`]), [`runs`] (the
 //! scenario as a typed row), [`mod@peaks`] (with every field name in [`fields`]),
 //! [`batch`] (many logs in parallel), [`fit`], [`export`], [`plot`],
+//! [`line`] (the envelopes along the line: table, hot spots, plot),
 //! [`report`] (tables on stdout).
 
 #![warn(missing_docs)]
@@ -32,6 +33,7 @@ pub mod fit;
 pub mod flatten;
 pub mod glyphs;
 pub mod json;
+pub mod line;
 pub mod load;
 pub mod peaks;
 pub mod plot;
@@ -50,4 +52,4 @@ pub use fit::{
 };
 pub use load::{ChannelFilter, Damage, RunLog, read_log};
 pub use peaks::{PeakRow, peaks};
-pub use plot::plot_fit;
+pub use plot::{plot_fit, plot_line};

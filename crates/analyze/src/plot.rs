@@ -237,3 +237,204 @@ where
         .map_err(e)?;
     Ok(())
 }
+
+/// Points per drawn envelope series at most: a longer series is reduced to
+/// the extreme of each of this many chainage buckets (the largest for a
+/// maximum, the smallest for a minimum), so no peak is lost.
+const LINE_POINTS: usize = 3000;
+
+/// One drawn envelope: its label, its points in runs of consecutive bins,
+/// and whether it is a maximum.
+struct Envelope {
+    label: String,
+    runs: Vec<Vec<(f64, f64)>>,
+}
+
+/// The runs of consecutive reached bins of `values`, reduced to at most
+/// [`LINE_POINTS`] points in all.
+fn envelope_runs(x: &[f64], values: &[Option<f64>], is_max: bool) -> Vec<Vec<(f64, f64)>> {
+    let per = x.len().div_ceil(LINE_POINTS).max(1);
+    let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut open = false;
+    for (bucket_x, bucket_v) in x.chunks(per).zip(values.chunks(per)) {
+        let mut best: Option<(f64, f64)> = None;
+        for (&xi, vi) in bucket_x.iter().zip(bucket_v) {
+            let Some(v) = vi.filter(|v| v.is_finite()) else {
+                continue;
+            };
+            if best.is_none_or(|(_, b)| if is_max { v > b } else { v < b }) {
+                best = Some((xi, v));
+            }
+        }
+        match best {
+            Some(p) if open => runs.last_mut().into_iter().for_each(|r| r.push(p)),
+            Some(p) => {
+                runs.push(vec![p]);
+                open = true;
+            }
+            None => open = false,
+        }
+    }
+    runs
+}
+
+/// Draws the envelopes of `lines` against chainage into `path` (PNG or SVG,
+/// by its extension): the rail deflection (max and min, mm) above, the
+/// contact force (max and min) and on discrete support the pad and ballast
+/// forces (kN) below, one colour per series.
+pub fn plot_line(lines: &[crate::line::Line], path: &Path) -> Result<(), AnalyzeError> {
+    use crate::line::{MAX_DEFLECTION, MAX_FORCE};
+    let err = |message: String| AnalyzeError::Write {
+        path: path.to_path_buf(),
+        message,
+    };
+    let panels: [(&str, &[(&str, bool)]); 2] = [
+        (
+            "rail deflection (mm, down +)",
+            &[(MAX_DEFLECTION, true), ("min_rail_deflection_mm", false)],
+        ),
+        (
+            "force (kN)",
+            &[
+                (MAX_FORCE, true),
+                ("min_contact_force_kn", false),
+                ("max_pad_force_kn", true),
+                ("max_ballast_force_kn", true),
+            ],
+        ),
+    ];
+    let several = lines.len() > 1;
+    let drawn: Vec<Vec<Envelope>> = panels
+        .iter()
+        .map(|(_, series)| {
+            lines
+                .iter()
+                .flat_map(|l| {
+                    series.iter().filter_map(move |&(column, is_max)| {
+                        let runs = envelope_runs(&l.chainage_m, l.column(column)?, is_max);
+                        let name = l.name.as_deref().unwrap_or(&l.file);
+                        let label = if several {
+                            format!("{name}: {column}")
+                        } else {
+                            column.to_string()
+                        };
+                        (!runs.is_empty()).then_some(Envelope { label, runs })
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    let x_range = lines
+        .iter()
+        .flat_map(|l| [l.chainage_m.first(), l.chainage_m.last()])
+        .flatten()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    if !x_range.0.is_finite() || drawn.iter().all(|d| d.is_empty()) {
+        return Err(err("no envelope value to plot".into()));
+    }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| err(e.to_string()))?;
+    }
+    let title = match lines {
+        [one] => format!(
+            "envelopes along the line: {}",
+            one.name.as_deref().unwrap_or(&one.file)
+        ),
+        _ => format!("envelopes along the line: {} runs", lines.len()),
+    };
+    let size = (1200, 800);
+    let svg = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    let x = x_range.0..x_range.1.max(x_range.0 + 1e-9);
+    if svg {
+        let root = WithFont::new(SVGBackend::new(path, size), false).into_drawing_area();
+        draw_line(&root, &title, x, &panels, &drawn).map_err(err)?;
+        root.present().map_err(|e| err(e.to_string()))?;
+    } else {
+        let root = WithFont::new(BitMapBackend::new(path, size), true).into_drawing_area();
+        draw_line(&root, &title, x, &panels, &drawn).map_err(err)?;
+        root.present().map_err(|e| err(e.to_string()))?;
+    }
+    Ok(())
+}
+
+fn draw_line<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    x: Range<f64>,
+    panels: &[(&str, &[(&str, bool)]); 2],
+    drawn: &[Vec<Envelope>],
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let root = root.titled(title, ("sans-serif", 20)).map_err(e)?;
+    let areas = root.split_evenly((2, 1));
+    let label = |v: &f64| significant(*v, 4);
+    let mut colour = 0;
+    for ((area, (y_desc, _)), series) in areas.iter().zip(panels).zip(drawn) {
+        let (lo, hi) = series
+            .iter()
+            .flat_map(|s| s.runs.iter().flatten())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
+        let y = if lo.is_finite() {
+            padded(lo, hi, false)
+        } else {
+            0.0..1.0
+        };
+        let mut chart = ChartBuilder::on(area)
+            .margin(14)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x.clone(), y)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc("chainage (m)")
+            .y_desc(*y_desc)
+            .x_labels(12)
+            .y_labels(8)
+            .x_label_formatter(&label)
+            .y_label_formatter(&label)
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 15))
+            .draw()
+            .map_err(e)?;
+        for s in series {
+            let c = COLOURS[colour % COLOURS.len()];
+            colour += 1;
+            for (i, run) in s.runs.iter().enumerate() {
+                let drawn = if run.len() == 1 {
+                    chart.draw_series(std::iter::once(Circle::new(run[0], 2, c.filled())))
+                } else {
+                    chart.draw_series(std::iter::once(PathElement::new(
+                        run.clone(),
+                        c.stroke_width(1),
+                    )))
+                };
+                let drawn = drawn.map_err(e)?;
+                if i == 0 {
+                    drawn.label(s.label.clone()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                    });
+                }
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(e)?;
+    }
+    Ok(())
+}

@@ -9,9 +9,12 @@
 //! exactly the values the summary takes (every rail node of the simulated
 //! rail with a `w` DOF, and every wheel's `rail_w_m` at the wheel's `x_m`), and
 //! the contact force every wheel's `force_n`, so the maximum over the bins is
-//! the summary's peak: `max(bins) * 1e3` is `max_rail_deflection_mm` and
-//! `max(bins) / 1e3` is `max_contact_force_kn`, to the bit (both factors are
+//! the summary's peak: [`to_mm`]`(max(bins))` is `max_rail_deflection_mm` and
+//! [`to_kn`]`(max(bins))` is `max_contact_force_kn`, to the bit (both are
 //! monotonic roundings, so they commute with the maximum).
+//!
+//! [`to_mm`]: crate::summary::to_mm
+//! [`to_kn`]: crate::summary::to_kn
 //!
 //! Memory is O(bins + sleepers of the line), never O(steps); a step touches
 //! only the bins the simulated rail covers (on a moving window, O(window)).

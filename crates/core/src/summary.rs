@@ -7,6 +7,20 @@ use crate::model::Model;
 use crate::observer::{Observer, ObserverError, StepView};
 use crate::solver::RunOutcome;
 
+/// A deflection in m as the summary states it, in mm (`w * 1e3`): the one
+/// conversion of every `max_rail_deflection_mm`.
+#[inline]
+pub fn to_mm(w_m: f64) -> f64 {
+    w_m * 1e3
+}
+
+/// A force in N as the summary states it, in kN (`f / 1e3`): the one
+/// conversion of every `max_contact_force_kn`.
+#[inline]
+pub fn to_kn(f_n: f64) -> f64 {
+    f_n / 1e3
+}
+
 /// Peaks of one run.
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct Summary {
@@ -100,13 +114,13 @@ impl Observer for SummaryObserver {
                 xmax = w.x_m;
             }
         }
-        if wmax * 1e3 > s.max_rail_deflection_mm {
-            s.max_rail_deflection_mm = wmax * 1e3;
+        if to_mm(wmax) > s.max_rail_deflection_mm {
+            s.max_rail_deflection_mm = to_mm(wmax);
             s.max_rail_deflection_x_m = xmax;
             s.max_rail_deflection_t_s = v.t_s;
         }
         for (i, w) in v.wheels.iter().enumerate() {
-            let f = w.force_n / 1e3;
+            let f = to_kn(w.force_n);
             if f > s.max_contact_force_kn {
                 s.max_contact_force_kn = f;
                 s.max_contact_force_t_s = v.t_s;

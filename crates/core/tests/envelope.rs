@@ -6,7 +6,7 @@ use railvti_core::envelope::{EnvelopeObserver, LineEnvelope, bin_count};
 use railvti_core::model::Model;
 use railvti_core::scenario::{Irregularity, Scenario, SupportKind, Window};
 use railvti_core::solver::{RunStatus, simulate};
-use railvti_core::summary::{Summary, SummaryObserver};
+use railvti_core::summary::{Summary, SummaryObserver, to_kn, to_mm};
 
 fn run(s: &Scenario) -> (Summary, LineEnvelope) {
     let model = Model::build(s).unwrap();
@@ -19,8 +19,11 @@ fn run(s: &Scenario) -> (Summary, LineEnvelope) {
 
 /// The summary's peaks from the envelope, converted as the summary converts.
 fn assert_bitwise_peaks(case: &str, summary: &Summary, e: &LineEnvelope) {
-    let w_mm = e.max_rail_w_m() * 1e3;
-    let f_kn = e.max_contact_force_n() / 1e3;
+    let w_mm = to_mm(e.max_rail_w_m());
+    let f_kn = to_kn(e.max_contact_force_n());
+    // the conversions are the plain ones
+    assert_eq!(w_mm.to_bits(), (e.max_rail_w_m() * 1e3).to_bits());
+    assert_eq!(f_kn.to_bits(), (e.max_contact_force_n() / 1e3).to_bits());
     assert_eq!(
         w_mm.to_bits(),
         summary.max_rail_deflection_mm.to_bits(),

@@ -6,7 +6,8 @@
 //!
 //! Within a step, the channels counted in steps (and on change) are written
 //! first and those sampled in Hz of simulated time (the deflection profile,
-//! the scene) last, each group in registry order.
+//! the scene) last, each group in registry order. The channels written at the
+//! end of the run watch every step and are written by [`Capture::end_message`].
 
 use crate::channels::{CHANNELS, Recorder};
 use crate::messages::time_ns;
@@ -26,6 +27,10 @@ pub struct Capture {
     sequence: [u32; CHANNELS.len()],
     /// The channels in the order their messages of one step are written.
     order: [usize; CHANNELS.len()],
+    /// The channels written at the end of the run, in registry order.
+    at_end: Vec<usize>,
+    /// The end-of-run channel and message next written by [`Self::end_message`].
+    next_end: (usize, usize),
 }
 
 /// A message whose values are not all finite.
@@ -41,12 +46,43 @@ impl Capture {
         let mut order: [usize; CHANNELS.len()] = std::array::from_fn(|i| i);
         // stable: each group keeps the registry order
         order.sort_by_key(|&i| matches!(CHANNELS[i].rate, Rate::Hz(_)));
+        let at_end = (0..CHANNELS.len())
+            .filter(|&i| schedule.periods[i] == Period::AtEnd)
+            .collect();
         Self {
             recorders: CHANNELS.iter().map(|c| (c.recorder)(model)).collect(),
             schedule,
             sequence: [0; CHANNELS.len()],
             order,
+            at_end,
+            next_end: (0, 0),
         }
+    }
+
+    /// After the last step: appends the next message of the channels written
+    /// at the end of the run to `batch` (at `log_time_ns`), counts it and
+    /// offers it to `live`; false when they have all been written.
+    pub fn end_message(
+        &mut self,
+        batch: &mut MessageBatch,
+        messages: &mut u64,
+        live: &mut LivePeaks,
+        log_time_ns: u64,
+    ) -> bool {
+        while let Some(&i) = self.at_end.get(self.next_end.0) {
+            let recorder = &mut self.recorders[i];
+            if !recorder.fill_end(self.next_end.1) {
+                self.next_end = (self.next_end.0 + 1, 0);
+                continue;
+            }
+            self.next_end.1 += 1;
+            self.sequence[i] += 1;
+            recorder.push(batch, i as u8, self.sequence[i], log_time_ns);
+            *messages += 1;
+            recorder.offer(live);
+            return true;
+        }
+        false
     }
 
     /// The writer's copy of every channel's message, in the order of [`CHANNELS`].
@@ -65,11 +101,15 @@ impl Capture {
         live: &mut LivePeaks,
     ) -> Result<(), NonFinite> {
         let log_time = time_ns(v.t_s);
+        for &i in &self.at_end {
+            self.recorders[i].watch(v);
+        }
         for &i in &self.order {
             let (recorder, sequence) = (&mut self.recorders[i], &mut self.sequence[i]);
             let is_due = match self.schedule.periods[i] {
                 Period::Every(n) => due(v.step, n),
                 Period::OnChange => recorder.changed(v),
+                Period::AtEnd => false,
             };
             if !is_due {
                 continue;

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 pub use crate::channels::axial::{AXIAL_SIGN_CONVENTION, AxialForce, AxialOrigin};
 pub use crate::channels::contact::{WheelContact, WheelRailContact};
 pub use crate::channels::deflection::RailDeflection;
+pub use crate::channels::envelope::{EnvelopeBin, LineEnvelope, SleeperEnvelope};
 pub use crate::channels::probes::{ProbeSample, TrackProbes};
 pub use crate::channels::solver::SolverStep;
 pub use crate::channels::vehicle::{BodyState, CarState, VehicleState};

@@ -3,7 +3,10 @@
 //! step, no allocation); the writer thread copies them into its own copy of the
 //! same message, whose names, array lengths and optional fields were fixed when
 //! the run started, and encodes that as JSON. So the JSON encoding, like the
-//! compression, happens off the simulation thread.
+//! compression, happens off the simulation thread. (A message written at the
+//! end of the run, whose arrays differ from message to message, visits each
+//! array's length before its elements and resizes the array to it: see
+//! [`len`].)
 //!
 //! Each channel's message implements [`Numbers`] in its own file of
 //! [`crate::channels`]; the helpers here visit the parts they share.
@@ -32,6 +35,28 @@ pub(crate) fn flag(x: &mut bool, f: &mut dyn FnMut(&mut f64)) {
     let mut v = if *x { 1.0 } else { 0.0 };
     f(&mut v);
     *x = v != 0.0;
+}
+
+/// A number that may be missing (JSON `null`), visited always, as NaN when
+/// missing: unlike [`opt`], whether it is present may change from message to
+/// message.
+pub(crate) fn nullable(x: &mut Option<f64>, f: &mut dyn FnMut(&mut f64)) {
+    let mut v = x.unwrap_or(f64::NAN);
+    f(&mut v);
+    *x = (!v.is_nan()).then_some(v);
+}
+
+/// The length of an array, visited before its elements: the array is resized
+/// to the length visited back (new elements are `T::default()`).
+pub(crate) fn len<T: Default + Clone>(items: &mut Vec<T>, f: &mut dyn FnMut(&mut f64)) {
+    let mut n = items.len() as f64;
+    f(&mut n);
+    let n = if n.is_finite() && n >= 0.0 {
+        n as usize
+    } else {
+        0
+    };
+    items.resize(n, T::default());
 }
 
 /// An optional number, visited when present.

@@ -1,7 +1,8 @@
 //! How often each channel is written, from the scenario's `output` settings:
 //! every n-th step for the full-rate groups, a rate in Hz of simulated time
 //! (rounded to a whole number of steps) for the deflection profile and the
-//! scene, on change for the axial force. Each channel's [`Rate`] names its
+//! scene, on change for the axial force, once at the end of the run for the
+//! envelopes along the line. Each channel's [`Rate`] names its
 //! `[output]` key; a [`Schedule`] holds the periods of every channel of
 //! [`CHANNELS`] for one run.
 
@@ -19,6 +20,10 @@ pub enum Rate {
     Hz(&'static str),
     /// At step 0 and whenever the channel's value changes.
     OnChange,
+    /// Once, at the end of the run, whatever its status (complete,
+    /// interrupted, diverged): the channel's source watches every step and
+    /// writes what it kept, in as many messages as it needs.
+    AtEnd,
 }
 
 impl Rate {
@@ -26,7 +31,7 @@ impl Rate {
     pub fn key(&self) -> Option<&'static str> {
         match self {
             Self::EveryNSteps(k) | Self::Hz(k) => Some(k),
-            Self::OnChange => None,
+            Self::OnChange | Self::AtEnd => None,
         }
     }
 
@@ -43,6 +48,7 @@ impl Rate {
                 Some(Period::Every(steps_for_rate(hz, dt_s)))
             }
             Self::OnChange => Some(Period::OnChange),
+            Self::AtEnd => Some(Period::AtEnd),
         }
     }
 }
@@ -60,14 +66,26 @@ pub enum Period {
     Every(usize),
     /// At step 0 and whenever the value changes.
     OnChange,
+    /// Once, at the end of the run.
+    AtEnd,
 }
 
 impl Period {
-    /// Steps between two messages; None for an on-change channel.
+    /// Steps between two messages; None for an on-change or end-of-run channel.
     pub fn every_n_steps(self) -> Option<usize> {
         match self {
             Self::Every(n) => Some(n),
-            Self::OnChange => None,
+            Self::OnChange | Self::AtEnd => None,
+        }
+    }
+
+    /// How the channel metadata states the period: the steps between two
+    /// messages, `on change` or `at end`.
+    pub fn label(self) -> String {
+        match self {
+            Self::Every(n) => n.to_string(),
+            Self::OnChange => "on change".into(),
+            Self::AtEnd => "at end".into(),
         }
     }
 }
@@ -194,5 +212,6 @@ mod tests {
             Some(Period::Every(20))
         );
         assert_eq!(s.of(crate::channels::axial::TOPIC), Some(Period::OnChange));
+        assert_eq!(s.of(crate::channels::envelope::TOPIC), Some(Period::AtEnd));
     }
 }

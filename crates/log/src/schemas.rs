@@ -11,6 +11,8 @@ pub use crate::channels::axial::TOPIC as AXIAL_FORCE;
 pub use crate::channels::contact::TOPIC as WHEEL_RAIL;
 /// Topic of the rail deflection profile.
 pub use crate::channels::deflection::TOPIC as RAIL_DEFLECTION;
+/// Topic of the envelopes along the line.
+pub use crate::channels::envelope::TOPIC as LINE_ENVELOPE;
 /// Topic of the track probes.
 pub use crate::channels::probes::TOPIC as TRACK_PROBES;
 /// Topic of the Foxglove 3D scene.

@@ -12,8 +12,9 @@
 //! File layout: header (`library = railvti <version>`), the metadata records
 //! `railvti.scenario` and `railvti.run` and the two scenario attachments (all
 //! before the first chunk, so they split none), the chunks with the schemas,
-//! channels and messages, then `railvti.summary`, the summary section with
-//! chunk indexes, and the footer.
+//! channels and messages (last the end-of-run channel `/line/envelope`,
+//! whatever the run's status), then `railvti.summary`, the summary section
+//! with chunk indexes, and the footer.
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
@@ -151,6 +152,8 @@ pub struct McapObserver<W: Write + Seek + Send + 'static> {
     flush_every: Duration,
     last_flush: Instant,
     messages: u64,
+    /// Log time of the last step, that of the messages written at the end.
+    last_log_time_ns: u64,
 }
 
 /// The library string of the MCAP header.
@@ -226,10 +229,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
                 .map_err(err("cannot add a schema"))?;
             let mut meta = BTreeMap::new();
             let every = period.every_n_steps();
-            meta.insert(
-                "every_n_steps".to_string(),
-                every.map_or("on change".to_string(), |n| n.to_string()),
-            );
+            meta.insert("every_n_steps".to_string(), period.label());
             if let Some(n) = every {
                 meta.insert(
                     "rate_hz".to_string(),
@@ -276,6 +276,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
             flush_every: Duration::from_secs_f64(flush_interval_s.max(1e-3)),
             last_flush: Instant::now(),
             messages: 0,
+            last_log_time_ns: 0,
         })
     }
 
@@ -364,6 +365,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         if self.backend.is_none() {
             return Err(self.finished_error());
         }
+        self.last_log_time_ns = crate::messages::time_ns(v.t_s);
         let Self {
             path,
             capture,
@@ -400,10 +402,27 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         Ok(())
     }
 
-    /// Sends the rest, writes `railvti.peaks` (if the peaks of what was
-    /// logged are complete), `railvti.summary` and the summary section; the
-    /// sink is then available from [`Self::into_inner`].
+    /// Writes the channels written at the end of the run (the envelopes
+    /// along the line), sends the rest, writes `railvti.peaks` (if the peaks
+    /// of what was logged are complete), `railvti.summary` and the summary
+    /// section; the sink is then available from [`Self::into_inner`].
     fn close(&mut self) -> Result<(), LogError> {
+        loop {
+            let Self {
+                capture,
+                batch,
+                messages,
+                live,
+                last_log_time_ns,
+                ..
+            } = self;
+            if !capture.end_message(batch, messages, live, *last_log_time_ns) {
+                break;
+            }
+            if self.batch.bytes.len() >= BATCH_BYTES {
+                self.send_batch()?;
+            }
+        }
         self.send_batch()?;
         let mut records = Vec::new();
         if let Some(peaks) = std::mem::take(&mut self.live).finish() {

@@ -5,8 +5,9 @@
 //!
 //! | column | from | meaning |
 //! |---|---|---|
-//! | `max_rail_deflection_mm` | `/rail/deflection`, `/contact/wheel_rail` | envelope over the logged shape and under the wheels (positive down) |
-//! | `max_contact_force_kn`, `min_contact_force_kn` | `/contact/wheel_rail` | over all wheels (`.wheel` says which) |
+//! | `max_rail_deflection_mm` | `/line/envelope`, else `/rail/deflection` and `/contact/wheel_rail` | the largest deflection anywhere on the line at any step (the run summary's value to the bit); without the envelope, over the logged shape and under the wheels (positive down) |
+//! | `max_contact_force_kn` | `/line/envelope`, else `/contact/wheel_rail` | over all wheels at every step (the summary's value to the bit; `.x_m` is the bin's chainage; `.wheel` from the contact channel, empty if its peak differs) |
+//! | `min_contact_force_kn` | `/contact/wheel_rail` | over all wheels (`.wheel` says which) |
 //! | `wheel.W.max_contact_force_kn`, `wheel.W.min_contact_force_kn`, `wheel.W.max_rail_deflection_mm` | same | per wheel |
 //! | `static_wheel_load_kn`, `axle_load_t` (`.source`) | `railvti.summary`, `railvti.run`, else step 0 and the scenario | |
 //! | `dynamic_factor` | | max contact force / static wheel load |
@@ -21,6 +22,7 @@
 //! a peak that was asked for by name must have its channel (see [`channels_for`]).
 
 mod contact;
+mod envelope;
 mod loads;
 mod track;
 mod vehicle;
@@ -53,13 +55,16 @@ pub fn channel_peaks(log: &RunLog) -> Result<ChannelPeaks, AnalyzeError> {
     vehicle::vehicle_peaks(log, &mut tail)?;
     track::axial_peaks(log, &mut tail)?;
     head.notes.append(&mut tail.notes);
-    Ok(ChannelPeaks {
+    let line = envelope::envelope_peaks(log, &mut head.notes)?;
+    let mut peaks = ChannelPeaks {
         head: head.cells,
         tail: tail.cells,
         notes: head.notes,
         contact,
         max_rail_deflection_mm: envelope.max.map(|a| a.value),
-    })
+    };
+    line.apply(&mut peaks);
+    Ok(peaks)
 }
 
 /// The peaks row of a log: its file, the channels' peaks and the loads.
@@ -105,11 +110,15 @@ pub(super) fn is_bookkeeping(ch: &Channel<'_>, column: &str) -> bool {
 /// The channels a peak column needs (any one of them), or `None` if the name
 /// is not a peak (a runs column, say).
 pub fn channels_for(column: &str) -> Option<&'static [&'static str]> {
-    const DEFLECTION: &[&str] = &[deflection::TOPIC, contact_fields::TOPIC];
     const CONTACT: &[&str] = &[contact_fields::TOPIC];
     const PROBES: &[&str] = &[probes::TOPIC];
     const VEHICLE: &[&str] = &[vehicle_fields::TOPIC];
     const AXIAL: &[&str] = &[axial::TOPIC];
+    const DEFLECTION_OR_LINE: &[&str] = &[
+        deflection::TOPIC,
+        contact_fields::TOPIC,
+        railvti_log::peaks::fields::envelope::TOPIC,
+    ];
     let base = column.split(".t_s").next().unwrap_or(column);
     if base.starts_with("probe.") {
         Some(PROBES)
@@ -118,7 +127,7 @@ pub fn channels_for(column: &str) -> Option<&'static [&'static str]> {
     } else if base.starts_with("wheel.") || base.contains("contact_") || base == "dynamic_factor" {
         Some(CONTACT)
     } else if base.starts_with("max_rail_deflection_mm") || base == "rd_mm_per_t" {
-        Some(DEFLECTION)
+        Some(DEFLECTION_OR_LINE)
     } else if base.starts_with("peak_axial") {
         Some(AXIAL)
     } else if base.starts_with("max_") && (base.contains("force") || base.contains("pressure")) {

@@ -20,6 +20,7 @@ pub mod axial;
 pub mod contact;
 pub mod deflection;
 pub mod docs;
+pub mod envelope;
 mod ordered;
 pub mod probes;
 pub mod scene;
@@ -75,7 +76,7 @@ impl std::fmt::Debug for ChannelDef {
 /// Every channel of a railvti log, in the order they are registered (the
 /// order of their MCAP schema and channel ids; within a step, the channels
 /// sampled in Hz are written after the others, see [`crate::capture`]).
-pub const CHANNELS: [ChannelDef; 7] = [
+pub const CHANNELS: [ChannelDef; 8] = [
     vehicle::CHANNEL,
     contact::CHANNEL,
     axial::CHANNEL,
@@ -83,6 +84,7 @@ pub const CHANNELS: [ChannelDef; 7] = [
     probes::CHANNEL,
     solver::CHANNEL,
     scene::CHANNEL,
+    envelope::CHANNEL,
 ];
 
 /// The channel of `topic`, if it is one of ours.

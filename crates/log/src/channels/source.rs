@@ -39,6 +39,16 @@ pub(crate) trait Source: Send + 'static {
 
     /// Offers the filled message to the analysis peaks the log records.
     fn offer(&self, _live: &mut LivePeaks) {}
+
+    /// For a channel written at the end of the run ([`crate::rates::Rate::AtEnd`]):
+    /// takes step `v`; called at every step, whatever the channel's period.
+    fn watch(&mut self, _v: &StepView<'_>) {}
+
+    /// For a channel written at the end of the run: fills message number
+    /// `part` (from 0) of what it kept; false when there are no more.
+    fn fill_end(&mut self, _part: usize) -> bool {
+        false
+    }
 }
 
 /// A [`Source`] as the writer holds it, whatever its message type.
@@ -51,6 +61,10 @@ pub(crate) trait Recorder: Send {
     fn push(&mut self, batch: &mut MessageBatch, index: u8, sequence: u32, log_time_ns: u64);
     /// See [`Source::offer`].
     fn offer(&self, live: &mut LivePeaks);
+    /// See [`Source::watch`].
+    fn watch(&mut self, v: &StepView<'_>);
+    /// See [`Source::fill_end`].
+    fn fill_end(&mut self, part: usize) -> bool;
     /// The writer thread's copy of the message, into which it puts the numbers back.
     fn template(&self) -> Box<dyn Template>;
 }
@@ -74,6 +88,15 @@ impl<S: Source> Recorder for S {
     #[inline]
     fn offer(&self, live: &mut LivePeaks) {
         Source::offer(self, live)
+    }
+
+    #[inline]
+    fn watch(&mut self, v: &StepView<'_>) {
+        Source::watch(self, v)
+    }
+
+    fn fill_end(&mut self, part: usize) -> bool {
+        Source::fill_end(self, part)
     }
 
     fn template(&self) -> Box<dyn Template> {

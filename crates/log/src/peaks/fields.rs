@@ -112,6 +112,48 @@ pub mod axial {
     pub const FORCE: &str = "force";
 }
 
+/// `/line/envelope`: one row per chainage bin (array `bins`) and per sleeper
+/// (array `sleepers`) of the whole line, written at the end of the run.
+pub mod envelope {
+    /// Topic.
+    pub const TOPIC: &str = "/line/envelope";
+    /// The array of chainage bins.
+    pub const BINS: &str = "bins";
+    /// The array of sleepers.
+    pub const SLEEPERS: &str = "sleepers";
+    /// Chainage of a bin's centre or of a sleeper, m.
+    pub const X_M: &str = "x_m";
+    /// Largest rail deflection of a bin, m.
+    pub const MAX_RAIL_W_M: &str = "max_rail_w_m";
+    /// When it occurred, s.
+    pub const MAX_RAIL_W_T_S: &str = "max_rail_w_t_s";
+    /// Smallest rail deflection of a bin, m.
+    pub const MIN_RAIL_W_M: &str = "min_rail_w_m";
+    /// Largest contact force of a bin, N.
+    pub const MAX_FORCE_N: &str = "max_force_n";
+    /// When it occurred, s.
+    pub const MAX_FORCE_T_S: &str = "max_force_t_s";
+    /// Smallest contact force of a bin, N.
+    pub const MIN_FORCE_N: &str = "min_force_n";
+    /// Largest pad force of a sleeper, N.
+    pub const MAX_PAD_FORCE_N: &str = "max_pad_force_n";
+    /// Largest ballast force of a sleeper, N.
+    pub const MAX_BALLAST_FORCE_N: &str = "max_ballast_force_n";
+    /// The fields the peaks read.
+    pub const PEAK_FIELDS: &[&str] = &[
+        X_M,
+        MAX_RAIL_W_M,
+        MAX_RAIL_W_T_S,
+        MAX_FORCE_N,
+        MAX_FORCE_T_S,
+    ];
+
+    /// The table column of `field` of `array` (`bins.max_force_n`).
+    pub fn column(array: &str, field: &str) -> String {
+        format!("{array}.{field}")
+    }
+}
+
 /// The channels the peaks read.
 pub const PEAK_TOPICS: &[&str] = &[
     contact::TOPIC,
@@ -119,6 +161,7 @@ pub const PEAK_TOPICS: &[&str] = &[
     probes::TOPIC,
     vehicle::TOPIC,
     axial::TOPIC,
+    envelope::TOPIC,
 ];
 
 /// Whether the peaks read the leaf (scalar or list field) at dotted `path` of
@@ -138,6 +181,9 @@ pub fn peaks_need(topic: &str, path: &str) -> bool {
                 || contact::IN_CONTACT.contains(&last)
         }
         deflection::TOPIC => is(&TIME) || is(&deflection::X_M) || is(&deflection::W_MM),
+        envelope::TOPIC => {
+            path.starts_with(envelope::BINS) && envelope::PEAK_FIELDS.contains(&last)
+        }
         vehicle::TOPIC => {
             is(&TIME) || named || is(&X_M) || vehicle::ACCELERATION.iter().any(|m| last.contains(m))
         }

@@ -11,6 +11,7 @@
 //! the result is the same to the bit. A test compares the two on varied runs.
 
 use super::contact::ContactPeaks;
+use super::envelope::EnvelopePeaks;
 use super::extremes::{ColumnPeaks, Extremes};
 use super::fields::{Field, contact, deflection, probes};
 use super::labels::{
@@ -18,7 +19,8 @@ use super::labels::{
 };
 use super::{ChannelPeaks, PeakRow, is_bookkeeping_name};
 use crate::messages::{
-    AxialForce, BodyState, ProbeSample, RailDeflection, TrackProbes, VehicleState, WheelRailContact,
+    AxialForce, BodyState, LineEnvelope, ProbeSample, RailDeflection, TrackProbes, VehicleState,
+    WheelRailContact,
 };
 
 /// The array the probe rows belong to, as the tables name it.
@@ -71,6 +73,8 @@ pub struct LivePeaks {
     probes: Columns,
     vehicle: Columns,
     axial: Extremes,
+    /// The envelopes along the line (written at the end of the run).
+    envelope: EnvelopePeaks,
     /// `None` if the tables would not find a fixed field (nothing is kept then).
     factors: Option<Factors>,
     /// Messages offered per channel.
@@ -131,6 +135,7 @@ impl LivePeaks {
             probes: Columns::default(),
             vehicle: Columns::default(),
             axial: Extremes::default(),
+            envelope: EnvelopePeaks::new(),
             factors: Factors::new(),
             counts: Counts::default(),
         }
@@ -220,6 +225,19 @@ impl LivePeaks {
         self.axial.offer(m.force_n * f.axial, m.t_s, None, "");
     }
 
+    /// A `/line/envelope` message (one part of the envelopes).
+    pub fn envelope(&mut self, m: &LineEnvelope) {
+        for b in &m.bins {
+            self.envelope.bin(
+                b.x_m,
+                b.max_rail_w_m,
+                b.max_rail_w_t_s,
+                b.max_force_n,
+                b.max_force_t_s,
+            );
+        }
+    }
+
     /// The peaks of everything offered, or `None` where the tables would have
     /// left whole groups of peaks empty (a channel without messages, contact
     /// messages without wheels): such a log is analyzed from its channels.
@@ -253,13 +271,15 @@ impl LivePeaks {
         let axial = format!("peak_{}", factors.axial_label);
         tail.put_extreme(&axial, &self.axial.peak(), None);
         head.notes.append(&mut tail.notes);
-        Some(ChannelPeaks {
+        let mut peaks = ChannelPeaks {
             head: head.cells,
             tail: tail.cells,
             notes: head.notes,
             contact: Some(contact),
             max_rail_deflection_mm: envelope.max.map(|a| a.value),
-        })
+        };
+        self.envelope.apply(&mut peaks);
+        Some(peaks)
     }
 }
 

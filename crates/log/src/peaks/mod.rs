@@ -5,6 +5,7 @@
 
 mod cell;
 mod contact;
+mod envelope;
 mod extremes;
 pub mod fields;
 mod labels;
@@ -13,11 +14,15 @@ pub mod record;
 
 pub use cell::Cell;
 pub use contact::{ContactFacts, ContactPeaks};
+pub use envelope::EnvelopePeaks;
 pub use extremes::{At, ColumnPeaks, Extremes, Kind, Losses, PerElement};
 pub use labels::{
     acceleration_label, axial_label, probe_quantity, put_probe_peaks, put_vehicle_peaks,
 };
 pub use live::LivePeaks;
+/// The summary's unit conversions (m to mm, N to kN), for every peak that
+/// must equal the summary's to the bit.
+pub use railvti_core::summary::{to_kn, to_mm};
 
 use fields::{INDEX_SUFFIX, LOG_TIME_COLUMN, display_unit};
 
