@@ -279,3 +279,182 @@ fn reproduce_quick_runs_the_whole_pipeline() {
     assert!(said.contains("18 runs; 18 already complete"), "{said}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The 10 MPa, 2 mm dip run of `samples/studies/small.toml`, cut to 0.5 m of travel.
+const DIPPED_10_MPA: &[&str] = &[
+    "--set",
+    "track.support.modulus_mpa=10",
+    "--set",
+    "vehicle.start_m=25.5",
+    "--set",
+    "vehicle.end_m=27.5",
+    "--set",
+    "irregularity=[{kind=\"v_dip\", x_m=27.0, depth_mm=2.0, length_m=1.0}]",
+];
+
+/// Simulates `args` into `dir/run.mcap`; returns the log and `--json`'s summary.
+fn simulate_logged(dir: &std::path::Path, args: &[&str]) -> (PathBuf, serde_json::Value) {
+    let log = dir.join("run.mcap");
+    let mut all = vec!["simulate", "--json", "-o", log.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let o = railvti(&all);
+    assert!(o.status.success(), "{}", stderr(&o));
+    (log, serde_json::from_slice(&o.stdout).unwrap())
+}
+
+#[test]
+fn analyze_gives_the_peaks_of_simulate_to_the_bit() {
+    let dir = temp_dir("analyze-bits");
+    let (log, summary) = simulate_logged(&dir, DIPPED_10_MPA);
+    let keys = ["max_rail_deflection_mm", "max_contact_force_kn"];
+    // from the log's railvti.peaks record, and again from its channels
+    for (how, extra) in [("record", None), ("channels", Some("--from-channels"))] {
+        let out = dir.join(how);
+        let mut args = vec!["analyze", log.to_str().unwrap(), "--format", "json"];
+        args.extend(["--out", out.to_str().unwrap()]);
+        args.extend(extra);
+        let o = railvti(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let peaks: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("peaks.json")).unwrap())
+                .unwrap();
+        for k in keys {
+            let (a, s) = (peaks[0][k].as_f64().unwrap(), summary[k].as_f64().unwrap());
+            println!("{how}: {k} analyze {a:?}, simulate {s:?}");
+            assert_eq!(
+                a.to_bits(),
+                s.to_bits(),
+                "{how}: {k}: analyze {a:?}, simulate {s:?}"
+            );
+        }
+        // the dependent peaks follow
+        let rd = peaks[0]["rd_mm_per_t"].as_f64().unwrap();
+        assert_eq!(rd, summary["rd_mm_per_t"].as_f64().unwrap(), "{how}");
+    }
+    // the line table's maxima too
+    let csv = dir.join("line.csv");
+    let o = railvti(&[
+        "analyze",
+        "line",
+        log.to_str().unwrap(),
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for k in keys {
+        let j = header.iter().position(|h| *h == k).unwrap();
+        let max = text
+            .lines()
+            .skip(1)
+            .filter_map(|l| l.split(',').nth(j)?.parse::<f64>().ok())
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(
+            max.to_bits(),
+            summary[k].as_f64().unwrap().to_bits(),
+            "line: {k}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn analyze_line_lists_hot_spots_thresholds_and_plots() {
+    let dir = temp_dir("analyze-line");
+    let (log, summary) = simulate_logged(&dir, DIPPED_10_MPA);
+    let log = log.to_str().unwrap();
+    let (parquet, png, svg) = (
+        dir.join("line.parquet"),
+        dir.join("e.png"),
+        dir.join("e.svg"),
+    );
+    let o = railvti(&[
+        "analyze",
+        "line",
+        log,
+        "--top",
+        "2",
+        "--threshold",
+        "max_contact_force_kn=120",
+        "--threshold",
+        "min_contact_force_kn=1000",
+        "--out",
+        parquet.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    println!("{out}");
+    assert!(out.contains("391 bins of 0.1 m"), "{out}");
+    // two hot spots per quantity, the first the run's peak at the dip
+    let force_rows: Vec<&str> = out
+        .lines()
+        .filter(|l| l.trim_start().starts_with("max_contact_force_kn ") && !l.contains("120"))
+        .collect();
+    assert_eq!(force_rows.len(), 2, "{out}");
+    let first: Vec<&str> = force_rows[0].split_whitespace().collect();
+    assert_eq!(first[1], "1");
+    let x: f64 = first[2].parse().unwrap();
+    assert!(
+        (x - 27.0).abs() <= 0.5,
+        "peak force at {x} m, the dip at 27 m"
+    );
+    let peak = summary["max_contact_force_kn"].as_f64().unwrap();
+    assert!(first[3].parse::<f64>().unwrap() > 0.999 * peak);
+    // the exceeded threshold is listed with its stretch, the other one is nowhere
+    assert!(out.contains("thresholds exceeded"), "{out}");
+    assert!(
+        out.contains("min_contact_force_kn > 1000: nowhere"),
+        "{out}"
+    );
+    assert!(std::fs::metadata(&parquet).unwrap().len() > 1000);
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+    // an SVG, and no threshold
+    let o = railvti(&["analyze", "line", log, "--plot", svg.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn analyze_line_names_bad_arguments_with_exit_code_2() {
+    let dir = temp_dir("analyze-line-bad");
+    let (log, _) = simulate_logged(&dir, SHORT);
+    let log = log.to_str().unwrap();
+    for (args, words) in [
+        (
+            vec!["--threshold", "max_force=200"],
+            vec![
+                "--threshold max_force=200",
+                "max_contact_force_kn",
+                "max_rail_deflection_mm",
+            ],
+        ),
+        (
+            vec!["--threshold", "max_contact_force_kn"],
+            vec!["COLUMN=VALUE"],
+        ),
+        (
+            vec!["--threshold", "max_contact_force_kn=lots"],
+            vec!["lots"],
+        ),
+        (vec!["--out", "line.txt"], vec!["--out", ".csv"]),
+        (vec!["--plot", "plot.pdf"], vec!["--plot", ".png"]),
+    ] {
+        let mut all = vec!["analyze", "line", log];
+        all.extend(&args);
+        let o = railvti(&all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        for w in words {
+            assert!(
+                stderr(&o).contains(w),
+                "{args:?}: `{w}` not in {}",
+                stderr(&o)
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

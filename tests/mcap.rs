@@ -12,8 +12,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+use railvti::log::channels::envelope::PART_BINS;
 use railvti::log::messages::{
-    AxialForce, RailDeflection, SolverStep, TrackProbes, VehicleState, WheelRailContact,
+    AxialForce, LineEnvelope, RailDeflection, SolverStep, TrackProbes, VehicleState,
+    WheelRailContact,
 };
 use railvti::log::metadata::{RUN, SCENARIO, SCENARIO_GIVEN, SCENARIO_RESOLVED, SUMMARY};
 use railvti::log::rates::Rates;
@@ -731,6 +733,85 @@ fn a_diverged_run_keeps_its_log() {
     assert!(summary.diverged_reason.unwrap().contains("penetrat"));
     let contact: Vec<WheelRailContact> = messages(&path, WHEEL_RAIL);
     assert_eq!(contact.len(), summary.steps + 1);
+    // the envelopes are written whatever the status, up to the last step
+    let parts = envelope_parts(&path, 391);
+    assert_eq!(parts[0].step as usize, summary.steps);
+    assert_envelope_is_the_summary(&parts, &summary);
+    validate_all(&path);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The `/line/envelope` messages of `path`: parts in order, `bins` bins in all.
+fn envelope_parts(path: &Path, bins: usize) -> Vec<LineEnvelope> {
+    let parts: Vec<LineEnvelope> = messages(path, LINE_ENVELOPE);
+    assert_eq!(parts.len(), bins.div_ceil(PART_BINS), "{}", path.display());
+    let mut next = 0;
+    for (i, p) in parts.iter().enumerate() {
+        assert_eq!((p.part as usize, p.parts as usize), (i, parts.len()));
+        assert_eq!(p.first_bin as usize, next);
+        assert!(p.bins.len() <= PART_BINS && p.sleepers.len() <= PART_BINS);
+        next += p.bins.len();
+    }
+    assert_eq!(next, bins);
+    parts
+}
+
+/// The envelopes' maxima are the summary's peaks, to the bit.
+fn assert_envelope_is_the_summary(parts: &[LineEnvelope], summary: &railvti::Summary) {
+    let bins = parts.iter().flat_map(|p| &p.bins);
+    let w = bins
+        .clone()
+        .filter_map(|b| b.max_rail_w_m)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let f = bins
+        .filter_map(|b| b.max_force_n)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(
+        (w * 1e3).to_bits(),
+        summary.max_rail_deflection_mm.to_bits()
+    );
+    assert_eq!((f / 1e3).to_bits(), summary.max_contact_force_kn.to_bits());
+}
+
+#[test]
+fn the_envelope_of_a_long_line_comes_in_parts_of_bounded_size() {
+    let dir = temp_dir("envelope-parts");
+    let path = dir.join("run.mcap");
+    // 1.2 km at 0.1 m: 12 001 bins, 3 parts; a 100 m window keeps it quick
+    let o = railvti(&[
+        "simulate",
+        "-o",
+        s(&path),
+        "--set",
+        "track.length_m=1200",
+        "--set",
+        "solver.window=100.0",
+        "--set",
+        "vehicle.start_m=600",
+        "--set",
+        "vehicle.end_m=601",
+        "--set",
+        "probes=[]",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let parts = envelope_parts(&path, 12_001);
+    let sizes: Vec<usize> = mcap::MessageStream::new(&fs::read(&path).unwrap())
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == LINE_ENVELOPE)
+        .map(|m| m.data.len())
+        .collect();
+    println!("envelope message sizes (bytes of JSON): {sizes:?}");
+    assert!(sizes.iter().all(|&n| n < 1_500_000), "{sizes:?}");
+    let summary = read_info(&path).unwrap().summary.unwrap();
+    assert_envelope_is_the_summary(&parts, &summary);
+    // the window covered only a stretch around the car
+    let reached = parts
+        .iter()
+        .flat_map(|p| &p.bins)
+        .filter(|b| b.max_rail_w_m.is_some())
+        .count();
+    assert!(reached > 500 && reached < 3000, "{reached} bins reached");
     validate_all(&path);
     fs::remove_dir_all(&dir).unwrap();
 }
@@ -792,6 +873,8 @@ fn sigint_and_sigterm_finish_the_log_as_interrupted() {
             summary.steps + 1,
             "every step up to the interrupt"
         );
+        let parts = envelope_parts(&path, 391);
+        assert_envelope_is_the_summary(&parts, &summary);
     }
     fs::remove_dir_all(&dir).unwrap();
 }
