@@ -8,18 +8,12 @@ use crate::load::RunLog;
 use railvti_log::peaks::EnvelopePeaks;
 use railvti_log::peaks::fields::envelope;
 
-/// The envelope's peaks of `log` (no bins, and a note in `notes`, if the log
-/// has no envelope: a run that did not finish, or an older log).
-pub(super) fn envelope_peaks(
-    log: &RunLog,
-    notes: &mut Vec<String>,
-) -> Result<EnvelopePeaks, AnalyzeError> {
+/// The envelope's peaks of `log`; no bins if the log has no envelope (a run
+/// that did not finish, or an older log), whose peaks then stay those of the
+/// other channels, silently, as before the envelope existed.
+pub(super) fn envelope_peaks(log: &RunLog) -> Result<EnvelopePeaks, AnalyzeError> {
     let mut peaks = EnvelopePeaks::new();
     let Some(df) = log.frame(envelope::TOPIC) else {
-        notes.push(format!(
-            "no channel `{}` (the run did not finish, or an older log): max_rail_deflection_mm and max_contact_force_kn from the logged channels",
-            envelope::TOPIC
-        ));
         return Ok(peaks);
     };
     let ch = Channel::new(df, envelope::TOPIC);

@@ -55,7 +55,7 @@ pub fn channel_peaks(log: &RunLog) -> Result<ChannelPeaks, AnalyzeError> {
     vehicle::vehicle_peaks(log, &mut tail)?;
     track::axial_peaks(log, &mut tail)?;
     head.notes.append(&mut tail.notes);
-    let line = envelope::envelope_peaks(log, &mut head.notes)?;
+    let line = envelope::envelope_peaks(log)?;
     let mut peaks = ChannelPeaks {
         head: head.cells,
         tail: tail.cells,
