@@ -730,7 +730,13 @@ fn a_diverged_run_keeps_its_log() {
     let info = read_info(&path).unwrap();
     assert_eq!(info.status, LogStatus::Diverged);
     let summary = info.summary.unwrap();
-    assert!(summary.diverged_reason.clone().unwrap().contains("penetrat"));
+    assert!(
+        summary
+            .diverged_reason
+            .clone()
+            .unwrap()
+            .contains("penetrat")
+    );
     let contact: Vec<WheelRailContact> = messages(&path, WHEEL_RAIL);
     assert_eq!(contact.len(), summary.steps + 1);
     // the envelopes are written whatever the status, up to the last step

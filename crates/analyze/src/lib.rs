@@ -17,7 +17,7 @@
 //! one table per channel, via [`flatten`] and [`table`]), [`runs`] (the
 //! scenario as a typed row), [`mod@peaks`] (with every field name in [`fields`]),
 //! [`batch`] (many logs in parallel), [`fit`], [`export`], [`plot`],
-//! [`line`] (the envelopes along the line: table, hot spots, plot),
+//! [`mod@line`] (the envelopes along the line: table, hot spots, plot),
 //! [`report`] (tables on stdout).
 
 #![warn(missing_docs)]

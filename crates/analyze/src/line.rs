@@ -35,9 +35,12 @@ pub const MAX_DEFLECTION: &str = "max_rail_deflection_mm";
 /// Column: the largest contact force of a bin (kN).
 pub const MAX_FORCE: &str = "max_contact_force_kn";
 
-/// The envelope quantities of the `line` table, in column order: the column
-/// name, the field and array of `/line/envelope`, and the unit conversion.
-pub const QUANTITIES: [(&str, &str, &str, fn(f64) -> f64); 8] = [
+/// One quantity of the `line` table: its column, the array and field of
+/// `/line/envelope` it comes from, and its unit conversion.
+pub type Quantity = (&'static str, &'static str, &'static str, fn(f64) -> f64);
+
+/// The envelope quantities of the `line` table, in column order.
+pub const QUANTITIES: [Quantity; 8] = [
     (
         MAX_DEFLECTION,
         envelope::BINS,
@@ -172,7 +175,7 @@ pub fn line_of(log: &RunLog) -> Result<Line, AnalyzeError> {
         let mut v: Vec<Option<f64>> = vec![None; chainage_m.len()];
         for (x, f) in sleeper_x.iter().zip(&raw) {
             let (Some(x), Some(f)) = (x, f) else { continue };
-            if chainage_m.is_empty() || !(step_m > 0.0) {
+            if chainage_m.is_empty() || step_m.is_nan() || step_m <= 0.0 {
                 break;
             }
             let k = ((x - chainage_m[0]) / step_m).round().max(0.0) as usize;

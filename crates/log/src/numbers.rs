@@ -6,7 +6,7 @@
 //! compression, happens off the simulation thread. (A message written at the
 //! end of the run, whose arrays differ from message to message, visits each
 //! array's length before its elements and resizes the array to it: see
-//! [`len`].)
+//! `len`.)
 //!
 //! Each channel's message implements [`Numbers`] in its own file of
 //! [`crate::channels`]; the helpers here visit the parts they share.

@@ -471,17 +471,17 @@ pub fn validate(s: &Scenario) -> Result<(), ScenarioError> {
         ));
     }
     positive("solver.max_penetration_mm", so.max_penetration_mm)?;
-    if let super::Window::LengthM(m) = so.window {
-        if !(m.is_finite() && m > 0.0 && m <= t.length_m) {
-            return Err(ScenarioError::invalid(
-                "solver.window",
-                m,
-                format!(
-                    "\"off\", \"auto\" or a window length in (0, track.length_m = {}] m",
-                    t.length_m
-                ),
-            ));
-        }
+    if let super::Window::LengthM(m) = so.window
+        && !(m.is_finite() && m > 0.0 && m <= t.length_m)
+    {
+        return Err(ScenarioError::invalid(
+            "solver.window",
+            m,
+            format!(
+                "\"off\", \"auto\" or a window length in (0, track.length_m = {}] m",
+                t.length_m
+            ),
+        ));
     }
     if !sp.sections.is_empty() && sp.kind == SupportKind::Discrete {
         return Err(ScenarioError::invalid(

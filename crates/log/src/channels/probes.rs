@@ -175,10 +175,11 @@ impl Source for ProbesSource {
                     &mut p.sleeper_displacement_m,
                     &mut p.pad_force_n,
                     &mut p.ballast_force_n,
-                ] {
-                    if let Some(f) = f {
-                        *f = 0.0;
-                    }
+                ]
+                .into_iter()
+                .flatten()
+                {
+                    *f = 0.0;
                 }
                 continue;
             }
