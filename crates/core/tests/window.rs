@@ -58,21 +58,22 @@ fn run(s: &Scenario) -> Run {
     }
 }
 
-/// The baseline car over 40 m of a 300 m track, 0.3 m elements.
-fn line_300m(discrete: bool, dip: bool, speed_kmh: f64) -> Scenario {
+/// The baseline car over 40 m in the middle of a 501 m track (the shortest
+/// on which `auto` uses a window), 0.3 m elements.
+fn line_501m(discrete: bool, dip: bool, speed_kmh: f64) -> Scenario {
     let mut s = Scenario::default();
-    s.track.length_m = 300.0;
+    s.track.length_m = 501.0;
     s.track.element_length_m = 0.3;
     s.probes.clear();
     if discrete {
         s.track.support.kind = SupportKind::Discrete;
     }
     s.vehicle.speed_kmh = speed_kmh;
-    s.vehicle.start_m = 140.0;
-    s.vehicle.end_m = 180.0;
+    s.vehicle.start_m = 230.0;
+    s.vehicle.end_m = 270.0;
     if dip {
         s.irregularity.push(Irregularity::VDip {
-            x_m: 160.15,
+            x_m: 250.15,
             depth_mm: 2.0,
             length_m: 1.0,
         });
@@ -90,12 +91,12 @@ fn window_matches_the_whole_track_within_half_a_percent() {
         for dip in [false, true] {
             for speed in [80.0, 250.0] {
                 let case = format!("discrete {discrete}, dip {dip}, {speed} km/h");
-                let mut whole = line_300m(discrete, dip, speed);
+                let mut whole = line_501m(discrete, dip, speed);
                 whole.solver.window = Window::Off;
                 let mut windowed = whole.clone();
                 windowed.solver.window = Window::Auto;
                 let model = Model::build(&windowed).unwrap();
-                let w = model.window.as_ref().expect("auto gives a window on 300 m");
+                let w = model.window.as_ref().expect("auto gives a window on 501 m");
                 assert!(
                     w.length_m(0.3) < 100.0,
                     "{case}: auto window {} m",

@@ -38,8 +38,11 @@ pub const ABSORBER_M: f64 = 10.0;
 /// Peak damping of the absorbing zones in multiples of the critical damping
 /// per metre of rail, `2 sqrt(k m)`, of the softest support.
 pub const ABSORBER_CRITICAL_MULTIPLE: f64 = 4.0;
-/// `auto` uses a window only on tracks at least this many windows long.
+/// `auto` uses a window only on tracks at least this many windows long...
 pub const AUTO_MIN_WINDOWS: f64 = 3.0;
+/// ...and at least this long: a shorter track runs whole, as before the
+/// window existed, with the whole rail in its log.
+pub const AUTO_MIN_TRACK_M: f64 = 500.0;
 
 /// The resolved window of a run.
 #[derive(Clone, Debug, PartialEq)]
@@ -90,7 +93,9 @@ impl WindowSpec {
         let auto_m = 2.0 * (absorber_m + margin_m) + train_length_m;
         let wanted_m = match scenario.solver.window {
             Window::Off => return None,
-            Window::Auto if t.length_m < AUTO_MIN_WINDOWS * auto_m => return None,
+            Window::Auto if t.length_m < (AUTO_MIN_WINDOWS * auto_m).max(AUTO_MIN_TRACK_M) => {
+                return None;
+            }
             Window::Auto => auto_m,
             Window::LengthM(m) => m,
         };
