@@ -28,7 +28,7 @@ impl Observer for History {
             self.force_n[i].push(w.force_n);
             self.rail_w_m[i].push(w.rail_w_m);
         }
-        self.origins_m.push(v.layout.origin_m);
+        self.origins_m.push(v.layout.origin_m());
         Ok(())
     }
 }

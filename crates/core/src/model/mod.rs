@@ -75,7 +75,11 @@ impl Model {
             VehicleKind::QuarterCar => vehicle::quarter_car(&v.quarter_car),
         };
         let offsets = vehicle.wheels.iter().map(|w| w.offset_m);
-        let train_length_m = offsets.clone().fold(0.0, f64::max) - offsets.fold(0.0, f64::min);
+        let (min_offset, max_offset) = (
+            offsets.clone().fold(0.0, f64::min),
+            offsets.fold(0.0, f64::max),
+        );
+        let train_length_m = max_offset - min_offset;
         let window = WindowSpec::from_scenario(scenario, &support, &rail, train_length_m);
         let (layout, track) = match &window {
             None => {
@@ -120,16 +124,6 @@ impl Model {
                 },
             })
             .collect();
-        let max_offset = vehicle
-            .wheels
-            .iter()
-            .map(|w| w.offset_m)
-            .fold(0.0, f64::max);
-        let min_offset = vehicle
-            .wheels
-            .iter()
-            .map(|w| w.offset_m)
-            .fold(0.0, f64::min);
         let wheels_m = (v.start_m - max_offset - 1.0, v.end_m - min_offset + 1.0);
         let excitation = Excitations::from_scenario(scenario, wheels_m)?;
         let speed = v.speed_kmh / 3.6;

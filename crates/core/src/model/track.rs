@@ -30,8 +30,6 @@ pub struct TrackLayout {
     /// (`solver.window`) the line node where the window starts, which grows by
     /// whole bays as the window travels.
     pub first_node: usize,
-    /// Chainage of node 0, `first_node` element lengths.
-    pub origin_m: f64,
     /// Number of beam elements.
     pub elements: usize,
     /// Per node: DOF index of the deflection `w` and rotation `theta` (None where
@@ -109,7 +107,6 @@ impl TrackLayout {
             element,
             element_length_m,
             first_node: 0,
-            origin_m: 0.0,
             elements,
             node_dofs,
             sleepers,
@@ -122,14 +119,19 @@ impl TrackLayout {
         self.elements as f64 * self.element_length_m
     }
 
+    /// Chainage of node 0: `first_node` element lengths.
+    pub fn origin_m(&self) -> f64 {
+        self.first_node as f64 * self.element_length_m
+    }
+
     /// Chainage of node `i`.
     pub fn node_x_m(&self, i: usize) -> f64 {
-        self.origin_m + i as f64 * self.element_length_m
+        self.origin_m() + i as f64 * self.element_length_m
     }
 
     /// Whether chainage `x_m` lies on the simulated rail.
     pub fn covers(&self, x_m: f64) -> bool {
-        let local = x_m - self.origin_m;
+        let local = x_m - self.origin_m();
         (0.0..=self.length_m()).contains(&local)
     }
 
@@ -138,9 +140,9 @@ impl TrackLayout {
     /// numbering is unchanged, the sleepers' chainages follow).
     pub fn advance(&mut self, elements: usize) {
         self.first_node += elements;
-        self.origin_m = self.first_node as f64 * self.element_length_m;
+        let origin_m = self.origin_m();
         for s in &mut self.sleepers {
-            s.x_m = self.origin_m + s.node as f64 * self.element_length_m;
+            s.x_m = origin_m + s.node as f64 * self.element_length_m;
         }
     }
 
@@ -154,7 +156,7 @@ impl TrackLayout {
     /// Element holding position `x` and the local coordinate in it (clamped to the track).
     pub fn locate(&self, x_m: f64) -> (usize, f64) {
         let l = self.element_length_m;
-        let x = x_m - self.origin_m;
+        let x = x_m - self.origin_m();
         let e = ((x / l).floor().max(0.0) as usize).min(self.elements - 1);
         let local = (x - e as f64 * l).clamp(0.0, l);
         (e, local)
@@ -280,7 +282,7 @@ pub struct TrackMatrices {
 }
 
 /// Adds a 4x4 element matrix at DOFs that may be fixed (None entries are skipped).
-fn add_element(m: &mut SymBanded, dofs: &[Option<usize>; 4], ke: &ElementMatrix) {
+pub(crate) fn add_element(m: &mut SymBanded, dofs: &[Option<usize>; 4], ke: &ElementMatrix) {
     for a in 0..4 {
         let Some(i) = dofs[a] else { continue };
         for b in 0..=a {
@@ -315,7 +317,7 @@ pub fn assemble(
     for e in 0..layout.elements {
         let dofs = layout.element_dofs(e);
         // the foundation under the element's middle (eq. 3)
-        let middle_m = layout.origin_m + (e as f64 + 0.5) * l;
+        let middle_m = layout.origin_m() + (e as f64 + 0.5) * l;
         let (kf, cf) = match support.foundation_at(middle_m) {
             Some(f) => (
                 Some(element.foundation(f.modulus_n_per_m2, l)),

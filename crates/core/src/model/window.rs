@@ -191,28 +191,25 @@ impl WindowSpec {
             }
             let c = self.absorber_damping_ns_per_m2 * (into / self.absorber_m).powi(2);
             let ce = layout.element.foundation(c, l);
-            let dofs = layout.element_dofs(e);
-            for a in 0..4 {
-                let Some(i) = dofs[a] else { continue };
-                for b in 0..=a {
-                    let Some(j) = dofs[b] else { continue };
-                    m.damping.add(i, j, ce[a][b]);
-                }
-            }
+            track::add_element(&mut m.damping, &layout.element_dofs(e), &ce);
         }
         m
     }
 
-    /// The support under each element of `layout`, to tell whether a shifted
-    /// window needs new matrices.
-    pub fn support_signature(layout: &TrackLayout, support: &SupportModel) -> Vec<[f64; 2]> {
+    /// The support under each element of `layout` into `out` (cleared first,
+    /// its allocation reused), to tell whether a shifted window needs new
+    /// matrices.
+    pub fn support_signature(
+        layout: &TrackLayout,
+        support: &SupportModel,
+        out: &mut Vec<[f64; 2]>,
+    ) {
         let l = layout.element_length_m;
-        (0..layout.elements)
-            .map(|e| {
-                support
-                    .foundation_at(layout.origin_m + (e as f64 + 0.5) * l)
-                    .map_or([0.0; 2], |f| [f.modulus_n_per_m2, f.damping_ns_per_m2])
-            })
-            .collect()
+        out.clear();
+        out.extend((0..layout.elements).map(|e| {
+            support
+                .foundation_at(layout.origin_m() + (e as f64 + 0.5) * l)
+                .map_or([0.0; 2], |f| [f.modulus_n_per_m2, f.damping_ns_per_m2])
+        }));
     }
 }

@@ -114,6 +114,8 @@ struct MovingWindow {
     bay_dofs: usize,
     /// The support under each element of the window, to tell when it changes.
     signature: Vec<[f64; 2]>,
+    /// The same after a shift (kept so a shift allocates nothing).
+    shifted: Vec<[f64; 2]>,
     /// Times the window was refactored because the track under it changed.
     refactors: usize,
     /// Bays the window has advanced.
@@ -180,12 +182,17 @@ impl<'m> Integrator<'m> {
         let s = &model.scenario.solver;
         let nm = Newmark::new(model.dt_s, s.newmark_gamma, s.newmark_beta);
         let chol = effective_factor(&model.track, nm)?;
-        let window = model.window.as_ref().map(|spec| MovingWindow {
-            spec: spec.clone(),
-            bay_dofs: spec.bay_dofs(&model.layout),
-            signature: WindowSpec::support_signature(&model.layout, &model.support),
-            refactors: 0,
-            bays: 0,
+        let window = model.window.as_ref().map(|spec| {
+            let mut signature = Vec::new();
+            WindowSpec::support_signature(&model.layout, &model.support, &mut signature);
+            MovingWindow {
+                spec: spec.clone(),
+                bay_dofs: spec.bay_dofs(&model.layout),
+                shifted: Vec::with_capacity(signature.len()),
+                signature,
+                refactors: 0,
+                bays: 0,
+            }
         });
         let veh = &model.vehicle;
         let nv = veh.dof_names.len();
@@ -303,14 +310,14 @@ impl<'m> Integrator<'m> {
         }
         self.layout.advance(bays * w.spec.bay_elements);
         w.bays += bays;
-        let signature = WindowSpec::support_signature(&self.layout, &self.model.support);
-        if signature != w.signature {
+        WindowSpec::support_signature(&self.layout, &self.model.support, &mut w.shifted);
+        if w.shifted != w.signature {
             let m = w
                 .spec
                 .assemble(&self.layout, &self.model.rail, &self.model.support);
             self.chol = effective_factor(&m, self.nm)?;
             self.mass_damping = BandPair::new(&m.mass, &m.damping);
-            w.signature = signature;
+            std::mem::swap(&mut w.signature, &mut w.shifted);
             w.refactors += 1;
         }
         Ok(bays)
