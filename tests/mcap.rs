@@ -822,6 +822,53 @@ fn the_envelope_of_a_long_line_comes_in_parts_of_bounded_size() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
+#[test]
+fn the_rail_shape_and_the_scene_follow_a_moving_window() {
+    let dir = temp_dir("window-follows");
+    let path = dir.join("run.mcap");
+    // 10 m of travel on a 100 m window of a 1.2 km line: 100 shifts of 0.1 m
+    let o = railvti(&[
+        "simulate",
+        "-o",
+        s(&path),
+        "--set",
+        "track.length_m=1200",
+        "--set",
+        "solver.window=100.0",
+        "--set",
+        "vehicle.start_m=600",
+        "--set",
+        "vehicle.end_m=610",
+        "--set",
+        "probes=[]",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let messages = all_messages(&path);
+    let first_x = |topic: &str, pick: fn(&serde_json::Value) -> f64| -> Vec<f64> {
+        messages
+            .iter()
+            .filter(|(t, _, _)| t == topic)
+            .map(|(_, _, v)| pick(v))
+            .collect()
+    };
+    let rail = first_x("/rail/deflection", |v| v["x_m"][0].as_f64().unwrap());
+    let scene = first_x("/foxglove/scene", |v| {
+        v["entities"][0]["lines"][0]["points"][0]["x"]
+            .as_f64()
+            .unwrap()
+    });
+    for (what, xs) in [("rail deflection", &rail), ("scene rail", &scene)] {
+        let (start, end) = (xs[0], *xs.last().unwrap());
+        // the window's first node moves with the car, 10 m in whole elements
+        assert!(
+            (end - start - 10.0).abs() <= 0.2,
+            "{what}: first node from {start} m to {end} m"
+        );
+        assert!(xs.windows(2).all(|w| w[1] >= w[0]), "{what}: {xs:?}");
+    }
+    fs::remove_dir_all(&dir).unwrap();
+}
+
 /// A run long enough to be stopped: the baseline at 4 km/h (~170 000 steps).
 const LONG: &[&str] = &[
     "--set",

@@ -49,9 +49,11 @@ pub struct RailDeflection {
 impl Numbers for RailDeflection {
     fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
         head(&mut self.timestamp, &mut self.t_s, &mut self.step, f);
-        // x_m and sleeper_x_m are fixed for the run
+        // the chainages too: a moving window moves them (their number is fixed)
+        self.x_m.iter_mut().for_each(&mut *f);
         self.w_m.iter_mut().for_each(&mut *f);
         self.theta_rad.iter_mut().for_each(&mut *f);
+        self.sleeper_x_m.iter_mut().for_each(&mut *f);
         self.sleeper_w_m.iter_mut().for_each(&mut *f);
     }
 }
