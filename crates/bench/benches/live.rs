@@ -3,7 +3,7 @@
 //! Foxglove WebSocket server started before the run on a free loopback port,
 //! and stopped after it, both inside the timing), and the same without a file
 //! (the live view alone against a run with no logging at all). After the
-//! criterion groups a table prints the medians of 21 runs of each case, the
+//! criterion groups a table prints the medians of 41 runs of each case, the
 //! cases interleaved, and the ratios (target: at most 1.05).
 //!
 //! `cargo bench -p railvti-bench --bench live`
@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 use criterion::{Criterion, criterion_group};
 use railvti::live::{LiveServer, LiveTap};
 use railvti::log::{Compression, DiscardSink, LogOptions, McapObserver, ScenarioSource};
-use railvti::{Model, Scenario, SummaryObserver, simulate};
+use railvti::{EnvelopeObserver, Model, Scenario, SummaryObserver, simulate};
 
 fn model() -> Model {
     Model::build(&Scenario::default()).expect("the paper baseline is valid")
@@ -30,6 +30,9 @@ fn out_path() -> PathBuf {
 enum Case {
     /// No log, no live view.
     Off,
+    /// No log, but the envelopes along the line kept (the live view's share
+    /// of per-step work that a run without a file does not do).
+    Envelope,
     /// The live view alone (what `simulate --live` does without `-o`).
     LiveOnly,
     /// The log file (`simulate -o`).
@@ -38,8 +41,9 @@ enum Case {
     FileLive,
 }
 
-const CASES: [(&str, Case); 4] = [
+const CASES: [(&str, Case); 5] = [
     ("off", Case::Off),
+    ("envelope", Case::Envelope),
     ("live", Case::LiveOnly),
     ("file", Case::File),
     ("file+live", Case::FileLive),
@@ -55,6 +59,11 @@ fn run(model: &Model, case: Case) {
         Case::Off => {
             let mut peaks = SummaryObserver::new();
             simulate(model, &mut [&mut peaks], None).expect("baseline run");
+        }
+        Case::Envelope => {
+            let mut peaks = SummaryObserver::new();
+            let mut envelope = EnvelopeObserver::new(model);
+            simulate(model, &mut [&mut peaks, &mut envelope], None).expect("baseline run");
         }
         Case::LiveOnly => {
             let opts = LogOptions::with_compression(Compression::None);
@@ -110,7 +119,7 @@ fn median(mut v: Vec<Duration>) -> Duration {
 
 fn ratio_table() {
     let model = model();
-    let repeats = 21;
+    let repeats = 41;
     let mut times = vec![Vec::new(); CASES.len()];
     for _ in 0..repeats {
         for ((_, case), t) in CASES.iter().zip(times.iter_mut()) {
@@ -130,9 +139,26 @@ fn ratio_table() {
         println!("  {label:<10} {:>8.1}", t * 1e3);
     }
     println!(
-        "  file+live / file = {:.3};  live / off = {:.3}",
-        m[3] / m[2],
+        "  file+live / file = {:.3};  live / off = {:.3};  envelope / off = {:.3}",
+        m[4] / m[3],
+        m[2] / m[0],
         m[1] / m[0]
+    );
+    let source = ScenarioSource::default();
+    let (mut start, mut stop) = (Vec::new(), Vec::new());
+    for _ in 0..repeats {
+        let t0 = Instant::now();
+        let server = LiveServer::start("127.0.0.1:0".parse().unwrap(), &model, &source)
+            .expect("live server");
+        start.push(t0.elapsed());
+        let t1 = Instant::now();
+        server.stop();
+        stop.push(t1.elapsed());
+    }
+    println!(
+        "  server start {:.2} ms, stop {:.2} ms (medians of {repeats})",
+        median(start).as_secs_f64() * 1e3,
+        median(stop).as_secs_f64() * 1e3
     );
 }
 

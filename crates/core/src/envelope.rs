@@ -87,6 +87,17 @@ impl LineEnvelope {
         k as f64 * self.step_m
     }
 
+    /// Takes the deflection `w` (m) in bin `k` at time `t_s`.
+    #[inline]
+    fn take_deflection(&mut self, k: usize, w: f64, t_s: f64) {
+        if w > self.max_rail_w_m[k] {
+            self.max_rail_w_m[k] = w;
+            self.max_rail_w_t_s[k] = t_s;
+        }
+        if w < self.min_rail_w_m[k] {
+            self.min_rail_w_m[k] = w;
+        }
+    }
     /// The largest rail deflection of all bins (m), `-inf` before any step.
     pub fn max_rail_w_m(&self) -> f64 {
         self.max_rail_w_m
@@ -110,10 +121,11 @@ pub struct EnvelopeObserver {
     per_m: f64,
     /// Line node of every sleeper of the line, ascending (discrete support).
     sleeper_nodes: Vec<usize>,
-    /// The bin of every rail node of the layout last seen, and that layout's
-    /// (origin, element length, node count) as bits: the nodes' bins change
-    /// only when the window moves, so they are not looked up at every step.
-    node_bins: ((u64, u64, usize), Vec<Option<usize>>),
+    /// The (deflection DOF, bin) of every rail node with a `w` DOF in the
+    /// layout last seen, and that layout's (origin, element length, node
+    /// count) as bits: the pairs change only when the window moves, so they
+    /// are not looked up at every step, and a step is one pass over them.
+    node_bins: ((u64, u64, usize), Vec<(usize, usize)>),
 }
 
 impl EnvelopeObserver {
@@ -163,20 +175,7 @@ impl EnvelopeObserver {
     #[inline]
     fn deflection(&mut self, x_m: f64, w: f64, t_s: f64) {
         if let Some(k) = self.bin(x_m) {
-            self.deflection_in(k, w, t_s);
-        }
-    }
-
-    /// Takes the deflection `w` in bin `k` at time `t_s`.
-    #[inline]
-    fn deflection_in(&mut self, k: usize, w: f64, t_s: f64) {
-        let e = &mut self.envelope;
-        if w > e.max_rail_w_m[k] {
-            e.max_rail_w_m[k] = w;
-            e.max_rail_w_t_s[k] = t_s;
-        }
-        if w < e.min_rail_w_m[k] {
-            e.min_rail_w_m[k] = w;
+            self.envelope.take_deflection(k, w, t_s);
         }
     }
 
@@ -190,13 +189,13 @@ impl EnvelopeObserver {
             layout.node_dofs.len(),
         );
         if self.node_bins.0 != key {
-            let bins = (0..key.2).map(|i| self.bin(layout.node_x_m(i))).collect();
-            self.node_bins = (key, bins);
+            let pairs = (0..key.2)
+                .filter_map(|i| Some((layout.node_dofs[i][0]?, self.bin(layout.node_x_m(i))?)))
+                .collect();
+            self.node_bins = (key, pairs);
         }
-        for i in 0..layout.node_dofs.len() {
-            if let (Some(d), Some(k)) = (layout.node_dofs[i][0], self.node_bins.1[i]) {
-                self.deflection_in(k, u[d], v.t_s);
-            }
+        for &(d, k) in &self.node_bins.1 {
+            self.envelope.take_deflection(k, u[d], v.t_s);
         }
         for w in v.wheels {
             self.deflection(w.x_m, w.rail_w_m, v.t_s);
