@@ -12,7 +12,7 @@ use super::error::AnalyzeError;
 use super::load::{ChannelFilter, Damage, RunLog, read_log};
 use super::peaks::{channels_for, peak_row, peaks, record};
 use super::runs::run_row;
-use super::table::{Cell, TableBuilder};
+use super::table::{Cell, FinishFrame, TableBuilder};
 use railvti_log::read::read_finished;
 
 /// How to run a batch.
@@ -175,8 +175,8 @@ pub fn analyze_files(
     }
     let bytes = ok.iter().map(|f| f.bytes).sum();
     Ok(Batch {
-        runs: runs.finish("runs")?,
-        peaks: peaks.finish("peaks")?,
+        runs: runs.finish_frame("runs")?,
+        peaks: peaks.finish_frame("peaks")?,
         files: ok,
         failed,
         bytes,

@@ -10,10 +10,10 @@ use std::sync::Arc;
 use polars::prelude::*;
 
 use super::error::{AnalyzeError, polars_err};
-use super::flatten::INDEX_SUFFIX;
 use super::load::LOG_TIME_COLUMN;
 use super::table::NameMap;
 use railvti_log::peaks::fields::{self, Field};
+use railvti_log::tables::flatten::INDEX_SUFFIX;
 
 /// A channel table with the helpers the peaks need.
 pub struct Channel<'a> {
@@ -303,7 +303,8 @@ impl<'a> Channel<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flatten::Flattener;
+    use crate::table::frame;
+    use railvti_log::tables::Flattener;
 
     #[test]
     fn elements_are_named_else_indexed_and_rows_of_other_arrays_have_none() {
@@ -314,7 +315,7 @@ mod tests {
         ] {
             f.push(json.as_bytes(), &[], &|_| true).unwrap();
         }
-        let df = f.finish("test").unwrap();
+        let df = frame(f.finish(), "test").unwrap();
         let ch = Channel::new(&df, "/t");
         let wheels = ch.elements("wheels").unwrap();
         let text: Vec<Option<&str>> = wheels.iter().map(|e| e.as_deref()).collect();

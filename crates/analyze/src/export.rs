@@ -11,7 +11,7 @@ use polars::prelude::*;
 use super::error::AnalyzeError;
 use super::load::{ChannelFilter, read_log};
 use super::runs::run_row;
-use super::table::TableBuilder;
+use super::table::{FinishFrame, TableBuilder};
 
 /// File format of written tables.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -168,7 +168,7 @@ pub fn export_log(log: &Path, out: &Path) -> Result<Exported, AnalyzeError> {
     if let Ok(row) = run_row(&run) {
         let mut t = TableBuilder::new();
         t.push_row(row.iter().map(|(n, c)| (n.as_str(), c.clone())));
-        let df = t.finish("runs")?;
+        let df = t.finish_frame("runs")?;
         let path = out.join("runs.parquet");
         write_table(&df, &path, Format::Parquet)?;
         files.push((path, 1));

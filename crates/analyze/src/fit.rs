@@ -16,7 +16,7 @@ use polars::prelude::*;
 
 use super::error::{AnalyzeError, polars_err};
 use super::runs::FILE_COLUMN;
-use super::table::{Cell, TableBuilder, cell_from_any};
+use super::table::{Cell, FinishFrame, TableBuilder, cell_from_any};
 
 /// The form of a fit.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -402,7 +402,7 @@ pub fn fits_table(results: &[FitResult]) -> Result<DataFrame, AnalyzeError> {
             t.end_row();
         }
     }
-    t.finish("fits")
+    t.finish_frame("fits")
 }
 
 #[cfg(test)]
@@ -461,7 +461,7 @@ mod tests {
                 ("g", Cell::Null),
             ]);
         }
-        let df = t.finish("test").unwrap();
+        let df = t.finish_frame("test").unwrap();
         let spec: FitSpec = "y:x".parse().unwrap();
         let r = fit_groups(&df, &spec, &["g".into()], FitModel::Power).unwrap();
         assert_eq!(r.groups.len(), 1);

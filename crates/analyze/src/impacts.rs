@@ -20,7 +20,7 @@ use polars::prelude::DataFrame;
 use super::error::AnalyzeError;
 use super::load::{ChannelFilter, RunLog, read_log};
 use super::runs::FILE_COLUMN;
-use super::table::{Cell, TableBuilder};
+use super::table::{Cell, FinishFrame, TableBuilder};
 use railvti_log::peaks::fields::{self, flat_impacts as f};
 use railvti_log::peaks::to_kn;
 
@@ -195,5 +195,5 @@ pub fn impacts_table(logs: &[Impacts]) -> Result<DataFrame, AnalyzeError> {
             t.end_row();
         }
     }
-    t.finish("the impacts table")
+    t.finish_frame("the impacts table")
 }

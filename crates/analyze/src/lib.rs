@@ -14,7 +14,8 @@
 //! ```
 //!
 //! The pieces, one per file: [`files`] (which logs), [`load`] (one log into
-//! one table per channel, via [`flatten`] and [`table`]), [`runs`] (the
+//! one table per channel: the log crate's [`railvti_log::tables`], turned
+//! into polars by [`table`]), [`runs`] (the
 //! scenario as a typed row), [`mod@peaks`] (with every field name in [`fields`]),
 //! [`batch`] (many logs in parallel), [`fit`], [`export`], [`plot`],
 //! [`mod@line`] (the envelopes along the line: table, hot spots, plot),
@@ -31,16 +32,13 @@ pub mod error;
 pub mod export;
 pub mod files;
 pub mod fit;
-pub mod flatten;
 pub mod glyphs;
 pub mod impacts;
-pub mod json;
 pub mod line;
 pub mod load;
 pub mod peaks;
 pub mod plot;
 pub mod receptance;
-pub mod records;
 pub mod report;
 pub mod runs;
 pub mod table;

@@ -27,7 +27,7 @@ use polars::prelude::DataFrame;
 use super::error::AnalyzeError;
 use super::load::{ChannelFilter, RunLog, read_log};
 use super::runs::{FILE_COLUMN, scenario_of, typed};
-use super::table::{Cell, TableBuilder};
+use super::table::{Cell, FinishFrame, TableBuilder};
 use railvti_log::peaks::fields::{self, envelope};
 use railvti_log::peaks::{to_kn, to_mm};
 
@@ -265,7 +265,7 @@ pub fn line_table(lines: &[Line]) -> Result<DataFrame, AnalyzeError> {
             t.end_row();
         }
     }
-    t.finish("the line table")
+    t.finish_frame("the line table")
 }
 
 /// A user threshold on a line column, `COLUMN=VALUE` (`--threshold`).
@@ -428,7 +428,7 @@ pub fn hot_spot_table(
             }
         }
     }
-    t.finish("the hot spots")
+    t.finish_frame("the hot spots")
 }
 
 /// The exceedances of every line and threshold as a table: `file`,
@@ -454,7 +454,7 @@ pub fn exceedance_table(
             }
         }
     }
-    t.finish("the threshold exceedances")
+    t.finish_frame("the threshold exceedances")
 }
 
 #[cfg(test)]

@@ -1,66 +1,18 @@
-//! Reads one MCAP log into polars: one [`DataFrame`] per JSON channel (see
-//! [`super::flatten`] for the columns) and the metadata records by name.
-//!
-//! The file is streamed record by record (memory: the tables of this one file
-//! plus one chunk), chunk CRCs are checked before a chunk's messages are used,
-//! and reading stops at the data-end record. A sound file takes the quick way
-//! ([`super::records`]); any other is read again through
-//! [`mcap::sans_io::LinearReader`]. A file that ends early (a killed run) or
-//! whose data turns bad is read up to its last complete chunk and reported as
-//! [`Damage`].
+//! Reads one MCAP log into polars: one [`DataFrame`] per JSON channel, from
+//! the log crate's tables ([`railvti_log::tables`], which defines the
+//! columns: see its `flatten`), and the metadata records by name.
 
-use std::cell::RefCell;
-use std::collections::{BTreeMap, BTreeSet, HashMap};
-use std::fs::File;
-use std::io::{BufReader, Read, Seek};
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-use mcap::records::Record;
-use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader};
 use polars::prelude::DataFrame;
+use railvti_log::tables::{self, ReadError};
 
 use super::error::AnalyzeError;
-use super::flatten::Flattener;
-use super::records::{QuickReader, Step};
-use super::table::Cell;
-use railvti_log::FileError;
-use railvti_log::bounds::{self, Framing};
-use railvti_log::peaks::fields;
+use super::table::frame;
 
 pub use railvti_log::peaks::fields::LOG_TIME_COLUMN;
-
-/// Which channels, and which of their fields, to decode.
-#[derive(Clone, Debug, Default)]
-pub enum ChannelFilter {
-    /// Every field of every JSON channel.
-    #[default]
-    All,
-    /// Every field of these topics (others are counted but not decoded).
-    Only(BTreeSet<String>),
-    /// The channels and fields the peaks read ([`fields::peaks_need`]).
-    Peaks,
-}
-
-impl ChannelFilter {
-    fn wants(&self, topic: &str) -> bool {
-        match self {
-            ChannelFilter::All => true,
-            ChannelFilter::Only(set) => set.contains(topic),
-            ChannelFilter::Peaks => fields::PEAK_TOPICS.contains(&topic),
-        }
-    }
-}
-
-/// How a file was damaged, and what could be saved.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Damage {
-    /// The file simply ends early (a killed run), rather than holding bad data.
-    pub truncated: bool,
-    /// The reader's complaint (`MCAP file ended in the middle of a record`).
-    pub reason: String,
-    /// Messages read before the damage (all channels, decoded or not).
-    pub recovered_messages: usize,
-}
+pub use railvti_log::tables::{ChannelFilter, Damage};
 
 /// One decoded channel.
 #[derive(Debug)]
@@ -121,421 +73,50 @@ impl RunLog {
     }
 }
 
-struct ChannelInfo {
-    topic: String,
-    schema: String,
-    decode: bool,
-}
-
-struct Building {
-    schema: String,
-    messages: usize,
-    table: Flattener,
-}
-
-/// What [`Collector::record`] found.
-enum Outcome {
-    Next,
-    /// The data section ended.
-    Stop,
-    /// A record the file should not hold: stop, keep what was read.
-    Damaged(Damage),
-}
-
-/// The tables and metadata of one file, record by record.
-struct Collector<'f> {
-    path: &'f Path,
-    filter: &'f ChannelFilter,
-    keep_all: bool,
-    schemas: HashMap<u16, (String, String)>,
-    channels: HashMap<u16, ChannelInfo>,
-    building: BTreeMap<String, Building>,
-    skipped: BTreeMap<String, usize>,
-    metadata: BTreeMap<String, BTreeMap<String, String>>,
-    messages: usize,
-}
-
-impl<'f> Collector<'f> {
-    fn new(path: &'f Path, filter: &'f ChannelFilter) -> Self {
-        Self {
-            path,
-            filter,
-            keep_all: !matches!(filter, ChannelFilter::Peaks),
-            schemas: HashMap::new(),
-            channels: HashMap::new(),
-            building: BTreeMap::new(),
-            skipped: BTreeMap::new(),
-            metadata: BTreeMap::new(),
-            messages: 0,
-        }
-    }
-
-    /// Takes one record. Errors: a message on a decoded channel that is not JSON.
-    fn record(&mut self, record: Record<'_>) -> Result<Outcome, AnalyzeError> {
-        match record {
-            Record::Schema { header, .. } => {
-                self.schemas
-                    .insert(header.id, (header.name, header.encoding));
-            }
-            Record::Channel(c) => {
-                let schema = self
-                    .schemas
-                    .get(&c.schema_id)
-                    .map(|s| s.0.clone())
-                    .unwrap_or_default();
-                let decode = c.message_encoding == "json" && self.filter.wants(&c.topic);
-                self.channels.insert(
-                    c.id,
-                    ChannelInfo {
-                        topic: c.topic,
-                        schema,
-                        decode,
-                    },
-                );
-            }
-            Record::Message { header, data } => {
-                self.messages += 1;
-                let Some(info) = self.channels.get(&header.channel_id) else {
-                    return Ok(Outcome::Damaged(Damage {
-                        truncated: false,
-                        reason: format!("message on unknown channel id {}", header.channel_id),
-                        recovered_messages: self.messages - 1,
-                    }));
-                };
-                if !info.decode {
-                    match self.skipped.get_mut(&info.topic) {
-                        Some(n) => *n += 1,
-                        None => {
-                            self.skipped.insert(info.topic.clone(), 1);
-                        }
-                    }
-                    return Ok(Outcome::Next);
-                }
-                if !self.building.contains_key(&info.topic) {
-                    self.building.insert(
-                        info.topic.clone(),
-                        Building {
-                            schema: info.schema.clone(),
-                            messages: 0,
-                            table: Flattener::new(),
-                        },
-                    );
-                }
-                let Some(b) = self.building.get_mut(&info.topic) else {
-                    unreachable!("inserted above")
-                };
-                let fixed = [(LOG_TIME_COLUMN, Cell::Int(header.log_time as i64))];
-                let keep_all = self.keep_all;
-                b.table
-                    .push(&data, &fixed, &|p| {
-                        keep_all || fields::peaks_need(&info.topic, p)
-                    })
-                    .map_err(|e| AnalyzeError::BadMessage {
-                        path: self.path.to_path_buf(),
-                        topic: info.topic.clone(),
-                        index: b.messages,
-                        reason: e.to_string(),
-                    })?;
-                b.messages += 1;
-            }
-            Record::Metadata(m) => {
-                self.metadata.insert(m.name, m.metadata);
-            }
-            Record::DataEnd(_) => return Ok(Outcome::Stop),
-            _ => {}
-        }
-        Ok(Outcome::Next)
-    }
-
-    /// The log, with the tables finished.
-    fn finish(self, bytes: u64, damage: Option<Damage>) -> Result<RunLog, AnalyzeError> {
-        let path = self.path;
-        let mut tables = BTreeMap::new();
-        for (topic, b) in self.building {
-            let frame = b
-                .table
-                .finish(&format!("{} channel `{topic}`", path.display()))?;
-            tables.insert(
+impl From<ReadError> for AnalyzeError {
+    fn from(e: ReadError) -> Self {
+        match e {
+            ReadError::NotMcap { path, reason } => AnalyzeError::NotMcap { path, reason },
+            ReadError::Io(e) => AnalyzeError::Io(e),
+            ReadError::BadMessage {
+                path,
                 topic,
-                ChannelTable {
-                    schema: b.schema,
-                    messages: b.messages,
-                    frame,
-                },
-            );
+                index,
+                reason,
+            } => AnalyzeError::BadMessage {
+                path,
+                topic,
+                index,
+                reason,
+            },
         }
-        // Channels declared without messages are still "present" (empty tables).
-        for info in self.channels.values() {
-            if info.decode && !tables.contains_key(&info.topic) {
-                tables.insert(
-                    info.topic.clone(),
-                    ChannelTable {
-                        schema: info.schema.clone(),
-                        messages: 0,
-                        frame: DataFrame::empty(),
-                    },
-                );
-            }
-        }
-        Ok(RunLog {
-            path: path.to_path_buf(),
-            bytes,
-            metadata: self.metadata,
-            channels: tables,
-            skipped: self.skipped,
-            messages: self.messages,
-            damage,
-        })
     }
 }
 
-thread_local! {
-    /// Each thread's buffers for the quick way, kept from file to file.
-    static QUICK: RefCell<QuickReader> = RefCell::default();
-}
-
-/// Reads `path`. Errors: the file cannot be opened, does not start like an
-/// MCAP file, or holds a message that is not valid JSON on a decoded channel.
-///
-/// A sound file is read the quick way ([`QuickReader`]); one that is not, or
-/// that the quick way does not know, is read again the careful way.
+/// Reads `path` ([`tables::read_log`]) into polars. Errors: the file cannot
+/// be opened, does not start like an MCAP file, or holds a message that is
+/// not valid JSON on a decoded channel.
 pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<RunLog, AnalyzeError> {
-    let io_err = |source| AnalyzeError::Io(FileError::new(path, "cannot read", source));
-    let file = File::open(path).map_err(io_err)?;
-    let bytes = file.metadata().map_err(io_err)?.len();
-    let mut source = BufReader::with_capacity(1 << 18, file);
-
-    let mut collector = Collector::new(path, filter);
-    let quick = QUICK
-        .with_borrow_mut(|quick| {
-            quick.read(&mut source, bytes, |record| {
-                Ok(match collector.record(record)? {
-                    Outcome::Next => Step::Next,
-                    Outcome::Stop => Step::Stop,
-                    Outcome::Damaged(_) => Step::Retry,
-                })
-            })
-        })
-        .map_err(io_err)?;
-    if let Ok(result) = quick {
-        result?;
-        return collector.finish(bytes, None);
-    }
-    careful_way(path, filter, bytes, source)
-}
-
-/// [`read_carefully`] of the sound part of `source` (a file of `bytes` bytes).
-fn careful_way(
-    path: &Path,
-    filter: &ChannelFilter,
-    bytes: u64,
-    mut source: impl Read + Seek,
-) -> Result<RunLog, AnalyzeError> {
-    let io_err = |source| AnalyzeError::Io(FileError::new(path, "cannot read", source));
-    let framing = bounds::check_framing(&mut source, bytes).map_err(io_err)?;
-    read_carefully(
-        path,
-        filter,
-        bytes,
-        &framing,
-        source.take(framing.sound_end),
-    )
-}
-
-/// Reads `source` (the part of the file that [`bounds::check_framing`] found
-/// sound) through [`LinearReader`], which names what is wrong with a damaged
-/// file and stops at its last sound chunk. A length field that cannot be true
-/// ends the sound part; it is reported as the damage.
-fn read_carefully(
-    path: &Path,
-    filter: &ChannelFilter,
-    bytes: u64,
-    framing: &Framing,
-    mut source: std::io::Take<impl Read>,
-) -> Result<RunLog, AnalyzeError> {
-    let io_err = |source| AnalyzeError::Io(FileError::new(path, "cannot read", source));
-    let mut reader = LinearReader::new_with_options(
-        bounds::reader_options(framing).with_prevalidate_chunk_crcs(true),
-    );
-    // The reader's complaint, unless it only ran into the end of the sound part.
-    let damaged = |e: &mcap::McapError| match (e, &framing.violation) {
-        (mcap::McapError::UnexpectedEof, Some(v)) => (false, v.to_string()),
-        (e, _) => (
-            matches!(
-                e,
-                mcap::McapError::UnexpectedEof | mcap::McapError::UnexpectedEoc
-            ),
-            e.to_string(),
-        ),
-    };
-    let mut collector = Collector::new(path, filter);
-    let mut seen_record = false;
-    let mut damage = None;
-
-    while let Some(event) = reader.next_event() {
-        let event = match event {
-            Ok(e) => e,
-            Err(e) => {
-                let (truncated, reason) = damaged(&e);
-                if !seen_record {
-                    return Err(AnalyzeError::NotMcap {
-                        path: path.to_path_buf(),
-                        reason: match framing.violation {
-                            Some(_) => reason,
-                            None => describe_start_error(&e),
-                        },
-                    });
-                }
-                damage = Some(Damage {
-                    truncated,
-                    reason,
-                    recovered_messages: collector.messages,
-                });
-                break;
-            }
-        };
-        match event {
-            LinearReadEvent::ReadRequest(need) => {
-                let need = bounds::capped_request(need, source.limit());
-                let n = read_retrying(&mut source, reader.insert(need)).map_err(io_err)?;
-                reader.notify_read(n);
-            }
-            LinearReadEvent::Record { opcode, data } => {
-                let record = match railvti_log::parse::parse_record(opcode, data) {
-                    Ok(r) => r,
-                    Err(e) if !seen_record => {
-                        return Err(AnalyzeError::NotMcap {
-                            path: path.to_path_buf(),
-                            reason: e.to_string(),
-                        });
-                    }
-                    Err(e) => {
-                        damage = Some(Damage {
-                            truncated: false,
-                            reason: format!("bad record: {e}"),
-                            recovered_messages: collector.messages,
-                        });
-                        break;
-                    }
-                };
-                seen_record = true;
-                match collector.record(record)? {
-                    Outcome::Next => {}
-                    Outcome::Stop => break,
-                    Outcome::Damaged(d) => {
-                        damage = Some(d);
-                        break;
-                    }
-                }
-            }
-        }
-    }
-    if !seen_record && damage.is_none() {
-        return Err(AnalyzeError::NotMcap {
-            path: path.to_path_buf(),
-            reason: "no MCAP record in the file".into(),
-        });
-    }
-    collector.finish(bytes, damage)
-}
-
-fn read_retrying(source: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
-    loop {
-        match source.read(buf) {
-            Ok(n) => return Ok(n),
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-            Err(e) => return Err(e),
-        }
-    }
-}
-
-fn describe_start_error(e: &mcap::McapError) -> String {
-    match e {
-        mcap::McapError::BadMagic => "it does not start with the MCAP magic bytes".into(),
-        mcap::McapError::UnexpectedEof => "the file is empty or shorter than an MCAP header".into(),
-        other => other.to_string(),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    const SAMPLE: &str = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../samples/paper-baseline.mcap"
-    );
-
-    fn same(a: &RunLog, b: &RunLog) {
-        assert_eq!(a.messages, b.messages);
-        assert_eq!(a.metadata, b.metadata);
-        assert_eq!(a.skipped, b.skipped);
-        assert_eq!(a.damage, b.damage);
-        assert_eq!(
-            a.channels.keys().collect::<Vec<_>>(),
-            b.channels.keys().collect::<Vec<_>>()
+    let log = tables::read_log(path, filter)?;
+    let mut channels = BTreeMap::new();
+    for (topic, c) in log.channels {
+        let what = format!("{} channel `{topic}`", path.display());
+        channels.insert(
+            topic,
+            ChannelTable {
+                schema: c.schema,
+                messages: c.messages,
+                frame: frame(c.table, &what)?,
+            },
         );
-        for (topic, t) in &a.channels {
-            let u = &b.channels[topic];
-            assert_eq!((t.messages, &t.schema), (u.messages, &u.schema), "{topic}");
-            assert!(t.frame.equals_missing(&u.frame), "{topic} differs");
-        }
     }
-
-    #[test]
-    fn the_quick_and_the_careful_way_read_a_sound_file_alike() {
-        let path = Path::new(SAMPLE);
-        for filter in [ChannelFilter::All, ChannelFilter::Peaks] {
-            let bytes = std::fs::metadata(path).unwrap().len();
-            let careful = careful_way(path, &filter, bytes, File::open(path).unwrap()).unwrap();
-            let quick = read_log(path, &filter).unwrap();
-            assert!(careful.messages > 1000 && careful.channels.len() >= 5);
-            same(&quick, &careful);
-        }
-    }
-
-    #[test]
-    fn a_damaged_file_falls_back_to_the_careful_way() {
-        let data = std::fs::read(SAMPLE).unwrap();
-        let dir = std::env::temp_dir().join(format!("railvti-load-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        // Cut in the middle, and one byte flipped inside the second chunk.
-        let mut chunks = Vec::new();
-        let mut at = 8;
-        while at + 9 <= data.len() {
-            let len = u64::from_le_bytes(data[at + 1..at + 9].try_into().unwrap()) as usize;
-            if data[at] == mcap::records::op::CHUNK {
-                chunks.push((at + 9, len));
-            }
-            at += 9 + len;
-        }
-        let (start, len) = chunks[1];
-        let mut flipped = data.clone();
-        flipped[start + len / 2] ^= 0x40;
-        for (name, bytes) in [
-            ("cut.mcap", &data[..data.len() / 2]),
-            ("flipped.mcap", &flipped[..]),
-        ] {
-            let path = dir.join(name);
-            std::fs::write(&path, bytes).unwrap();
-            let mut quick = QuickReader::default();
-            let outcome = quick
-                .read(File::open(&path).unwrap(), bytes.len() as u64, |_| {
-                    Ok::<_, ()>(Step::Next)
-                })
-                .unwrap();
-            assert_eq!(outcome, Err(super::super::records::Irregular), "{name}");
-            let log = read_log(&path, &ChannelFilter::All).unwrap();
-            let careful = careful_way(
-                &path,
-                &ChannelFilter::All,
-                bytes.len() as u64,
-                File::open(&path).unwrap(),
-            )
-            .unwrap();
-            assert!(log.damage.is_some(), "{name}: no damage reported");
-            same(&log, &careful);
-        }
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
+    Ok(RunLog {
+        path: log.path,
+        bytes: log.bytes,
+        metadata: log.metadata,
+        channels,
+        skipped: log.skipped,
+        messages: log.messages,
+        damage: log.damage,
+    })
 }

@@ -25,7 +25,7 @@ use super::error::AnalyzeError;
 use super::export::{Format, write_table};
 use super::glyphs::WithFont;
 use super::report::significant;
-use super::table::{Cell, TableBuilder};
+use super::table::{Cell, FinishFrame, TableBuilder};
 use railvti_log::output::PARTIAL_SUFFIX;
 use railvti_log::receptance::{ReceptanceRow, ReceptanceValue, ResonanceSummary};
 use railvti_log::{LogError, OutputFile};
@@ -108,7 +108,7 @@ pub fn receptance_frame(rows: &[ReceptanceRow]) -> Result<DataFrame, AnalyzeErro
         }
         t.end_row();
     }
-    t.finish("receptance")
+    t.finish_frame("receptance")
 }
 
 /// The JSON table: `{ "resonances": summary, "rows": [...] }`, pretty, the

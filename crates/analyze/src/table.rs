@@ -1,18 +1,13 @@
-//! A row-wise builder of a polars [`DataFrame`] whose columns are discovered
-//! as rows arrive: a row may lack columns (they become null) or bring new
-//! ones (earlier rows get null). Each column keeps the narrowest type that
-//! holds all its values: bool, i64, f64 (an integer column widens when a
-//! float arrives), list of f64, and text for anything mixed.
-
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
-use std::sync::Arc;
+//! Tables into polars: a [`Table`] (built row by row by the log crate's
+//! [`TableBuilder`], the one definition of a log's columns) becomes a
+//! [`DataFrame`] column by column, without copying columns that hold no null.
 
 use polars::prelude::*;
 
 use super::error::{AnalyzeError, polars_err};
 
-pub use railvti_log::peaks::Cell;
+pub use railvti_log::tables::columns::{Fnv, NameMap, Nullable};
+pub use railvti_log::tables::{Cell, Table, TableBuilder, Values};
 
 /// Reads a polars value back into a cell (lists of numbers are kept, other
 /// nested values become text).
@@ -40,316 +35,64 @@ pub fn cell_from_any(v: &AnyValue<'_>) -> Cell {
     }
 }
 
-/// The storage of one column.
-#[derive(Debug)]
-enum Values {
-    /// Only nulls so far (the count).
-    Null(usize),
-    Bool(Vec<Option<bool>>),
-    Int(Nullable<i64>),
-    Float(Nullable<f64>),
-    Str(Vec<Option<Arc<str>>>),
-    List(Vec<Option<Vec<f64>>>),
-}
-
-impl Values {
-    fn len(&self) -> usize {
-        match self {
-            Values::Null(n) => *n,
-            Values::Bool(v) => v.len(),
-            Values::Int(v) => v.len(),
-            Values::Float(v) => v.len(),
-            Values::Str(v) => v.len(),
-            Values::List(v) => v.len(),
-        }
-    }
-
-    fn push_null(&mut self) {
-        match self {
-            Values::Null(n) => *n += 1,
-            Values::Bool(v) => v.push(None),
-            Values::Int(v) => v.push_null(),
-            Values::Float(v) => v.push_null(),
-            Values::Str(v) => v.push(None),
-            Values::List(v) => v.push(None),
-        }
-    }
-
-    /// Turns the column into text (the type of a mixed column).
-    fn make_text(&mut self) {
-        let texts: Vec<Option<Arc<str>>> = match std::mem::replace(self, Values::Null(0)) {
-            Values::Null(n) => vec![None; n],
-            Values::Bool(v) => v
-                .into_iter()
-                .map(|x| x.map(|b| b.to_string().into()))
-                .collect(),
-            Values::Int(v) => v.iter().map(|x| x.map(|i| i.to_string().into())).collect(),
-            Values::Float(v) => v.iter().map(|x| x.map(|f| f.to_string().into())).collect(),
-            Values::Str(v) => v,
-            Values::List(v) => v
-                .into_iter()
-                .map(|x| x.map(|l| format!("{l:?}").into()))
-                .collect(),
-        };
-        *self = Values::Str(texts);
-    }
-
-    fn push(&mut self, cell: Cell) {
-        match (&mut *self, cell) {
-            (_, Cell::Null) => self.push_null(),
-            (Values::Null(n), cell) => {
-                let n = *n;
-                *self = match cell {
-                    Cell::Bool(b) => Values::Bool(with_last(n, b)),
-                    Cell::Int(i) => Values::Int(Nullable::with_last(n, i)),
-                    Cell::Float(f) => Values::Float(Nullable::with_last(n, f)),
-                    Cell::Str(s) => Values::Str(with_last(n, s)),
-                    Cell::List(l) => Values::List(with_last(n, l)),
-                    Cell::Null => unreachable!("handled above"),
-                };
-            }
-            (Values::Bool(v), Cell::Bool(b)) => v.push(Some(b)),
-            (Values::Int(v), Cell::Int(i)) => v.push(i),
-            (Values::Float(v), Cell::Float(f)) => v.push(f),
-            (Values::Float(v), Cell::Int(i)) => v.push(i as f64),
-            (Values::Int(v), Cell::Float(f)) => {
-                let mut widened = v.map(|i| i as f64);
-                widened.push(f);
-                *self = Values::Float(widened);
-            }
-            (Values::Str(v), Cell::Str(s)) => v.push(Some(s)),
-            (Values::Str(v), cell) => v.push(cell.to_text().map(Into::into)),
-            (Values::List(v), Cell::List(l)) => v.push(Some(l)),
-            (_, cell) => {
-                self.make_text();
-                if let Values::Str(v) = self {
-                    v.push(cell.to_text().map(Into::into));
-                }
-            }
-        }
-    }
-
-    fn into_column(self, name: &str) -> PolarsResult<Column> {
-        let name = PlSmallStr::from(name);
-        Ok(match self {
-            Values::Null(n) => Column::full_null(name, n, &DataType::Null),
-            Values::Bool(v) => Column::new(name, v),
-            Values::Int(v) => v.into_column(name),
-            Values::Float(v) => v.into_column(name),
-            Values::Str(v) => Column::new(name, v.iter().map(|s| s.as_deref()).collect::<Vec<_>>()),
-            Values::List(v) => {
-                let values: usize = v.iter().map(|l| l.as_ref().map_or(0, Vec::len)).sum();
-                let mut b = ListPrimitiveChunkedBuilder::<Float64Type>::new(
-                    name,
-                    v.len(),
-                    values,
-                    DataType::Float64,
-                );
-                for l in &v {
-                    match l {
-                        Some(l) => b.append_slice(l),
-                        None => b.append_null(),
-                    }
-                }
-                b.finish().into_series().into_column()
-            }
-        })
-    }
-}
-
-/// The numbers of a column, and which are null: `valid` is made only when
-/// the first null arrives, so a column without nulls is one plain vector
-/// (handed to polars as it is).
-#[derive(Debug)]
-struct Nullable<T> {
-    values: Vec<T>,
-    valid: Option<Vec<bool>>,
-}
-
-impl<T: Copy + Default> Nullable<T> {
-    /// `nulls` nulls, then `value`.
-    fn with_last(nulls: usize, value: T) -> Self {
-        let mut v = Self {
-            values: vec![T::default(); nulls],
-            valid: (nulls > 0).then(|| vec![false; nulls]),
-        };
-        v.push(value);
-        v
-    }
-
-    fn len(&self) -> usize {
-        self.values.len()
-    }
-
-    #[inline]
-    fn push(&mut self, value: T) {
-        self.values.push(value);
-        if let Some(valid) = &mut self.valid {
-            valid.push(true);
-        }
-    }
-
-    fn push_null(&mut self) {
-        let n = self.values.len();
-        self.valid.get_or_insert_with(|| vec![true; n]).push(false);
-        self.values.push(T::default());
-    }
-
-    fn iter(&self) -> impl Iterator<Item = Option<T>> + '_ {
-        self.values.iter().enumerate().map(|(k, &v)| {
-            self.valid
-                .as_ref()
-                .is_none_or(|valid| valid[k])
-                .then_some(v)
-        })
-    }
-
-    fn map<U: Copy + Default>(&self, f: impl Fn(T) -> U) -> Nullable<U> {
-        Nullable {
-            values: self.values.iter().map(|&v| f(v)).collect(),
-            valid: self.valid.clone(),
-        }
-    }
-}
-
-impl<T: Copy + Default> Nullable<T>
+/// A column of numbers: the vector as it is when no value is null.
+fn numbers<T>(name: PlSmallStr, v: Nullable<T>) -> Column
 where
+    T: Copy + Default,
     Series: NamedFrom<Vec<T>, [T]> + NamedFrom<Vec<Option<T>>, [Option<T>]>,
 {
-    fn into_column(self, name: PlSmallStr) -> Column {
-        match &self.valid {
-            None => Column::new(name, self.values),
-            Some(_) => Column::new(name, self.iter().collect::<Vec<_>>()),
-        }
+    match &v.valid {
+        None => Column::new(name, v.values),
+        Some(_) => Column::new(name, v.iter().collect::<Vec<_>>()),
     }
 }
 
-fn with_last<T: Clone>(nulls: usize, value: T) -> Vec<Option<T>> {
-    let mut v = vec![None; nulls];
-    v.push(Some(value));
-    v
-}
-
-/// FNV-1a: a fast hash for the short column names looked up per field.
-#[derive(Clone, Copy, Debug)]
-pub struct Fnv(u64);
-
-impl Default for Fnv {
-    fn default() -> Self {
-        Fnv(0xcbf2_9ce4_8422_2325)
-    }
-}
-
-impl Hasher for Fnv {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for b in bytes {
-            self.0 = (self.0 ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-}
-
-/// A map keyed by column names.
-pub type NameMap<V> = HashMap<String, V, BuildHasherDefault<Fnv>>;
-
-/// Builds a [`DataFrame`] row by row.
-#[derive(Debug, Default)]
-pub struct TableBuilder {
-    names: Vec<String>,
-    index: NameMap<usize>,
-    /// Per leaf path: its column, or `None` if the projection drops it.
-    leaves: NameMap<Option<usize>>,
-    columns: Vec<Values>,
-    rows: usize,
-    /// Columns set in the row being built.
-    filled: usize,
-}
-
-impl TableBuilder {
-    /// An empty table.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Rows so far.
-    pub fn rows(&self) -> usize {
-        self.rows
-    }
-
-    /// The index of column `name`, created (null so far) if new.
-    pub fn column_index(&mut self, name: &str) -> usize {
-        match self.index.get(name) {
-            Some(&i) => i,
-            None => {
-                self.names.push(name.to_string());
-                self.columns.push(Values::Null(self.rows));
-                self.index.insert(name.to_string(), self.columns.len() - 1);
-                self.columns.len() - 1
-            }
-        }
-    }
-
-    /// The column of the leaf at `path`, or `None` if `keep` refuses it; the
-    /// decision is taken once per path.
-    pub fn leaf(&mut self, path: &str, keep: &dyn Fn(&str) -> bool) -> Option<usize> {
-        if let Some(&d) = self.leaves.get(path) {
-            return d;
-        }
-        let d = keep(path).then(|| self.column_index(path));
-        self.leaves.insert(path.to_string(), d);
-        d
-    }
-
-    /// Sets column `i` (from [`TableBuilder::column_index`]) in the row being
-    /// built. A column set twice in one row keeps the first value.
-    pub fn set_at(&mut self, i: usize, cell: Cell) {
-        let col = &mut self.columns[i];
-        if col.len() == self.rows {
-            col.push(cell);
-            self.filled += 1;
-        }
-    }
-
-    /// Sets `name` in the row being built (call [`TableBuilder::end_row`] after
-    /// the row's cells). A name set twice in one row keeps the first value.
-    pub fn set(&mut self, name: &str, cell: Cell) {
-        let i = self.column_index(name);
-        self.set_at(i, cell);
-    }
-
-    /// Closes the row: columns it did not set get null.
-    pub fn end_row(&mut self) {
-        self.rows += 1;
-        if std::mem::take(&mut self.filled) < self.columns.len() {
-            for c in &mut self.columns {
-                if c.len() < self.rows {
-                    c.push_null();
+fn column(name: &str, values: Values) -> Column {
+    let name = PlSmallStr::from(name);
+    match values {
+        Values::Null(n) => Column::full_null(name, n, &DataType::Null),
+        Values::Bool(v) => Column::new(name, v),
+        Values::Int(v) => numbers(name, v),
+        Values::Float(v) => numbers(name, v),
+        Values::Str(v) => Column::new(name, v.iter().map(|s| s.as_deref()).collect::<Vec<_>>()),
+        Values::List(v) => {
+            let values: usize = v.iter().map(|l| l.as_ref().map_or(0, Vec::len)).sum();
+            let mut b = ListPrimitiveChunkedBuilder::<Float64Type>::new(
+                name,
+                v.len(),
+                values,
+                DataType::Float64,
+            );
+            for l in &v {
+                match l {
+                    Some(l) => b.append_slice(l),
+                    None => b.append_null(),
                 }
             }
+            b.finish().into_series().into_column()
         }
     }
+}
 
-    /// Adds a whole row.
-    pub fn push_row<'a>(&mut self, cells: impl IntoIterator<Item = (&'a str, Cell)>) {
-        for (name, cell) in cells {
-            self.set(name, cell);
-        }
-        self.end_row();
-    }
+/// The frame of `table` (`what` names it in an error).
+pub fn frame(table: Table, what: &str) -> Result<DataFrame, AnalyzeError> {
+    let columns = table
+        .columns
+        .into_iter()
+        .map(|(n, v)| column(&n, v))
+        .collect();
+    DataFrame::new(table.rows, columns).map_err(polars_err(format!("building the {what} table")))
+}
 
+/// [`TableBuilder::finish`] into a [`DataFrame`].
+pub trait FinishFrame {
     /// The finished frame, columns in order of first appearance.
-    pub fn finish(self, what: &str) -> Result<DataFrame, AnalyzeError> {
-        let rows = self.rows;
-        let columns = self
-            .names
-            .iter()
-            .zip(self.columns)
-            .map(|(n, v)| v.into_column(n))
-            .collect::<PolarsResult<Vec<_>>>()
-            .map_err(polars_err(format!("building the {what} table")))?;
-        DataFrame::new(rows, columns).map_err(polars_err(format!("building the {what} table")))
+    fn finish_frame(self, what: &str) -> Result<DataFrame, AnalyzeError>;
+}
+
+impl FinishFrame for TableBuilder {
+    fn finish_frame(self, what: &str) -> Result<DataFrame, AnalyzeError> {
+        frame(self.finish(), what)
     }
 }
 
@@ -358,13 +101,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn columns_keep_their_nulls_and_widen_or_turn_to_text() {
+    fn columns_keep_their_nulls_and_types_in_polars() {
         let mut t = TableBuilder::new();
         t.push_row([("a", Cell::Int(1))]);
         t.push_row([("a", Cell::Null), ("b", Cell::Float(0.5))]);
         t.push_row([("a", Cell::Float(2.5)), ("c", Cell::Int(3))]);
         t.push_row([("b", Cell::Float(f64::NAN)), ("c", Cell::Str("x".into()))]);
-        let df = t.finish("test").unwrap();
+        let df = t.finish_frame("test").unwrap();
         let a: Vec<Option<f64>> = df.column("a").unwrap().f64().unwrap().iter().collect();
         assert_eq!(a, [Some(1.0), None, Some(2.5), None]);
         let b: Vec<Option<f64>> = df.column("b").unwrap().f64().unwrap().iter().collect();
@@ -377,9 +120,230 @@ mod tests {
         for k in 0..3 {
             t.push_row([("n", Cell::Int(k))]);
         }
-        let df = t.finish("test").unwrap();
+        let df = t.finish_frame("test").unwrap();
         assert_eq!(df.column("n").unwrap().null_count(), 0);
         let n: Vec<Option<i64>> = df.column("n").unwrap().i64().unwrap().iter().collect();
         assert_eq!(n, [Some(0), Some(1), Some(2)]);
+    }
+
+    use railvti_log::tables::Flattener;
+
+    fn rows(json: &str) -> DataFrame {
+        let mut f = Flattener::new();
+        f.push(json.as_bytes(), &[("log_time_ns", Cell::Int(7))], &|_| true)
+            .unwrap();
+        frame(f.finish(), "test").unwrap()
+    }
+
+    #[test]
+    fn nested_objects_become_dotted_columns() {
+        let df = rows(r#"{"t_s": 0.5, "carbody": {"bounce_m": 0.001, "ok": true}, "tag": "a"}"#);
+        assert_eq!(df.height(), 1);
+        let names: Vec<String> = df
+            .get_column_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "log_time_ns",
+                "t_s",
+                "carbody.bounce_m",
+                "carbody.ok",
+                "tag"
+            ]
+        );
+    }
+
+    #[test]
+    fn keys_in_another_order_or_new_keys_still_find_their_columns() {
+        let mut f = Flattener::new();
+        for json in [
+            r#"{"a": 1, "b": {"x": 2, "y": "p"}}"#,
+            r#"{"b": {"y": "q", "x": 3}, "a": 4}"#,
+            r#"{"a": 5, "c": 6, "b": {"x": 7, "y": "q"}}"#,
+            r#"{"a": 8, "b": {"x": 9, "y": "q"}}"#,
+        ] {
+            f.push(json.as_bytes(), &[], &|_| true).unwrap();
+        }
+        let df = frame(f.finish(), "test").unwrap();
+        let ints =
+            |c: &str| -> Vec<Option<i64>> { df.column(c).unwrap().i64().unwrap().iter().collect() };
+        assert_eq!(ints("a"), [Some(1), Some(4), Some(5), Some(8)]);
+        assert_eq!(ints("b.x"), [Some(2), Some(3), Some(7), Some(9)]);
+        assert_eq!(ints("c"), [None, None, Some(6), None]);
+        let texts: Vec<Option<&str>> = df.column("b.y").unwrap().str().unwrap().iter().collect();
+        assert_eq!(texts, [Some("p"), Some("q"), Some("q"), Some("q")]);
+    }
+
+    /// The JSON text of key `k`, written plainly or with every letter escaped.
+    fn key_text(k: &str, escaped: bool) -> String {
+        if escaped {
+            k.chars().map(|c| format!("\\u{:04x}", c as u32)).collect()
+        } else {
+            k.to_string()
+        }
+    }
+
+    proptest::proptest! {
+        /// Messages whose keys come in any order, sometimes escaped, sometimes
+        /// missing: every value lands in its column, whichever path (fast
+        /// match or lookup) found it.
+        #[test]
+        fn every_value_finds_its_column_whatever_the_key_order_and_escapes(
+            messages in proptest::collection::vec(
+                proptest::collection::vec((0usize..5, proptest::bool::ANY, -1000i64..1000), 0..8),
+                1..20,
+            )
+        ) {
+            const KEYS: [&str; 5] = ["a", "b", "ab", "x_m", "force_n"];
+            let mut f = Flattener::new();
+            let mut expected: Vec<Vec<Option<i64>>> = vec![Vec::new(); KEYS.len()];
+            for members in &messages {
+                let mut seen = [None; KEYS.len()];
+                let mut json = String::from("{");
+                for (n, (k, escaped, v)) in members.iter().enumerate() {
+                    if n > 0 {
+                        json.push(',');
+                    }
+                    json.push_str(&format!("\"{}\": {v}", key_text(KEYS[*k], *escaped)));
+                    // A key given twice keeps its first value (see TableBuilder::set_at).
+                    seen[*k].get_or_insert(*v);
+                }
+                json.push('}');
+                f.push(json.as_bytes(), &[], &|_| true).unwrap();
+                for (col, v) in expected.iter_mut().zip(seen) {
+                    col.push(v);
+                }
+            }
+            let df = frame(f.finish(), "test").unwrap();
+            for (k, want) in KEYS.iter().zip(&expected) {
+                let got: Vec<Option<i64>> = match df.column(k) {
+                    Ok(c) => c.cast(&polars::prelude::DataType::Int64).unwrap().i64().unwrap().iter().collect(),
+                    Err(_) => vec![None; df.height()],
+                };
+                proptest::prop_assert_eq!(&got, want, "column {}", k);
+            }
+        }
+    }
+
+    proptest::proptest! {
+        /// A damaged message (bytes changed, cut short) is an error or a row,
+        /// never a panic, also after good messages set up the fast paths.
+        #[test]
+        fn damaged_messages_never_panic(
+            edits in proptest::collection::vec((0usize..400, proptest::num::u8::ANY), 1..6),
+            cut in 0usize..400,
+        ) {
+            let good = r#"{"timestamp":{"sec":0,"nsec":5},"t_s":0.5,"wheels":[{"wheel":"car1.wheel1","x_m":25.5,"force_n":97854.75,"in_contact":true},{"wheel":"w\u00e9","x_m":-1e-3,"force_n":null,"in_contact":false}],"w_m":[1.5,-2,3e2]}"#;
+            let mut f = Flattener::new();
+            f.push(good.as_bytes(), &[], &|_| true).unwrap();
+            let mut bad = good.as_bytes().to_vec();
+            for (at, byte) in edits {
+                let n = bad.len();
+                bad[at % n] = byte;
+            }
+            bad.truncate(cut.max(1));
+            let _ = f.push(&bad, &[], &|_| true);
+            f.push(good.as_bytes(), &[], &|_| true).unwrap();
+            proptest::prop_assert!(frame(f.finish(), "test").is_ok());
+        }
+    }
+
+    #[test]
+    fn one_row_per_array_element_with_index() {
+        let df = rows(
+            r#"{"t_s": 1, "wheels": [{"name": "w1", "force_n": 1.5}, {"name": "w2", "force_n": 2}]}"#,
+        );
+        assert_eq!(df.height(), 2);
+        let f = df.column("wheels.force_n").unwrap().f64().unwrap();
+        assert_eq!(f.get(1), Some(2.0));
+        let i = df.column("wheels.index").unwrap().i64().unwrap();
+        assert_eq!(i.get(1), Some(1));
+        let t = df.column("t_s").unwrap().i64().unwrap();
+        assert_eq!((t.get(0), t.get(1)), (Some(1), Some(1)));
+    }
+
+    #[test]
+    fn two_arrays_give_rows_in_turn_not_a_product() {
+        let df = rows(r#"{"a": [{"v": 1}, {"v": 2}], "b": [{"w": 1}, {"w": 2}, {"w": 3}]}"#);
+        assert_eq!(df.height(), 5);
+        assert_eq!(df.column("a.v").unwrap().null_count(), 3);
+        assert_eq!(df.column("b.w").unwrap().null_count(), 2);
+    }
+
+    #[test]
+    fn number_arrays_become_lists() {
+        let df = rows(r#"{"x_m": [0, 0.5, 1], "w_m": [0.001, 0.002, null]}"#);
+        assert_eq!(df.height(), 1);
+        let w = df
+            .column("w_m")
+            .unwrap()
+            .list()
+            .unwrap()
+            .get_as_series(0)
+            .unwrap();
+        assert_eq!(w.len(), 3);
+        assert!(w.f64().unwrap().get(2).unwrap().is_nan());
+    }
+
+    #[test]
+    fn nested_arrays_explode_with_both_indices() {
+        let df = rows(
+            r#"{"t_s": 1, "cars": [{"car": "car1", "bodies": [{"name": "a", "z": 1}, {"name": "b", "z": 2}]},
+                                  {"car": "car2", "bodies": [{"name": "c", "z": 3}]}]}"#,
+        );
+        assert_eq!(df.height(), 3);
+        let car = df
+            .column("cars.car")
+            .unwrap()
+            .str()
+            .unwrap()
+            .get(2)
+            .map(str::to_string);
+        assert_eq!(car.as_deref(), Some("car2"));
+        let ci = df.column("cars.index").unwrap().i64().unwrap();
+        let bi = df.column("cars.bodies.index").unwrap().i64().unwrap();
+        assert_eq!(
+            (ci.get(1), bi.get(1), ci.get(2), bi.get(2)),
+            (Some(0), Some(1), Some(1), Some(0))
+        );
+    }
+
+    #[test]
+    fn other_arrays_are_kept_as_text_and_bad_json_is_an_error() {
+        let df = rows(r#"{"tags": ["a", 1, null], "m": [[1, 2], [3]]}"#);
+        let tags = df
+            .column("tags")
+            .unwrap()
+            .str()
+            .unwrap()
+            .get(0)
+            .map(str::to_string);
+        assert_eq!(tags.as_deref(), Some(r#"["a", 1, null]"#));
+        assert_eq!(
+            df.column("m").unwrap().str().unwrap().get(0),
+            Some("[[1, 2], [3]]")
+        );
+        let mut f = Flattener::new();
+        assert!(f.push(b"{\"a\": 1", &[], &|_| true).is_err());
+        assert!(f.push(b"{\"a\": 1} x", &[], &|_| true).is_err());
+        assert_eq!(f.rows(), 0);
+    }
+
+    #[test]
+    fn unwanted_leaves_are_skipped() {
+        let mut f = Flattener::new();
+        let keep = |p: &str| !p.ends_with("_m");
+        let json = br#"{"t_s": 1, "x_m": [1, 2], "w": {"a_m": 1, "b": 2}, "wheels": [{"x_m": 1, "f": 2}]}"#;
+        assert_eq!(f.push(json, &[], &keep).unwrap(), 1);
+        let df = frame(f.finish(), "test").unwrap();
+        let names: Vec<String> = df
+            .get_column_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(names, ["t_s", "w.b", "wheels.index", "wheels.f"]);
     }
 }

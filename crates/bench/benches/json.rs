@@ -1,5 +1,5 @@
-//! The analysis crate's hand-written JSON reader (`railvti::analyze::json`,
-//! driven by `flatten::Flattener`) against `serde_json`, on the real messages
+//! The log crate's hand-written JSON reader (`railvti::log::tables::json`,
+//! driven by `tables::Flattener`, with the polars frame `analyze` makes of it) against `serde_json`, on the real messages
 //! of a railvti log, per channel topic and all topics together. Reports MB/s
 //! of message bytes (JSON payloads only, no MCAP framing or decompression).
 //!
@@ -25,9 +25,9 @@ use std::process::Command;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use railvti::analyze::fields;
-use railvti::analyze::flatten::Flattener;
 use railvti::analyze::load::LOG_TIME_COLUMN;
-use railvti::analyze::table::Cell;
+use railvti::analyze::table::{Cell, frame};
+use railvti::log::tables::Flattener;
 use serde::de::IgnoredAny;
 
 /// One JSON message: its topic (index into [`Log::topics`]), log time, bytes.
@@ -118,9 +118,9 @@ fn flatten(topics: &[String], msgs: &[&Msg], keep_all: bool) -> usize {
     let mut rows = 0;
     for (topic, t) in topics.iter().zip(tables) {
         if let Some(t) = t {
-            let frame = t.finish(topic).expect("a table");
-            rows += frame.height();
-            black_box(frame);
+            let df = frame(t.finish(), topic).expect("a table");
+            rows += df.height();
+            black_box(df);
         }
     }
     rows

@@ -44,6 +44,7 @@ pub mod read;
 pub mod receptance;
 pub mod recover;
 pub mod schemas;
+pub mod tables;
 pub mod worker;
 pub mod writer;
 

@@ -5,7 +5,7 @@
 //! channels.
 //!
 //! Each message is taken apart as the channel tables would hold it (one row
-//! per wheel, probe or body; columns named as `railvti_analyze::flatten` names
+//! per wheel, probe or body; columns named as `crate::tables::flatten` names
 //! them) and the rows go through the same accumulators and the same naming as
 //! the tables do, with the same unit factors applied to the same numbers, so
 //! the result is the same to the bit. A test compares the two on varied runs.

@@ -13,8 +13,8 @@ use std::io::{self, Read};
 
 use mcap::records::{Record, op};
 
-use railvti_log::bounds;
-use railvti_log::parse::parse_record;
+use crate::bounds;
+use crate::parse::parse_record;
 
 /// Why the quick way stopped: the file needs the careful reader.
 #[derive(Debug, PartialEq)]
@@ -87,7 +87,7 @@ impl QuickReader {
             };
             let step = match record {
                 Record::Chunk { header, data } => {
-                    // never reserve what a damaged header claims (see railvti_log::bounds)
+                    // never reserve what a damaged header claims (see crate::bounds)
                     let present = data.len() as u64;
                     if bounds::check_chunk_sizes(
                         &header.compression,
