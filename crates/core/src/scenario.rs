@@ -887,12 +887,22 @@ impl Scenario {
         source: &str,
         overrides: &[(String, toml::Value)],
     ) -> Result<Self, ScenarioError> {
-        let mut table: toml::Table =
+        let table: toml::Table =
             text.parse()
                 .map_err(|e: toml::de::Error| ScenarioError::Parse {
                     source_name: source.into(),
                     message: e.to_string(),
                 })?;
+        Self::parse_table_with_overrides(table, source, overrides)
+    }
+
+    /// Like [`Self::parse_with_overrides`], from a table already parsed (the
+    /// Python package's scenario given as a dict).
+    pub fn parse_table_with_overrides(
+        mut table: toml::Table,
+        source: &str,
+        overrides: &[(String, toml::Value)],
+    ) -> Result<Self, ScenarioError> {
         for (key, value) in overrides {
             apply_override(&mut table, key, value.clone()).map_err(|message| {
                 ScenarioError::Override {

@@ -16,7 +16,8 @@ use std::io::{BufReader, Read, Seek};
 use std::path::{Path, PathBuf};
 
 use super::columns::{Cell, Table};
-use super::flatten::Flattener;
+use super::flatten::{Flattener, Keep};
+use super::json::JsonError;
 use super::records::{QuickReader, Step};
 use crate::FileError;
 use crate::bounds::{self, Framing};
@@ -158,6 +159,73 @@ struct Building {
     table: Flattener,
 }
 
+/// The tables of a log's channels, built message by message: what the file
+/// reader does with each JSON message, also for messages that never reach a
+/// file (the Python package's runs).
+#[derive(Default)]
+pub struct ChannelTables {
+    building: BTreeMap<String, Building>,
+}
+
+impl ChannelTables {
+    /// No channel yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Declares `topic` (a table without rows until a message comes).
+    pub fn declare(&mut self, topic: &str, schema: &str) {
+        if !self.building.contains_key(topic) {
+            self.building.insert(
+                topic.to_string(),
+                Building {
+                    schema: schema.to_string(),
+                    messages: 0,
+                    table: Flattener::new(),
+                },
+            );
+        }
+    }
+
+    /// Appends the rows of message `json` of `topic`, logged at
+    /// `log_time_ns`, keeping the leaves `keep` accepts. Errors: the
+    /// message's position on its channel, and the parser's complaint.
+    pub fn push(
+        &mut self,
+        topic: &str,
+        schema: &str,
+        log_time_ns: u64,
+        json: &[u8],
+        keep: Keep<'_>,
+    ) -> Result<(), (usize, JsonError)> {
+        self.declare(topic, schema);
+        let Some(b) = self.building.get_mut(topic) else {
+            unreachable!("declared above")
+        };
+        let fixed = [(LOG_TIME_COLUMN, Cell::Int(log_time_ns as i64))];
+        b.table
+            .push(json, &fixed, keep)
+            .map_err(|e| (b.messages, e))?;
+        b.messages += 1;
+        Ok(())
+    }
+
+    /// The finished tables by topic.
+    pub fn finish(self) -> BTreeMap<String, ChannelTable> {
+        self.building
+            .into_iter()
+            .map(|(topic, b)| {
+                let table = ChannelTable {
+                    schema: b.schema,
+                    messages: b.messages,
+                    table: b.table.finish(),
+                };
+                (topic, table)
+            })
+            .collect()
+    }
+}
+
 /// What [`Collector::record`] found.
 enum Outcome {
     Next,
@@ -174,7 +242,7 @@ struct Collector<'f> {
     keep_all: bool,
     schemas: HashMap<u16, (String, String)>,
     channels: HashMap<u16, ChannelInfo>,
-    building: BTreeMap<String, Building>,
+    building: ChannelTables,
     skipped: BTreeMap<String, usize>,
     metadata: BTreeMap<String, BTreeMap<String, String>>,
     messages: usize,
@@ -188,7 +256,7 @@ impl<'f> Collector<'f> {
             keep_all: !matches!(filter, ChannelFilter::Peaks),
             schemas: HashMap::new(),
             channels: HashMap::new(),
-            building: BTreeMap::new(),
+            building: ChannelTables::new(),
             skipped: BTreeMap::new(),
             metadata: BTreeMap::new(),
             messages: 0,
@@ -236,32 +304,18 @@ impl<'f> Collector<'f> {
                     }
                     return Ok(Outcome::Next);
                 }
-                if !self.building.contains_key(&info.topic) {
-                    self.building.insert(
-                        info.topic.clone(),
-                        Building {
-                            schema: info.schema.clone(),
-                            messages: 0,
-                            table: Flattener::new(),
-                        },
-                    );
-                }
-                let Some(b) = self.building.get_mut(&info.topic) else {
-                    unreachable!("inserted above")
-                };
-                let fixed = [(LOG_TIME_COLUMN, Cell::Int(header.log_time as i64))];
                 let keep_all = self.keep_all;
-                b.table
-                    .push(&data, &fixed, &|p| {
-                        keep_all || fields::peaks_need(&info.topic, p)
+                let topic = &info.topic;
+                self.building
+                    .push(topic, &info.schema, header.log_time, &data, &|p| {
+                        keep_all || fields::peaks_need(topic, p)
                     })
-                    .map_err(|e| ReadError::BadMessage {
+                    .map_err(|(index, e)| ReadError::BadMessage {
                         path: self.path.to_path_buf(),
-                        topic: info.topic.clone(),
-                        index: b.messages,
+                        topic: topic.clone(),
+                        index,
                         reason: e.to_string(),
                     })?;
-                b.messages += 1;
             }
             Record::Metadata(m) => {
                 self.metadata.insert(m.name, m.metadata);
@@ -275,17 +329,7 @@ impl<'f> Collector<'f> {
     /// The log, with the tables finished.
     fn finish(self, bytes: u64, damage: Option<Damage>) -> LogTables {
         let path = self.path;
-        let mut tables = BTreeMap::new();
-        for (topic, b) in self.building {
-            tables.insert(
-                topic,
-                ChannelTable {
-                    schema: b.schema,
-                    messages: b.messages,
-                    table: b.table.finish(),
-                },
-            );
-        }
+        let mut tables = self.building.finish();
         // Channels declared without messages are still "present" (empty tables).
         for info in self.channels.values() {
             if info.decode && !tables.contains_key(&info.topic) {

@@ -13,4 +13,6 @@ pub mod records;
 
 pub use columns::{Cell, Table, TableBuilder, Values};
 pub use flatten::Flattener;
-pub use load::{ChannelFilter, ChannelTable, Damage, LogTables, ReadError, read_log};
+pub use load::{
+    ChannelFilter, ChannelTable, ChannelTables, Damage, LogTables, ReadError, read_log,
+};

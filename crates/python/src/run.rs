@@ -1,0 +1,186 @@
+//! A run from Python, in Rust alone (no Python object is touched here, so it
+//! runs with the GIL released): the log writer as `railvti simulate` builds
+//! it, with a tap that builds the channels' tables from the very messages
+//! the log gets ([`railvti_log::tables::ChannelTables`], the reader's own
+//! builder), so the arrays Python gets are those `read_log` gives of the
+//! same run's file.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use railvti_core::{Model, RunStatus, Summary, simulate};
+use railvti_log::capture::Interest;
+use railvti_log::channels::CHANNELS;
+use railvti_log::tables::{ChannelTable, ChannelTables};
+use railvti_log::{
+    Compression, DiscardSink, LogOptions, McapObserver, MessageTap, OutputFile, ScenarioSource,
+};
+
+/// What a run gives.
+pub struct RunResult {
+    /// The summary (`simulate --json`).
+    pub summary: Summary,
+    /// The tables of the channels asked for, by topic.
+    pub channels: BTreeMap<String, ChannelTable>,
+    /// The log written, if one was asked for.
+    pub log: Option<PathBuf>,
+}
+
+/// Why a run gave nothing.
+#[derive(Debug)]
+pub enum RunFailure {
+    /// The log's path or the run's input is wrong (Python: `ValueError`).
+    BadInput(String),
+    /// The run failed (Python: `RuntimeError`).
+    Failed(String),
+}
+
+impl From<railvti_log::LogError> for RunFailure {
+    fn from(e: railvti_log::LogError) -> Self {
+        if e.is_bad_input() {
+            RunFailure::BadInput(e.to_string())
+        } else {
+            RunFailure::Failed(e.to_string())
+        }
+    }
+}
+
+/// The log writer's tap: every message of a wanted channel into its table.
+struct TableTap {
+    wanted: Arc<[bool]>,
+    tables: Arc<Mutex<(ChannelTables, Option<String>)>>,
+}
+
+impl MessageTap for TableTap {
+    fn message(&mut self, channel: usize, log_time_ns: u64, json: &[u8]) {
+        if !self.wanted.get(channel).copied().unwrap_or(false) {
+            return;
+        }
+        let c = &CHANNELS[channel];
+        if let Ok(mut t) = self.tables.lock()
+            && t.1.is_none()
+            && let Err((index, e)) =
+                t.0.push(c.topic, c.schema_name, log_time_ns, json, &|_| true)
+        {
+            t.1 = Some(format!(
+                "message {index} on `{}` is not valid JSON: {e}",
+                c.topic
+            ));
+        }
+    }
+
+    /// The channels' last messages again: already taken.
+    fn latest(&mut self, _channel: usize, _log_time_ns: u64, _json: &[u8]) {}
+
+    fn interest(&self) -> Arc<Interest> {
+        let wanted = Arc::clone(&self.wanted);
+        Arc::new(move |i| wanted.get(i).copied().unwrap_or(false))
+    }
+}
+
+/// Runs `model`, keeping the tables of the channels `wanted` (one flag per
+/// entry of [`CHANNELS`]) and writing the log to `log` (as `simulate -o`,
+/// `force` replacing an existing file) if given. A run that diverges still
+/// gives its result (the summary's status says so); its log is kept.
+pub fn run(
+    model: &Model,
+    source: &ScenarioSource,
+    wanted: Vec<bool>,
+    log: Option<(&Path, bool)>,
+) -> Result<RunResult, RunFailure> {
+    let wanted: Arc<[bool]> = wanted.into();
+    let tables = Arc::new(Mutex::new((ChannelTables::new(), None)));
+    {
+        let mut t = tables
+            .lock()
+            .map_err(|_| RunFailure::Failed("the tables' lock is poisoned".into()))?;
+        for (c, _) in CHANNELS.iter().zip(wanted.iter()).filter(|(_, w)| **w) {
+            t.0.declare(c.topic, c.schema_name);
+        }
+    }
+    let tap = Box::new(TableTap {
+        wanted: Arc::clone(&wanted),
+        tables: Arc::clone(&tables),
+    });
+    let (summary, log) = match log {
+        None => {
+            let mut logger = McapObserver::with_tap(
+                DiscardSink::default(),
+                "<python>",
+                model,
+                source,
+                &one_core(LogOptions::with_compression(Compression::None)),
+                tap,
+                false,
+            )?;
+            let outcome = simulate(model, &mut [&mut logger], None)
+                .map_err(|e| RunFailure::Failed(e.to_string()))?;
+            let summary = logger.summary().clone();
+            drop(logger);
+            check_outcome(&outcome.status)?;
+            (summary, None)
+        }
+        Some((path, force)) => {
+            let (out, sink) = OutputFile::create(path, force)?;
+            let options = one_core(LogOptions::default());
+            let mut logger = match McapObserver::with_tap(
+                sink,
+                out.partial(),
+                model,
+                source,
+                &options,
+                tap,
+                true,
+            ) {
+                Ok(l) => l,
+                Err(e) => {
+                    let _ = out.discard();
+                    return Err(e.into());
+                }
+            };
+            let outcome = simulate(model, &mut [&mut logger], None)
+                .map_err(|e| RunFailure::Failed(e.to_string()))?;
+            let summary = logger.summary().clone();
+            let sink = logger.into_inner().ok_or_else(|| {
+                RunFailure::Failed(format!(
+                    "{}: the log was not finished",
+                    out.partial().display()
+                ))
+            })?;
+            let written = out.commit(sink)?;
+            check_outcome(&outcome.status)?;
+            (summary, Some(written))
+        }
+    };
+    let (tables, bad) = Arc::try_unwrap(tables)
+        .map_err(|_| RunFailure::Failed("the log writer still holds the tables".into()))?
+        .into_inner()
+        .map_err(|_| RunFailure::Failed("the tables' lock is poisoned".into()))?;
+    if let Some(bad) = bad {
+        return Err(RunFailure::Failed(bad));
+    }
+    Ok(RunResult {
+        summary,
+        channels: tables.finish(),
+        log,
+    })
+}
+
+/// The log encoded on the run's own thread: one core per run, so that runs
+/// in N Python threads use N cores (as `railvti sweep` runs them).
+fn one_core(options: LogOptions) -> LogOptions {
+    LogOptions {
+        writer_thread: false,
+        ..options
+    }
+}
+
+/// An interrupted run cannot happen here (nothing sets the stop flag);
+/// complete and diverged runs give their result.
+fn check_outcome(status: &RunStatus) -> Result<(), RunFailure> {
+    match status {
+        RunStatus::Interrupted => Err(RunFailure::Failed("the run was interrupted".into())),
+        RunStatus::Complete | RunStatus::Diverged { .. } => Ok(()),
+    }
+}

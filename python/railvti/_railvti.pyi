@@ -1,0 +1,48 @@
+"""Type stubs of railvti's native module (crates/python): the Rust half of
+the package. Use the functions of ``railvti`` itself; these return the raw
+pieces it shapes."""
+
+import os
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+__version__: str
+
+#: One column: (name, kind, values, valid). kind is "float", "int", "bool"
+#: (values an ndarray; valid None or a bool ndarray), "str" (a list of str or
+#: None), "list2d" (a 2-D float64 ndarray), "list" (a list of 1-D arrays or
+#: None) or "null" (values the row count).
+Column = Tuple[str, str, Any, Optional[np.ndarray]]
+
+#: A channel: {"schema": str, "messages": int, "rows": int, "columns": [Column]}.
+RawChannel = Dict[str, Any]
+
+def simulate(
+    scenario: Union[None, str, os.PathLike, Mapping[str, Any]] = None,
+    *,
+    overrides: Optional[Mapping[str, Any]] = None,
+    log: Optional[str] = None,
+    force: bool = False,
+    channels: Optional[Sequence[str]] = None,
+) -> Dict[str, Any]:
+    """Runs a scenario with the GIL released: {"summary_json": str (simulate
+    --json's text), "channels": {topic: RawChannel}, "log": str | None}."""
+
+def scenario(
+    scenario: Union[None, str, os.PathLike, Mapping[str, Any]] = None,
+    *,
+    overrides: Optional[Mapping[str, Any]] = None,
+) -> str:
+    """The resolved scenario as JSON text."""
+
+def read_log(path: str) -> Dict[str, Any]:
+    """A log's channels ({topic: RawChannel}), metadata, skipped channels,
+    message count, size, damage (None or (truncated, reason, recovered)),
+    summary_json and scenario_json (None where the log has none)."""
+
+def channel_list() -> List[Tuple[str, str, str]]:
+    """Every channel: (topic, schema name, what it holds)."""
+
+def _panic(message: str) -> None:
+    """Panics in Rust (for the test that a panic becomes a RuntimeError)."""

@@ -1,0 +1,307 @@
+"""The Python package against the command line: the same summaries to the
+bit, the same log, the same tables as ``railvti analyze export``, the same
+error messages; arrays of the documented shapes and units; the GIL released.
+
+Needs ``RAILVTI_BIN``, the ``railvti`` binary these results are compared
+with (``tests/python.rs`` sets it; the test fails without it), and polars.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import json
+import os
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+import pytest
+
+import railvti
+
+ROOT = Path(__file__).resolve().parents[2]
+SAMPLE = ROOT / "samples" / "paper-baseline.mcap"
+TIMINGS = {"wall_s", "dof_steps_per_s"}
+
+#: A 2 mm V-dip under a short passage of the paper's heavy car.
+DIP_TOML = """
+name = "dip-2mm"
+
+[vehicle]
+start_m = 25.5
+end_m = 28.5
+
+[[irregularity]]
+kind = "v_dip"
+x_m = 27.0
+depth_mm = 2.0
+length_m = 1.0
+"""
+
+
+def railvti_bin() -> str:
+    path = os.environ.get("RAILVTI_BIN")
+    assert path, "RAILVTI_BIN must name the railvti binary the package is compared with"
+    assert Path(path).is_file(), f"RAILVTI_BIN={path}: no such file"
+    return path
+
+
+def cli(*args: str, check: bool = True) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [railvti_bin(), *args], capture_output=True, text=True, check=check, timeout=600
+    )
+
+
+def cli_summary(*args: str) -> dict:
+    return json.loads(cli("simulate", "--json", "--quiet", *args).stdout)
+
+
+def same_to_the_bit(py: dict, cli: dict) -> None:
+    assert list(py) == list(cli), "the same keys in the same order"
+    for k, v in cli.items():
+        if k in TIMINGS:
+            assert isinstance(py[k], float) and py[k] > 0, k
+        elif isinstance(v, float):
+            assert isinstance(py[k], float) and py[k].hex() == v.hex(), (k, py[k], v)
+        else:
+            assert py[k] == v and type(py[k]) is type(v), (k, py[k], v)
+
+
+@pytest.fixture(scope="module")
+def dip_file(tmp_path_factory) -> Path:
+    p = tmp_path_factory.mktemp("scenarios") / "dip-2mm.toml"
+    p.write_text(DIP_TOML)
+    return p
+
+
+@pytest.fixture(scope="module")
+def baseline() -> railvti.Result:
+    return railvti.simulate(envelope=True)
+
+
+def test_the_baseline_summary_is_the_command_lines_to_the_bit(baseline):
+    same_to_the_bit(baseline.summary, cli_summary())
+
+
+def test_a_2mm_dip_summary_is_the_command_lines_to_the_bit(dip_file):
+    want = cli_summary(str(dip_file))
+    assert want["max_contact_force_kn"] > 1.1 * want["static_wheel_load_kn"], "the dip excites"
+    for given in (dip_file, str(dip_file), DIP_TOML):
+        same_to_the_bit(railvti.simulate(given).summary, want)
+    # the same case as a dict, and as the baseline with --set overrides
+    as_dict = {
+        "name": "dip-2mm",
+        "vehicle": {"start_m": 25.5, "end_m": 28.5},
+        "irregularity": [{"kind": "v_dip", "x_m": 27.0, "depth_mm": 2.0, "length_m": 1.0}],
+    }
+    same_to_the_bit(railvti.simulate(as_dict).summary, want)
+    flat = DIP_TOML.replace("depth_mm = 2.0", "depth_mm = 0.0")
+    got = railvti.simulate(flat, overrides={"irregularity.0.depth_mm": 2}).summary
+    same_to_the_bit(got, cli_summary(str(dip_file)))
+
+
+def test_arrays_have_the_documented_shapes_and_units(baseline):
+    s = baseline.summary
+    steps = s["steps"]
+    scenario = railvti.scenario()
+    dt = scenario["solver"]["dt_s"]
+    w = baseline.wheels
+    assert w.names == ["car1.wheel1", "car1.wheel2", "car1.wheel3", "car1.wheel4"]
+    n = steps + 1  # step 0 (static) and every step
+    assert baseline.t_s.shape == (n,) and baseline.t_s[0] == 0.0
+    np.testing.assert_allclose(np.diff(baseline.t_s), dt, rtol=1e-9)
+    for field in ("force_n", "penetration_m", "rail_w_m", "x_m", "wheel_z_m"):
+        assert w[field].shape == (n, 4) and w[field].dtype == np.float64, field
+    assert w["in_contact"].dtype == np.bool_ and w["in_contact"].all()
+    # N: the largest force is the summary's (in kN) to the bit
+    assert w["force_n"].max() / 1e3 == s["max_contact_force_kn"]
+    assert np.isclose(w["force_n"][0], s["static_wheel_load_kn"] * 1e3, rtol=1e-12).all()
+    # m: a wheel's penetration is about 1e-4 m under 98 kN (Hertz, 1e11 N/m^1.5)
+    assert np.isclose(w["penetration_m"][0], (w["force_n"][0] / 1e11) ** (2 / 3), rtol=1e-9).all()
+    # the rail under a wheel is never lower than the rail's largest deflection (mm in the summary)
+    assert w["rail_w_m"].max() * 1e3 <= s["max_rail_deflection_mm"]
+    assert w["rail_w_m"].max() * 1e3 > 0.9 * s["max_rail_deflection_mm"]
+    # the leading wheel moves at the car's speed (160 km/h)
+    v = np.diff(w["x_m"][:, 0]) / np.diff(baseline.t_s)
+    np.testing.assert_allclose(v, 160 / 3.6, rtol=1e-9)
+    p = baseline.probes
+    assert p.names == ["mid_track"] and p["displacement_m"].shape == (n, 1)
+    b = baseline.bodies
+    assert b.names[0] == "car1.carbody" and len(b.names) == 7
+    assert b["bounce_m"].shape == (n, 7)
+    # a wheelset has no pitch: masked, not zero
+    assert np.ma.getmaskarray(b["pitch_rad"])[:, b.names.index("car1.wheel1")].all()
+    e = baseline.envelope
+    bins = round(scenario["track"]["length_m"] / scenario["track"]["element_length_m"]) + 1
+    assert e["x_m"].shape == (bins,) and e["max_rail_w_m"].shape == (bins,)
+    # the envelope's largest deflection is the summary's, to the bit
+    assert e["max_rail_w_m"].max() * 1e3 == s["max_rail_deflection_mm"]
+    # the 3D scene and the rail's deflection are not kept unless asked for
+    assert "/foxglove/scene" not in baseline.channels
+    assert "/rail/deflection" not in baseline.channels
+
+
+def test_a_log_written_from_python_is_the_command_lines(tmp_path, dip_file):
+    py_log, cli_log = tmp_path / "py.mcap", tmp_path / "cli.mcap"
+    r = railvti.simulate(dip_file, log=py_log)
+    assert r.log == py_log and py_log.is_file()
+    cli("simulate", "--quiet", str(dip_file), "-o", str(cli_log))
+    a, b = railvti.read_log(py_log), railvti.read_log(cli_log)
+    assert a.damage is None and b.damage is None
+    assert list(a.channels) == list(b.channels)
+    for topic, ca in a.channels.items():
+        assert ca.to_polars().equals(b.channels[topic].to_polars(), null_equal=True), topic
+    varying = {"start_time_utc", "wall_s", "dof_steps_per_s"}
+    for name, record in a.metadata.items():
+        other = b.metadata[name]
+        assert {k for k in record if record[k] != other.get(k)} <= varying, name
+    assert a.summary == r.summary  # the log's summary record is the run's
+    # the channels the run kept are the file's, value for value
+    for topic, c in r.channels.items():
+        assert c.to_polars().equals(a.channels[topic].to_polars(), null_equal=True), topic
+    # an existing log is kept unless force=True
+    before = py_log.read_bytes()
+    with pytest.raises(ValueError, match="exists"):
+        railvti.simulate(dip_file, log=py_log)
+    assert py_log.read_bytes() == before
+    railvti.simulate(dip_file, log=py_log, force=True)
+
+
+def test_read_log_gives_the_tables_of_analyze_export(tmp_path):
+    assert SAMPLE.is_file(), f"{SAMPLE} is missing"
+    out = tmp_path / "export"
+    cli("analyze", "export", "--out", str(out), str(SAMPLE))
+    log = railvti.read_log(SAMPLE)
+    exported = sorted(p for p in out.glob("*.parquet") if p.name != "runs.parquet")
+    assert len(exported) == len(log.channels) >= 8
+    frames = log.frames()
+    for topic, df in frames.items():
+        want = pl.read_parquet(out / (topic.strip("/").replace("/", "_") + ".parquet"))
+        assert df.columns == want.columns, topic
+        assert df.height == want.height == log.channels[topic].rows, topic
+        for name in df.columns:
+            got, exp = df[name], want[name]
+            if got.dtype == pl.Null:  # export writes an all-null column as text
+                assert exp.null_count() == exp.len(), (topic, name)
+            else:
+                assert got.equals(exp, check_dtypes=True, check_names=True, null_equal=True), (
+                    topic,
+                    name,
+                )
+    meta = json.loads((out / "metadata.json").read_text())
+    assert log.metadata == meta
+    # the metadata as dicts: the summary's keys are simulate --json's
+    assert log.summary["max_rail_deflection_mm"] == float(meta["railvti.summary"]["max_rail_deflection_mm"])
+    assert list(log.summary) == list(cli_summary("--set", "vehicle.end_m=25.6"))
+    assert log.scenario["name"] == "paper-baseline" and log.run["program"] == "railvti"
+    # NumPy: the rail's deflection along the track is a 2-D array (messages x nodes)
+    d = log.channels["/rail/deflection"]
+    assert d["w_m"].ndim == 2 and d["w_m"].shape == d["x_m"].shape and d["w_m"].shape[0] == d.rows
+
+
+def test_a_cut_or_damaged_log_is_read_as_far_as_it_is_sound(tmp_path):
+    data = SAMPLE.read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) // 2])
+    log = railvti.read_log(cut)
+    assert log.damage is not None and log.damage["truncated"]
+    assert 0 < log.channels["/contact/wheel_rail"].rows < railvti.read_log(SAMPLE).channels["/contact/wheel_rail"].rows
+    junk = tmp_path / "junk.mcap"
+    junk.write_bytes(b"not an mcap file at all")
+    with pytest.raises(ValueError, match="junk.mcap: not an MCAP file"):
+        railvti.read_log(junk)
+    with pytest.raises(FileNotFoundError, match="missing.mcap"):
+        railvti.read_log(tmp_path / "missing.mcap")
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        {"track.support.modulus_mpa": -1},
+        {"vehicle.speed_kmh": "fast"},
+        {"solver.dt_s": 0},
+        {"track.suport.modulus_mpa": 10},
+    ],
+)
+def test_bad_scenarios_raise_value_error_with_the_command_lines_message(overrides):
+    (key, value), = overrides.items()
+    text = value if isinstance(value, str) else json.dumps(value)
+    run = cli("simulate", "--quiet", "--set", f"{key}={text}", check=False)
+    assert run.returncode == 2
+    want = run.stderr.strip().removeprefix("error: ")
+    for call in (railvti.scenario, railvti.simulate):
+        with pytest.raises(ValueError) as e:
+            call(overrides=overrides)
+        assert str(e.value) == want
+    assert key.split(".")[-1] in want or key.split(".")[1] in want
+
+
+def test_other_bad_input_is_named():
+    with pytest.raises(ValueError, match=r"(?s)invalid scenario: .*<TOML string>.*lenght_m"):
+        railvti.scenario("[track]\nlenght_m = 3\n")
+    with pytest.raises(ValueError, match=r"(?s)<dict>.*speed_kmh"):
+        railvti.scenario({"vehicle": {"speed_kmh": "fast"}})
+    with pytest.raises(OSError, match="cannot read scenario nowhere.toml"):
+        railvti.simulate("nowhere.toml")
+    with pytest.raises(ValueError, match="None has no TOML value"):
+        railvti.scenario(overrides={"track.length_m": None})
+    with pytest.raises(ValueError, match="no channel `/no/such`"):
+        railvti.simulate(channels=["/no/such"])
+    with pytest.raises(TypeError, match="scenario: expected None, a path"):
+        railvti.scenario(42)
+
+
+def test_a_panic_in_rust_is_a_runtime_error():
+    with pytest.raises(RuntimeError, match="internal error .*a test panic"):
+        railvti._railvti._panic("a test panic")
+
+
+def test_scenario_gives_the_resolved_scenario_as_scenario_show_does():
+    show = cli("scenario", "show", "--set", "track.support.modulus_mpa=10").stdout
+    import tomllib  # the machine's Python is 3.11
+
+    assert railvti.scenario(overrides={"track.support.modulus_mpa": 10}) == tomllib.loads(show)
+
+
+def test_four_runs_in_four_threads_take_at_most_0_7_of_four_in_a_row():
+    moduli = [10, 40, 62.3, 200]
+
+    def one(m):
+        return railvti.simulate(overrides={"track.support.modulus_mpa": m}).summary["rd_mm_per_t"]
+
+    one(62.3)  # warm
+    ratios = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        in_a_row = [one(m) for m in moduli]
+        t1 = time.perf_counter()
+        with cf.ThreadPoolExecutor(4) as ex:
+            threaded = list(ex.map(one, moduli))
+        t2 = time.perf_counter()
+        assert threaded == in_a_row
+        ratios.append((t2 - t1) / (t1 - t0))
+    print(f"threads / in a row: {', '.join(f'{r:.3f}' for r in ratios)}")
+    assert min(ratios) <= 0.7, ratios
+
+
+def test_the_example_study_runs(tmp_path):
+    import sys
+
+    example = ROOT / "python" / "examples" / "modulus_study.py"
+    out = subprocess.run(
+        [sys.executable, str(example), "--out", str(tmp_path / "rd.png")],
+        capture_output=True, text=True, check=True, timeout=600,
+    ).stdout
+    def numeric(line):
+        try:
+            return len([float(x) for x in line.split()]) == 4
+        except ValueError:
+            return False
+
+    rows = [l for l in out.splitlines() if numeric(l)]
+    assert len(rows) == 7, out
+    rd = [float(r.split()[1]) for r in rows]
+    assert all(a > b for a, b in zip(rd, rd[1:])), "RD falls as the support stiffens"
+    assert "RD = " in out and " M^-" in out, out
