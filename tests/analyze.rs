@@ -58,7 +58,7 @@ fn channels_become_tables_one_row_per_wheel_and_message() {
     let log = read_log(&path, &ChannelFilter::All).unwrap();
     assert_eq!(log.messages, run.message_count());
     assert!(log.damage.is_none());
-    let contact = log.frame("/contact/wheel_rail").unwrap();
+    let contact = log.table("/contact/wheel_rail").unwrap();
     assert_eq!(contact.height(), run.steps * WHEELS.len());
     for c in [
         "log_time_ns",
@@ -79,7 +79,7 @@ fn channels_become_tables_one_row_per_wheel_and_message() {
         contact.column("wheels.in_contact").unwrap().dtype(),
         &DataType::Boolean
     );
-    let defl = log.frame("/rail/deflection").unwrap();
+    let defl = log.table("/rail/deflection").unwrap();
     assert_eq!(defl.height(), run.steps.div_ceil(run.deflection_every));
     assert!(matches!(
         defl.column("w_m").unwrap().dtype(),
@@ -661,7 +661,7 @@ fn export_writes_every_channel_as_parquet_that_reads_back() {
     let file = std::fs::File::open(out.join("contact_wheel_rail.parquet")).unwrap();
     let back = ParquetReader::new(file).finish().unwrap();
     let log = read_log(&path, &ChannelFilter::All).unwrap();
-    let orig = log.frame("/contact/wheel_rail").unwrap();
+    let orig = log.table("/contact/wheel_rail").unwrap();
     assert_eq!(back.shape(), orig.shape());
     assert!(back.equals_missing(orig));
     let file = std::fs::File::open(out.join("rail_deflection.parquet")).unwrap();

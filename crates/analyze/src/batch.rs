@@ -83,7 +83,7 @@ pub fn analyze_file(path: &Path, options: &BatchOptions) -> Result<FileResult, A
     let run = run_row(&log)?;
     for peak in &options.required_peaks {
         if let Some(needs) = channels_for(peak)
-            && !needs.iter().any(|t| log.frame(t).is_some())
+            && !needs.iter().any(|t| log.table(t).is_some())
         {
             return Err(AnalyzeError::MissingChannel {
                 path: log.path.clone(),

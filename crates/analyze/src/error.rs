@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use railvti_log::FileError;
+use railvti_log::tables::ReadError;
 use thiserror::Error;
 
 /// An error of `railvti analyze`.
@@ -20,17 +20,10 @@ pub enum AnalyzeError {
     /// No `*.mcap` file was found under the given paths.
     #[error("no .mcap file found in {0}")]
     NoFiles(String),
-    /// The file does not start with the MCAP magic.
-    #[error("{path}: not an MCAP file ({reason})")]
-    NotMcap {
-        /// The file.
-        path: PathBuf,
-        /// What was found instead.
-        reason: String,
-    },
-    /// The file cannot be read at all (`<file>: cannot read: <why>`).
+    /// The file cannot be read, does not start like an MCAP file, or holds a
+    /// message that is not JSON ([`ReadError`]).
     #[error(transparent)]
-    Io(FileError),
+    Read(#[from] ReadError),
     /// The file holds no `railvti.scenario` metadata record.
     #[error(
         "{path}: no `{record}` metadata record: not a railvti log, or the run was killed before it was written"
@@ -54,18 +47,6 @@ pub enum AnalyzeError {
         channel: String,
         /// The channels the file has.
         present: String,
-    },
-    /// A message of a `json` channel is not valid JSON.
-    #[error("{path}: message {index} on `{topic}` is not valid JSON: {reason}")]
-    BadMessage {
-        /// The file.
-        path: PathBuf,
-        /// The channel topic.
-        topic: String,
-        /// The message's position in the channel (0-based).
-        index: usize,
-        /// The parser's message.
-        reason: String,
     },
     /// A column named on the command line does not exist.
     #[error("{option}: no column `{name}` in the {table} table{hint}")]
@@ -119,11 +100,9 @@ impl AnalyzeError {
     pub fn is_per_file(&self) -> bool {
         matches!(
             self,
-            AnalyzeError::NotMcap { .. }
-                | AnalyzeError::Io(_)
+            AnalyzeError::Read(_)
                 | AnalyzeError::MissingScenario { .. }
                 | AnalyzeError::MissingChannel { .. }
-                | AnalyzeError::BadMessage { .. }
         )
     }
 }

@@ -162,8 +162,8 @@ pub fn export_log(log: &Path, out: &Path) -> Result<Exported, AnalyzeError> {
     let mut files = Vec::new();
     for (topic, ch) in &run.channels {
         let path = out.join(format!("{}.parquet", channel_file_stem(topic)));
-        write_table(&ch.frame, &path, Format::Parquet)?;
-        files.push((path, ch.frame.height()));
+        write_table(&ch.table, &path, Format::Parquet)?;
+        files.push((path, ch.table.height()));
     }
     if let Ok(row) = run_row(&run) {
         let mut t = TableBuilder::new();

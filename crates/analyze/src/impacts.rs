@@ -89,7 +89,7 @@ pub fn impacts_of(log: &RunLog) -> Result<Impacts, AnalyzeError> {
         status: summary.and_then(|s| s.get(fields::SUMMARY_STATUS)).cloned(),
         wheels: Vec::new(),
     };
-    let Some(df) = log.frame(f::TOPIC) else {
+    let Some(df) = log.table(f::TOPIC) else {
         return Ok(out);
     };
     let ch = super::columns::Channel::new(df, f::TOPIC);

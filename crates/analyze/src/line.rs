@@ -155,7 +155,7 @@ pub fn read_line(path: &Path) -> Result<Line, AnalyzeError> {
 /// (a run that did not finish, or a log older than the channel).
 pub fn line_of(log: &RunLog) -> Result<Line, AnalyzeError> {
     let scenario = scenario_of(log)?.clone();
-    let Some(df) = log.frame(envelope::TOPIC) else {
+    let Some(df) = log.table(envelope::TOPIC) else {
         return Err(AnalyzeError::MissingChannel {
             path: log.path.clone(),
             peak: "the line table".into(),

@@ -13,7 +13,7 @@ use railvti_log::peaks::fields::envelope;
 /// other channels, silently, as before the envelope existed.
 pub(super) fn envelope_peaks(log: &RunLog) -> Result<EnvelopePeaks, AnalyzeError> {
     let mut peaks = EnvelopePeaks::new();
-    let Some(df) = log.frame(envelope::TOPIC) else {
+    let Some(df) = log.table(envelope::TOPIC) else {
         return Ok(peaks);
     };
     let ch = Channel::new(df, envelope::TOPIC);

@@ -94,7 +94,7 @@ pub(super) fn channel<'a>(
     topic: &'a str,
     what: &str,
 ) -> Option<Channel<'a>> {
-    let df = log.frame(topic);
+    let df = log.table(topic);
     if df.is_none() {
         row.notes
             .push(format!("no channel `{topic}`: {what} left empty"));

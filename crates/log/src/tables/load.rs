@@ -90,18 +90,19 @@ pub struct Damage {
 
 /// One decoded channel.
 #[derive(Debug)]
-pub struct ChannelTable {
+pub struct ChannelTable<T = Table> {
     /// Schema name (`railvti.ContactState`), empty if none.
     pub schema: String,
     /// Messages read.
     pub messages: usize,
     /// The rows.
-    pub table: Table,
+    pub table: T,
 }
 
-/// One log, read.
+/// One log, read: its tables are [`Table`]s, or what a user of them makes of
+/// them ([`LogTables::try_map`]; `analyze` makes polars frames).
 #[derive(Debug)]
-pub struct LogTables {
+pub struct LogTables<T = Table> {
     /// The file.
     pub path: PathBuf,
     /// Its size.
@@ -109,7 +110,7 @@ pub struct LogTables {
     /// Metadata records by name (`railvti.scenario`), each a key-value map.
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
     /// Decoded channels by topic.
-    pub channels: BTreeMap<String, ChannelTable>,
+    pub channels: BTreeMap<String, ChannelTable<T>>,
     /// Channels seen but not decoded (filtered out, or not JSON), with their message counts.
     pub skipped: BTreeMap<String, usize>,
     /// Messages in the file (all channels).
@@ -118,10 +119,10 @@ pub struct LogTables {
     pub damage: Option<Damage>,
 }
 
-impl LogTables {
+impl<T> LogTables<T> {
     /// The channel's table, if the file has messages on it (a channel declared
     /// without messages counts as missing).
-    pub fn table(&self, topic: &str) -> Option<&Table> {
+    pub fn table(&self, topic: &str) -> Option<&T> {
         self.channels
             .get(topic)
             .filter(|c| c.messages > 0)
@@ -144,6 +145,33 @@ impl LogTables {
         } else {
             all.into_iter().collect::<Vec<_>>().join(", ")
         }
+    }
+
+    /// The same log with every channel's table turned by `f` (given the
+    /// topic and the table); the first error ends it.
+    pub fn try_map<U, E>(
+        self,
+        mut f: impl FnMut(&str, T) -> Result<U, E>,
+    ) -> Result<LogTables<U>, E> {
+        let mut channels = BTreeMap::new();
+        for (topic, c) in self.channels {
+            let table = f(&topic, c.table)?;
+            let c = ChannelTable {
+                schema: c.schema,
+                messages: c.messages,
+                table,
+            };
+            channels.insert(topic, c);
+        }
+        Ok(LogTables {
+            path: self.path,
+            bytes: self.bytes,
+            metadata: self.metadata,
+            channels,
+            skipped: self.skipped,
+            messages: self.messages,
+            damage: self.damage,
+        })
     }
 }
 
