@@ -844,6 +844,9 @@ pub struct Output {
     pub scene_exaggeration: f64,
     /// Longest wall time between two flushed MCAP chunks.
     pub flush_interval_s: f64,
+    /// Uncompressed size at which an MCAP chunk is closed, KiB: a killed run
+    /// loses at most the open chunk, whatever the machine's speed.
+    pub chunk_size_kib: u64,
     /// Chainage step of the envelopes along the line (`/line/envelope`), m;
     /// 0: the element length on continuous support, the sleeper spacing on
     /// discrete support.
@@ -861,6 +864,7 @@ impl Default for Output {
             scene_rate_hz: 100.0,
             scene_exaggeration: 500.0,
             flush_interval_s: 1.0,
+            chunk_size_kib: 1024,
             envelope_step_m: 0.0,
         }
     }

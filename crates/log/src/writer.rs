@@ -89,8 +89,8 @@ pub struct LogOptions {
     pub compression: Compression,
     /// Compression level (zstd default 1: fast, most of the ratio on this data; lz4 0 = default).
     pub compression_level: u32,
-    /// Target uncompressed chunk size (default 1 MiB).
-    pub chunk_size_bytes: u64,
+    /// Target uncompressed chunk size; None: the scenario's `output.chunk_size_kib`.
+    pub chunk_size_bytes: Option<u64>,
     /// Longest wall time between two flushed chunks; None: the scenario's `output.flush_interval_s`.
     pub flush_interval_s: Option<f64>,
     /// zstd worker threads (0: compress on the thread that encodes).
@@ -107,7 +107,7 @@ impl Default for LogOptions {
         Self {
             compression: Compression::Zstd,
             compression_level: 1,
-            chunk_size_bytes: WriteOptions::DEFAULT_CHUNK_SIZE,
+            chunk_size_bytes: None,
             flush_interval_s: None,
             compression_threads: 0,
             writer_thread: true,
@@ -263,19 +263,22 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         let flush_interval_s = options
             .flush_interval_s
             .unwrap_or(model.scenario.output.flush_interval_s);
+        let chunk_size_bytes = options
+            .chunk_size_bytes
+            .unwrap_or(model.scenario.output.chunk_size_kib * 1024);
         let opts = WriteOptions::new()
             .library(library())
             .compression(options.compression.mcap())
             .compression_level(options.compression_level)
             .compression_threads(options.compression_threads)
-            .chunk_size(Some(options.chunk_size_bytes));
+            .chunk_size(Some(chunk_size_bytes));
         let mut writer =
             Writer::with_options(sink, opts).map_err(err("cannot start the MCAP file"))?;
         let schedule = Schedule::new(&model.scenario.output, model.dt_s);
         let (start_ns, start_utc) = metadata::now_utc();
         let settings = LogSettings {
             compression: options.compression.label().into(),
-            chunk_size_bytes: options.chunk_size_bytes,
+            chunk_size_bytes,
             flush_interval_s,
         };
         writer

@@ -56,6 +56,8 @@ impl ScenarioError {
 
 /// Most chainage bins of the envelopes along the line (memory: about 80 bytes a bin).
 pub const MAX_ENVELOPE_BINS: f64 = 1e7;
+/// The largest `output.chunk_size_kib`: 1 GiB.
+pub const MAX_CHUNK_SIZE_KIB: u64 = 1 << 20;
 
 fn positive(field: &str, v: f64) -> Result<(), ScenarioError> {
     if v.is_finite() && v > 0.0 {
@@ -496,6 +498,13 @@ fn validate_vehicle_and_run(s: &Scenario) -> Result<(), ScenarioError> {
     positive("output.scene_rate_hz", o.scene_rate_hz)?;
     non_negative("output.scene_exaggeration", o.scene_exaggeration)?;
     positive("output.flush_interval_s", o.flush_interval_s)?;
+    if !(1..=MAX_CHUNK_SIZE_KIB).contains(&o.chunk_size_kib) {
+        return Err(ScenarioError::invalid(
+            "output.chunk_size_kib",
+            o.chunk_size_kib,
+            format!("an integer from 1 to {MAX_CHUNK_SIZE_KIB} (1 GiB)"),
+        ));
+    }
     if o.envelope_step_m != 0.0 {
         positive("output.envelope_step_m", o.envelope_step_m)?;
     }
