@@ -65,6 +65,10 @@ pub struct SimulateArgs {
     /// (default: until Ctrl-C).
     #[arg(long, value_name = "SECONDS", requires = "live")]
     live_linger: Option<f64>,
+    /// With --live: before the first step, wait until N clients have
+    /// subscribed, so that a viewer opened first sees the run from its start.
+    #[arg(long, value_name = "N", requires = "live")]
+    live_wait: Option<usize>,
 }
 
 /// `--live` and its options, checked.
@@ -72,6 +76,7 @@ struct LiveArgs {
     addr: SocketAddr,
     rate: Option<f64>,
     linger_s: Option<f64>,
+    wait_clients: usize,
 }
 
 impl SimulateArgs {
@@ -103,6 +108,7 @@ impl SimulateArgs {
             addr,
             rate: self.live_rate,
             linger_s: self.live_linger,
+            wait_clients: self.live_wait.unwrap_or(0),
         }))
     }
 }
@@ -136,6 +142,13 @@ pub fn run(args: &SimulateArgs) -> Result<u8, Failure> {
                 "live: serving on ws://{0} (Foxglove: Open connection > Foxglove WebSocket > ws://{0})",
                 server.addr()
             );
+            if l.wait_clients > 0 {
+                eprintln!(
+                    "live: waiting for {} client(s) to subscribe before the first step",
+                    l.wait_clients
+                );
+                server.wait_for_subscribers(l.wait_clients, &stop);
+            }
             Some(server)
         }
     };

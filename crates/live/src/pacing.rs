@@ -11,15 +11,37 @@ use std::time::{Duration, Instant};
 use railvti_core::observer::{Observer, ObserverError, StepView};
 use railvti_log::messages::time_ns;
 
+/// Where a [`Pacer`] reads the time and waits: the wall clock, or a test's.
+pub trait Clock: std::fmt::Debug + Send {
+    /// Now.
+    fn now(&mut self) -> Instant;
+    /// Waits for `d`.
+    fn sleep(&mut self, d: Duration);
+}
+
+/// The wall clock: [`Instant::now`] and [`std::thread::sleep`].
+#[derive(Debug, Default)]
+pub struct WallClock;
+
+impl Clock for WallClock {
+    fn now(&mut self) -> Instant {
+        Instant::now()
+    }
+    fn sleep(&mut self, d: Duration) {
+        std::thread::sleep(d);
+    }
+}
+
 /// Holds each step back until its simulated time is due in wall time.
 #[derive(Debug)]
-pub struct Pacer {
+pub struct Pacer<C: Clock = WallClock> {
     /// Simulated seconds per wall second.
     rate: f64,
     /// Wall time and log time (ns) of the first message.
     start: Option<(Instant, u64)>,
     /// Set by SIGINT/SIGTERM: stop holding back, the run is ending.
     stop: Arc<AtomicBool>,
+    clock: C,
 }
 
 /// Longest single sleep, so that a stop request is seen quickly.
@@ -28,10 +50,18 @@ const SLEEP_SLICE: Duration = Duration::from_millis(50);
 impl Pacer {
     /// A pacer at `rate` (finite, > 0) times real time, given up once `stop` is set.
     pub fn new(rate: f64, stop: Arc<AtomicBool>) -> Self {
+        Self::with_clock(rate, stop, WallClock)
+    }
+}
+
+impl<C: Clock> Pacer<C> {
+    /// A pacer on `clock`.
+    pub fn with_clock(rate: f64, stop: Arc<AtomicBool>, clock: C) -> Self {
         Self {
             rate,
             start: None,
             stop,
+            clock,
         }
     }
 
@@ -43,22 +73,24 @@ impl Pacer {
 
     /// Sleeps until the step at `log_time_ns` is due (at once for the first).
     pub fn wait_for(&mut self, log_time_ns: u64) {
-        let (wall0, first) = *self.start.get_or_insert((Instant::now(), log_time_ns));
-        let due = wall0 + self.due_after(first, log_time_ns);
+        let now = self.clock.now();
+        let (wall0, first) = *self.start.get_or_insert((now, log_time_ns));
+        let due = wall0.checked_add(self.due_after(first, log_time_ns));
         loop {
             if self.stop.load(Ordering::Relaxed) {
                 return;
             }
-            let now = Instant::now();
-            if now >= due {
+            let now = self.clock.now();
+            let left = due.map_or(SLEEP_SLICE, |due| due.saturating_duration_since(now));
+            if left.is_zero() {
                 return;
             }
-            std::thread::sleep((due - now).min(SLEEP_SLICE));
+            self.clock.sleep(left.min(SLEEP_SLICE));
         }
     }
 }
 
-impl Observer for Pacer {
+impl<C: Clock> Observer for Pacer<C> {
     fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
         self.wait_for(time_ns(view.t_s));
         Ok(())
@@ -69,28 +101,68 @@ impl Observer for Pacer {
 mod tests {
     use super::*;
 
+    /// A clock that only moves when slept on, and counts the sleeps; it can
+    /// set a stop flag after a number of sleeps.
+    #[derive(Debug)]
+    struct TestClock {
+        now: Instant,
+        slept: Vec<Duration>,
+        stop_after: Option<(usize, Arc<AtomicBool>)>,
+    }
+
+    impl Clock for TestClock {
+        fn now(&mut self) -> Instant {
+            self.now
+        }
+        fn sleep(&mut self, d: Duration) {
+            self.now += d;
+            self.slept.push(d);
+            if let Some((n, stop)) = &self.stop_after
+                && self.slept.len() >= *n
+            {
+                stop.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+
+    fn clock(stop_after: Option<(usize, Arc<AtomicBool>)>) -> TestClock {
+        TestClock {
+            now: Instant::now(),
+            slept: Vec::new(),
+            stop_after,
+        }
+    }
+
     #[test]
     fn messages_are_held_until_their_simulated_time_is_due() {
-        let mut p = Pacer::new(0.5, Arc::new(AtomicBool::new(false)));
+        let mut p = Pacer::with_clock(0.5, Arc::new(AtomicBool::new(false)), clock(None));
         assert_eq!(
             p.due_after(10, 10 + 100_000_000),
             Duration::from_millis(200)
         );
-        let t0 = Instant::now();
         p.wait_for(1_000);
+        assert!(p.clock.slept.is_empty(), "the first message goes at once");
         p.wait_for(1_000 + 30_000_000); // 30 ms simulated = 60 ms wall
-        let waited = t0.elapsed();
-        assert!(waited >= Duration::from_millis(60), "{waited:?}");
+        assert_eq!(
+            p.clock.slept,
+            [Duration::from_millis(50), Duration::from_millis(10)],
+            "in slices of at most 50 ms"
+        );
+        p.wait_for(1_000 + 30_000_000); // due already
+        assert_eq!(p.clock.slept.len(), 2);
     }
 
     #[test]
     fn a_stop_request_ends_the_wait() {
         let stop = Arc::new(AtomicBool::new(false));
-        let mut p = Pacer::new(1e-6, Arc::clone(&stop));
+        let mut p = Pacer::with_clock(1e-6, Arc::clone(&stop), clock(Some((3, stop.clone()))));
         p.wait_for(0);
-        stop.store(true, Ordering::Relaxed);
-        let t0 = Instant::now();
         p.wait_for(1_000_000_000); // 1 s simulated = 11.6 days wall
-        assert!(t0.elapsed() < Duration::from_secs(1));
+        assert_eq!(
+            p.clock.slept.len(),
+            3,
+            "the wait ends at the slice after the stop"
+        );
+        assert!(stop.load(Ordering::Relaxed));
     }
 }

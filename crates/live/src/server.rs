@@ -2,11 +2,13 @@
 //! log's registry, with the log's topic, schema, encoding and metadata, and
 //! the run's metadata in the server info.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::net::SocketAddr;
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::Duration;
 
-use foxglove::websocket::{ChannelView, Client, ServerListener};
+use foxglove::websocket::{ChannelView, Client, ClientId, ServerListener};
 use foxglove::{
     ChannelBuilder, Context, PartialMetadata, RawChannel, Schema, WebSocketServer,
     WebSocketServerHandle,
@@ -48,11 +50,19 @@ pub enum LiveError {
 /// Each channel's latest message (log time, JSON), for late subscribers.
 pub(crate) type Latest = Arc<Mutex<Vec<Option<(u64, Vec<u8>)>>>>;
 
+/// The clients that have subscribed to a channel, and a signal for each new one.
+#[derive(Default)]
+struct Subscribers {
+    clients: Mutex<HashSet<ClientId>>,
+    changed: Condvar,
+}
+
 /// A running live view.
 pub struct LiveServer {
     pub(crate) handle: Arc<WebSocketServerHandle>,
     pub(crate) channels: Arc<[Arc<RawChannel>]>,
     pub(crate) latest: Latest,
+    subscribers: Arc<Subscribers>,
     addr: SocketAddr,
     /// The channels' context: the server and the channels hold it weakly.
     _context: Arc<Context>,
@@ -73,10 +83,16 @@ impl std::fmt::Debug for LiveServer {
 struct SendLatest {
     channels: Arc<[Arc<RawChannel>]>,
     latest: Latest,
+    subscribers: Arc<Subscribers>,
 }
 
 impl ServerListener for SendLatest {
     fn on_subscribe(&self, client: Client, channel: ChannelView) {
+        if let Ok(mut clients) = self.subscribers.clients.lock()
+            && clients.insert(client.id())
+        {
+            self.subscribers.changed.notify_all();
+        }
         let Some(i) = self.channels.iter().position(|c| c.id() == channel.id()) else {
             return;
         };
@@ -151,6 +167,7 @@ impl LiveServer {
             })
             .collect::<Result<_, _>>()?;
         let latest: Latest = Arc::new(Mutex::new(vec![None; CHANNELS.len()]));
+        let subscribers = Arc::new(Subscribers::default());
         let handle = WebSocketServer::new()
             .context(&context)
             .tokio_runtime(runtime.handle())
@@ -162,6 +179,7 @@ impl LiveServer {
             .listener(Arc::new(SendLatest {
                 channels: Arc::clone(&channels),
                 latest: Arc::clone(&latest),
+                subscribers: Arc::clone(&subscribers),
             }))
             .start_blocking()
             .map_err(|e| serve_err(e.to_string()))?;
@@ -170,6 +188,7 @@ impl LiveServer {
             handle: Arc::new(handle),
             channels,
             latest,
+            subscribers,
             addr: bound,
             _context: context,
             _runtime: runtime,
@@ -184,6 +203,33 @@ impl LiveServer {
     /// Clients connected now.
     pub fn clients(&self) -> usize {
         self.handle.client_count()
+    }
+
+    /// Waits until `clients` clients have subscribed to a channel (those that
+    /// subscribed to any channel since the start count, connected or not), or
+    /// until `stop` is set; returns whether they did. `--live-wait N` calls it
+    /// before the first step, so that a viewer opened first sees the run from
+    /// its start (what it subscribes to later gets the channel's latest
+    /// message on subscription).
+    pub fn wait_for_subscribers(&self, clients: usize, stop: &AtomicBool) -> bool {
+        let Ok(mut seen) = self.subscribers.clients.lock() else {
+            return false;
+        };
+        while seen.len() < clients {
+            if stop.load(Ordering::Relaxed) {
+                return false;
+            }
+            // Slices of 50 ms so that a stop request is seen quickly.
+            match self
+                .subscribers
+                .changed
+                .wait_timeout(seen, Duration::from_millis(50))
+            {
+                Ok((guard, _)) => seen = guard,
+                Err(_) => return false,
+            }
+        }
+        true
     }
 
     /// The run's channel metadata as served (topic, then key -> value).
