@@ -20,8 +20,11 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressFinish, ProgressStyle};
 use railvti::observer::{Observer, ObserverError, StepView};
 use railvti::{Model, RunOutcome};
 
-/// Wall time after which the bar appears (shorter runs print nothing).
+/// Wall time after which the bar appears (shorter runs print nothing); the
+/// environment variable [`SHOW_AFTER_VAR`] sets another (seconds, 0: at once).
 pub const SHOW_AFTER: Duration = Duration::from_secs(2);
+/// `RAILVTI_PROGRESS_AFTER_S`: seconds of wall time before the bar appears.
+pub const SHOW_AFTER_VAR: &str = "RAILVTI_PROGRESS_AFTER_S";
 /// The clock is read only at every this many steps.
 pub const CHECK_EVERY: usize = 32;
 /// The bar is redrawn at most this often.
@@ -44,6 +47,7 @@ pub struct Tracker {
     /// Clock reading at step 0 (after the static start): the time loop's start.
     loop_start: Option<Duration>,
     last_draw: Option<Duration>,
+    show_after: Duration,
 }
 
 impl Tracker {
@@ -59,6 +63,7 @@ impl Tracker {
             total_t_s,
             loop_start: None,
             last_draw: None,
+            show_after: SHOW_AFTER,
         }
     }
 
@@ -80,7 +85,7 @@ impl Tracker {
             return None;
         }
         let now = now();
-        if now < SHOW_AFTER {
+        if now < self.show_after {
             return None;
         }
         if self
@@ -151,6 +156,16 @@ fn duration(s: f64) -> String {
     }
 }
 
+/// [`SHOW_AFTER`], or the seconds [`SHOW_AFTER_VAR`] gives (a value that is
+/// not a finite number >= 0 is ignored).
+fn show_after() -> Duration {
+    std::env::var(SHOW_AFTER_VAR)
+        .ok()
+        .and_then(|v| v.trim().parse::<f64>().ok())
+        .and_then(|s| Duration::try_from_secs_f64(s).ok())
+        .unwrap_or(SHOW_AFTER)
+}
+
 /// The observer drawing the bar of one run on stderr.
 pub struct ProgressObserver {
     tracker: Tracker,
@@ -164,7 +179,10 @@ impl ProgressObserver {
     /// `None` otherwise (then nothing is added to the run at all).
     pub fn detect(model: &Model, quiet: bool) -> Option<Self> {
         (!quiet && std::io::stderr().is_terminal()).then(|| Self {
-            tracker: Tracker::new(model),
+            tracker: Tracker {
+                show_after: show_after(),
+                ..Tracker::new(model)
+            },
             started: Instant::now(),
             steps: model.steps,
             bar: None,

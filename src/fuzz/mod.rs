@@ -10,5 +10,5 @@ pub mod mutate;
 pub mod runner;
 pub mod targets;
 
-pub use runner::{Budget, Report, fuzz};
+pub use runner::{Budget, Limit, Report, fuzz};
 pub use targets::{TARGETS, Target, target};

@@ -12,10 +12,19 @@ use super::targets::{Target, root};
 /// How long and from which seed.
 #[derive(Clone, Copy, Debug)]
 pub struct Budget {
-    /// Wall time.
-    pub time: Duration,
+    /// How long to fuzz.
+    pub limit: Limit,
     /// Seed of the run: execution `i` mutates with `Rng::new(seed, i)`.
     pub seed: u64,
+}
+
+/// How long a fuzz run goes on.
+#[derive(Clone, Copy, Debug)]
+pub enum Limit {
+    /// This many inputs: the same inputs on every machine (what the tests use).
+    Executions(u64),
+    /// This much wall time: as many inputs as the machine tries (long runs).
+    Time(Duration),
 }
 
 /// What a run did.
@@ -64,7 +73,11 @@ pub fn fuzz(target: &Target, budget: Budget, work: &Path) -> Report {
     let start = Instant::now();
     let mut report = Report::default();
     // the small seed (first) most of the time: more executions a second
-    while start.elapsed() < budget.time {
+    let more = |executions: u64| match budget.limit {
+        Limit::Executions(n) => executions < n,
+        Limit::Time(t) => start.elapsed() < t,
+    };
+    while more(report.executions) {
         let exec = report.executions;
         let mut rng = Rng::new(budget.seed, exec);
         let pick = if rng.below(4) == 0 {
