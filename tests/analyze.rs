@@ -2,23 +2,13 @@
 //! plots and bad input, on synthetic logs written with the `mcap` crate
 //! (tests/common/analyze_fixture.rs) whose peaks are planted at known steps.
 
-#[path = "common/analyze_fixture.rs"]
-mod fixture;
+use crate::common::analyze_fixture as fixture;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use fixture::{FixtureRun, PROBE, WHEELS};
 use polars::prelude::*;
 use railvti::analyze::{self, ChannelFilter, FitModel, FitSpec, Unfit, least_squares, read_log};
-
-/// A fresh scratch folder for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("railvti-analyze-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn write(dir: &Path, name: &str, run: &FixtureRun) -> PathBuf {
     let p = dir.join(name);
@@ -26,16 +16,7 @@ fn write(dir: &Path, name: &str, run: &FixtureRun) -> PathBuf {
     p
 }
 
-fn railvti(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_railvti"))
-        .args(args)
-        .output()
-        .expect("run railvti")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use crate::common::run::{railvti, temp_dir, utf8 as text};
 
 fn num(row: &analyze::PeakRow, name: &str) -> f64 {
     row.get(name).unwrap_or_else(|| {
@@ -52,7 +33,7 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 
 #[test]
 fn channels_become_tables_one_row_per_wheel_and_message() {
-    let dir = scratch("tables");
+    let dir = temp_dir("analyze", "tables");
     let run = FixtureRun::default();
     let path = write(&dir, "run.mcap", &run);
     let log = read_log(&path, &ChannelFilter::All).unwrap();
@@ -96,7 +77,7 @@ fn channels_become_tables_one_row_per_wheel_and_message() {
 
 #[test]
 fn peaks_are_the_planted_ones_with_time_and_position() {
-    let dir = scratch("peaks");
+    let dir = temp_dir("analyze", "peaks");
     let run = FixtureRun::default();
     let p = run.planted();
     let path = write(&dir, "run.mcap", &run);
@@ -206,7 +187,7 @@ fn peaks_are_the_planted_ones_with_time_and_position() {
 
 #[test]
 fn without_a_summary_the_static_load_comes_from_step_0() {
-    let dir = scratch("nosummary");
+    let dir = temp_dir("analyze", "nosummary");
     let run = FixtureRun {
         with_summary: false,
         axle_load_t: 4.0,
@@ -230,7 +211,7 @@ fn without_a_summary_the_static_load_comes_from_step_0() {
 
 #[test]
 fn runs_table_has_typed_scenario_columns() {
-    let dir = scratch("runs");
+    let dir = temp_dir("analyze", "runs");
     write(
         &dir,
         "a.mcap",
@@ -299,7 +280,7 @@ fn sweep(dir: &Path) -> Vec<(f64, f64, f64, f64)> {
 
 #[test]
 fn exact_power_laws_are_recovered_per_group() {
-    let dir = scratch("fits");
+    let dir = temp_dir("analyze", "fits");
     let laws = sweep(&dir.join("runs"));
     let out = dir.join("out");
     let o = railvti(&[
@@ -382,7 +363,7 @@ fn a_noisy_power_law_matches_a_hand_computation() {
 
 #[test]
 fn groups_that_cannot_be_fitted_are_reported() {
-    let dir = scratch("unfit");
+    let dir = temp_dir("analyze", "unfit");
     write(
         &dir,
         "one.mcap",
@@ -478,7 +459,7 @@ fn chunks(bytes: &[u8]) -> Vec<(u64, u64, usize)> {
 
 #[test]
 fn a_truncated_file_is_read_up_to_its_last_complete_chunk() {
-    let dir = scratch("truncated");
+    let dir = temp_dir("analyze", "truncated");
     let run = FixtureRun {
         chunk_size: 16 * 1024,
         steps: 300,
@@ -535,7 +516,7 @@ fn a_truncated_file_is_read_up_to_its_last_complete_chunk() {
 
 #[test]
 fn bad_files_exit_2_naming_the_file_unless_keep_going() {
-    let dir = scratch("bad");
+    let dir = temp_dir("analyze", "bad");
     let good = write(&dir, "good.mcap", &FixtureRun::default());
     let not_mcap = dir.join("notes.mcap");
     std::fs::write(&not_mcap, "this is not an MCAP file\n").unwrap();
@@ -629,7 +610,7 @@ fn bad_files_exit_2_naming_the_file_unless_keep_going() {
 
 #[test]
 fn export_writes_every_channel_as_parquet_that_reads_back() {
-    let dir = scratch("export");
+    let dir = temp_dir("analyze", "export");
     let run = FixtureRun::default();
     let path = write(&dir, "run.mcap", &run);
     let out = dir.join("parquet");
@@ -679,7 +660,7 @@ fn export_writes_every_channel_as_parquet_that_reads_back() {
 
 #[test]
 fn outputs_csv_parquet_and_plots() {
-    let dir = scratch("outputs");
+    let dir = temp_dir("analyze", "outputs");
     sweep(&dir.join("runs"));
     let runs = dir.join("runs");
     let (csv, pq, plots) = (dir.join("csv"), dir.join("pq"), dir.join("plots"));
@@ -759,15 +740,11 @@ fn outputs_csv_parquet_and_plots() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-/// The real log of the lead's sample, when the repository has one: the peaks
+/// The real log of the repository's sample: the peaks
 /// found in its channels agree with the summary the simulation wrote.
 #[test]
 fn the_sample_log_agrees_with_its_own_summary() {
     let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/paper-baseline.mcap");
-    if !sample.exists() {
-        eprintln!("skipped: {} is not in the repository", sample.display());
-        return;
-    }
     let log = read_log(&sample, &analyze::batch::peak_topics()).unwrap();
     assert!(log.damage.is_none());
     let row = analyze::peaks(&log).unwrap();
@@ -793,7 +770,7 @@ fn the_sample_log_agrees_with_its_own_summary() {
 /// and a log whose record cannot be trusted is analyzed from its channels.
 #[test]
 fn the_peaks_a_run_records_are_the_peaks_of_its_channels() {
-    let dir = scratch("recorded");
+    let dir = temp_dir("analyze", "recorded");
     let short = ["--set", "vehicle.end_m=27.5"];
     let cases: &[(&str, &[&str])] = &[
         ("discrete", &["--set", "track.support.kind=discrete"]),

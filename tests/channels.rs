@@ -3,7 +3,7 @@
 //! and the generated tables of `schemas/README.md`.
 //!
 //! After changing a channel, regenerate the README's tables with
-//! `RAILVTI_BLESS=1 cargo test --release --test channels`.
+//! `RAILVTI_BLESS=1 cargo test --release --test tests channels`.
 
 use std::collections::BTreeSet;
 use std::fs;
@@ -174,7 +174,7 @@ fn the_readme_tables_are_generated_from_the_registry() {
         .position(|(a, b)| a != b)
         .unwrap_or(0);
     panic!(
-        "{README} is not what the channel registry generates (first difference at line {}):\n  file:      {:?}\n  generated: {:?}\nregenerate it with `RAILVTI_BLESS=1 cargo test --release --test channels`",
+        "{README} is not what the channel registry generates (first difference at line {}):\n  file:      {:?}\n  generated: {:?}\nregenerate it with `RAILVTI_BLESS=1 cargo test --release --test tests channels`",
         first + 1,
         text.lines().nth(first).unwrap_or(""),
         fresh.lines().nth(first).unwrap_or("")

@@ -2,25 +2,10 @@
 //! `scenario show`, and clear errors with exit code 2 for bad input.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn railvti(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_railvti"))
-        .args(args)
-        .output()
-        .expect("the railvti binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("railvti-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use crate::common::needs;
+use crate::common::run::{railvti, stderr, temp_dir};
 
 /// A short run of the built-in baseline (0.5 m of travel).
 const SHORT: &[&str] = &["--set", "vehicle.end_m=26.0"];
@@ -105,7 +90,7 @@ fn scenario_show_round_trips_and_reflects_overrides() {
 /// Runs `simulate` with a scenario file and expects exit code 2 with an error
 /// that names every one of `words`.
 fn expect_bad_input(name: &str, toml: &str, extra: &[&str], words: &[&str]) {
-    let dir = temp_dir(name);
+    let dir = temp_dir("cli", name);
     let path = dir.join("s.toml");
     std::fs::write(&path, toml).unwrap();
     let mut args = vec!["simulate", path.to_str().unwrap()];
@@ -210,7 +195,7 @@ fn divergence_stops_with_time_and_reason_and_exit_code_1() {
 #[test]
 fn reproduce_quick_runs_the_whole_pipeline() {
     // three moduli instead of twelve: sweeps, analysis, plots and the report
-    let dir = temp_dir("reproduce");
+    let dir = temp_dir("cli", "reproduce");
     let out = dir.join("repro");
     let o = railvti(&[
         "reproduce",
@@ -313,17 +298,25 @@ fn a_long_run_whose_stderr_is_not_a_terminal_prints_only_the_summary() {
 }
 
 /// Runs `railvti ARGS` with stdout and stderr on a pseudo-terminal (util-linux
-/// `script`); `None` when `script` is not on the machine.
-fn railvti_on_a_terminal(args: &[&str]) -> Option<(Option<i32>, String)> {
+/// `script`, installed from Debian's `bsdutils` when missing), with the bar
+/// shown from the first steps (`RAILVTI_PROGRESS_AFTER_S=0`) so that what is
+/// drawn does not depend on the machine's speed; `None` when the user skips
+/// the tests that need `script`.
+fn railvti_on_a_terminal(test: &str, args: &[&str]) -> Option<(Option<i32>, String)> {
+    if needs::skipped("script", test) {
+        return None;
+    }
+    let script = needs::command("script", &["-qec", "true", "/dev/null"], &["bsdutils"]);
     let mut line = format!("'{}'", env!("CARGO_BIN_EXE_railvti"));
     for a in args {
         line.push_str(&format!(" '{a}'"));
     }
-    let o = Command::new("script")
+    let o = Command::new(script)
         .args(["-qec", &line, "/dev/null"])
+        .env("RAILVTI_PROGRESS_AFTER_S", "0")
         .stdin(std::process::Stdio::null())
         .output()
-        .ok()?;
+        .expect("script runs");
     Some((
         o.status.code(),
         String::from_utf8_lossy(&o.stdout).into_owned(),
@@ -334,8 +327,8 @@ fn railvti_on_a_terminal(args: &[&str]) -> Option<(Option<i32>, String)> {
 fn on_a_terminal_a_long_run_shows_progress_then_clears_it() {
     let mut args = vec!["simulate", "--json"];
     args.extend_from_slice(LONGER);
-    let Some((code, out)) = railvti_on_a_terminal(&args) else {
-        eprintln!("no `script` on this machine: the terminal path is not tested");
+    let Some((code, out)) = railvti_on_a_terminal("on_a_terminal_a_long_run_shows_progress", &args)
+    else {
         return;
     };
     assert_eq!(code, Some(0), "{out:?}");
@@ -345,11 +338,6 @@ fn on_a_terminal_a_long_run_shows_progress_then_clears_it() {
     let v: serde_json::Value = serde_json::from_str(after.trim_end())
         .unwrap_or_else(|e| panic!("{e}: the output ends {after:?}"));
     assert_eq!(v["status"], "complete");
-    let wall = v["wall_s"].as_f64().unwrap();
-    if wall < 2.5 {
-        eprintln!("the run took {wall} s only: too short for the bar to be drawn");
-        return;
-    }
     let bar = &out[..out.len() - after.len()];
     for part in [" m  ", "/3.42 s  ", "x real time  ", "s left"] {
         assert!(bar.contains(part), "no `{part}` in the bar: {bar:?}");
@@ -361,8 +349,8 @@ fn on_a_terminal_a_long_run_shows_progress_then_clears_it() {
 fn on_a_terminal_quiet_prints_no_progress() {
     let mut args = vec!["simulate", "--json", "--quiet"];
     args.extend_from_slice(LONGER);
-    let Some((code, out)) = railvti_on_a_terminal(&args) else {
-        eprintln!("no `script` on this machine: the terminal path is not tested");
+    let Some((code, out)) = railvti_on_a_terminal("on_a_terminal_quiet_prints_no_progress", &args)
+    else {
         return;
     };
     assert_eq!(code, Some(0), "{out:?}");
@@ -398,7 +386,7 @@ fn simulate_logged(dir: &std::path::Path, args: &[&str]) -> (PathBuf, serde_json
 
 #[test]
 fn analyze_gives_the_peaks_of_simulate_to_the_bit() {
-    let dir = temp_dir("analyze-bits");
+    let dir = temp_dir("cli", "analyze-bits");
     let (log, summary) = simulate_logged(&dir, DIPPED_10_MPA);
     let keys = ["max_rail_deflection_mm", "max_contact_force_kn"];
     // from the log's railvti.peaks record, and again from its channels
@@ -456,7 +444,7 @@ fn analyze_gives_the_peaks_of_simulate_to_the_bit() {
 
 #[test]
 fn analyze_line_lists_hot_spots_thresholds_and_plots() {
-    let dir = temp_dir("analyze-line");
+    let dir = temp_dir("cli", "analyze-line");
     let (log, summary) = simulate_logged(&dir, DIPPED_10_MPA);
     let log = log.to_str().unwrap();
     let (parquet, png, svg) = (
@@ -515,7 +503,7 @@ fn analyze_line_lists_hot_spots_thresholds_and_plots() {
 
 #[test]
 fn analyze_line_names_bad_arguments_with_exit_code_2() {
-    let dir = temp_dir("analyze-line-bad");
+    let dir = temp_dir("cli", "analyze-line-bad");
     let (log, _) = simulate_logged(&dir, SHORT);
     let log = log.to_str().unwrap();
     for (args, words) in [

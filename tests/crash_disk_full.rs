@@ -7,7 +7,8 @@
 //! (`ENOSPC`, a real full file system; unmounted when the test ends, also on
 //! failure), and everywhere a 1 MiB file size limit on the run
 //! (`RLIMIT_FSIZE`, `EFBIG`: the kernel refuses the write past 1 MiB just as a
-//! full disk would). The test prints which ran.
+//! full disk would). `RAILVTI_SKIP=tmpfs` skips the first where the test
+//! may not mount.
 
 use std::fs;
 use std::os::unix::process::CommandExt;
@@ -16,35 +17,36 @@ use std::process::{Command, Output};
 
 use railvti::log::{LogStatus, read_info};
 
-#[path = "common/run.rs"]
-mod run;
-use run::{railvti, temp_dir, text};
+use crate::common::{needs, run};
+use run::{railvti, s, temp_dir, text};
 
 /// The log device's size.
 const DEVICE_BYTES: u64 = 1 << 20;
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// A tmpfs mounted at a folder, unmounted when dropped (also when the test fails).
 struct Tmpfs(PathBuf);
 
 impl Tmpfs {
-    /// Mounts a 1 MiB tmpfs at `dir`, if this process may (root, and mount works).
-    fn mount(dir: &Path) -> Option<Self> {
-        // SAFETY: getuid has no preconditions.
-        if unsafe { libc::getuid() } != 0 {
-            return None;
-        }
+    /// Mounts a 1 MiB tmpfs at `dir`; panics saying why when it cannot
+    /// (mounting needs root; `RAILVTI_SKIP=tmpfs` skips this part).
+    fn mount(dir: &Path) -> Self {
+        assert!(
+            needs::is_root(),
+            "mounting a tmpfs needs root: run as root, or skip this part by name (RAILVTI_SKIP=tmpfs)"
+        );
         fs::create_dir_all(dir).unwrap();
-        let ok = Command::new("mount")
+        let o = Command::new("mount")
             .args(["-t", "tmpfs", "-o", &format!("size={DEVICE_BYTES}")])
             .arg("tmpfs")
             .arg(dir)
-            .status()
-            .is_ok_and(|s| s.success());
-        ok.then(|| Self(dir.into()))
+            .output()
+            .expect("mount runs");
+        assert!(
+            o.status.success(),
+            "mount -t tmpfs failed (RAILVTI_SKIP=tmpfs skips this part): {}",
+            text(&o)
+        );
+        Self(dir.into())
     }
 }
 
@@ -54,11 +56,12 @@ impl Drop for Tmpfs {
     }
 }
 
-/// `railvti simulate` of the baseline (about 3.8 MB of log at full rate) into `path`.
+/// `railvti simulate` of the baseline (about 3.8 MB of log at full rate) into
+/// `path`, in chunks of 64 KiB, so that many are complete when the device fills.
 fn simulate(path: &Path, file_size_limit: Option<u64>) -> Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_railvti"));
     cmd.args(["simulate", "-q", "-o", s(path)])
-        .args(["--set", "output.flush_interval_s=0.05"])
+        .args(["--set", "output.chunk_size_kib=64"])
         .current_dir(env!("CARGO_MANIFEST_DIR"));
     if let Some(limit) = file_size_limit {
         // SAFETY: only async-signal-safe calls (setrlimit, signal) between fork and exec.
@@ -149,18 +152,16 @@ fn a_full_log_device_stops_the_run_and_leaves_a_recoverable_partial() {
     let dir = temp_dir("crash", "disk-full");
     // A real full file system, where this process may mount one.
     let device = dir.join("tmpfs");
-    match Tmpfs::mount(&device) {
-        Some(tmpfs) => {
-            fill_up(
-                "a 1 MiB tmpfs (ENOSPC)",
-                "No space left on device",
-                &device,
-                &dir.join("tmpfs-recovered.mcap"),
-                None,
-            );
-            drop(tmpfs);
-        }
-        None => eprintln!("no tmpfs: not root or mount refused; the file size limit below only"),
+    if !needs::skipped("tmpfs", "a_full_log_device_stops_the_run (its tmpfs part)") {
+        let tmpfs = Tmpfs::mount(&device);
+        fill_up(
+            "a 1 MiB tmpfs (ENOSPC)",
+            "No space left on device",
+            &device,
+            &dir.join("tmpfs-recovered.mcap"),
+            None,
+        );
+        drop(tmpfs);
     }
     // Everywhere: the write refused past a file size limit.
     let device = dir.join("limited");

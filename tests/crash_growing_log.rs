@@ -6,29 +6,25 @@
 //! it finds a whole log: exit 0, and the runs table says `complete`.)
 
 use std::fs;
-use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
-#[path = "common/run.rs"]
-mod run;
-use run::{railvti, temp_dir, text};
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use crate::common::run;
+use run::{railvti, s, temp_dir, text};
 
 #[test]
 fn analyze_on_a_growing_partial_gives_partial_results_never_a_crash() {
+    /// Reads (twice each: records and `--from-channels`) while the log grows.
+    const READS: usize = 12;
     let dir = temp_dir("crash", "growing");
     let path = dir.join("run.mcap");
     let partial = dir.join("run.mcap.partial");
     let mut writer = Command::new(env!("CARGO_BIN_EXE_railvti"))
         .args(["simulate", "-q", "-o", s(&path)])
-        // Slow and sparsely logged: a run of several seconds whose log stays
-        // small enough to be read many times while it grows.
+        // Slow and sparsely logged: a run long in steps whose log stays small
+        // enough to be read many times while it grows, in chunks of 16 KiB
+        // so that it grows in many steps however fast the machine.
         .args(["--set", "vehicle.speed_kmh=12"])
-        .args(["--set", "output.flush_interval_s=0.05"])
+        .args(["--set", "output.chunk_size_kib=16"])
         .args(["--set", "output.vehicle_every_n_steps=10"])
         .args(["--set", "output.contact_every_n_steps=10"])
         .args(["--set", "output.probes_every_n_steps=10"])
@@ -40,16 +36,21 @@ fn analyze_on_a_growing_partial_gives_partial_results_never_a_crash() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let start = Instant::now();
     let (mut partial_results, mut finished_reads, mut refused, mut sizes) = (0, 0, 0, Vec::new());
-    loop {
-        if writer.try_wait().unwrap().is_some() {
+    let mut last_size = 0;
+    // Each time the partial has grown, the writer is stopped (SIGSTOP) while
+    // analyze reads it twice, then continued: the reads are synchronised on
+    // the bytes written, not on the clock, and a fast machine cannot outrun them.
+    while sizes.len() < READS {
+        let grown = || fs::metadata(&partial).ok().filter(|m| m.len() > last_size);
+        let Ok(_) = run::wait_for_event(&mut writer, grown) else {
             break;
-        }
-        assert!(start.elapsed() < Duration::from_secs(120), "the run ended");
+        };
+        run::signal(&writer, libc::SIGSTOP);
         let Ok(m) = fs::metadata(&partial) else {
-            std::thread::sleep(Duration::from_millis(10));
-            continue;
+            // finished and renamed between the look and the stop
+            run::signal(&writer, libc::SIGCONT);
+            break;
         };
         for extra in [&[][..], &["--from-channels"][..]] {
             let mut args = vec!["analyze", s(&partial)];
@@ -104,6 +105,8 @@ fn analyze_on_a_growing_partial_gives_partial_results_never_a_crash() {
                 ),
             }
         }
+        run::signal(&writer, libc::SIGCONT);
+        last_size = m.len();
         sizes.push(m.len());
     }
     let o = writer.wait_with_output().unwrap();
@@ -114,10 +117,10 @@ fn analyze_on_a_growing_partial_gives_partial_results_never_a_crash() {
         sizes.first().unwrap_or(&0),
         sizes.last().unwrap_or(&0)
     );
-    assert!(
-        sizes.len() >= 5,
-        "read the partial only {} times while it grew",
-        sizes.len()
+    assert_eq!(
+        sizes.len(),
+        READS,
+        "the run ended before the partial had been read {READS} times while it grew"
     );
     assert!(
         sizes.first() < sizes.last(),

@@ -6,23 +6,21 @@
 
 use std::fs;
 use std::io::Cursor;
-use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 use railvti::log::{LogStatus, read_info};
 
-#[path = "common/run.rs"]
-mod run;
-use run::{railvti, temp_dir, text};
+use crate::common::run;
+use run::{railvti, s, temp_dir, text};
 
-/// The baseline, slowed down so a run lasts a few seconds, with chunks closed
-/// every 50 ms of wall time so that a kill finds many complete ones.
+/// The baseline, slowed down to 20 km/h so that a run is long in steps
+/// (about 8 500), with chunks closed every 64 KiB of messages so that a kill
+/// finds many complete ones, however fast the machine.
 const SCENARIO: &[&str] = &[
     "--set",
-    "vehicle.speed_kmh=40",
+    "vehicle.speed_kmh=20",
     "--set",
-    "output.flush_interval_s=0.05",
+    "output.chunk_size_kib=64",
 ];
 
 /// Kills, and the seed of their instants.
@@ -30,10 +28,6 @@ const KILLS: usize = 20;
 const SEED: u64 = 0x5eed_c0de_2026_0016;
 
 type Message = (String, u64, Vec<u8>);
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// Every message of a finished log.
 fn finished_messages(bytes: &[u8]) -> Vec<Message> {
@@ -75,13 +69,11 @@ impl Rng {
 #[test]
 fn a_run_killed_at_random_instants_recovers_every_completed_chunk() {
     let dir = temp_dir("crash", "kill");
-    // The uninterrupted reference, and how long it takes.
+    // The uninterrupted reference.
     let reference = dir.join("reference.mcap");
-    let start = Instant::now();
     let mut args = vec!["simulate", "-q", "-o", s(&reference)];
     args.extend(SCENARIO);
     let o = railvti(&args);
-    let duration = start.elapsed();
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let reference_bytes = fs::metadata(&reference).unwrap().len();
     let expected = finished_messages(&fs::read(&reference).unwrap());
@@ -90,20 +82,25 @@ fn a_run_killed_at_random_instants_recovers_every_completed_chunk() {
         "the reference run is long enough: {} messages",
         expected.len()
     );
+    let chunks = mcap::Summary::read(&fs::read(&reference).unwrap())
+        .unwrap()
+        .expect("a summary")
+        .chunk_indexes
+        .len();
     assert!(
-        duration > Duration::from_millis(800),
-        "the reference run lasts long enough to be killed mid-way: {duration:?}"
+        chunks >= 4 * KILLS,
+        "the reference has many chunks for the kills to fall between: {chunks}"
     );
 
     let mut rng = Rng(SEED);
     let mut report = Vec::new();
     for k in 0..KILLS {
-        // Spread over the run: once the log holds a seeded random share of
-        // the reference's bytes (so the load of the machine does not move the
-        // kills past the end), then a seeded random delay of up to 2 flush
-        // intervals, so that kills fall inside chunk writes too.
-        let share = 0.05 + 0.9 * rng.uniform();
-        let delay = Duration::from_secs_f64(0.1 * rng.uniform());
+        // Spread over the run by what it has written: once the log holds a
+        // seeded random share of the reference's bytes (never by time, so
+        // neither the speed nor the load of the machine moves the kills past
+        // the end). The file grows chunk by chunk, so a kill falls anywhere in
+        // the writing of the next one.
+        let share = 0.05 + 0.8 * rng.uniform();
         let threshold = (share * reference_bytes as f64) as u64;
         let path = dir.join(format!("kill{k}.mcap"));
         let partial = dir.join(format!("kill{k}.mcap.partial"));
@@ -115,38 +112,25 @@ fn a_run_killed_at_random_instants_recovers_every_completed_chunk() {
             .stderr(Stdio::null())
             .spawn()
             .unwrap();
-        let spawned = Instant::now();
-        while fs::metadata(&partial).map_or(0, |m| m.len()) < threshold {
-            if let Some(status) = child.try_wait().unwrap() {
-                panic!(
-                    "kill {k}: the run ended ({status:?}) before its log reached {threshold} bytes"
-                );
-            }
-            std::thread::sleep(Duration::from_millis(1));
+        let grown = || (fs::metadata(&partial).map_or(0, |m| m.len()) >= threshold).then_some(());
+        if let Err(status) = run::wait_for_event(&mut child, grown) {
+            panic!("kill {k}: the run ended ({status:?}) before its log reached {threshold} bytes");
         }
-        std::thread::sleep(delay);
-        let at = spawned.elapsed();
         // What is on disk just before the kill: every chunk wholly inside it
         // was completed before the kill.
         let before = fs::read(&partial).unwrap_or_default();
-        // SAFETY: sending a signal to our own child process.
-        assert_eq!(
-            unsafe { libc::kill(child.id() as i32, libc::SIGKILL) },
-            0,
-            "kill {k}"
-        );
+        run::signal(&child, libc::SIGKILL);
         let status = child.wait().unwrap();
-        let killed_after = spawned.elapsed();
         assert_eq!(
             std::os::unix::process::ExitStatusExt::signal(&status),
             Some(libc::SIGKILL),
-            "kill {k} at {at:?}: the run had already ended ({status:?})"
+            "kill {k}: the run had already ended ({status:?})"
         );
         assert!(
             !path.exists(),
             "kill {k}: no file under the final name after a kill"
         );
-        assert!(partial.exists(), "kill {k} at {at:?}: no .partial");
+        assert!(partial.exists(), "kill {k}: no .partial");
         let killed = fs::read(&partial).unwrap();
         let completed_before = complete_chunk_messages(&before);
         let in_file = complete_chunk_messages(&killed);
@@ -206,8 +190,7 @@ fn a_run_killed_at_random_instants_recovers_every_completed_chunk() {
         }
         report.push((
             share,
-            at,
-            killed_after,
+            before.len(),
             completed_before.len(),
             recovered.len(),
             recovered.last().map_or(0, |m| m.1),
@@ -215,22 +198,20 @@ fn a_run_killed_at_random_instants_recovers_every_completed_chunk() {
         fs::remove_file(&partial).unwrap();
         fs::remove_file(&recovered_path).unwrap();
     }
-    for (k, (share, at, after, before, got, t)) in report.iter().enumerate() {
+    for (k, (share, bytes, before, got, t)) in report.iter().enumerate() {
         eprintln!(
-            "kill {k:2} at {:4.1} % of the log, {:6.3} s after spawn (reaped at {:6.3} s): {before:6} messages complete before, {got:6} recovered, up to t = {:.4} s",
+            "kill {k:2} at {:4.1} % of the log ({bytes:8} bytes on disk): {before:6} messages complete before, {got:6} recovered, up to t = {:.4} s",
             share * 100.0,
-            at.as_secs_f64(),
-            after.as_secs_f64(),
             *t as f64 * 1e-9
         );
     }
     // The kills fell all over the run: most recovered something, and not all the same.
-    let with_messages = report.iter().filter(|r| r.4 > 0).count();
+    let with_messages = report.iter().filter(|r| r.3 > 0).count();
     assert!(
         with_messages >= KILLS * 3 / 4,
         "only {with_messages} of {KILLS} kills left messages to recover"
     );
-    let mut counts: Vec<usize> = report.iter().map(|r| r.4).collect();
+    let mut counts: Vec<usize> = report.iter().map(|r| r.3).collect();
     counts.sort_unstable();
     counts.dedup();
     assert!(

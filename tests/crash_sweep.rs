@@ -8,13 +8,11 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 use railvti::sweep::manifest::parse_csv;
 
-#[path = "common/run.rs"]
-mod run;
-use run::{railvti, temp_dir, text};
+use crate::common::run;
+use run::{railvti, s, temp_dir, text};
 
 /// 5 x 3 = 15 runs of 5 m of travel (about 2 300 steps each).
 const STUDY: &str = r#"
@@ -38,10 +36,6 @@ key = "irregularity.0.depth_mm"
 values = [0, 1, 2]
 "#;
 const RUNS: usize = 15;
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// The manifest's rows by run name: every column but the wall time, and how
 /// many rows carry that name.
@@ -105,16 +99,11 @@ fn a_sweep_killed_mid_way_and_restarted_loses_and_duplicates_no_run() {
     // Killed once some runs have finished and before all have.
     let killed = dir.join("killed");
     let mut child = sweep(&study, &killed).spawn().unwrap();
-    let start = Instant::now();
-    while ok_rows(&killed) < 3 {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "the sweep did not get going"
-        );
-        std::thread::sleep(Duration::from_millis(5));
+    let three_done = || (ok_rows(&killed) >= 3).then_some(());
+    if let Err(status) = run::wait_for_event(&mut child, three_done) {
+        panic!("the sweep ended ({status:?}) before 3 runs were in its manifest");
     }
-    // SAFETY: sending a signal to our own child process.
-    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGKILL) }, 0);
+    run::signal(&child, libc::SIGKILL);
     let status = child.wait().unwrap();
     assert_eq!(
         std::os::unix::process::ExitStatusExt::signal(&status),
@@ -137,8 +126,7 @@ fn a_sweep_killed_mid_way_and_restarted_loses_and_duplicates_no_run() {
         })
         .count();
     eprintln!(
-        "killed after {:?}: {done_at_kill} of {RUNS} runs in the manifest, {partials_at_kill} .partial logs left",
-        start.elapsed()
+        "killed: {done_at_kill} of {RUNS} runs in the manifest, {partials_at_kill} .partial logs left"
     );
 
     // A kill while the manifest was being rewritten leaves its temporary

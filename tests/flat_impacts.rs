@@ -5,8 +5,7 @@
 //! impact windows keep, and the same largest peak in the summary's contact
 //! force, the log and the analysis.
 
-#[path = "common/run.rs"]
-mod run;
+use crate::common::run;
 
 use std::path::Path;
 

@@ -4,16 +4,18 @@
 //! Each target runs in a child process (this test binary again, with
 //! `RAILVTI_FUZZ_CHILD` set): an allocation failure aborts the process, which
 //! no `catch_unwind` survives, and the parent then saves the input the child
-//! was reading. `RAILVTI_FUZZ_SECONDS` (default 10 a target) and
-//! `RAILVTI_FUZZ_SEED` (default 0x5EED) run longer or elsewhere; the seed is
-//! printed so that a failure reproduces.
+//! was reading. Each target tries `RAILVTI_FUZZ_EXECUTIONS` inputs (default
+//! 200), the same on every machine whatever its speed; `RAILVTI_FUZZ_SECONDS`
+//! fuzzes for that wall time instead (long runs), and `RAILVTI_FUZZ_SEED`
+//! (default 0x5EED) elsewhere; the seed is printed so that a failure
+//! reproduces.
 
 use std::path::PathBuf;
 use std::process::Command;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use railvti::fuzz::runner::{execute, regression_dir};
-use railvti::fuzz::{Budget, TARGETS, fuzz, target};
+use railvti::fuzz::{Budget, Limit, TARGETS, fuzz, target};
 
 const CHILD: &str = "RAILVTI_FUZZ_CHILD";
 
@@ -41,18 +43,21 @@ fn work_dir(name: &str) -> PathBuf {
 fn run_target(name: &str) {
     let t = target(name).expect("a known target");
     let seed = env_number("RAILVTI_FUZZ_SEED", 0x5EED);
-    let seconds = env_number("RAILVTI_FUZZ_SECONDS", 10);
+    let limit = match std::env::var_os("RAILVTI_FUZZ_SECONDS") {
+        Some(_) => Limit::Time(Duration::from_secs(env_number("RAILVTI_FUZZ_SECONDS", 0))),
+        None => Limit::Executions(env_number("RAILVTI_FUZZ_EXECUTIONS", 200)),
+    };
     if std::env::var(CHILD).as_deref() == Ok(name) {
         let work = PathBuf::from(std::env::var("RAILVTI_FUZZ_WORK").unwrap());
-        let budget = Budget {
-            time: Duration::from_secs(seconds),
-            seed,
-        };
+        let budget = Budget { limit, seed };
+        // Reported, never asserted on: the rate is the machine's.
+        let started = Instant::now();
         let report = fuzz(t, budget, &work);
+        let wall_s = started.elapsed().as_secs_f64();
         println!(
-            "FUZZ {name}: seed {seed}, {} executions in {seconds} s ({:.0}/s), {} crashes",
+            "FUZZ {name}: seed {seed}, {} executions in {wall_s:.1} s ({:.0}/s), {} crashes",
             report.executions,
-            report.executions as f64 / seconds.max(1) as f64,
+            report.executions as f64 / wall_s.max(1e-9),
             report.crashes.len()
         );
         assert!(report.executions > 0, "{name}: no input was tried");
@@ -67,7 +72,7 @@ fn run_target(name: &str) {
     let out = Command::new(std::env::current_exe().unwrap())
         .args([
             "--exact",
-            &format!("fuzz_{name}"),
+            &format!("fuzz::fuzz_{name}"),
             "--nocapture",
             "--test-threads",
             "1",

@@ -20,8 +20,7 @@
 //! `-j` equal to the CPUs requested. Mutated copies of the Job show that the
 //! check rejects what it should.
 
-#[path = "common/schema_subset.rs"]
-mod schema_subset;
+use crate::common::schema_subset;
 
 use serde_json::{Map, Value, json};
 

@@ -2,15 +2,10 @@
 //! and show what the README says they show, and bad line data (scenario keys
 //! and CSV files) exits 2 with a message naming the file, field and value.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-#[path = "common/run.rs"]
-mod run;
-use run::{railvti, stderr};
-
-fn temp_dir(name: &str) -> PathBuf {
-    run::temp_dir("line", name)
-}
+use crate::common::run;
+use run::{railvti, stderr, temp_dir};
 
 /// `simulate --json` of a sample (with overrides): the summary.
 fn summary(sample: &str, set: &[&str]) -> serde_json::Value {
@@ -96,7 +91,7 @@ fn scenario(dir: &Path, name: &str, body: &str) -> String {
 
 #[test]
 fn bad_line_data_exits_2_naming_the_file_field_and_value() {
-    let dir = temp_dir("bad");
+    let dir = temp_dir("line", "bad");
     let csv = |name: &str, text: &str| {
         let p = dir.join(name);
         std::fs::write(&p, text).unwrap();

@@ -13,41 +13,34 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::time::Instant;
 
 use railvti::log::channels::{CHANNELS, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use railvti::log::metadata::{SCENARIO, SCENARIO_RESOLVED};
 use railvti::log::read::read_attachment;
 use railvti::log::read_info;
 
-#[path = "common/run.rs"]
-mod run;
-use run::{railvti, temp_dir, text};
+use crate::common::{needs, run};
+use run::{railvti, s, temp_dir, text};
 
 /// The npm packages of the client, at the versions tested.
 const PACKAGES: &[&str] = &["@foxglove/ws-protocol@0.8.0", "ws@8.18.3", "ajv@8.17.1"];
 /// The subprotocol of the Foxglove SDK 0.30 server.
 const SUBPROTOCOL: &str = "foxglove.sdk.v1";
 /// The paper baseline (0.214 s simulated), served at 1/20 of real time (the
-/// layout's playback speed): about 4.3 s of wall time, so that a client
-/// started after the server (Node.js takes a while on a loaded machine) sees
-/// most of it streamed.
+/// layout's playback speed), as a user watches it. The first client is
+/// subscribed before the first step (`--live-wait 1`), and the finished run
+/// is served until Ctrl-C, so that neither client races the clock.
 const SCENARIO_ARGS: &[&str] = &[];
 const LIVE_RATE: &str = "0.05";
-/// How long the finished run stays served: room for the second client.
-const LINGER_S: &str = "8";
 
 type Message = (String, u64, Vec<u8>);
 
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn node() -> Option<String> {
-    let o = Command::new("node").arg("--version").output().ok()?;
-    o.status
-        .success()
-        .then(|| String::from_utf8_lossy(&o.stdout).trim().to_string())
+/// Node.js and npm (from Debian's packages when missing): node's version.
+fn node() -> String {
+    let node = needs::command("node", &["--version"], &["nodejs", "npm"]);
+    needs::command("npm", &["--version"], &["npm"]);
+    let o = Command::new(node).arg("--version").output().unwrap();
+    String::from_utf8_lossy(&o.stdout).trim().to_string()
 }
 
 /// The folder whose `node_modules` holds the client packages, installed once.
@@ -86,13 +79,21 @@ fn file_messages(path: &Path) -> Vec<Message> {
         .collect()
 }
 
-/// Starts the client against `url`; it writes what it saw to `out`.
-fn start_client(npm: &Path, url: &str, out: &Path) -> std::process::Child {
+/// Starts the client against `url`; it writes what it saw to `out` when the
+/// server closes, and with `notify_after` prints `received N` on its stdout
+/// once it holds that many messages.
+fn start_client(
+    npm: &Path,
+    url: &str,
+    out: &Path,
+    notify_after: Option<usize>,
+) -> std::process::Child {
     Command::new("node")
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/live/client.cjs"))
-        .args([url, SUBPROTOCOL, s(out), "60"])
+        .args([url, SUBPROTOCOL, s(out)])
+        .args(notify_after.map(|n| n.to_string()))
         .env("NODE_PATH", npm.join("node_modules"))
-        .stdout(Stdio::null())
+        .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .spawn()
         .expect("node starts")
@@ -160,13 +161,10 @@ fn the_foxglove_client_sees_the_run_live_without_a_file() {
 }
 
 fn clients_see_the_live_run(with_file: bool) {
-    let Some(version) = node() else {
-        eprintln!(
-            "SKIPPED: Node.js is not installed (`node --version` fails); the live view is untested here"
-        );
+    if needs::skipped("node", "clients_see_the_live_run") {
         return;
-    };
-    eprintln!("Node.js {version}");
+    }
+    eprintln!("Node.js {}", node());
     let npm = npm_dir();
     let dir = temp_dir("live", if with_file { "client-file" } else { "client" });
 
@@ -190,8 +188,9 @@ fn clients_see_the_live_run(with_file: bool) {
             "--live=127.0.0.1:0",
             "--live-rate",
             LIVE_RATE,
+            "--live-wait",
+            "1",
         ])
-        .args(["--live-linger", LINGER_S])
         .args(&file_args)
         .args(SCENARIO_ARGS)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -216,18 +215,26 @@ fn clients_see_the_live_run(with_file: bool) {
         .find(|w| w.starts_with("ws://"))
         .unwrap()
         .to_string();
-    let started = Instant::now();
     let during = dir.join("during.json");
-    let mut early = start_client(&npm, &url, &during);
+    let mut early = start_client(&npm, &url, &during, None);
     next_line("live: the run has ended");
-    let run_s = started.elapsed();
+    // The late client gets each channel's latest message: once it holds one
+    // of every channel the run wrote, Ctrl-C ends the served run.
+    let topics_written: BTreeSet<&str> = expected.iter().map(|m| m.0.as_str()).collect();
     let after = dir.join("after.json");
-    let mut late = start_client(&npm, &url, &after);
+    let mut late = start_client(&npm, &url, &after, Some(topics_written.len()));
+    let mut late_lines = BufReader::new(late.stdout.take().unwrap()).lines();
+    let received = late_lines.next().map(Result::unwrap);
+    assert_eq!(
+        received.as_deref(),
+        Some(format!("received {}", topics_written.len()).as_str()),
+        "the late client's latest messages"
+    );
+    run::signal(&live, libc::SIGINT);
     assert!(late.wait().unwrap().success());
     assert!(early.wait().unwrap().success());
     let status = live.wait().unwrap();
     assert_eq!(status.code(), Some(0), "the live run's exit code");
-    eprintln!("run served over {run_s:?}");
 
     // The file written beside the live view is the file of the run alone.
     if with_file {
@@ -370,10 +377,14 @@ fn spawn_simulate(
     (child, lines)
 }
 
-fn wait_for_line(lines: &mut std::io::Lines<BufReader<std::process::ChildStderr>>, what: &str) {
+fn wait_for_line(
+    lines: &mut std::io::Lines<BufReader<std::process::ChildStderr>>,
+    what: &str,
+) -> String {
     for line in lines.by_ref() {
-        if line.unwrap().contains(what) {
-            return;
+        let line = line.unwrap();
+        if line.contains(what) {
+            return line;
         }
     }
     panic!("railvti ended before printing {what}");
@@ -391,12 +402,12 @@ fn sigint(child: &std::process::Child) {
 #[test]
 fn ctrl_c_ends_the_linger_with_the_runs_code_and_interrupts_a_live_run() {
     let (mut child, mut lines) = spawn_simulate(&["-q", "--live=127.0.0.1:0"]);
-    wait_for_line(&mut lines, "live: the run has ended");
-    std::thread::sleep(std::time::Duration::from_millis(300));
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "still serving after the run"
-    );
+    let ended = wait_for_line(&mut lines, "live: the run has ended");
+    let addr = ended
+        .split_whitespace()
+        .find_map(|w| w.strip_prefix("ws://"))
+        .expect("the address in the line");
+    std::net::TcpStream::connect(addr).expect("still serving after the run");
     sigint(&child);
     assert_eq!(
         child.wait().unwrap().code(),
@@ -415,17 +426,24 @@ fn ctrl_c_ends_the_linger_with_the_runs_code_and_interrupts_a_live_run() {
         s(&log),
     ]);
     wait_for_line(&mut lines, "live: serving on");
-    std::thread::sleep(std::time::Duration::from_millis(500));
+    // Once messages are in the log (the run paced at 1/100 of real time lasts
+    // about 21 s), Ctrl-C stops it: exit 130, where a run that ignored it would
+    // go on to its end and exit 0.
+    let partial = dir.join("run.mcap.partial");
+    let logged = || {
+        read_info(&partial)
+            .ok()
+            .filter(|i| i.messages > 0)
+            .map(|_| ())
+    };
+    if let Err(status) = run::wait_for_event(&mut child, logged) {
+        panic!("the run ended ({status:?}) before it logged a message");
+    }
     sigint(&child);
-    let started = Instant::now();
     assert_eq!(
         child.wait().unwrap().code(),
         Some(130),
         "an interrupted run"
-    );
-    assert!(
-        started.elapsed().as_secs_f64() < 10.0,
-        "the paced run stops at once"
     );
     let info = read_info(&log).unwrap();
     assert_eq!(info.status, railvti::log::LogStatus::Interrupted);

@@ -8,9 +8,8 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs::{self, File};
 use std::io::BufWriter;
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::path::Path;
+use std::process::{Child, Stdio};
 
 use railvti::log::channels::envelope::PART_BINS;
 use railvti::log::messages::{
@@ -25,8 +24,7 @@ use railvti::log::{LogOptions, LogStatus, McapObserver, ScenarioSource, read_inf
 use railvti::observer::ObserverError;
 use railvti::{Model, Observer, Scenario, StepView, simulate};
 
-#[path = "common/schema_subset.rs"]
-mod schema_subset;
+use crate::common::schema_subset;
 
 /// Overrides that make the committed sample log (under 2 MB).
 const SAMPLE_ARGS: &[&str] = &[
@@ -44,33 +42,7 @@ const SAMPLE_ARGS: &[&str] = &[
 const SAMPLE: &str = "samples/paper-baseline.mcap";
 const SAMPLE_SCENARIO: &str = "samples/paper-baseline.toml";
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_railvti"))
-}
-
-fn railvti(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the railvti binary runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("railvti-mcap-{name}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use crate::common::run::{command as bin, railvti, s, temp_dir, text};
 
 /// Every message of a file: (topic, log_time, JSON).
 fn all_messages(path: &Path) -> Vec<(String, u64, serde_json::Value)> {
@@ -154,7 +126,7 @@ fn close(a: f64, b: f64) -> bool {
 
 #[test]
 fn round_trip_every_channel_matches_the_in_memory_run() {
-    let dir = temp_dir("roundtrip");
+    let dir = temp_dir("mcap", "roundtrip");
     let path = dir.join("run.mcap");
     let model = Model::build(&short_scenario()).unwrap();
     let rates = Rates::new(&model.scenario.output, model.dt_s);
@@ -340,11 +312,11 @@ fn log_run(model: &Model, path: &Path, options: &LogOptions) -> LogStatus {
 
 #[test]
 fn the_inline_writer_writes_the_same_messages_as_the_writer_thread() {
-    let dir = temp_dir("inline");
+    let dir = temp_dir("mcap", "inline");
     let model = Model::build(&short_scenario()).unwrap();
     let (threaded, inline) = (dir.join("thread.mcap"), dir.join("inline.mcap"));
     let small_chunks = LogOptions {
-        chunk_size_bytes: 64 * 1024,
+        chunk_size_bytes: Some(64 * 1024),
         ..LogOptions::default()
     };
     let status = log_run(&model, &threaded, &small_chunks);
@@ -458,7 +430,7 @@ fn the_schema_validator_rejects_each_kind_of_mismatch() {
 
 #[test]
 fn every_message_validates_against_its_embedded_schema() {
-    let dir = temp_dir("schemas");
+    let dir = temp_dir("mcap", "schemas");
     // the baseline, and the other vehicles and supports (optional fields)
     let cases: &[(&str, &[&str])] = &[
         ("baseline.mcap", &["--set", "vehicle.end_m=26"]),
@@ -533,7 +505,7 @@ fn every_message_validates_against_its_embedded_schema() {
 
 #[test]
 fn the_file_explains_itself() {
-    let dir = temp_dir("content");
+    let dir = temp_dir("mcap", "content");
     let path = dir.join("run.mcap");
     let o = railvti(&[
         "simulate",
@@ -661,7 +633,7 @@ fn the_file_explains_itself() {
 
 #[test]
 fn existing_outputs_are_never_damaged() {
-    let dir = temp_dir("overwrite");
+    let dir = temp_dir("mcap", "overwrite");
     let path = dir.join("run.mcap");
     fs::write(&path, b"precious").unwrap();
     let o = railvti(&["simulate", "-o", s(&path), "--set", "vehicle.end_m=25.7"]);
@@ -708,7 +680,7 @@ fn existing_outputs_are_never_damaged() {
 
 #[test]
 fn a_diverged_run_keeps_its_log() {
-    let dir = temp_dir("diverged");
+    let dir = temp_dir("mcap", "diverged");
     let path = dir.join("run.mcap");
     let o = railvti(&[
         "simulate",
@@ -781,7 +753,7 @@ fn assert_envelope_is_the_summary(parts: &[LineEnvelope], summary: &railvti::Sum
 
 #[test]
 fn the_envelope_of_a_long_line_comes_in_parts_of_bounded_size() {
-    let dir = temp_dir("envelope-parts");
+    let dir = temp_dir("mcap", "envelope-parts");
     let path = dir.join("run.mcap");
     // 1.2 km at 0.1 m: 12 001 bins, 3 parts; a 100 m window keeps it quick
     let o = railvti(&[
@@ -824,7 +796,7 @@ fn the_envelope_of_a_long_line_comes_in_parts_of_bounded_size() {
 
 #[test]
 fn the_rail_shape_and_the_scene_follow_a_moving_window() {
-    let dir = temp_dir("window-follows");
+    let dir = temp_dir("mcap", "window-follows");
     let path = dir.join("run.mcap");
     // 10 m of travel on a 100 m window of a 1.2 km line: 100 shifts of 0.1 m
     let o = railvti(&[
@@ -869,12 +841,13 @@ fn the_rail_shape_and_the_scene_follow_a_moving_window() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A run long enough to be stopped: the baseline at 4 km/h (~170 000 steps).
+/// A run long enough to be stopped: the baseline at 4 km/h (~170 000 steps),
+/// its log written in chunks of 64 KiB, so that it grows with the steps done.
 const LONG: &[&str] = &[
     "--set",
     "vehicle.speed_kmh=4",
     "--set",
-    "output.flush_interval_s=0.1",
+    "output.chunk_size_kib=64",
 ];
 
 fn spawn_long(path: &Path) -> Child {
@@ -887,30 +860,28 @@ fn spawn_long(path: &Path) -> Child {
         .unwrap()
 }
 
-/// Waits until `path` holds at least `bytes` (chunks have been flushed).
-fn wait_for_size(path: &Path, bytes: u64) {
-    let start = Instant::now();
-    while fs::metadata(path).map_or(0, |m| m.len()) < bytes {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "{} did not grow",
+/// Waits until `child` has written at least `bytes` to `path` (chunks have
+/// been flushed); panics if it ends first.
+fn wait_for_size(child: &mut Child, path: &Path, bytes: u64) {
+    let grown = || (fs::metadata(path).map_or(0, |m| m.len()) >= bytes).then_some(());
+    if let Err(status) = crate::common::run::wait_for_event(child, grown) {
+        panic!(
+            "the run ended ({status:?}) before {} held {bytes} bytes",
             path.display()
         );
-        std::thread::sleep(Duration::from_millis(20));
     }
 }
 
 #[test]
 fn sigint_and_sigterm_finish_the_log_as_interrupted() {
-    let dir = temp_dir("sigint");
+    let dir = temp_dir("mcap", "sigint");
     for (sig, name) in [(libc::SIGINT, "int"), (libc::SIGTERM, "term")] {
         let path = dir.join(format!("{name}.mcap"));
         let partial = dir.join(format!("{name}.mcap.partial"));
-        let child = spawn_long(&path);
-        wait_for_size(&partial, 200_000);
+        let mut child = spawn_long(&path);
+        wait_for_size(&mut child, &partial, 200_000);
         assert!(!path.exists(), "written as .partial while running");
-        // SAFETY: sending a signal to our own child process.
-        assert_eq!(unsafe { libc::kill(child.id() as i32, sig) }, 0);
+        crate::common::run::signal(&child, sig);
         let o = child.wait_with_output().unwrap();
         assert_eq!(o.status.code(), Some(130), "SIG{name}: {}", text(&o));
         assert!(!partial.exists());
@@ -938,7 +909,7 @@ fn sigint_and_sigterm_finish_the_log_as_interrupted() {
 /// does not read back is left out, and the recovery record says why.
 #[test]
 fn recover_keeps_a_sound_summary_and_drops_a_damaged_one() {
-    let dir = temp_dir("recover-summary");
+    let dir = temp_dir("mcap", "recover-summary");
     let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/paper-baseline.mcap");
     let bytes = fs::read(&sample).unwrap();
     let original = read_info(&sample).unwrap();
@@ -981,11 +952,11 @@ fn recover_keeps_a_sound_summary_and_drops_a_damaged_one() {
 
 #[test]
 fn sigkill_then_recover_keeps_every_flushed_chunk() {
-    let dir = temp_dir("sigkill");
+    let dir = temp_dir("mcap", "sigkill");
     let path = dir.join("run.mcap");
     let partial = dir.join("run.mcap.partial");
     let mut child = spawn_long(&path);
-    wait_for_size(&partial, 500_000);
+    wait_for_size(&mut child, &partial, 500_000);
     // A second run into the same file, even with --force, leaves the live one alone.
     let o = railvti(&["simulate", "-o", s(&path), "--force"]);
     assert!(!o.status.success(), "{}", text(&o));
@@ -1075,7 +1046,7 @@ fn peak_rss_mb(args: &[&str]) -> f64 {
 
 #[test]
 fn memory_stays_bounded_when_the_run_is_ten_times_longer() {
-    let dir = temp_dir("memory");
+    let dir = temp_dir("mcap", "memory");
     let (a, b) = (dir.join("n.mcap"), dir.join("10n.mcap"));
     // same model, 10x the steps (a tenth of the speed): 4275 and 42750 steps
     let n = peak_rss_mb(&["simulate", "-o", s(&a)]);
@@ -1118,7 +1089,7 @@ fn channel_map(path: &Path) -> BTreeMap<String, (String, String, String, String)
 
 #[test]
 fn the_committed_sample_is_current_and_small() {
-    let dir = temp_dir("sample");
+    let dir = temp_dir("mcap", "sample");
     let fresh = dir.join("paper-baseline.mcap");
     let mut args = vec!["simulate", SAMPLE_SCENARIO, "-o", s(&fresh)];
     args.extend_from_slice(SAMPLE_ARGS);

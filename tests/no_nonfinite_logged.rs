@@ -13,16 +13,9 @@ use std::path::Path;
 
 use railvti::log::{LogStatus, read_info};
 
-#[path = "common/run.rs"]
-mod run;
-#[path = "common/schema_subset.rs"]
-#[allow(dead_code)]
-mod schema_subset;
-use run::{railvti, temp_dir, text};
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use crate::common::run;
+use crate::common::schema_subset;
+use run::{railvti, s, temp_dir, text};
 
 /// Scenarios that diverge: what they set, and what the divergence says.
 const DIVERGING: &[(&str, &[&str], &str)] = &[

@@ -7,26 +7,16 @@
 
 use std::collections::BTreeMap;
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use railvti::log::messages::{LineEnvelope, SleeperEnvelope, SolverStep};
 use railvti::log::read_messages;
 use railvti::log::schemas::{LINE_ENVELOPE, SOLVER_STEP};
 
-#[path = "common/schema_subset.rs"]
-mod schema_subset;
+use crate::common::schema_subset;
 
-#[path = "common/run.rs"]
-mod run;
-use run::{railvti, text};
-
-fn temp_dir(name: &str) -> PathBuf {
-    run::temp_dir("nonuniform", name)
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use crate::common::run;
+use run::{railvti, s, temp_dir, text};
 
 fn messages<T: serde::de::DeserializeOwned>(path: &Path, topic: &str) -> Vec<T> {
     read_messages::<T>(path, topic)
@@ -132,7 +122,7 @@ end_m = 42.0
 
 #[test]
 fn hanging_sleepers_are_in_the_envelope_the_solver_channel_and_analyze_line() {
-    let dir = temp_dir("hanging");
+    let dir = temp_dir("nonuniform", "hanging");
     let scenario = dir.join("hanging.toml");
     fs::write(&scenario, HANGING).unwrap();
     let (log, bare_log) = (dir.join("run.mcap"), dir.join("bare.mcap"));
@@ -291,7 +281,7 @@ envelope_step_m = 0.5
 
 #[test]
 fn the_envelope_follows_a_ramp_and_a_joint() {
-    let dir = temp_dir("ramp");
+    let dir = temp_dir("nonuniform", "ramp");
     let scenario = dir.join("ramp.toml");
     fs::write(&scenario, RAMP).unwrap();
     let log = dir.join("run.mcap");

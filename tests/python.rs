@@ -4,11 +4,13 @@
 //! pytest, NumPy and polars from PyPI, then `pip install ./python` builds
 //! the extension (with this build's target folder, so the crates it shares
 //! with `railvti` are not built again), and pytest runs `python/tests`
-//! against this build's `railvti` binary. Skipped, saying why, only where the
-//! machine has no `python3` with `venv`.
+//! against this build's `railvti` binary. A machine without `python3` and
+//! `venv` gets them from Debian's packages; `RAILVTI_SKIP=python` skips it.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+use crate::common::needs;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
@@ -57,14 +59,18 @@ fn run(what: &str, cmd: &mut Command) {
 
 #[test]
 fn python_package_builds_installs_and_passes_its_tests() {
-    let has_venv = Command::new("python3")
-        .args(["-c", "import venv, ensurepip"])
-        .status()
-        .is_ok_and(|s| s.success());
-    if !has_venv {
-        eprintln!("SKIPPED: no python3 with the venv module on this machine");
+    if needs::skipped(
+        "python",
+        "python_package_builds_installs_and_passes_its_tests",
+    ) {
         return;
     }
+    // python3 with venv and ensurepip (Debian splits them into python3-venv)
+    needs::command(
+        "python3",
+        &["-c", "import venv, ensurepip"],
+        &["python3", "python3-venv"],
+    );
     let venv = venv();
     let bin = venv.join("bin");
     if !bin.join("python").is_file() {

@@ -2,8 +2,7 @@
 //! overlay of a measured curve and its errors (the physics of the solve is
 //! checked in crates/core/tests/receptance.rs).
 
-#[path = "common/run.rs"]
-mod run;
+use crate::common::run;
 
 use run::{railvti, stderr, temp_dir, text};
 

@@ -34,8 +34,8 @@
 //! processes that Slurm detaches are stopped too. Skipped (and passing) where
 //! the test is not root, or Slurm is not installed and there is no `apt-get`.
 
-#[path = "common/run.rs"]
-mod run;
+use crate::common::{isolate, needs, run};
+use needs::which;
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -57,15 +57,6 @@ const PARTITION_MAX_TIME: &str = "04:00:00";
 /// and the timings show in a plain `cargo test`.
 fn say(text: &str) {
     let _ = writeln!(std::io::stderr(), "slurm test: {text}");
-}
-
-/// `name` on PATH or in the sbin folders (Debian puts the daemons there).
-fn which(name: &str) -> Option<PathBuf> {
-    let path = std::env::var_os("PATH").unwrap_or_default();
-    std::env::split_paths(&path)
-        .chain(["/usr/sbin", "/sbin", "/usr/bin", "/bin"].map(PathBuf::from))
-        .map(|d| d.join(name))
-        .find(|p| p.is_file())
 }
 
 const TOOLS: [&str; 9] = [
@@ -113,39 +104,9 @@ fn apt_install() -> f64 {
         fs::set_permissions(policy, fs::Permissions::from_mode(0o755)).unwrap();
         PolicyRcD(Some(policy.into()))
     };
-    let install = || {
-        Command::new("apt-get")
-            .args([
-                "install",
-                "-y",
-                "--no-install-recommends",
-                "slurmctld",
-                "slurmd",
-                "slurm-client",
-                "munge",
-            ])
-            .env("DEBIAN_FRONTEND", "noninteractive")
-            .output()
-            .expect("apt-get runs")
-    };
-    let mut o = install();
-    if !o.status.success() {
-        // The package lists may be missing or old: update once and retry.
-        let u = Command::new("apt-get")
-            .arg("update")
-            .output()
-            .expect("apt-get update runs");
-        assert!(
-            u.status.success(),
-            "apt-get update failed:\n{}",
-            run::text(&u)
-        );
-        o = install();
-    }
-    assert!(
-        o.status.success(),
-        "apt-get install of Slurm and munge failed:\n{}",
-        run::text(&o)
+    needs::apt_install(
+        "Slurm and munge",
+        &["slurmctld", "slurmd", "slurm-client", "munge"],
     );
     assert!(
         slurm_installed(),
@@ -173,21 +134,17 @@ fn short_hostname() -> String {
     name.split('.').next().unwrap().to_string()
 }
 
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
+use crate::common::run::utf8 as text;
 
-/// Polls `f` every 50 ms until it gives a value; panics after `limit`.
-fn wait_for<T>(limit: Duration, what: &str, mut f: impl FnMut() -> Option<T>) -> T {
-    let t0 = Instant::now();
+/// Polls `f` every 50 ms until it gives a value. There is no deadline: each
+/// `f` checks that what it waits on is alive (the daemons, a job in the queue)
+/// and panics with their logs when it is not, so a wait ends on an event, never
+/// on the clock.
+fn wait_for<T>(mut f: impl FnMut() -> Option<T>) -> T {
     loop {
         if let Some(v) = f() {
             return v;
         }
-        assert!(
-            t0.elapsed() < limit,
-            "timed out after {limit:?} waiting for {what}"
-        );
         std::thread::sleep(Duration::from_millis(50));
     }
 }
@@ -331,7 +288,7 @@ PartitionName=test Nodes={host} Default=YES MaxTime={PARTITION_MAX_TIME} State=U
                 .arg(format!("--log-file={d}/log/munged.log"))
                 .arg(format!("--seed-file={d}/munge/munged.seed")),
         );
-        wait_for(Duration::from_secs(20), "munged's socket", || {
+        wait_for(|| {
             cluster.check_alive();
             socket.exists().then_some(())
         });
@@ -342,15 +299,11 @@ PartitionName=test Nodes={host} Default=YES MaxTime={PARTITION_MAX_TIME} State=U
                 .args(["-D", "-i", "-f"])
                 .arg(&conf),
         );
-        wait_for(
-            Duration::from_secs(60),
-            "slurmctld to answer `scontrol ping`",
-            || {
-                cluster.check_alive();
-                let o = cluster.slurm("scontrol").arg("ping").output().unwrap();
-                text(&o.stdout).contains("is UP").then_some(())
-            },
-        );
+        wait_for(|| {
+            cluster.check_alive();
+            let o = cluster.slurm("scontrol").arg("ping").output().unwrap();
+            text(&o.stdout).contains("is UP").then_some(())
+        });
         spawn(
             &mut cluster,
             "slurmd",
@@ -358,7 +311,7 @@ PartitionName=test Nodes={host} Default=YES MaxTime={PARTITION_MAX_TIME} State=U
                 .args(["-D", "-N", &host, "-f"])
                 .arg(&conf),
         );
-        wait_for(Duration::from_secs(60), "the node to be idle", || {
+        wait_for(|| {
             cluster.check_alive();
             let o = cluster
                 .slurm("sinfo")
@@ -449,8 +402,8 @@ PartitionName=test Nodes={host} Default=YES MaxTime={PARTITION_MAX_TIME} State=U
     }
 
     /// Waits until the queue is empty.
-    fn wait_idle(&mut self, limit: Duration, what: &str) {
-        wait_for(limit, what, || {
+    fn wait_idle(&mut self) {
+        wait_for(|| {
             self.check_alive();
             self.queue().is_empty().then_some(())
         });
@@ -620,20 +573,30 @@ fn state(cluster: &Cluster, id: &str) -> Vec<(String, String)> {
 
 #[test]
 fn slurm_sweep_on_a_single_node_cluster() {
-    let t_start = Instant::now();
-    // SAFETY: geteuid has no preconditions.
-    if unsafe { libc::geteuid() } != 0 {
-        say("SKIPPED: not root, so no Slurm daemons can be installed and started here");
+    if needs::skipped("slurm", "slurm_sweep_on_a_single_node_cluster") {
         return;
     }
+    // A child subreaper that kills and reaps every orphan: in a process of
+    // its own, away from the other tests' children.
+    if !isolate::in_own_process("slurm::slurm_sweep_on_a_single_node_cluster") {
+        return;
+    }
+    let t_start = Instant::now();
+    assert!(
+        needs::is_root(),
+        "this test starts munged, slurmctld and slurmd, which needs root: run it as root, \
+         or skip it by name (RAILVTI_SKIP=slurm)"
+    );
+    assert!(
+        slurm_installed() || needs::which("apt-get").is_some(),
+        "Slurm is not installed and there is no apt-get to install it: install {TOOLS:?}, \
+         or skip this test by name (RAILVTI_SKIP=slurm)"
+    );
     let install_s = if slurm_installed() {
         None
-    } else if which("apt-get").is_some() {
+    } else {
         say("installing slurmctld, slurmd, slurm-client and munge with apt-get ...");
         Some(apt_install())
-    } else {
-        say("SKIPPED: Slurm is not installed and there is no apt-get to install it");
-        return;
     };
     if let Some(s) = install_s {
         say(&format!("apt-get install took {s:.1} s"));
@@ -719,10 +682,7 @@ fn slurm_sweep_on_a_single_node_cluster() {
         );
     }
     let (array, merge) = job_ids(&o);
-    cluster.wait_idle(
-        Duration::from_secs(180),
-        "the array and the merge of the small study",
-    );
+    cluster.wait_idle();
     let tasks = cluster.jobs(&array);
     assert_eq!(tasks.len(), 3, "three array tasks: {tasks:?}");
     for t in &tasks {
@@ -822,41 +782,34 @@ fn slurm_sweep_on_a_single_node_cluster() {
         .collect();
     assert_eq!(shard1.len(), 2);
     let shard1_manifest = out2.join("manifest-shard-1-of-3.csv");
-    let (done, running) = wait_for(
-        Duration::from_secs(180),
-        "task 1 to finish its first run and start its second",
-        || {
-            cluster.check_alive();
-            let task_out = out2.join(format!("railvti-sweep-{array}_1.out"));
-            assert!(
-                !cluster.queue().is_empty(),
-                "every job ended before task 1 could be caught mid-run; its output:\n{}",
-                fs::read_to_string(&task_out).unwrap_or_default()
-            );
-            let m = Manifest::read(&shard1_manifest).ok()?;
-            let ok: Vec<&str> = m
-                .rows
-                .iter()
-                .filter(|r| r.status == RunState::Ok)
-                .map(|r| r.file.as_str())
-                .collect();
-            let [done] = ok[..] else { return None };
-            let running = shard1.iter().find(|f| *f != done)?;
-            out2.join(format!("{running}.partial"))
-                .exists()
-                .then(|| (done.to_string(), running.clone()))
-        },
-    );
+    let (done, running) = wait_for(|| {
+        cluster.check_alive();
+        let task_out = out2.join(format!("railvti-sweep-{array}_1.out"));
+        assert!(
+            !cluster.queue().is_empty(),
+            "every job ended before task 1 could be caught mid-run; its output:\n{}",
+            fs::read_to_string(&task_out).unwrap_or_default()
+        );
+        let m = Manifest::read(&shard1_manifest).ok()?;
+        let ok: Vec<&str> = m
+            .rows
+            .iter()
+            .filter(|r| r.status == RunState::Ok)
+            .map(|r| r.file.as_str())
+            .collect();
+        let [done] = ok[..] else { return None };
+        let running = shard1.iter().find(|f| *f != done)?;
+        out2.join(format!("{running}.partial"))
+            .exists()
+            .then(|| (done.to_string(), running.clone()))
+    });
     let task1 = format!("{array}_1");
     let c = cluster.slurm("scancel").arg(&task1).output().unwrap();
     assert!(c.status.success(), "scancel {task1}:\n{}", run::text(&c));
     say(&format!(
         "cancelled task {task1} after `{done}`, during `{running}`"
     ));
-    cluster.wait_idle(
-        Duration::from_secs(180),
-        "the rest of the array and the merge after the cancel",
-    );
+    cluster.wait_idle();
     let t1_state = state(&cluster, &task1);
     assert_eq!(t1_state[0].0, "CANCELLED", "task 1: {t1_state:?}");
     // Slurm's SIGTERM reached railvti, which stopped the run and wrote its manifest.
@@ -896,7 +849,7 @@ fn slurm_sweep_on_a_single_node_cluster() {
         run::text(&o)
     );
     let (array, merge) = job_ids(&o);
-    cluster.wait_idle(Duration::from_secs(180), "the resubmitted array and merge");
+    cluster.wait_idle();
     for job in cluster.jobs(&array).iter().chain(&cluster.jobs(&merge)) {
         let get = |k: &str| job.get(k).map_or("", String::as_str);
         assert_eq!(

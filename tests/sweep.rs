@@ -5,7 +5,7 @@
 
 use std::collections::BTreeSet;
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
@@ -15,12 +15,7 @@ use railvti::sweep::{
     shard_indices,
 };
 
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("railvti-sweep-{name}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).unwrap();
-    d
-}
+use crate::common::run::temp_dir;
 
 /// A 3 x 2 study of very short runs (1 m of travel, about 450 steps each).
 const SMALL: &str = r#"
@@ -57,7 +52,7 @@ fn mtime(p: &Path) -> std::time::SystemTime {
 
 #[test]
 fn a_small_study_runs_resumes_and_redoes_damaged_outputs() {
-    let dir = temp_dir("small");
+    let dir = temp_dir("sweep", "small");
     let s = study(SMALL);
     let r = run_sweep(&s, &options(&dir)).unwrap();
     assert_eq!(
@@ -152,7 +147,7 @@ fn a_small_study_runs_resumes_and_redoes_damaged_outputs() {
 
 #[test]
 fn an_impossible_or_diverging_combination_fails_alone_and_all_impossible_is_a_bad_study() {
-    let dir = temp_dir("fail");
+    let dir = temp_dir("sweep", "fail");
     let text = r#"
 [scenario.vehicle]
 start_m = 25.5
@@ -218,7 +213,7 @@ values = [-1, 62.3]
 
 #[test]
 fn a_second_sweep_into_the_same_manifest_or_log_is_refused() {
-    let dir = temp_dir("busy");
+    let dir = temp_dir("sweep", "busy");
     let s = study(SMALL);
     let manifest = dir.join("manifest.csv");
 
@@ -266,7 +261,7 @@ fn a_second_sweep_into_the_same_manifest_or_log_is_refused() {
 
 #[test]
 fn shards_run_into_one_folder_and_merge_back() {
-    let dir = temp_dir("shards");
+    let dir = temp_dir("sweep", "shards");
     let s = study(&SMALL.replace("end_m = 26.5", "end_m = 25.8"));
     let shard = |i| SweepOptions {
         jobs: 1,
@@ -305,7 +300,7 @@ fn shards_run_into_one_folder_and_merge_back() {
 
 #[test]
 fn a_stopped_sweep_starts_nothing_and_leaves_a_manifest() {
-    let dir = temp_dir("stop");
+    let dir = temp_dir("sweep", "stop");
     let stop = Arc::new(AtomicBool::new(true));
     let r = run_sweep(
         &study(SMALL),
@@ -389,7 +384,7 @@ proptest! {
 fn oversized_study_scenario_and_manifest_files_are_refused() {
     use railvti::sweep::manifest::MAX_MANIFEST_BYTES;
     use railvti::text_file::MAX_TOML_FILE_BYTES;
-    let dir = temp_dir("oversized");
+    let dir = temp_dir("sweep", "oversized");
     let sparse = |name: &str, len: u64| {
         let p = dir.join(name);
         fs::File::create(&p).unwrap().set_len(len).unwrap();

@@ -12,7 +12,6 @@ import concurrent.futures as cf
 import json
 import os
 import subprocess
-import time
 from pathlib import Path
 
 import numpy as np
@@ -50,7 +49,7 @@ def railvti_bin() -> str:
 
 def cli(*args: str, check: bool = True) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [railvti_bin(), *args], capture_output=True, text=True, check=check, timeout=600
+        [railvti_bin(), *args], capture_output=True, text=True, check=check
     )
 
 
@@ -265,25 +264,36 @@ def test_scenario_gives_the_resolved_scenario_as_scenario_show_does():
     assert railvti.scenario(overrides={"track.support.modulus_mpa": 10}) == tomllib.loads(show)
 
 
-def test_four_runs_in_four_threads_take_at_most_0_7_of_four_in_a_row():
+def test_four_runs_in_four_threads_give_the_runs_in_a_row():
+    # The speed of threads is measured by python/bench/threads.py (figures in
+    # docs/performance.md); a test asserts no clock.
     moduli = [10, 40, 62.3, 200]
 
     def one(m):
         return railvti.simulate(overrides={"track.support.modulus_mpa": m}).summary["rd_mm_per_t"]
 
-    one(62.3)  # warm
-    ratios = []
-    for _ in range(3):
-        t0 = time.perf_counter()
-        in_a_row = [one(m) for m in moduli]
-        t1 = time.perf_counter()
-        with cf.ThreadPoolExecutor(4) as ex:
-            threaded = list(ex.map(one, moduli))
-        t2 = time.perf_counter()
-        assert threaded == in_a_row
-        ratios.append((t2 - t1) / (t1 - t0))
-    print(f"threads / in a row: {', '.join(f'{r:.3f}' for r in ratios)}")
-    assert min(ratios) <= 0.7, ratios
+    in_a_row = [one(m) for m in moduli]
+    with cf.ThreadPoolExecutor(4) as ex:
+        threaded = list(ex.map(one, moduli))
+    assert threaded == in_a_row
+
+
+def test_a_run_releases_the_gil(tmp_path):
+    # While a logged run goes on in a thread, this thread runs Python and sees
+    # the run's .partial, which exists only while the run lasts (it is renamed
+    # when the run ends): with the GIL held for the run, this loop could not
+    # run until the run had returned, and would see the final file only.
+    log = tmp_path / "run.mcap"
+    partial = tmp_path / "run.mcap.partial"
+    started = cf.ThreadPoolExecutor(1)
+    future = started.submit(railvti.simulate, None, log=str(log))
+    seen = False
+    while not future.done():
+        seen = seen or partial.exists()
+    future.result()
+    started.shutdown()
+    assert log.exists() and not partial.exists()
+    assert seen, "the run's .partial was never seen while the run went on"
 
 
 def test_the_example_study_runs(tmp_path):
@@ -292,7 +302,7 @@ def test_the_example_study_runs(tmp_path):
     example = ROOT / "python" / "examples" / "modulus_study.py"
     out = subprocess.run(
         [sys.executable, str(example), "--out", str(tmp_path / "rd.png")],
-        capture_output=True, text=True, check=True, timeout=600,
+        capture_output=True, text=True, check=True,
     ).stdout
     def numeric(line):
         try:

@@ -1,7 +1,7 @@
 //! Synthetic railvti logs for the analyze tests and benchmark: the channels,
 //! encodings and metadata records of a real log (issue 3), with peaks planted
 //! at known steps so a test can check what analyze finds.
-#![allow(dead_code)]
+#![allow(dead_code)] // shared with crates/bench/benches/analyze.rs, which uses a part
 
 use std::collections::BTreeMap;
 use std::io::Cursor;

@@ -2,17 +2,18 @@
 // `@foxglove/ws-protocol` client (with `ws` and `ajv`): connects to the URL
 // offering SUBPROTOCOL, subscribes to every advertised channel, validates
 // each message against its channel's advertised JSON schema, and writes what
-// it saw as JSON to OUT when the server closes the connection (or after
-// TIMEOUT_S seconds).
+// it saw as JSON to OUT when the server closes the connection. With
+// NOTIFY_AFTER, it prints `received N` on stdout once it holds N messages,
+// so that the test can act on that event (it waits on no clock).
 //
-// usage: node client.cjs URL SUBPROTOCOL OUT TIMEOUT_S
+// usage: node client.cjs URL SUBPROTOCOL OUT [NOTIFY_AFTER]
 "use strict";
 const fs = require("fs");
 const { FoxgloveClient } = require("@foxglove/ws-protocol");
 const WebSocket = require("ws");
 const Ajv2020 = require("ajv/dist/2020").default;
 
-const [url, subprotocol, outPath, timeoutS] = process.argv.slice(2);
+const [url, subprotocol, outPath, notifyAfter] = process.argv.slice(2);
 const ajv = new Ajv2020({ strict: false, allErrors: true });
 const out = { serverInfo: null, channels: [], messages: [], times: 0, errors: [], closed: false };
 const byChannel = new Map();
@@ -67,6 +68,8 @@ client.on("message", ({ subscriptionId, timestamp, data }) => {
     valid,
     error,
   });
+  if (notifyAfter && out.messages.length === Number(notifyAfter)) {
+    process.stdout.write(`received ${out.messages.length}\n`);
+  }
 });
 client.on("close", () => { out.closed = true; finish(); });
-setTimeout(finish, Number(timeoutS) * 1000);

@@ -12,7 +12,7 @@ use railvti_core::scenario::{
 use railvti_core::solver::integrator::Integrator;
 use railvti_core::state::{TrackState, VehicleMotion, WheelState};
 
-mod common;
+use crate::common;
 use common::{peaks, track_modes};
 
 fn dip_run(integrator: IntegratorKind, rho: f64, dt: f64) -> Scenario {

@@ -9,7 +9,7 @@ use railvti_core::model::rail::{RailBeam, RailElement};
 use railvti_core::scenario::{BeamTheory, Irregularity, Scenario};
 use railvti_core::solver::statics::static_equilibrium;
 
-mod common;
+use crate::common;
 use common::wheel_history as run;
 
 /// The baseline car, run over `length_m` from its usual start.

@@ -10,7 +10,7 @@ use railvti_core::scenario::{
     BeamTheory, Boundary, Irregularity, MovingForce, Scenario, VehicleKind, Window,
 };
 
-mod common;
+use crate::common;
 use common::{lowest_omegas, peaks};
 
 /// The default rail's section: E, I, A, rho, kappa, nu.

@@ -2,10 +2,12 @@
 //! checks. Every tolerance is stated where it is asserted.
 
 use nalgebra::{DMatrix, SymmetricEigen};
-use railvti::model::Model;
-use railvti::scenario::{Boundary, Irregularity, MovingForce, Scenario, SupportKind, VehicleKind};
-use railvti::solver::statics::static_equilibrium;
-use railvti::{Observer, StepView, SummaryObserver, simulate};
+use railvti_core::model::Model;
+use railvti_core::scenario::{
+    Boundary, Irregularity, MovingForce, Scenario, SupportKind, VehicleKind,
+};
+use railvti_core::solver::statics::static_equilibrium;
+use railvti_core::{Observer, StepView, SummaryObserver, simulate};
 
 const EI: f64 = 210e9 * 3055e-8;
 const MASS_PER_M: f64 = 7850.0 * 76.9e-4;
@@ -100,7 +102,7 @@ struct UnderLoad {
 }
 
 impl Observer for UnderLoad {
-    fn observe(&mut self, v: &StepView<'_>) -> Result<(), railvti::observer::ObserverError> {
+    fn observe(&mut self, v: &StepView<'_>) -> Result<(), railvti_core::observer::ObserverError> {
         if v.t_s >= self.after_s {
             self.samples.push(v.wheels[0].rail_w_m);
         }
@@ -131,7 +133,7 @@ fn moving_load_at_half_critical_speed_matches_steady_state_within_2_percent() {
         samples: Vec::new(),
     };
     let out = simulate(&model, &mut [&mut obs], None).unwrap();
-    assert_eq!(out.status, railvti::RunStatus::Complete);
+    assert_eq!(out.status, railvti_core::RunStatus::Complete);
     let mean = obs.samples.iter().sum::<f64>() / obs.samples.len() as f64;
     let expected = hetenyi(100e3, k, 0.0) / (1.0f64 - 0.25).sqrt();
     let err = (mean - expected).abs() / expected;
@@ -259,11 +261,16 @@ fn car_matrices_static_loads_and_rigid_body_modes() {
     }
 }
 
-fn peaks(s: &Scenario) -> railvti::Summary {
+fn peaks(s: &Scenario) -> railvti_core::Summary {
     let model = Model::build(s).unwrap();
     let mut p = SummaryObserver::new();
     let out = simulate(&model, &mut [&mut p], None).unwrap();
-    assert_eq!(out.status, railvti::RunStatus::Complete, "{:?}", out.status);
+    assert_eq!(
+        out.status,
+        railvti_core::RunStatus::Complete,
+        "{:?}",
+        out.status
+    );
     p.summary
 }
 
@@ -482,7 +489,7 @@ fn target_axle_load_scales_the_car() {
 #[test]
 fn linear_contact_uses_the_hertz_tangent_at_static_load() {
     let mut s = Scenario::default();
-    s.contact.model = railvti::scenario::ContactModel::Linear;
+    s.contact.model = railvti_core::scenario::ContactModel::Linear;
     let model = Model::build(&s).unwrap();
     let st = static_equilibrium(&model, s.vehicle.start_m).unwrap();
     let f = st.wheels[0].force_n;
@@ -519,7 +526,7 @@ fn measured_and_random_profiles_drive_the_contact() {
     );
     assert!(v_dip.dynamic_factor > 1.2);
     s.irregularity = vec![Irregularity::Random {
-        spectrum: railvti::scenario::Spectrum::GermanHigh,
+        spectrum: railvti_core::scenario::Spectrum::GermanHigh,
         seed: 3,
         min_wavelength_m: 1.0,
         max_wavelength_m: 30.0,

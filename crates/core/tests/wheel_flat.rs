@@ -10,7 +10,7 @@ use railvti_core::model::excitation::{Excitation, WheelFlat};
 use railvti_core::scenario::{FlatProfile, SupportKind, VehicleKind, WheelFlat as FlatSpec};
 use railvti_core::{Model, Scenario};
 
-mod common;
+use crate::common;
 use common::wheel_history as run;
 
 fn flat(wheel: usize, length_mm: f64, profile: FlatProfile, start_angle_deg: f64) -> FlatSpec {

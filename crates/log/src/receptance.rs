@@ -5,7 +5,7 @@
 //! messages, a docs line), from which the writer, the schema check of
 //! `tests/channels.rs` and the receptance section of `schemas/README.md`
 //! ([`readme_section`], regenerated with
-//! `RAILVTI_BLESS=1 cargo test --release --test channels`) derive.
+//! `RAILVTI_BLESS=1 cargo test --release --test tests channels`) derive.
 //!
 //! - `/receptance` (`railvti.Receptance`): one message per frequency, the
 //!   fields of [`ReceptanceRow`], in the order of the rows (increasing

@@ -1,6 +1,5 @@
 //! Helpers shared by the core crate's integration tests (each test file
 //! uses some of them).
-#![allow(dead_code)]
 
 use nalgebra::{DMatrix, SymmetricEigen};
 use railvti_core::observer::{Observer, ObserverError, StepView};

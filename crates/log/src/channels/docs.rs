@@ -2,7 +2,7 @@
 //! tables of `schemas/README.md`, generated from [`CHANNELS`] and the schemas
 //! they embed. The README keeps each generated part between the markers
 //! `<!-- generated:NAME -->` and `<!-- end:NAME -->`; a test compares them
-//! with what is generated here (`RAILVTI_BLESS=1 cargo test --test channels`
+//! with what is generated here (`RAILVTI_BLESS=1 cargo test --test tests channels`
 //! rewrites them).
 
 use std::fmt::Write;

@@ -12,7 +12,7 @@
 //! Adding a channel: a file here with its message type, its [`Numbers`]
 //! order, its `Source` and its `CHANNEL` definition, its entry in
 //! [`CHANNELS`], and its schema file in `schemas/`; then regenerate the
-//! README's tables (`RAILVTI_BLESS=1 cargo test --test channels`).
+//! README's tables (`RAILVTI_BLESS=1 cargo test --test tests channels`).
 //!
 //! [`Numbers`]: crate::numbers::Numbers
 

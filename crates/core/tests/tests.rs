@@ -1,0 +1,20 @@
+//! The core crate's integration tests: one binary (`autotests = false`), one
+//! module per concern, the shared helpers in `common`. This is the physics
+//! validation: closed forms, published results and convergence checks, run by
+//! `cargo test --release -p railvti-core` without building the log, the
+//! analysis or polars.
+
+mod common;
+
+mod envelope;
+mod flat_impacts;
+mod generalized_alpha;
+mod hanging_sleeper_literature;
+mod nonuniform;
+mod receptance;
+mod seams;
+mod subnormals;
+mod timoshenko;
+mod validation;
+mod wheel_flat;
+mod window;

@@ -1,0 +1,7 @@
+//! Helpers shared by the test modules: one definition each.
+
+pub mod analyze_fixture;
+pub mod isolate;
+pub mod needs;
+pub mod run;
+pub mod schema_subset;

@@ -1,0 +1,29 @@
+//! The command line's integration tests: one binary (`autotests = false`, as
+//! ripgrep does), one module per concern, the shared helpers in `common`.
+//! Tests that need a service or a tool (Node.js, Python, Slurm, `script`)
+//! install what they need or fail saying what is missing; a user skips them
+//! only by name (`RAILVTI_SKIP=slurm,node,python`, see `common::needs`).
+
+mod common;
+
+mod analyze;
+mod architecture;
+mod channels;
+mod cli;
+mod crash_disk_full;
+mod crash_growing_log;
+mod crash_kill;
+mod crash_sweep;
+mod damaged_logs;
+mod flat_impacts;
+mod fuzz;
+mod k8s_job;
+mod line_data;
+mod live;
+mod mcap;
+mod no_nonfinite_logged;
+mod nonuniform_log;
+mod python;
+mod receptance_cli;
+mod slurm;
+mod sweep;
