@@ -10,6 +10,7 @@ use crate::common::run;
 use std::path::Path;
 
 use railvti::impact::ImpactWindows;
+use railvti::log::channels::contact::{TOPIC as CONTACT, WheelRailContact};
 use railvti::log::channels::flat_impacts::{FlatImpact, TOPIC};
 use railvti::log::read_messages;
 use railvti::observer::{Observer, ObserverError, StepView};
@@ -122,7 +123,23 @@ fn the_sample_logs_each_strike_and_analyze_reports_its_peaks_per_wheel() {
     );
     let factor = w["max_impact_factor"].as_f64().unwrap();
     assert_eq!(factor, kn(largest.peak_force_n) / kn(largest.static_load_n));
-    assert!(factor > 2.5 && factor < 2.9, "{factor}");
+    assert!(factor > 4.1 && factor < 4.4, "{factor}");
+
+    // the geometric new flat: the irregularity under the leading wheel peaks
+    // at the chord's sagitta, R - sqrt(R^2 - L^2/4) = 0.680 mm, within 0.5 %
+    // (the steps fall within half a step's travel of the V at the strikes)
+    let sagitta = 0.46 - (0.46f64 * 0.46 - 0.025 * 0.025).sqrt();
+    let deepest = read_messages::<WheelRailContact>(&log, CONTACT)
+        .unwrap()
+        .map(|m| m.unwrap().1.wheels[0].irregularity_m)
+        .fold(0.0, f64::max);
+    eprintln!(
+        "irregularity under the flat wheel: at most {:.4} mm, the sagitta {:.4} mm ({:+.3} %)",
+        deepest * 1e3,
+        sagitta * 1e3,
+        (deepest / sagitta - 1.0) * 100.0
+    );
+    assert!((deepest / sagitta - 1.0).abs() < 0.005, "{deepest}");
     // the summary's largest contact force is the largest impact here (the
     // wheels without a flat stay near their static load)
     let p = dir.join("p");

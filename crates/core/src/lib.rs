@@ -36,6 +36,7 @@ pub mod solver;
 pub mod state;
 pub mod summary;
 pub mod text_file;
+pub mod wheel_geometry;
 
 pub use envelope::{EnvelopeObserver, LineEnvelope};
 pub use impact::{Impact, ImpactWindows};

@@ -445,17 +445,23 @@ pub struct Vehicle {
     pub wheel_flats: Vec<WheelFlat>,
 }
 
-/// A flat on one wheel (`vehicle.wheel_flats`): a chord of `length_mm` cut off
-/// the tread, new (sharp-edged, depth `L^2 / (16 R)`) or worn (rounded: a
-/// cosine of the same depth over `pi L / 2`; see
-/// [`crate::model::excitation::wheel_flat`]).
+/// A flat on one wheel (`vehicle.wheel_flats`): new (a chord of `length_mm`
+/// cut off the tread, the wheel centre's exact path as it tips over the
+/// edges, as deep as the chord's sagitta) or worn (rounded: a raised cosine
+/// over `length_mm` of depth `depth_mm`, by default `L^2 / (16 R)`); see
+/// [`crate::model::excitation::wheel_flat`].
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct WheelFlat {
     /// The wheel, by its index from the front (0: `car1.wheel1`).
     pub wheel: usize,
-    /// Length of the flat (its chord).
+    /// Length of the flat: its chord when new, its rounded length when worn.
     pub length_mm: f64,
+    /// Depth of a worn flat, mm (default `L^2 / (16 R)`, Wu and Thompson's);
+    /// at most the sagitta of its length. A new flat's depth is its chord's
+    /// sagitta and is not given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth_mm: Option<f64>,
     /// Rolling radius of the wheel (default 0.46 m).
     #[serde(default = "default_wheel_radius")]
     pub wheel_radius_m: f64,
@@ -479,7 +485,7 @@ pub enum FlatProfile {
     /// A fresh flat: a straight chord with sharp edges.
     #[default]
     New,
-    /// A worn flat: rounded, a cosine dip of the flat's depth over `pi L / 2`.
+    /// A worn flat: rounded, a raised cosine over its length.
     Worn,
 }
 
@@ -617,6 +623,25 @@ pub struct Contact {
     pub hertz_constant_n_per_m1_5: f64,
     /// Linear model: stiffness; default from the Hertz tangent at static load.
     pub linear_stiffness_mn_per_m: Option<f64>,
+    /// What the wheels meet of the rail-fixed irregularities: `raw` (the
+    /// profile itself under the point contact, the paper's model; the
+    /// default) or `wheel_curvature` (the path of the wheel centre rolling
+    /// over it, which bridges what is sharper than the wheel's arc).
+    pub filter: ContactFilter,
+    /// Wheel radius of the `wheel_curvature` filter, m (default 0.46).
+    pub wheel_radius_m: f64,
+}
+
+/// `contact.filter`: the rail profile under the wheels.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactFilter {
+    /// The raw profile at the contact point.
+    #[default]
+    Raw,
+    /// The wheel centre's path over the profile (circles of the wheel's
+    /// radius; see [`crate::model::excitation::wheel_filter`]).
+    WheelCurvature,
 }
 
 impl Default for Contact {
@@ -625,6 +650,8 @@ impl Default for Contact {
             model: ContactModel::Hertz,
             hertz_constant_n_per_m1_5: 1e11,
             linear_stiffness_mn_per_m: None,
+            filter: ContactFilter::Raw,
+            wheel_radius_m: 0.46,
         }
     }
 }

@@ -102,9 +102,10 @@ fn impact_peaks_are_the_largest_force_of_the_wheel_in_each_window() {
                 |a, b| if b.0 > a.0 { b } else { a },
             );
         assert_eq!((i.peak_force_n, i.peak_t_s, i.peak_x_m), (peak, at_t, at_x));
-        // the trailing edge's strike: 2.5-2.9 static, within the flat's
-        // half length after its centre (crates/core/tests/wheel_flat.rs)
-        assert!(peak > 2.5 * p0 && peak < 2.9 * p0, "{peak}");
+        // the trailing edge's strike: 4.1-4.4 static (417 kN, as an
+        // independent model of the same car and track gives), within the
+        // flat's half length after its centre (crates/core/tests/wheel_flat.rs)
+        assert!(peak > 4.1 * p0 && peak < 4.4 * p0, "{peak}");
         assert!((0.0..0.025).contains(&(at_x - i.strike.x_m)), "{at_x}");
         assert!(i.window_end_t_s > i.peak_t_s);
     }

@@ -16,5 +16,6 @@ mod seams;
 mod subnormals;
 mod timoshenko;
 mod validation;
+mod wheel_filter;
 mod wheel_flat;
 mod window;

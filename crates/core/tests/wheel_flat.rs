@@ -20,6 +20,7 @@ fn flat(wheel: usize, length_mm: f64, profile: FlatProfile, start_angle_deg: f64
         wheel_radius_m: 0.46,
         profile,
         start_angle_deg,
+        depth_mm: None,
     }
 }
 
@@ -101,7 +102,10 @@ fn a_flat_repeats_every_revolution_on_its_own_wheel_only() {
     assert_eq!(model.excitation.len(), 2);
     let f = WheelFlat::from_scenario(&s.vehicle.wheel_flats[0]);
     let c = 2.0 * PI * 0.46;
-    let d = 0.05 * 0.05 / (16.0 * 0.46);
+    // the chord's sagitta
+    let d = 0.46 - (0.46f64 * 0.46 - 0.025 * 0.025).sqrt();
+    // the V's slope either side of the strike
+    let v = 0.025 / (0.46f64 * 0.46 - 0.025 * 0.025).sqrt();
     // the model's summed excitation, for every wheel: equal at travelled and
     // travelled + 2 pi R (within 1e-15 m: the rounding of the travelled
     // distance times the slope), d at the strikes, 0 off wheel 2
@@ -123,7 +127,7 @@ fn a_flat_repeats_every_revolution_on_its_own_wheel_only() {
     }
     for n in 0..3 {
         let t = 0.46 * 30f64.to_radians() + n as f64 * c;
-        assert!((model.excitation.offset_m(2, 0.0, t) - d).abs() < 1e-15);
+        assert!((model.excitation.offset_m(2, 0.0, t) - d).abs() < 1e-14);
     }
     // what the solver used, at every step of a run over 2.25 revolutions:
     // strikes at 0.24 m, 3.13 m and 6.02 m of travel of wheel 2, nothing under
@@ -147,7 +151,7 @@ fn a_flat_repeats_every_revolution_on_its_own_wheel_only() {
     // the deepest point of each pass is the step nearest its strike, within
     // half a step's travel (44.4 m/s * 5e-5 s / 2 = 1.1 mm), the strikes one
     // circumference apart, at the depth (within the V's slope times half a
-    // step: 4 d / L * 1.1 mm = 0.03 mm)
+    // step: 0.054 * 1.1 mm = 0.06 mm)
     let half_step_m = 0.5 * model.speed_m_per_s * model.dt_s + 1e-12;
     for (n, &(depth, t)) in deepest.iter().enumerate() {
         let strike = f.centre_travel_m + n as f64 * c;
@@ -155,10 +159,7 @@ fn a_flat_repeats_every_revolution_on_its_own_wheel_only() {
             (t - strike).abs() <= half_step_m,
             "pass {n}: {t} vs {strike}"
         );
-        assert!(
-            d - depth <= 4.0 * d / 0.05 * half_step_m,
-            "pass {n}: {depth}"
-        );
+        assert!(d - depth <= v * half_step_m, "pass {n}: {depth}");
     }
 }
 
@@ -287,7 +288,35 @@ fn wheel_flats_are_validated_naming_the_field_value_and_range() {
             "car",
             "vehicle.wheel_flats.0.start_angle_deg",
             "inf",
-            "finite",
+            "-360000 to 360000 degrees",
+        ),
+        (
+            "wheel = 0\nlength_mm = 50\nstart_angle_deg = 1e50",
+            "car",
+            "vehicle.wheel_flats.0.start_angle_deg",
+            "100000000000000000000000000000000000000000000000000",
+            "taken modulo 360",
+        ),
+        (
+            "wheel = 0\nlength_mm = 50\ndepth_mm = 0.3",
+            "car",
+            "vehicle.wheel_flats.0.depth_mm",
+            "0.3",
+            "no depth for profile = \"new\"",
+        ),
+        (
+            "wheel = 0\nlength_mm = 50\nprofile = \"worn\"\ndepth_mm = 0.7",
+            "car",
+            "vehicle.wheel_flats.0.depth_mm",
+            "0.7",
+            "(0, 0.6799] mm",
+        ),
+        (
+            "wheel = 0\nlength_mm = 50\nprofile = \"worn\"\ndepth_mm = 0",
+            "car",
+            "vehicle.wheel_flats.0.depth_mm",
+            "0",
+            "lies within its chord",
         ),
     ] {
         let e = parse(
@@ -364,7 +393,7 @@ fn the_wheel_flat_sample_is_the_table_1_car_with_a_new_50_mm_flat_on_its_leading
     assert!(revolutions > 4.0, "{revolutions}");
     assert_eq!(model.excitation.len(), 2);
     // what its comments say: strikes of the leading wheel at 28.72, 31.61,
-    // 34.50, 37.39 and 40.28 m, each raising its force to about 2.7 times the
+    // 34.50, 37.39 and 40.28 m, each raising its force to about 4.3 times the
     // static load (the peak within the flat's half length after its centre)
     let steps = run(&model);
     let p0 = model.vehicle.wheels[0].static_load_n;
@@ -383,7 +412,7 @@ fn the_wheel_flat_sample_is_the_table_1_car_with_a_new_50_mm_flat_on_its_leading
             peak / p0,
             (at - centre) * 1e3
         );
-        assert!(peak > 2.5 * p0 && peak < 2.9 * p0, "strike {n}: {peak}");
+        assert!(peak > 4.1 * p0 && peak < 4.4 * p0, "strike {n}: {peak}");
         assert!((0.0..0.025).contains(&(at - centre)), "strike {n} at {at}");
     }
     // the probes sit on the rail at the third strike and midway to the fourth
@@ -439,7 +468,10 @@ fn impact(s: &Scenario) -> (f64, f64, usize) {
 /// - at low speed the wheel stays on the rail (the subcritical regime), at
 ///   higher speed it loses contact over the flat (the transcritical regime)
 ///   (Steenbergen 2008, "The role of the contact geometry in wheel-rail impact
-///   due to wheel flats: Part II");
+///   due to wheel flats: Part II"). Below `sqrt(R (P0 / M + g))` (24 km/h for
+///   this car: 97.85 kN on 1100 kg of wheel) the wheel can follow its centre's
+///   arc about the flat's edge, `v^2 / R`, even on a rigid rail, so it must
+///   stay on the rail at 20 km/h;
 /// - a new flat strikes harder than a worn one of the same depth (the impact
 ///   grows with the trajectory's curvature, Steenbergen; Wu and Thompson 2002).
 #[test]
@@ -469,7 +501,7 @@ fn impact_peaks_of_a_50_mm_flat_on_the_table_1_car() {
                 worn / p0,
                 none / 1e3,
             );
-            // a multiple of the static load (1.6 to 3.3 here), below the
+            // a multiple of the static load (2 to 4.8 here), below the
             // extreme 10x
             assert!(
                 peak > 1.5 * p0 && peak < 10.0 * p0,
@@ -488,10 +520,7 @@ fn impact_peaks_of_a_50_mm_flat_on_the_table_1_car() {
                 (0.0..0.025).contains(&after),
                 "{support:?} {speed}: peak at {x}"
             );
-            // the wheel stays on the rail at 40 km/h and leaves it at 120 km/h
-            if speed == 40.0 {
-                assert_eq!((lost, lost_fine), (0, 0), "{support:?}");
-            }
+            // the wheel leaves the rail at 120 km/h (the transcritical regime)
             if speed == 120.0 {
                 assert!(lost > 0 && lost_fine > 0, "{support:?}");
             }
@@ -506,5 +535,100 @@ fn impact_peaks_of_a_50_mm_flat_on_the_table_1_car() {
             // without the flat the wheel load stays within 1 % of the static one
             assert!(none < 1.01 * p0, "{support:?} {speed}: {none}");
         }
+        // subcritical: v^2 / R below what the static load and gravity can
+        // give the wheel, so it stays on the rail
+        let m = 1100.0;
+        let critical_kmh = (0.46 * (p0 / m + 9.81)).sqrt() * 3.6;
+        let (peak, _, lost) = impact(&impact_scenario(20.0, support, FlatProfile::New, 2e-5));
+        eprintln!(
+            "{support:?}    20 km/h: new {:.1} kN = {:.2} static, out of contact {:.2} ms (rigid-rail critical speed {critical_kmh:.1} km/h)",
+            peak / 1e3,
+            peak / p0,
+            lost as f64 * 2e-5 * 1e3
+        );
+        assert!(critical_kmh > 20.0, "{critical_kmh}");
+        assert_eq!(lost, 0, "{support:?} at 20 km/h");
+    }
+}
+
+/// The new flat's path against the rolling construction computed directly:
+/// the wheel's outline as a polygon (the chord's two ends and 2^17 points on
+/// the arc) rolled without slip on a straight line. Each vertex then touches
+/// the line at its distance along the outline, and at a rotation `phi` the
+/// centre stands above the lowest vertex, at its height over the line and its
+/// horizontal offset from it. Against that, within 1e-9 m, and the small-angle
+/// limit `L^2 / (8R)` of the depth.
+#[test]
+fn the_new_flats_path_is_its_wheels_outline_rolled_on_a_line() {
+    let (r, l) = (0.46f64, 0.05f64);
+    let theta0 = (0.5 * l / r).asin();
+    // vertices by angle from the flat's centre, counterclockwise: the chord's
+    // ends at -theta0 (A) and +theta0 (B), the arc from B round to A
+    let n = 1usize << 17;
+    let arc = 2.0 * PI - 2.0 * theta0;
+    let mut angles = vec![-theta0];
+    angles.extend((0..n).map(|k| theta0 + arc * k as f64 / n as f64));
+    // ground position of each vertex: its distance along the outline from A
+    let point = |a: f64| (r * a.sin(), -r * a.cos());
+    let mut ground = vec![0.0];
+    for k in 1..angles.len() {
+        let (p, q) = (point(angles[k - 1]), point(angles[k]));
+        ground.push(ground[k - 1] + (q.0 - p.0).hypot(q.1 - p.1));
+    }
+    // the arc before A (angles just below -theta0, i.e. the end of the list)
+    // lies at negative ground positions
+    let before: Vec<(f64, f64)> = (1..200)
+        .map(|j| {
+            let a = -theta0 - arc * j as f64 / n as f64;
+            let chord = 2.0 * r * (0.5 * arc / n as f64).sin();
+            (a, -(j as f64) * chord)
+        })
+        .collect();
+    let vertices: Vec<(f64, f64)> = angles
+        .iter()
+        .cloned()
+        .zip(ground.iter().cloned())
+        .take(400)
+        .chain(before)
+        .collect();
+    let flat = WheelFlat::new(0, l, r, FlatProfile::New, 0.0, None);
+    // rotations from 100 vertex spacings before A to 100 after B
+    let spacing = arc / n as f64;
+    let (from, to) = (-theta0 - 100.0 * spacing, theta0 + 100.0 * spacing);
+    let mut worst: f64 = 0.0;
+    let samples = 20_001;
+    for k in 0..samples {
+        let phi = from + (to - from) * k as f64 / (samples - 1) as f64;
+        // the lowest vertex after turning the wheel by phi (clockwise rolling
+        // brings angle phi to the bottom)
+        let &(a, g) = vertices
+            .iter()
+            .max_by(|x, y| (x.0 - phi).cos().total_cmp(&(y.0 - phi).cos()))
+            .unwrap();
+        let height = r * (a - phi).cos();
+        let centre_x = g - r * (a - phi).sin();
+        // the flat's centre rolls over the line at L/2 (A at 0, B at L)
+        let u = centre_x - 0.5 * l;
+        worst = worst.max((flat.shape_m(u) - (r - height)).abs());
+    }
+    eprintln!(
+        "new flat vs the rolled outline: largest difference {worst:.3e} m over {samples} rotations \
+         (the polygon's own sag between arc vertices is {:.1e} m)",
+        r * (1.0 - (0.5 * spacing).cos())
+    );
+    assert!(worst <= 1e-9, "{worst}");
+    // the small-angle limit: depth / (L^2 / 8R) -> 1 as L -> 0, as 1 + L^2 / (16 R^2)
+    for l in [0.005, 0.02, 0.05, 0.1] {
+        let f = WheelFlat::new(0, l, r, FlatProfile::New, 0.0, None);
+        let ratio = f.depth_m() / (l * l / (8.0 * r));
+        let expected = l * l / (16.0 * r * r);
+        eprintln!(
+            "L = {l} m: depth / (L^2/8R) - 1 = {:.4e} (L^2/16R^2 = {expected:.4e})",
+            ratio - 1.0
+        );
+        assert!(
+            ((ratio - 1.0) / expected - 1.0).abs() < 0.01,
+            "{l}: {ratio}"
+        );
     }
 }

@@ -24,16 +24,18 @@
 
 pub mod rail_profile;
 pub mod strike;
+pub mod wheel_filter;
 pub mod wheel_flat;
 
 pub use rail_profile::RailProfile;
 pub use strike::{Strike, StrikeAt, Strikes};
+pub use wheel_filter::FilteredRailProfile;
 pub use wheel_flat::WheelFlat;
 
 use std::fmt::Debug;
 use std::sync::Arc;
 
-use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario::{ContactFilter, Scenario, ScenarioError};
 
 /// A vertical offset between a wheel and the rail top.
 pub trait Excitation: Debug + Send + Sync {
@@ -54,7 +56,8 @@ pub trait Excitation: Debug + Send + Sync {
     fn strikes(&self, _wheel: usize, _from_m: f64, _to_m: f64, _strike: &mut dyn FnMut(StrikeAt)) {}
 }
 
-/// The excitations of a run, the rail-fixed profile first.
+/// The excitations of a run, the rail-fixed profile first (raw, or under the
+/// wheel's filter, `contact.filter`).
 #[derive(Clone, Debug, Default)]
 pub struct Excitations {
     list: Vec<Arc<dyn Excitation>>,
@@ -90,7 +93,15 @@ impl Excitations {
         let mut profile = RailProfile::from_scenario(&irregularities)?;
         profile.tabulate(wheels_m.0, wheels_m.1);
         let mut all = Self::default();
-        all.push(Arc::new(profile));
+        match scenario.contact.filter {
+            ContactFilter::Raw => all.push(Arc::new(profile)),
+            ContactFilter::WheelCurvature => all.push(Arc::new(FilteredRailProfile::new(
+                Arc::new(profile),
+                scenario.contact.wheel_radius_m,
+                wheels_m.0,
+                wheels_m.1,
+            ))),
+        }
         for f in &scenario.vehicle.wheel_flats {
             all.push(Arc::new(WheelFlat::from_scenario(f)));
         }

@@ -255,6 +255,44 @@ impl RailProfile {
         &self.parts
     }
 
+    /// Where the profile may have a kink (a change of slope) within
+    /// `from_m..=to_m`, sorted: the edges and bottoms of V dips, the ends of
+    /// cosine dips, every sample of a measured profile (for the wheel's filter,
+    /// which represents the profile exactly between these points and a grid).
+    pub fn kinks_m(&self, from_m: f64, to_m: f64) -> Vec<f64> {
+        let mut out = Vec::new();
+        for part in &self.parts {
+            match part {
+                Profile::VDip {
+                    x_m, half_length_m, ..
+                } => out.extend([x_m - half_length_m, *x_m, x_m + half_length_m]),
+                Profile::CosineDip { x_m, length_m, .. } => {
+                    out.extend([x_m - 0.5 * length_m, x_m + 0.5 * length_m])
+                }
+                Profile::Measured { x_m, .. } => {
+                    let a = x_m.partition_point(|&x| x < from_m);
+                    let b = x_m.partition_point(|&x| x <= to_m);
+                    out.extend_from_slice(&x_m[a..b]);
+                }
+                Profile::Harmonics { .. } | Profile::Tabulated { .. } => {}
+            }
+        }
+        out.retain(|x| (from_m..=to_m).contains(x));
+        out.sort_by(f64::total_cmp);
+        out.dedup();
+        out
+    }
+
+    /// Whether the profile is zero everywhere on `from_m..=to_m`, known from
+    /// its parts' spans alone (a part other than a dip may be nonzero anywhere).
+    pub fn is_zero_on(&self, from_m: f64, to_m: f64) -> bool {
+        self.others.is_empty()
+            && self
+                .dips
+                .iter()
+                .all(|d| d.to_m <= from_m || d.from_m >= to_m)
+    }
+
     /// Total irregularity at `x`: the parts summed in list order. Dips that are
     /// zero at `x` are skipped (adding an exact zero changes no bit), found by a
     /// binary search among the dips.

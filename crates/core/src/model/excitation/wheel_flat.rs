@@ -13,49 +13,42 @@
 //! angle of 0 puts it under the wheel at the start, in the static equilibrium;
 //! a negative angle means it passed just before the start).
 //!
-//! **Depth.** A flat of length `L` (the chord cut off the tread) on a wheel of
-//! rolling radius `R` has the depth `d = L^2 / (16 R)`, the relation of the
-//! issue and of Wu and Thompson (2002, "A hybrid model for the noise
-//! generation due to railway wheel flats", J. Sound Vib. 251(1), 115-139); it
-//! gives 0.34 mm for 50 mm on a 0.46 m wheel. (It is the chord's sagitta
-//! `L^2 / (8 r)` with the diameter `2R` in place of `r`: the sagitta on the
-//! radius, `R - sqrt(R^2 - L^2/4)`, is twice as deep, 0.68 mm for the same
-//! flat. The depth is kept as the issue and the scenario give it.)
+//! **New flat** (`profile = "new"`): a chord of length `L` cut off a wheel of
+//! rolling radius `R`. Rolling on a straight rail, the wheel tips over the
+//! flat's leading edge, then over its trailing edge: its centre stays at the
+//! distance `R` from the edge it pivots on, so at the rolling distance `u`
+//! from the flat's centre (`|u| < L/2`) the centre has dropped by
 //!
-//! **Shape** of the offset along the rolling distance `s` from the flat's
-//! centre, i.e. the wheel-centre trajectory the flat imposes on a rigid rail,
-//! applied under the point contact like a rail-fixed dip (the "wheel mass
-//! trajectories" and "equivalent rail indentation" of Steenbergen 2008, "The
-//! role of the contact geometry in wheel-rail impact due to wheel flats:
-//! Part II"):
+//! `r(u) = R - sqrt(R^2 - (L/2 - |u|)^2)`,
 //!
-//! - `new` (sharp edges), over the flat's length `|s| < L/2`:
-//!   `r(s) = d (1 - 2|s|/L)^2`. A wheel rolling slowly onto a sharp-edged flat
-//!   rotates about the flat's leading edge, its centre falling on an arc (a
-//!   parabola in the small-angle approximation, zero slope where the flat
-//!   starts) until the trailing edge meets the rail at the flat's centre, then
-//!   rises on the mirror arc about the trailing edge (the geometry of the
-//!   chord rolling over the rail). The two arcs meet in a V at
-//!   the centre (slopes `-+4d/L`): the concave corner where the trailing edge
-//!   strikes the rail, the impact. The arcs are normalised to the depth `d`
-//!   above over the length `L` (so their curvature is `8 d / L^2 = 1/(2R)`:
-//!   the substitution of the diameter for the radius again).
-//! - `worn` (rounded), over `|s| < L_w / 2`:
-//!   `r(s) = d/2 (1 + cos(2 pi s / L_w))`, i.e. `d/2 (1 - cos(2 pi x / L_w))`
-//!   from the flat's start `x = s + L_w/2`: Wu and Thompson's rounded flat, a
-//!   cosine of the new flat's depth `d` over a longer length `L_w`. Their
-//!   `L_w` is an input of its own; the scenario gives one length (that of the
-//!   flat when new), so here `L_w = pi L / 2` (1.57 L): the shortest cosine of
-//!   depth `d` that leaves the round tread no more sharply than the new flat
-//!   (its curvature at the ends, `2 pi^2 d / L_w^2`, equals the new flat's arc
-//!   curvature `8 d / L^2`). The worn flat thus starts to fall like the new
-//!   one but has a rounded bottom instead of the V of the trailing edge's
-//!   strike, and half its steepest slope (`2 d / L`).
+//! exactly (the support function of the circle with the chord cut off). At the
+//! centre, where the trailing edge strikes the rail and the pivot changes
+//! edges, the path has a V of depth `R - sqrt(R^2 - L^2/4)`, the chord's
+//! sagitta (0.680 mm for 50 mm on 0.46 m), and slopes
+//! `-+(L/2)/sqrt(R^2 - L^2/4)`. The small-angle parabola
+//! `(L/2 - |u|)^2 / (2R)` (depth `L^2/(8R)`) is shallower, by at most
+//! `L^4 / (128 R^3)` at the centre: 0.50 um, 0.074 % of the depth, for 50 mm on
+//! 0.46 m. (railvti's earlier new flat, two parabolas of depth `L^2/(16 R)`, was
+//! half this path; `L^2/(16R)` belongs to the rounded flat below.)
 //!
-//! Both profiles are continuous, with zero slope at the ends of their span
-//! and zero outside it, so one revolution holds exactly one strike (the span
-//! is at most `pi/2 * 200 mm`, well under the circumference of the smallest
-//! allowed wheel, `2 pi 0.2 m`).
+//! **Worn flat** (`profile = "worn"`): a rounded flat as Wu and Thompson
+//! (2002, "A hybrid model for the noise generation due to railway wheel
+//! flats", J. Sound Vib. 251(1), 115-139) model it, a raised cosine over its
+//! own length `L`: `r(u) = d/2 (1 + cos(2 pi u / L))` for `|u| < L/2`, of
+//! depth `d = L^2/(16 R)` (their relation for a rounded flat of length `L`:
+//! 0.340 mm for 50 mm on 0.46 m) or a given `depth_mm`. A new flat that wears
+//! at constant depth lengthens by about `sqrt 2`. A rounded flat lies within
+//! the chord it spans, so its depth is at most that chord's sagitta
+//! `R - sqrt(R^2 - L^2/4)`; a deeper pair is refused by the scenario's
+//! validation.
+//!
+//! Both paths are continuous, with zero slope at the ends of their span (the
+//! new flat's pivot starts with the centre directly above the edge) and zero
+//! outside it, so one revolution holds exactly one strike (the span, at most 200 mm, is well
+//! under the circumference of the smallest allowed wheel, `2 pi 0.2 m`). The
+//! paths are applied under the point contact like a rail-fixed dip (the
+//! "wheel mass trajectories" of Steenbergen 2008, "The role of the contact
+//! geometry in wheel-rail impact due to wheel flats: Part II").
 //!
 //! **Strikes** ([`Excitation::strikes`]): the instants the flat's centre is
 //! under the contact point, `travelled = R * angle + k 2 pi R`; for the new
@@ -65,10 +58,7 @@ use std::f64::consts::PI;
 
 use super::{Excitation, StrikeAt};
 use crate::scenario::{self, FlatProfile};
-
-/// Length of a worn flat over the length of the same flat when new: `pi / 2`
-/// (see the module documentation).
-pub const WORN_LENGTH_FACTOR: f64 = PI / 2.0;
+use crate::wheel_geometry::{rounded_flat_depth_m, sagitta_m};
 
 /// One flat on one wheel, in SI units.
 #[derive(Clone, Debug, PartialEq)]
@@ -77,10 +67,13 @@ pub struct WheelFlat {
     pub wheel: usize,
     /// `new` or `worn`.
     pub profile: FlatProfile,
-    /// Length `L` of the flat (its chord when new).
+    /// Length `L` of the flat: the chord when new, the rounded length when worn.
     pub length_m: f64,
     /// Rolling radius `R` of the wheel.
     pub radius_m: f64,
+    /// Depth of the path at the flat's centre: the sagitta when new; when
+    /// worn, the given depth or `L^2 / (16 R)`.
+    pub depth_m: f64,
     /// Distance the wheel travels, from its start, until the flat's centre
     /// first meets the rail (`R` times the start angle; may be negative).
     pub centre_travel_m: f64,
@@ -88,20 +81,32 @@ pub struct WheelFlat {
 
 impl WheelFlat {
     /// A flat of `length_m` on wheel `wheel` of rolling radius `radius_m`,
-    /// whose centre meets the rail once the wheel has turned `start_angle_deg`.
+    /// whose centre meets the rail once the wheel has turned `start_angle_deg`;
+    /// a worn flat's depth is `worn_depth_m` or, if None, `L^2 / (16 R)` (a new
+    /// flat's is its sagitta, whatever is given).
     pub fn new(
         wheel: usize,
         length_m: f64,
         radius_m: f64,
         profile: FlatProfile,
         start_angle_deg: f64,
+        worn_depth_m: Option<f64>,
     ) -> Self {
+        let depth_m = match profile {
+            FlatProfile::New => sagitta_m(length_m, radius_m),
+            FlatProfile::Worn => {
+                worn_depth_m.unwrap_or_else(|| rounded_flat_depth_m(length_m, radius_m))
+            }
+        };
         Self {
             wheel,
             profile,
             length_m,
             radius_m,
-            centre_travel_m: radius_m * start_angle_deg.to_radians(),
+            depth_m,
+            // the angle taken modulo a turn first, so that a large angle loses
+            // no precision (the validation bounds it)
+            centre_travel_m: radius_m * start_angle_deg.rem_euclid(360.0).to_radians(),
         }
     }
 
@@ -113,20 +118,18 @@ impl WheelFlat {
             f.wheel_radius_m,
             f.profile,
             f.start_angle_deg,
+            f.depth_mm.map(|d| d * 1e-3),
         )
     }
 
-    /// Depth `d = L^2 / (16 R)`, the same for the new and the worn flat.
+    /// Depth of the path at the flat's centre.
     pub fn depth_m(&self) -> f64 {
-        self.length_m * self.length_m / (16.0 * self.radius_m)
+        self.depth_m
     }
 
-    /// Rolling distance over which the offset is nonzero: `L` new, `pi L / 2` worn.
+    /// Rolling distance over which the offset is nonzero: the length `L`.
     pub fn span_m(&self) -> f64 {
-        match self.profile {
-            FlatProfile::New => self.length_m,
-            FlatProfile::Worn => WORN_LENGTH_FACTOR * self.length_m,
-        }
+        self.length_m
     }
 
     /// Rolling circumference `2 pi R`: the distance between two strikes.
@@ -141,13 +144,9 @@ impl WheelFlat {
         if s_m.is_nan() || s_m.abs() >= half {
             return 0.0;
         }
-        let d = self.depth_m();
         match self.profile {
-            FlatProfile::New => {
-                let u = 1.0 - s_m.abs() / half;
-                d * u * u
-            }
-            FlatProfile::Worn => 0.5 * d * (1.0 + (PI * s_m / half).cos()),
+            FlatProfile::New => sagitta_m(2.0 * (half - s_m.abs()), self.radius_m),
+            FlatProfile::Worn => 0.5 * self.depth_m * (1.0 + (PI * s_m / half).cos()),
         }
     }
 
@@ -217,24 +216,25 @@ mod tests {
     use super::*;
 
     fn flat(profile: FlatProfile, angle_deg: f64) -> WheelFlat {
-        WheelFlat::new(1, 0.05, 0.46, profile, angle_deg)
+        WheelFlat::new(1, 0.05, 0.46, profile, angle_deg, None)
     }
 
     #[test]
-    fn depth_is_l_squared_over_16_r() {
-        let f = flat(FlatProfile::New, 0.0);
+    fn a_new_flat_is_as_deep_as_its_sagitta_a_worn_one_l_squared_over_16_r() {
+        let new = flat(FlatProfile::New, 0.0);
+        // 0.46 - sqrt(0.46^2 - 0.025^2) = 6.79850e-4 m
+        let sagitta = 0.46 - (0.46f64 * 0.46 - 0.025 * 0.025).sqrt();
+        assert!((new.depth_m() - sagitta).abs() < 1e-15, "{}", new.depth_m());
+        assert!((new.depth_m() - 6.798_50e-4).abs() < 1e-9);
         // 0.05^2 / (16 0.46) = 3.3967e-4 m
-        assert!(
-            (f.depth_m() - 3.396_739e-4).abs() < 1e-10,
-            "{}",
-            f.depth_m()
-        );
-        assert_eq!(flat(FlatProfile::Worn, 0.0).depth_m(), f.depth_m());
+        let worn = flat(FlatProfile::Worn, 0.0);
+        assert!((worn.depth_m() - 3.396_739e-4).abs() < 1e-10);
+        let given = WheelFlat::new(1, 0.05, 0.46, FlatProfile::Worn, 0.0, Some(2e-4));
+        assert_eq!(given.depth_m(), 2e-4);
         // the deepest point is the centre, for both shapes
-        for p in [FlatProfile::New, FlatProfile::Worn] {
-            let f = flat(p, 0.0);
-            assert_eq!(f.shape_m(0.0), f.depth_m());
-            assert_eq!(f.offset_m(1, 3.0, 0.0), f.depth_m());
+        for f in [&new, &worn, &given] {
+            assert!((f.shape_m(0.0) - f.depth_m()).abs() < 1e-15);
+            assert_eq!(f.offset_m(1, 3.0, 0.0), f.shape_m(0.0));
         }
     }
 
@@ -244,13 +244,13 @@ mod tests {
             let f = flat(p, 0.0);
             let half = 0.5 * f.span_m();
             let d = f.depth_m();
+            assert_eq!(f.span_m(), 0.05);
             assert_eq!(f.shape_m(half), 0.0);
             assert_eq!(f.shape_m(-half), 0.0);
             assert_eq!(f.shape_m(2.0 * half), 0.0);
             assert_eq!(f.shape_m(f64::NAN), 0.0);
             // just inside the edges, the offset is second order (zero slope at
-            // the edges): d (eps / half)^2 = 1.6e-11 d new, (pi eps / half)^2 / 4
-            // = 3.9e-11 d worn
+            // the edges): eps^2 / (2R) = 1.1e-14 m new, d (pi eps / L)^2 = 4e-15 m worn
             let eps = 1e-7;
             for s in [half - eps, -half + eps] {
                 assert!(f.shape_m(s) < 1e-10 * d, "{p:?} {s}");
@@ -265,36 +265,38 @@ mod tests {
                 last = v;
             }
         }
-        assert_eq!(flat(FlatProfile::New, 0.0).span_m(), 0.05);
-        assert!((flat(FlatProfile::Worn, 0.0).span_m() - 0.025 * PI).abs() < 1e-15);
     }
 
     #[test]
-    fn the_new_flat_has_a_v_at_its_centre_and_the_worn_one_is_smooth() {
-        let d = flat(FlatProfile::New, 0.0).depth_m();
-        let h = 1e-6;
-        let slope = |f: &WheelFlat, s: f64| (f.shape_m(s + h) - f.shape_m(s - h)) / (2.0 * h);
+    fn the_new_flat_is_the_circle_about_its_edges_with_a_v_at_its_centre() {
+        let (r, l) = (0.46, 0.05);
         let new = flat(FlatProfile::New, 0.0);
-        // slopes -+4d/L either side of the centre (within the O(h) of a
-        // one-sided difference of a parabola)
+        let h = 1e-7;
+        // the path is the circle of radius R about the edge it pivots on
+        for k in 0..50 {
+            let u = -0.025 + 0.001 * k as f64;
+            let a = 0.5 * l - u.abs();
+            let exact = r - (r * r - a * a).sqrt();
+            assert!((new.shape_m(u) - exact).abs() < 1e-15, "{u}");
+        }
+        // slopes -+(L/2)/sqrt(R^2 - L^2/4) either side of the centre (within
+        // the O(h) of a one-sided difference)
+        let v = 0.5 * l / (r * r - 0.25 * l * l).sqrt();
         let left = (new.shape_m(0.0) - new.shape_m(-h)) / h;
         let right = (new.shape_m(h) - new.shape_m(0.0)) / h;
-        assert!((left - 4.0 * d / 0.05).abs() < 1e-6, "{left}");
-        assert!((right + 4.0 * d / 0.05).abs() < 1e-6, "{right}");
-        // the worn flat: slope 0 at the centre, steepest 2d/L at a quarter span
+        assert!((left - v).abs() < 1e-6, "{left} {v}");
+        assert!((right + v).abs() < 1e-6, "{right}");
+        // the small-angle parabola is shallower by L^4 / (128 R^3) at the centre
+        let parabola = l * l / (8.0 * r);
+        let gap = new.depth_m() - parabola;
+        let expected = l.powi(4) / (128.0 * r.powi(3));
+        assert!((gap / expected - 1.0).abs() < 0.01, "{gap} {expected}");
+        // the worn flat: slope 0 at the centre, steepest pi d / L at a quarter span
         let worn = flat(FlatProfile::Worn, 0.0);
+        let slope = |f: &WheelFlat, s: f64| (f.shape_m(s + h) - f.shape_m(s - h)) / (2.0 * h);
         assert!(slope(&worn, 0.0).abs() < 1e-9);
-        let q = 0.25 * worn.span_m();
-        assert!((slope(&worn, -q) - 2.0 * d / 0.05).abs() < 1e-8);
-        // both leave the tread with the same curvature 8 d / L^2
-        let curvature = |f: &WheelFlat, s: f64| {
-            (f.shape_m(s + h) - 2.0 * f.shape_m(s) + f.shape_m(s - h)) / (h * h)
-        };
-        let k = 8.0 * d / (0.05 * 0.05);
-        for f in [&new, &worn] {
-            let near_edge = -0.5 * f.span_m() + 1e-4;
-            assert!((curvature(f, near_edge) / k - 1.0).abs() < 1e-2, "{f:?}");
-        }
+        let d = worn.depth_m();
+        assert!((slope(&worn, -0.25 * l) - PI * d / l).abs() < 1e-7);
     }
 
     #[test]

@@ -6,7 +6,8 @@ mod support;
 
 pub use support::MAX_VOID_MM;
 
-use super::{Irregularity, Scenario, VehicleKind};
+use super::{FlatProfile, Irregularity, Scenario, VehicleKind};
+use crate::wheel_geometry::sagitta_m;
 
 /// A scenario that cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -109,6 +110,8 @@ pub(crate) fn wheel_offsets_m(s: &Scenario) -> Vec<f64> {
 
 /// Longest wheel flat, mm (`vehicle.wheel_flats.N.length_mm`).
 const MAX_FLAT_LENGTH_MM: f64 = 200.0;
+/// Largest `vehicle.wheel_flats.N.start_angle_deg` either way: a thousand turns.
+const MAX_FLAT_START_ANGLE_DEG: f64 = 360_000.0;
 
 /// `vehicle.wheel_flats`: on a wheel of the vehicle that has a bounce DOF (not
 /// on moving forces), a length in (0, 200] mm, a rolling radius in (0.2, 1]
@@ -149,7 +152,43 @@ fn check_wheel_flats(s: &Scenario) -> Result<(), ScenarioError> {
                 "a rolling radius in (0.2, 1.0] m",
             ));
         }
-        finite(&format!("{p}.start_angle_deg"), f.start_angle_deg)?;
+        if !(f.start_angle_deg.abs() <= MAX_FLAT_START_ANGLE_DEG) {
+            return Err(ScenarioError::invalid(
+                format!("{p}.start_angle_deg"),
+                f.start_angle_deg,
+                format!(
+                    "an angle from -{MAX_FLAT_START_ANGLE_DEG} to {MAX_FLAT_START_ANGLE_DEG} degrees (it is taken modulo 360)"
+                ),
+            ));
+        }
+        let sagitta_mm = sagitta_m(f.length_mm * 1e-3, f.wheel_radius_m) * 1e3;
+        match (f.profile, f.depth_mm) {
+            (_, None) => {}
+            (FlatProfile::New, Some(d)) => {
+                return Err(ScenarioError::invalid(
+                    format!("{p}.depth_mm"),
+                    d,
+                    format!(
+                        "no depth for profile = \"new\": a new flat is as deep as its chord's sagitta, \
+                         {sagitta_mm:.4} mm for {} mm on a {} m wheel (give depth_mm with profile = \"worn\")",
+                        f.length_mm, f.wheel_radius_m
+                    ),
+                ));
+            }
+            (FlatProfile::Worn, Some(d)) => {
+                if !(d > 0.0 && d <= sagitta_mm) {
+                    return Err(ScenarioError::invalid(
+                        format!("{p}.depth_mm"),
+                        d,
+                        format!(
+                            "a depth in (0, {sagitta_mm:.4}] mm: a rounded flat of length {} mm on a {} m wheel \
+                             lies within its chord, whose sagitta that is",
+                            f.length_mm, f.wheel_radius_m
+                        ),
+                    ));
+                }
+            }
+        }
     }
     Ok(())
 }
@@ -366,6 +405,13 @@ fn validate_vehicle_and_run(s: &Scenario) -> Result<(), ScenarioError> {
     )?;
     if let Some(k) = s.contact.linear_stiffness_mn_per_m {
         positive("contact.linear_stiffness_mn_per_m", k)?;
+    }
+    if !(s.contact.wheel_radius_m > 0.2 && s.contact.wheel_radius_m <= 1.0) {
+        return Err(ScenarioError::invalid(
+            "contact.wheel_radius_m",
+            s.contact.wheel_radius_m,
+            "a rolling radius in (0.2, 1.0] m",
+        ));
     }
 
     for (i, irr) in s.irregularity.iter().enumerate() {
