@@ -6,7 +6,7 @@ mod support;
 
 pub use support::MAX_VOID_MM;
 
-use super::{FlatProfile, Irregularity, Scenario, VehicleKind};
+use super::{FlatProfile, IntegratorKind, Irregularity, Scenario, VehicleKind};
 use crate::wheel_geometry::sagitta_m;
 
 /// A scenario that cannot run.
@@ -152,7 +152,7 @@ fn check_wheel_flats(s: &Scenario) -> Result<(), ScenarioError> {
                 "a rolling radius in (0.2, 1.0] m",
             ));
         }
-        if !(f.start_angle_deg.abs() <= MAX_FLAT_START_ANGLE_DEG) {
+        if f.start_angle_deg.is_nan() || f.start_angle_deg.abs() > MAX_FLAT_START_ANGLE_DEG {
             return Err(ScenarioError::invalid(
                 format!("{p}.start_angle_deg"),
                 f.start_angle_deg,
@@ -191,6 +191,26 @@ fn check_wheel_flats(s: &Scenario) -> Result<(), ScenarioError> {
         }
     }
     Ok(())
+}
+
+/// `solver.spectral_radius` for the integrator that uses it: [0, 1] for
+/// generalized-alpha, [0.5, 1] for HHT-alpha (Newmark ignores it).
+pub fn check_spectral_radius(so: &super::Solver) -> Result<(), ScenarioError> {
+    let rho = so.spectral_radius;
+    let (range, name) = match so.integrator {
+        IntegratorKind::Newmark => return Ok(()),
+        IntegratorKind::GeneralizedAlpha => (0.0..=1.0, "[0, 1] for generalized-alpha"),
+        IntegratorKind::Hht => (0.5..=1.0, "[0.5, 1] for HHT-alpha"),
+    };
+    if rho.is_finite() && range.contains(&rho) {
+        Ok(())
+    } else {
+        Err(ScenarioError::invalid(
+            "solver.spectral_radius",
+            rho,
+            format!("a spectral radius in {name}"),
+        ))
+    }
 }
 
 /// Validates everything that can be checked from the scenario alone.
@@ -430,6 +450,17 @@ fn validate_vehicle_and_run(s: &Scenario) -> Result<(), ScenarioError> {
                 finite(&format!("{p}.x_m"), *x_m)?;
                 finite(&format!("{p}.depth_mm"), *depth_mm)?;
                 positive(&format!("{p}.length_m"), *length_m)?;
+                let (from, to) = (x_m - 0.5 * length_m, x_m + 0.5 * length_m);
+                if to <= 0.0 || from >= s.track.length_m {
+                    return Err(ScenarioError::invalid(
+                        format!("{p}.x_m"),
+                        x_m,
+                        format!(
+                            "a dip on the line, 0 to track.length_m = {} m (this one spans {from} to {to} m)",
+                            s.track.length_m
+                        ),
+                    ));
+                }
             }
             Irregularity::Measured { path, offset_m } => {
                 finite(&format!("{p}.offset_m"), *offset_m)?;
@@ -468,6 +499,7 @@ fn validate_vehicle_and_run(s: &Scenario) -> Result<(), ScenarioError> {
 
     let so = &s.solver;
     positive("solver.dt_s", so.dt_s)?;
+    check_spectral_radius(so)?;
     if !(so.newmark_gamma >= 0.5 && so.newmark_gamma.is_finite()) {
         return Err(ScenarioError::invalid(
             "solver.newmark_gamma",
