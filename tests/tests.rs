@@ -8,6 +8,7 @@ mod common;
 
 mod analyze;
 mod architecture;
+mod bad_input;
 mod channels;
 mod cli;
 mod crash_disk_full;

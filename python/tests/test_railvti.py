@@ -252,6 +252,33 @@ def test_other_bad_input_is_named():
         railvti.scenario(42)
 
 
+CHILD_CASES = {
+    # a value nested 20,000 deep, and lists and dicts that contain themselves
+    "nested": "v = 1.0\nfor _ in range(20_000):\n    v = [v]\nrailvti.scenario(overrides={'track.length_m': v})",
+    "cyclic list": "l = []\nl.append(l)\nrailvti.scenario(overrides={'irregularity': l})",
+    "cyclic dict": "d = {}\nd['x'] = d\nrailvti.scenario({'track': d})",
+    "empty log path": "railvti.simulate(log='')",
+}
+
+
+@pytest.mark.parametrize("name", sorted(CHILD_CASES))
+def test_input_that_crashed_the_interpreter_is_an_exception_in_a_child_interpreter(name, tmp_path):
+    # A crash here would kill pytest itself: each case runs in a child
+    # interpreter, which must end with the exception's message (exit 1), not
+    # a signal; and the empty log path leaves no .partial behind.
+    import sys
+
+    code = "import railvti\n" + CHILD_CASES[name]
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
+    assert out.returncode == 1, (out.returncode, out.stderr[-2000:])
+    assert "ValueError" in out.stderr, out.stderr[-2000:]
+    if name == "empty log path":
+        assert "is not a file name" in out.stderr
+        assert list(tmp_path.iterdir()) == [], list(tmp_path.iterdir())
+    else:
+        assert "nested more than 64 lists or dicts deep" in out.stderr, out.stderr[-2000:]
+
+
 def test_a_panic_in_rust_is_a_runtime_error():
     with pytest.raises(RuntimeError, match="internal error .*a test panic"):
         railvti._railvti._panic("a test panic")

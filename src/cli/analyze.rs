@@ -63,10 +63,20 @@ struct LineArgs {
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
     /// Hot spots listed per quantity: the N highest bins, each at least --spacing-m from a higher one.
-    #[arg(long, value_name = "N", default_value_t = 10)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "N",
+        default_value_t = 10
+    )]
     top: usize,
     /// Least distance between two hot spots of one quantity (m), so one peak gives one entry.
-    #[arg(long, value_name = "M", default_value_t = 10.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "M",
+        default_value_t = 10.0
+    )]
     spacing_m: f64,
     /// List every stretch where COLUMN exceeds VALUE, e.g. `max_contact_force_kn=200` (repeatable).
     #[arg(long = "threshold", value_name = "COLUMN=VALUE")]
@@ -104,7 +114,7 @@ struct BatchArgs {
     #[arg(long)]
     keep_going: bool,
     /// Files read in parallel (0: one per core).
-    #[arg(long, short = 'j', default_value_t = 0)]
+    #[arg(allow_negative_numbers = true, long, short = 'j', default_value_t = 0)]
     jobs: usize,
     /// Compute the peaks from every log's channels, also for finished logs
     /// whose `railvti.peaks` record holds them.

@@ -21,20 +21,35 @@ pub struct ReceptanceArgs {
     #[command(flatten)]
     input: ScenarioInput,
     /// Lowest frequency (Hz).
-    #[arg(long = "from", value_name = "HZ", default_value_t = 10.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long = "from",
+        value_name = "HZ",
+        default_value_t = 10.0
+    )]
     from_hz: f64,
     /// Highest frequency (Hz).
-    #[arg(long = "to", value_name = "HZ", default_value_t = 2000.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long = "to",
+        value_name = "HZ",
+        default_value_t = 2000.0
+    )]
     to_hz: f64,
     /// Number of frequencies, logarithmically spaced.
-    #[arg(long, value_name = "N", default_value_t = 500)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "N",
+        default_value_t = 500
+    )]
     points: usize,
     /// Chainage of the force and of the point receptance (m); default: the
     /// track's middle.
-    #[arg(long = "at", value_name = "X")]
+    #[arg(allow_negative_numbers = true, long = "at", value_name = "X")]
     at_m: Option<f64>,
     /// Chainage of the transfer receptance's response (m).
-    #[arg(long = "response-at", value_name = "X")]
+    #[arg(allow_negative_numbers = true, long = "response-at", value_name = "X")]
     response_at_m: Option<f64>,
     /// A measured receptance to overlay: CSV of `frequency_hz,
     /// magnitude_m_per_n[, phase_deg]` (compared with the transfer

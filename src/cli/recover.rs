@@ -21,6 +21,7 @@ pub struct RecoverArgs {
 
 /// Recovers the log; returns the exit code.
 pub fn run(args: &RecoverArgs) -> Result<u8, Failure> {
+    log::recover::check_input(&args.input)?;
     let output = match &args.output {
         Some(o) => o.clone(),
         None => {

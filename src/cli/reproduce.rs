@@ -14,7 +14,7 @@ pub struct ReproduceArgs {
     #[arg(long, default_value = "reproduction")]
     out: PathBuf,
     /// Runs at a time (default: all cores).
-    #[arg(long, short = 'j')]
+    #[arg(allow_negative_numbers = true, long, short = 'j')]
     jobs: Option<usize>,
     /// Three support moduli instead of twelve (a quick check of the pipeline).
     #[arg(long)]

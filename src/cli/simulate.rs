@@ -59,15 +59,30 @@ pub struct SimulateArgs {
     /// With --live: run the simulated clock at R times real time so a person
     /// can watch (1.0 = real time, 0.1 = ten times slower); default: as fast
     /// as the solver.
-    #[arg(long, value_name = "R", requires = "live")]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "R",
+        requires = "live"
+    )]
     live_rate: Option<f64>,
     /// With --live: after the last step, keep serving for SECONDS, then exit
     /// (default: until Ctrl-C).
-    #[arg(long, value_name = "SECONDS", requires = "live")]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "SECONDS",
+        requires = "live"
+    )]
     live_linger: Option<f64>,
     /// With --live: before the first step, wait until N clients have
     /// subscribed, so that a viewer opened first sees the run from its start.
-    #[arg(long, value_name = "N", requires = "live")]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "N",
+        requires = "live"
+    )]
     live_wait: Option<usize>,
 }
 

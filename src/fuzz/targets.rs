@@ -92,7 +92,7 @@ fn line_data(input: &Path, _: &[u8], _: &Path) {
             1,
         ),
     ] {
-        if let Ok(t) = line_table::read(&path, field, columns, headerless, 2, rows) {
+        if let Ok(t) = line_table::read(&path, field, columns, headerless, 2, rows, !headerless) {
             assert!(t.rows.len() >= rows, "{field}: fewer rows than asked");
             assert!(
                 t.rows.iter().all(|r| r.len() == t.columns.len()),

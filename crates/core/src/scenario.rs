@@ -11,7 +11,7 @@ mod overrides;
 mod validate;
 
 pub use overrides::{apply_override, parse_override};
-pub use validate::{MAX_VOID_MM, ScenarioError, validate, validate_track};
+pub use validate::{MAX_VOID_MM, ScenarioError, check_spectral_radius, validate, validate_track};
 
 /// One simulation run.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

@@ -853,7 +853,7 @@ fn a_modulus_file_is_the_same_line_as_its_ramps() {
 #[test]
 fn a_sleeper_file_is_the_same_line_as_its_sleeper_ranges() {
     let xs = [15.3, 15.9, 16.5, 17.1, 17.7];
-    // (void_mm, ballast MN/m); a negative void is no void
+    // (void_mm, ballast MN/m); a negative void here is no void: `none` in the file
     let rows = [
         (0.5, 46.0),
         (-1.0, 20.0),
@@ -877,7 +877,13 @@ fn a_sleeper_file_is_the_same_line_as_its_sleeper_ranges() {
         .collect();
     let mut text = String::from("chainage_m,void_mm,ballast_stiffness_mn_per_m\n");
     for (&x, (void, kb)) in xs.iter().zip(rows) {
-        // a little off the sleepers: the nearest one within half a spacing
+        // a little off the sleepers, within half an element (the rule of the
+        // ranges); no void: `none`
+        let void = if void >= 0.0 {
+            void.to_string()
+        } else {
+            "none".into()
+        };
         text.push_str(&format!("{},{void},{kb}\n", x + 0.02));
     }
     let mut file = ranges.clone();

@@ -53,11 +53,30 @@ impl OutputFile {
         force: bool,
         suffix: &str,
     ) -> Result<(Self, BufWriter<File>), LogError> {
+        if path.as_os_str().is_empty() || path.file_name().is_none() {
+            return Err(LogError::invalid(
+                path,
+                "is not a file name; expected the path of an .mcap file, such as run.mcap",
+            ));
+        }
         let partial = with_suffix(path, suffix);
         if path.is_dir() {
             return Err(LogError::invalid(
                 path,
                 "is a directory; expected the path of an .mcap file",
+            ));
+        }
+        let folder = path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        if !folder.is_dir() {
+            return Err(LogError::invalid(
+                path,
+                format!(
+                    "is in a folder that does not exist ({}); create it first",
+                    folder.display()
+                ),
             ));
         }
         if path.exists() && !force {

@@ -337,9 +337,13 @@ pub fn write_receptance_log(
     rows: &[ReceptanceRow],
     summary: &ResonanceSummary,
 ) -> Result<u64, LogError> {
-    let scenario = Scenario::from_toml(scenario_toml, scenario_source).map_err(|e| {
-        LogError::invalid(path, format!("the scenario to record is not valid: {e}"))
-    })?;
+    // a receptance needs the track only: the vehicle is not validated (a
+    // short track need not hold the default car)
+    let scenario = Scenario::parse_with_overrides(scenario_toml, scenario_source, &[])
+        .and_then(|s| railvti_core::scenario::validate_track(&s).map(|()| s))
+        .map_err(|e| {
+            LogError::invalid(path, format!("the scenario to record is not valid: {e}"))
+        })?;
     let messages = encode(path, rows, summary)?;
     let (out, sink) = OutputFile::create(path, force)?;
     match write_mcap(

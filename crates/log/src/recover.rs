@@ -34,9 +34,24 @@ pub struct Recovery {
     pub stopped_at: Option<String>,
 }
 
+/// Whether `input` can be recovered from: a file that exists (not a folder).
+pub fn check_input(input: &Path) -> Result<(), LogError> {
+    if input.is_dir() {
+        return Err(LogError::invalid(
+            input,
+            "is a directory; expected the .partial log of a killed run",
+        ));
+    }
+    if !input.exists() {
+        return Err(LogError::invalid(input, "does not exist"));
+    }
+    Ok(())
+}
+
 /// Recovers `input` into `output` (refusing to replace an existing `output`
 /// unless `force`). The input is left as it is.
 pub fn recover(input: &Path, output: &Path, force: bool) -> Result<Recovery, LogError> {
+    check_input(input)?;
     if input == output {
         return Err(LogError::invalid(
             output,

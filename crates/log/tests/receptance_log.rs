@@ -235,8 +235,9 @@ fn a_missing_folder_fails_naming_the_path() {
     let path = dir.join("no-such-folder").join("receptance.mcap");
     let e = write(&path, false, &s, &rows, &summary).unwrap_err();
     let text = e.to_string();
-    assert!(matches!(e, LogError::Io(_)), "{text}");
+    assert!(e.is_bad_input(), "{text}");
     assert!(text.contains(&path.display().to_string()), "{text}");
+    assert!(text.contains("does not exist"), "{text}");
     assert!(!dir.join("no-such-folder").exists());
     fs::remove_dir_all(&dir).unwrap();
 }

@@ -66,6 +66,20 @@ fn given(scenario: Option<&Bound<'_, PyAny>>) -> PyResult<Given> {
 
 /// A Python value as a TOML value; `what` names it in an error.
 pub fn py_to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Value> {
+    py_to_toml_at(obj, what, 0)
+}
+
+/// Deepest nesting of lists and dicts in a value given from Python: a
+/// scenario nests a few levels; a list that contains itself would recurse
+/// without end.
+pub const MAX_PY_DEPTH: usize = 64;
+
+fn py_to_toml_at(obj: &Bound<'_, PyAny>, what: &str, depth: usize) -> PyResult<toml::Value> {
+    if depth > MAX_PY_DEPTH {
+        return Err(PyValueError::new_err(format!(
+            "{what}: nested more than {MAX_PY_DEPTH} lists or dicts deep (a list or dict that contains itself?)"
+        )));
+    }
     if obj.is_none() {
         return Err(PyValueError::new_err(format!(
             "{what}: None has no TOML value; leave the key out for its default"
@@ -97,7 +111,7 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Value> {
                     k.repr().map(|r| r.to_string()).unwrap_or_default()
                 ))
             })?;
-            let value = py_to_toml(&v, &format!("{what}.{key}"))?;
+            let value = py_to_toml_at(&v, &format!("{what}.{key}"), depth + 1)?;
             t.insert(key, value);
         }
         return Ok(toml::Value::Table(t));
@@ -105,7 +119,7 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Value> {
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let mut items = Vec::new();
         for (i, item) in obj.try_iter()?.enumerate() {
-            items.push(py_to_toml(&item?, &format!("{what}.{i}"))?);
+            items.push(py_to_toml_at(&item?, &format!("{what}.{i}"), depth + 1)?);
         }
         return Ok(toml::Value::Array(items));
     }

@@ -136,7 +136,7 @@ impl Model {
             offsets.fold(0.0, f64::max),
         );
         let train_length_m = max_offset - min_offset;
-        let window = WindowSpec::from_scenario(scenario, &support, &rail, train_length_m);
+        let window = WindowSpec::from_scenario(scenario, &support, &rail, train_length_m)?;
         let (layout, track) = match &window {
             None => {
                 let layout = whole_track_layout(t, element, &support);

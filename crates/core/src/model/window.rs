@@ -26,7 +26,7 @@
 use super::rail::RailElement;
 use super::support::SupportModel;
 use super::track::{self, RailProperties, TrackLayout, TrackMatrices};
-use crate::scenario::{Scenario, Window};
+use crate::scenario::{Scenario, ScenarioError, Window};
 
 /// Margin between the vehicle and each absorbing zone, in decay lengths
 /// `1 / beta` of the softest support on the line; at least [`MIN_MARGIN_M`].
@@ -67,13 +67,16 @@ pub struct WindowSpec {
 
 impl WindowSpec {
     /// The window of `scenario` (None: the whole track). `train_length_m` is
-    /// the distance from the leading to the last wheel.
+    /// the distance from the leading to the last wheel. A window given in
+    /// metres shorter than the `auto` window (the train, and on each side the
+    /// margin and the absorbing zone) is refused: it cuts the vehicle's
+    /// deflection bowl, and the run would go on to a wrong answer.
     pub fn from_scenario(
         scenario: &Scenario,
         support: &SupportModel,
         rail: &RailProperties,
         train_length_m: f64,
-    ) -> Option<Self> {
+    ) -> Result<Option<Self>, ScenarioError> {
         let t = &scenario.track;
         let l = t.element_length_m;
         let line_elements = (t.length_m / l).round() as usize;
@@ -87,11 +90,24 @@ impl WindowSpec {
         let absorber_m = ABSORBER_M;
         let auto_m = 2.0 * (absorber_m + margin_m) + train_length_m;
         let wanted_m = match scenario.solver.window {
-            Window::Off => return None,
+            Window::Off => return Ok(None),
             Window::Auto if t.length_m < (AUTO_MIN_WINDOWS * auto_m).max(AUTO_MIN_TRACK_M) => {
-                return None;
+                return Ok(None);
             }
             Window::Auto => auto_m,
+            Window::LengthM(m) if m < auto_m => {
+                return Err(ScenarioError::invalid(
+                    "solver.window",
+                    m,
+                    format!(
+                        "a window of at least {:.1} m: the train ({train_length_m:.1} m from its first \
+                         to its last wheel) and on each side a margin of {MARGIN_DECAY_LENGTHS} decay \
+                         lengths of the softest support ({margin_m:.1} m, at least {MIN_MARGIN_M} m) and an \
+                         absorbing zone of {absorber_m} m; \"auto\" picks that window",
+                        (auto_m * 10.0).ceil() / 10.0
+                    ),
+                ));
+            }
             Window::LengthM(m) => m,
         };
         let bay_m = bay_elements as f64 * l;
@@ -103,7 +119,7 @@ impl WindowSpec {
         let absorber_m = absorber_m.min(window_m / 4.0);
         // the rest of the window beyond the train, shared equally ahead and behind
         let spare_m = (window_m - train_length_m - bay_m).max(0.0);
-        Some(Self {
+        Ok(Some(Self {
             elements,
             bay_elements,
             absorber_m,
@@ -113,7 +129,7 @@ impl WindowSpec {
             ahead_m: spare_m / 2.0 + bay_m,
             phase_node,
             line_elements,
-        })
+        }))
     }
 
     /// Length of the window.

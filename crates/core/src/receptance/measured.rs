@@ -43,7 +43,7 @@ pub struct MeasuredReceptance {
 impl MeasuredReceptance {
     /// Reads `path`; every error names the file, the column and the value.
     pub fn read(path: &str) -> Result<Self, ScenarioError> {
-        let table = line_table::read(path, FIELD, &COLUMNS, true, 2, 1)?;
+        let table = line_table::read(path, FIELD, &COLUMNS, true, 2, 1, false)?;
         let col = |name: &str| {
             table
                 .column(name)

@@ -81,22 +81,26 @@ pub struct ReceptanceRequest {
     pub response_at_m: Option<f64>,
 }
 
+/// Highest frequency a receptance is computed at: 100 kHz, far above what a
+/// rail beam of elements a few centimetres long resolves.
+pub const MAX_FREQUENCY_HZ: f64 = 1e5;
+
 impl ReceptanceRequest {
     /// The frequencies asked for (checked).
     pub fn frequencies_hz(&self) -> Result<Vec<f64>, ReceptanceError> {
         let (from, to, n) = (self.from_hz, self.to_hz, self.points);
-        if !(from.is_finite() && from > 0.0) {
+        if !(from.is_finite() && from > 0.0 && from <= MAX_FREQUENCY_HZ) {
             return Err(ReceptanceError::invalid(
                 "--from",
                 from,
-                "a frequency > 0 Hz",
+                format!("a frequency > 0 Hz, at most {MAX_FREQUENCY_HZ:e} Hz"),
             ));
         }
-        if !(to.is_finite() && to >= from) {
+        if !(to.is_finite() && to >= from && to <= MAX_FREQUENCY_HZ) {
             return Err(ReceptanceError::invalid(
                 "--to",
                 to,
-                format!("a finite frequency >= --from ({from} Hz)"),
+                format!("a frequency from --from ({from} Hz) to {MAX_FREQUENCY_HZ:e} Hz"),
             ));
         }
         if !(1..=MAX_POINTS).contains(&n) || (n == 1 && to > from) {

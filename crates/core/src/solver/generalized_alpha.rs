@@ -32,29 +32,16 @@ pub struct AlphaScheme {
 impl AlphaScheme {
     /// The scheme of `solver` for a step `dt_s`; the error names the field.
     pub fn from_solver(solver: &Solver, dt_s: f64) -> Result<Self, ScenarioError> {
+        crate::scenario::check_spectral_radius(solver)?;
         let rho = solver.spectral_radius;
         let (alpha_m, alpha_f, gamma, beta) = match solver.integrator {
             IntegratorKind::Newmark => (0.0, 0.0, solver.newmark_gamma, solver.newmark_beta),
             IntegratorKind::GeneralizedAlpha => {
-                if !(rho.is_finite() && (0.0..=1.0).contains(&rho)) {
-                    return Err(ScenarioError::invalid(
-                        "solver.spectral_radius",
-                        rho,
-                        "a spectral radius in [0, 1] for generalized-alpha",
-                    ));
-                }
                 let am = (2.0 * rho - 1.0) / (rho + 1.0);
                 let af = rho / (rho + 1.0);
                 (am, af, 0.5 - am + af, 0.25 * (1.0 - am + af).powi(2))
             }
             IntegratorKind::Hht => {
-                if !(rho.is_finite() && (0.5..=1.0).contains(&rho)) {
-                    return Err(ScenarioError::invalid(
-                        "solver.spectral_radius",
-                        rho,
-                        "a spectral radius in [0.5, 1] for HHT-alpha",
-                    ));
-                }
                 let af = (1.0 - rho) / (1.0 + rho);
                 (0.0, af, 0.5 + af, 0.25 * (1.0 + af).powi(2))
             }

@@ -16,7 +16,7 @@
 use std::sync::Arc;
 
 use super::columns::{Cell, Table, TableBuilder};
-use super::json::{JsonError, Next, PlainKey, Reader, Scalar};
+use super::json::{JsonError, MAX_DEPTH, Next, PlainKey, Reader, Scalar, TOO_DEEP};
 
 pub use crate::peaks::fields::INDEX_SUFFIX;
 
@@ -116,7 +116,7 @@ impl Flattener {
         }
         let mut r = Reader::from_bytes(json)?;
         let mut collected = self.pool.collected.pop().unwrap_or_default();
-        self.value(&mut r, 0, &mut collected, keep)?;
+        self.value(&mut r, 0, &mut collected, keep, 0)?;
         r.end()?;
         let rows = emit(&mut self.table, collected, &mut parents, &mut self.pool);
         self.pool.parents = parents;
@@ -238,6 +238,7 @@ impl Flattener {
     }
 
     /// Reads the value at node `at` into `into`.
+    /// `depth`: arrays and objects around it, at most [`MAX_DEPTH`].
     #[inline(always)]
     fn value(
         &mut self,
@@ -245,10 +246,15 @@ impl Flattener {
         at: usize,
         into: &mut Collected,
         keep: Keep<'_>,
+        depth: usize,
     ) -> Result<(), JsonError> {
         match r.peek()? {
-            Next::Object => self.object(r, at, into, keep),
-            Next::Array => self.array(r, at, into, keep),
+            Next::Object | Next::Array if depth >= MAX_DEPTH => Err(JsonError {
+                at: r.offset(),
+                expected: TOO_DEEP,
+            }),
+            Next::Object => self.object(r, at, into, keep, depth),
+            Next::Array => self.array(r, at, into, keep, depth),
             next => self.scalar(r, at, next, into, keep),
         }
     }
@@ -283,6 +289,7 @@ impl Flattener {
         at: usize,
         into: &mut Collected,
         keep: Keep<'_>,
+        depth: usize,
     ) -> Result<(), JsonError> {
         r.begin_object()?;
         let mut first = true;
@@ -295,7 +302,7 @@ impl Flattener {
                     self.child(at, &key)
                 }
             };
-            self.value(r, child, into, keep)?;
+            self.value(r, child, into, keep, depth + 1)?;
         }
         Ok(())
     }
@@ -306,6 +313,7 @@ impl Flattener {
         at: usize,
         into: &mut Collected,
         keep: Keep<'_>,
+        depth: usize,
     ) -> Result<(), JsonError> {
         let start = r.offset();
         r.begin_array()?;
@@ -324,7 +332,13 @@ impl Flattener {
                         return self.as_text(r, at, start, into, keep);
                     }
                     let mut c = self.pool.collected.pop().unwrap_or_default();
-                    self.object(r, at, &mut c, keep)?;
+                    if depth + 1 >= MAX_DEPTH {
+                        return Err(JsonError {
+                            at: r.offset(),
+                            expected: TOO_DEEP,
+                        });
+                    }
+                    self.object(r, at, &mut c, keep, depth + 1)?;
                     items.push(c);
                 }
                 into.arrays.push((index, items));

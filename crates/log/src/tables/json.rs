@@ -10,6 +10,14 @@
 use std::borrow::Cow;
 use std::fmt;
 
+/// Deepest nesting of arrays and objects a reader follows (the flattener and
+/// [`Reader::skip`] each): railvti's messages nest four deep; a damaged or
+/// hostile message nested deeper is an error, not a stack overflow.
+pub const MAX_DEPTH: usize = 256;
+
+/// What [`JsonError::expected`] says of a value nested too deep.
+pub const TOO_DEEP: &str = "at most 256 nested arrays and objects";
+
 /// A syntax error and where it is.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct JsonError {
@@ -474,15 +482,24 @@ impl<'a> Reader<'a> {
         self.skip_after_peek(next)
     }
 
-    /// Skips the value that [`Reader::peek`] just called `next`.
+    /// Skips the value that [`Reader::peek`] just called `next`, nested at
+    /// most [`MAX_DEPTH`] deep.
     pub fn skip_after_peek(&mut self, next: Next) -> Result<(), JsonError> {
+        self.skip_nested(next, 0)
+    }
+
+    fn skip_nested(&mut self, next: Next, depth: usize) -> Result<(), JsonError> {
+        if matches!(next, Next::Object | Next::Array) && depth >= MAX_DEPTH {
+            return self.err(TOO_DEEP);
+        }
         match next {
             Next::Object => {
                 self.begin_object()?;
                 let mut first = true;
                 while self.next_key(first)?.is_some() {
                     first = false;
-                    self.skip()?;
+                    let next = self.peek()?;
+                    self.skip_nested(next, depth + 1)?;
                 }
                 Ok(())
             }
@@ -491,7 +508,8 @@ impl<'a> Reader<'a> {
                 let mut first = true;
                 while self.next_element(first)? {
                     first = false;
-                    self.skip()?;
+                    let next = self.peek()?;
+                    self.skip_nested(next, depth + 1)?;
                 }
                 Ok(())
             }
@@ -626,6 +644,17 @@ mod tests {
                 assert!(!same_bytes(&a, &b), "length {n}, difference at {at}");
             }
         }
+    }
+
+    #[test]
+    fn nesting_deeper_than_the_limit_is_an_error_not_a_stack_overflow() {
+        let nested = |n: usize| format!("{}{}", "[".repeat(n), "]".repeat(n));
+        assert!(Reader::new(&nested(MAX_DEPTH)).skip().is_ok());
+        let deep = nested(100_000);
+        let e = Reader::new(&deep).skip().unwrap_err();
+        assert_eq!((e.at, e.expected), (MAX_DEPTH, TOO_DEEP));
+        let objects = format!("{}1{}", "{\"a\":".repeat(100_000), "}".repeat(100_000));
+        assert_eq!(Reader::new(&objects).skip().unwrap_err().expected, TOO_DEEP);
     }
 
     #[test]

@@ -172,15 +172,27 @@ impl WheelFlat {
             return;
         }
         let c = self.circumference_m();
+        // travels beyond 1e12 m (a million times any line) have no strike
+        // to find at this resolution: every loop below stays bounded
+        if from_m.abs().max(to_m.abs()) > 1e12 {
+            return;
+        }
         // the first k with strike(k) > from, the quotient's rounding mended
+        // (a step or two at most)
         let mut k = ((from_m - self.centre_travel_m) / c).floor() as i64;
-        while self.strike_travel_m(k) <= from_m {
-            k += 1;
+        for _ in 0..4 {
+            if self.strike_travel_m(k) <= from_m {
+                k += 1;
+            } else if self.strike_travel_m(k - 1) > from_m {
+                k -= 1;
+            }
         }
-        while self.strike_travel_m(k - 1) > from_m {
-            k -= 1;
-        }
-        while self.strike_travel_m(k) <= to_m {
+        // at most one strike per circumference of the interval, and one more
+        let most = ((to_m - from_m) / c).ceil() as usize + 1;
+        for _ in 0..most {
+            if self.strike_travel_m(k) > to_m {
+                break;
+            }
             strike(StrikeAt {
                 travelled_m: self.strike_travel_m(k),
                 period_m: c,

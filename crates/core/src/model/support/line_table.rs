@@ -37,7 +37,8 @@ fn split(line: &str) -> Vec<&str> {
 /// chainage and must increase. `allowed` lists the column names accepted
 /// (the first is the chainage's); if `headerless`, a file without a header
 /// line has the first of them, in order, as many as its first row has. At
-/// least `min_columns` columns and `min_rows` rows.
+/// least `min_columns` columns and `min_rows` rows. With `none_allowed`, a
+/// cell `none` (after the chainage) is a value not given: NaN in the row.
 pub fn read(
     path: &str,
     field: &str,
@@ -45,6 +46,7 @@ pub fn read(
     headerless: bool,
     min_columns: usize,
     min_rows: usize,
+    none_allowed: bool,
 ) -> Result<LineTable, ScenarioError> {
     let err = |expected: String| ScenarioError::invalid(field, path, expected);
     let meta = std::fs::metadata(path).map_err(|e| err(format!("a readable CSV file ({e})")))?;
@@ -68,7 +70,14 @@ pub fn read(
             continue;
         }
         let cells = split(line);
-        let numbers: Option<Vec<f64>> = cells.iter().map(|c| c.parse::<f64>().ok()).collect();
+        let numbers: Option<Vec<f64>> = cells
+            .iter()
+            .enumerate()
+            .map(|(i, c)| match *c {
+                "none" if none_allowed && i > 0 => Some(f64::NAN),
+                c => c.parse::<f64>().ok(),
+            })
+            .collect();
         let Some(numbers) = numbers else {
             if columns.is_none() && rows.is_empty() {
                 for c in &cells {
@@ -118,7 +127,8 @@ pub fn read(
                 numbers.len()
             )));
         }
-        if let Some(bad) = numbers.iter().position(|v| !v.is_finite()) {
+        let given = |v: &f64| !(none_allowed && v.is_nan());
+        if let Some(bad) = numbers.iter().position(|v| given(v) && !v.is_finite()) {
             return Err(err(format!(
                 "finite numbers (line {} has {} = {})",
                 n + 1,
@@ -165,14 +175,14 @@ mod tests {
     #[test]
     fn reads_with_and_without_a_header() {
         let p = file("a.csv", "# line\n0, 40\n10;60\n20 80\n");
-        let t = read(&p, "f", COLS, true, 2, 2).unwrap();
+        let t = read(&p, "f", COLS, true, 2, 2, false).unwrap();
         assert_eq!(t.columns, vec!["chainage_m", "modulus_mpa"]);
         assert_eq!(t.rows[2], vec![20.0, 80.0]);
         let p = file(
             "b.csv",
             "chainage_m,damping_kns_per_m2,modulus_mpa\n0,1,40\n5,2,50\n",
         );
-        let t = read(&p, "f", COLS, true, 2, 2).unwrap();
+        let t = read(&p, "f", COLS, true, 2, 2, false).unwrap();
         assert_eq!(t.column("modulus_mpa"), Some(2));
     }
 
@@ -187,13 +197,13 @@ mod tests {
             ("0,40\n", "at least 2 rows"),
         ] {
             let p = file("bad.csv", text);
-            let e = read(&p, "track.support.modulus_csv", COLS, true, 2, 2)
+            let e = read(&p, "track.support.modulus_csv", COLS, true, 2, 2, false)
                 .unwrap_err()
                 .to_string();
             assert!(e.contains(needle), "{text:?}: {e}");
             assert!(e.contains("track.support.modulus_csv") && e.contains("bad.csv"));
         }
-        let e = read("/nonexistent/x.csv", "f", COLS, true, 2, 2).unwrap_err();
+        let e = read("/nonexistent/x.csv", "f", COLS, true, 2, 2, false).unwrap_err();
         assert!(e.to_string().contains("/nonexistent/x.csv"));
     }
 }

@@ -163,7 +163,20 @@ impl SupportModel {
             });
         }
         if let Some(path) = &s.modulus_csv {
-            pieces.extend(modulus_pieces(path, track_foundation.damping_ns_per_m2)?);
+            let rows = modulus_pieces(path, track_foundation.damping_ns_per_m2)?;
+            if let (Some(first), Some(last)) = (rows.first(), rows.last())
+                && (first.from_m >= t.length_m || last.to_m <= 0.0)
+            {
+                return Err(ScenarioError::invalid(
+                    "track.support.modulus_csv",
+                    path,
+                    format!(
+                        "rows on the line, 0 to track.length_m = {} m (its rows run from {} to {} m)",
+                        t.length_m, first.from_m, last.to_m
+                    ),
+                ));
+            }
+            pieces.extend(rows);
         }
         pieces.sort_by(|a, b| a.from_m.total_cmp(&b.from_m));
         for w in pieces.windows(2) {
@@ -210,11 +223,21 @@ impl SupportModel {
             // each range's sleepers by index: O(ranges + sleepers they cover)
             let (x0, step_m) = (line.first_node as f64 * l, line.step_elements as f64 * l);
             let count = line.props.len();
-            for r in &s.sleepers {
+            for (n, r) in s.sleepers.iter().enumerate() {
+                // the sleepers whose chainage lies in the range, within half
+                // an element (the rule of sleepers_csv's rows too)
                 let lo = ((r.from_m - 0.5 * l - x0) / step_m).ceil().max(0.0);
                 let hi = ((r.to_m + 0.5 * l - x0) / step_m).floor();
                 if hi < lo || lo >= count as f64 {
-                    continue;
+                    return Err(ScenarioError::invalid(
+                        format!("track.support.sleepers.{n}"),
+                        format!("from {} m to {} m", r.from_m, r.to_m),
+                        format!(
+                            "a range that holds a sleeper's chainage, within half an element ({} m): {}",
+                            0.5 * l,
+                            nearest_sleepers(line, r.from_m, l)
+                        ),
+                    ));
                 }
                 let hi = (hi as usize).min(count - 1);
                 for props in &mut line.props[lo as usize..=hi] {
@@ -442,6 +465,7 @@ fn modulus_pieces(
         true,
         2,
         2,
+        false,
     )?;
     let (Some(k), c) = (t.column("modulus_mpa"), t.column("damping_kns_per_m2")) else {
         return Err(ScenarioError::invalid(field, path, "a column modulus_mpa"));
@@ -478,10 +502,29 @@ fn modulus_pieces(
         .collect())
 }
 
+/// Where the sleepers nearest chainage `x_m` are, for an error message.
+fn nearest_sleepers(line: &SleeperLine, x_m: f64, l: f64) -> String {
+    let Some((i, _)) = line.nearest(x_m, l) else {
+        return "the line has no sleeper".into();
+    };
+    let x = |i: usize| (line.first_node + i * line.step_elements) as f64 * l;
+    let last = line.props.len() - 1;
+    let (a, b) = if x(i) <= x_m {
+        (i, (i + 1).min(last))
+    } else {
+        (i.saturating_sub(1), i)
+    };
+    if a == b {
+        format!("the nearest sleeper is at {} m", x(a))
+    } else {
+        format!("the nearest sleepers are at {} and {} m", x(a), x(b))
+    }
+}
+
 /// Applies the rows of `track.support.sleepers_csv` to the line's sleepers.
 fn apply_sleeper_csv(path: &str, line: &mut SleeperLine, l: f64) -> Result<(), ScenarioError> {
     let field = "track.support.sleepers_csv";
-    let t = line_table::read(path, field, &SLEEPER_CSV_COLUMNS, false, 2, 1)?;
+    let t = line_table::read(path, field, &SLEEPER_CSV_COLUMNS, false, 2, 1, true)?;
     if t.columns.len() < 2 {
         return Err(ScenarioError::invalid(
             field,
@@ -494,21 +537,29 @@ fn apply_sleeper_csv(path: &str, line: &mut SleeperLine, l: f64) -> Result<(), S
     }
     for (n, row) in t.rows.iter().enumerate() {
         let x = row[0];
-        let Some((i, _)) = line
-            .nearest(x, l)
-            .filter(|(_, off)| *off <= 0.5 * line.spacing_m)
-        else {
+        // a sleeper's chainage, within half an element (the rule of the
+        // [[track.support.sleepers]] ranges too)
+        let Some((i, _)) = line.nearest(x, l).filter(|(_, off)| *off <= 0.5 * l + 1e-9) else {
             return Err(ScenarioError::invalid(
                 field,
                 path,
                 format!(
-                    "chainages of sleepers (row {} has chainage_m = {x}, no sleeper within half a spacing)",
-                    n + 1
+                    "chainages of sleepers, within half an element ({} m) (row {} has chainage_m = {x}: {})",
+                    0.5 * l,
+                    n + 1,
+                    nearest_sleepers(line, x, l)
                 ),
             ));
         };
         let mut range = SleeperRange::default();
-        for (col, &v) in t.columns.iter().zip(row).skip(1) {
+        // `none`: that column is not given for this sleeper
+        for (col, &v) in t
+            .columns
+            .iter()
+            .zip(row)
+            .skip(1)
+            .filter(|(_, v)| !v.is_nan())
+        {
             let bad = |what: &str| {
                 ScenarioError::invalid(field, path, format!("{col} {what} (row {} has {v})", n + 1))
             };
@@ -525,11 +576,15 @@ fn apply_sleeper_csv(path: &str, line: &mut SleeperLine, l: f64) -> Result<(), S
                 "ballast_damping_kns_per_m" => {
                     range.ballast_damping_kns_per_m = Some(non_negative(v)?)
                 }
-                // a negative depth: no void (every row gives every column)
-                "void_mm" if v < 0.0 => {}
-                "void_mm" if v <= crate::scenario::MAX_VOID_MM => range.void_mm = Some(v),
+                // 0: no void, as in a TOML range
+                "void_mm" if (0.0..=crate::scenario::MAX_VOID_MM).contains(&v) => {
+                    range.void_mm = Some(v)
+                }
                 "void_mm" => {
-                    return Err(bad(&format!("at most {} mm", crate::scenario::MAX_VOID_MM)));
+                    return Err(bad(&format!(
+                        "in [0, {}] mm, 0 for no void",
+                        crate::scenario::MAX_VOID_MM
+                    )));
                 }
                 "missing" if v == 0.0 || v == 1.0 => range.missing = Some(v == 1.0),
                 "missing" => return Err(bad("0 or 1")),

@@ -145,6 +145,16 @@ pub(super) fn check(t: &Track) -> Result<f64, ScenarioError> {
                 format!("a chainage >= from_m = {}", r.from_m),
             ));
         }
+        if r.from_m > t.length_m {
+            return Err(ScenarioError::invalid(
+                field("from_m"),
+                r.from_m,
+                format!(
+                    "a chainage on the line, 0 to track.length_m = {} m (the range from {} to {} m lies beyond it)",
+                    t.length_m, r.from_m, r.to_m
+                ),
+            ));
+        }
         if let Some(v) = r.pad_stiffness_mn_per_m {
             positive(&field("pad_stiffness_mn_per_m"), v)?;
         }

@@ -1,0 +1,447 @@
+//! Inputs that used to hang, crash or run silently wrong (issue 28), each
+//! with the answer a user needs: one table, a row per input, the exit code
+//! and the words the message must hold. No row may exit 0 with an unchanged
+//! or wrong answer, hang, abort or be killed by a signal.
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::io::Cursor;
+use std::path::Path;
+
+use mcap::records::MessageHeader;
+use mcap::{WriteOptions, Writer};
+
+use crate::common::run::{railvti, s, temp_dir, text};
+
+/// One bad input: the command, the exit code expected, words the output
+/// (stderr and stdout) must contain.
+struct Case {
+    what: &'static str,
+    args: Vec<String>,
+    code: i32,
+    words: Vec<String>,
+}
+
+fn case(what: &'static str, args: &[&str], code: i32, words: &[&str]) -> Case {
+    Case {
+        what,
+        args: args.iter().map(|a| a.to_string()).collect(),
+        code,
+        words: words.iter().map(|w| w.to_string()).collect(),
+    }
+}
+
+fn check(cases: &[Case]) {
+    let mut failures = Vec::new();
+    for c in cases {
+        let args: Vec<&str> = c.args.iter().map(String::as_str).collect();
+        let o = railvti(&args);
+        let out = text(&o);
+        let ok = o.status.code() == Some(c.code) && c.words.iter().all(|w| out.contains(w));
+        eprintln!(
+            "{}: exit {:?} (expected {}), {}",
+            c.what,
+            o.status.code(),
+            c.code,
+            if ok { "ok" } else { "WRONG" }
+        );
+        if !ok {
+            failures.push(format!(
+                "{}: {:?}\nexpected exit {} with {:?}\n{out}",
+                c.what, c.args, c.code, c.words
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+#[test]
+fn a_window_shorter_than_the_train_and_its_margins_is_refused() {
+    let mut cases = Vec::new();
+    for w in ["5", "20", "22", "30"] {
+        cases.push(case(
+            "a short window on the baseline",
+            &["simulate", "--set", &format!("solver.window={w}")],
+            2,
+            &[
+                &format!("solver.window = {w}"),
+                "a window of at least 61.",
+                "\"auto\"",
+            ],
+        ));
+    }
+    cases.push(case(
+        "a 0.5 m window on the transition zone",
+        &[
+            "simulate",
+            "samples/transition-zone.toml",
+            "--set",
+            "solver.window=0.5",
+        ],
+        2,
+        &["solver.window = 0.5", "a window of at least"],
+    ));
+    check(&cases);
+    // the auto window's length itself is accepted and gives the whole track's peaks
+    let peaks = |set: &[&str]| {
+        let mut args = vec!["simulate", "--json"];
+        for s in set {
+            args.extend(["--set", s]);
+        }
+        let o = railvti(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["max_contact_force_kn"].as_f64().unwrap()
+    };
+    let whole = peaks(&["track.length_m=120", "solver.window=\"off\""]);
+    let windowed = peaks(&["track.length_m=120", "solver.window=61.5"]);
+    assert!(
+        (windowed / whole - 1.0).abs() < 0.005,
+        "{windowed} vs {whole}"
+    );
+}
+
+#[test]
+fn impossible_parameters_are_refused_at_validation_naming_field_and_range() {
+    let dir = temp_dir("bad-input", "params");
+    let log = dir.join("no-such-folder/run.mcap");
+    check(&[
+        case(
+            "a flat's start angle of 1e50 degrees",
+            &[
+                "simulate",
+                "--set",
+                "vehicle.wheel_flats=[{wheel=0, length_mm=50.0, start_angle_deg=1e50}]",
+            ],
+            2,
+            &["vehicle.wheel_flats.0.start_angle_deg", "-360000 to 360000"],
+        ),
+        case(
+            "generalized-alpha with a spectral radius of 1.5",
+            &[
+                "simulate",
+                "--set",
+                "solver.integrator=\"generalized_alpha\"",
+                "--set",
+                "solver.spectral_radius=1.5",
+            ],
+            2,
+            &["solver.spectral_radius = 1.5", "[0, 1]"],
+        ),
+        case(
+            "HHT with a spectral radius of 0.3",
+            &[
+                "simulate",
+                "--set",
+                "solver.integrator=\"hht\"",
+                "--set",
+                "solver.spectral_radius=0.3",
+            ],
+            2,
+            &["solver.spectral_radius = 0.3", "[0.5, 1]"],
+        ),
+        case(
+            "a NaN spectral radius",
+            &[
+                "simulate",
+                "--set",
+                "solver.integrator=\"hht\"",
+                "--set",
+                "solver.spectral_radius=nan",
+            ],
+            2,
+            &["solver.spectral_radius = NaN"],
+        ),
+        case(
+            "a log in a folder that does not exist",
+            &["simulate", "-o", s(&log)],
+            2,
+            &[s(&log), "does not exist"],
+        ),
+        case(
+            "recover of a folder",
+            &["recover", s(&dir)],
+            2,
+            &[s(&dir), "is a directory"],
+        ),
+        case(
+            "recover of a missing file",
+            &["recover", &format!("{}/gone.mcap.partial", s(&dir))],
+            2,
+            &["gone.mcap.partial", "does not exist"],
+        ),
+        case(
+            "a receptance up to 1e300 Hz",
+            &["receptance", "--to", "1e300"],
+            2,
+            &["--to", "1e5 Hz"],
+        ),
+        case(
+            "a negative --from",
+            &["receptance", "--from", "-10"],
+            2,
+            &["--from = -10", "> 0 Hz"],
+        ),
+        case(
+            "a negative --spacing-m",
+            &[
+                "analyze",
+                "line",
+                "samples/paper-baseline.mcap",
+                "--spacing-m",
+                "-1",
+            ],
+            2,
+            &["--spacing-m", "-1"],
+        ),
+        case(
+            "a negative --top",
+            &[
+                "analyze",
+                "line",
+                "samples/paper-baseline.mcap",
+                "--top",
+                "-1",
+            ],
+            2,
+            &["--top", "-1"],
+        ),
+    ]);
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn line_data_that_reaches_no_part_of_the_line_or_selects_nothing_is_refused() {
+    let dir = temp_dir("bad-input", "line-data");
+    let discrete = "track.support.kind=\"discrete\"";
+    let csv = |name: &str, body: &str| {
+        let p = dir.join(name);
+        fs::write(&p, body).unwrap();
+        p.to_string_lossy().into_owned()
+    };
+    let between = csv("between.csv", "chainage_m,void_mm\n35.0,1\n");
+    let negative = csv("negative.csv", "chainage_m,void_mm\n34.5,-1\n");
+    let beyond = csv("beyond.csv", "chainage_m,modulus_mpa\n1000,40\n2000,40\n");
+    let on = csv("on.csv", "chainage_m,void_mm\n34.5,1\n");
+    check(&[
+        case(
+            "a sleeper range between two sleepers",
+            &[
+                "simulate",
+                "--set",
+                discrete,
+                "--set",
+                "track.support.sleepers=[{from_m=35.0, to_m=35.0, void_mm=1.0}]",
+            ],
+            2,
+            &[
+                "track.support.sleepers.0",
+                "from 35 m to 35 m",
+                "nearest sleepers are at 34.5 and 35.1 m",
+            ],
+        ),
+        case(
+            "a sleepers_csv row between two sleepers",
+            &[
+                "simulate",
+                "--set",
+                discrete,
+                "--set",
+                &format!("track.support.sleepers_csv=\"{between}\""),
+            ],
+            2,
+            &[
+                "track.support.sleepers_csv",
+                &between,
+                "row 1 has chainage_m = 35",
+                "34.5 and 35.1 m",
+            ],
+        ),
+        case(
+            "a sleeper range wholly off the line",
+            &[
+                "simulate",
+                "--set",
+                discrete,
+                "--set",
+                "track.length_m=60",
+                "--set",
+                "vehicle.end_m=30",
+                "--set",
+                "track.support.sleepers=[{from_m=100.0, to_m=200.0, void_mm=1.0}]",
+            ],
+            2,
+            &[
+                "track.support.sleepers.0.from_m = 100",
+                "0 to track.length_m = 60 m",
+                "100 to 200 m",
+            ],
+        ),
+        case(
+            "a modulus_csv wholly beyond the track",
+            &[
+                "simulate",
+                "--set",
+                &format!("track.support.modulus_csv=\"{beyond}\""),
+            ],
+            2,
+            &[
+                "track.support.modulus_csv",
+                &beyond,
+                "from 1000 to 2000 m",
+                "track.length_m = 39 m",
+            ],
+        ),
+        case(
+            "a sleepers_csv void of -1 mm",
+            &[
+                "simulate",
+                "--set",
+                discrete,
+                "--set",
+                &format!("track.support.sleepers_csv=\"{negative}\""),
+            ],
+            2,
+            &[
+                "track.support.sleepers_csv",
+                &negative,
+                "void_mm in [0, ",
+                "row 1 has -1",
+            ],
+        ),
+        case(
+            "a V dip wholly off the line",
+            &[
+                "simulate",
+                "--set",
+                "irregularity=[{kind=\"v_dip\", x_m=100.0, depth_mm=2.0, length_m=1.0}]",
+            ],
+            2,
+            &["irregularity.0.x_m = 100", "99.5 to 100.5 m"],
+        ),
+    ]);
+    // the same chainage on a sleeper: accepted, and the same run from TOML and CSV
+    let summary = |set: &str| {
+        let o = railvti(&["simulate", "--json", "--set", discrete, "--set", set]);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+        let mut v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        for k in ["wall_s", "dof_steps_per_s"] {
+            v.as_object_mut().unwrap().remove(k);
+        }
+        v
+    };
+    let from_toml = summary("track.support.sleepers=[{from_m=34.5, to_m=34.5, void_mm=1.0}]");
+    let from_csv = summary(&format!("track.support.sleepers_csv=\"{on}\""));
+    assert_eq!(from_toml, from_csv);
+    assert!(
+        from_toml["void_closings"].as_u64().unwrap() > 0,
+        "{from_toml}"
+    );
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_receptance_on_a_short_track_needs_no_vehicle() {
+    let dir = temp_dir("bad-input", "receptance");
+    let out = dir.join("rc");
+    let o = railvti(&[
+        "receptance",
+        "--set",
+        "track.length_m=12",
+        "--at",
+        "6",
+        "--points",
+        "20",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let mut files: Vec<String> = fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 6, "{files:?}");
+    assert!(files.contains(&"receptance.mcap".to_string()), "{files:?}");
+    assert!(!files.iter().any(|f| f.ends_with(".partial")), "{files:?}");
+    let _ = fs::remove_dir_all(&dir);
+}
+
+/// A valid MCAP file whose one message on `/contact/wheel_rail` is JSON
+/// nested `depth` arrays deep.
+fn nested_log(path: &Path, depth: usize) {
+    let mut w = Writer::with_options(Cursor::new(Vec::new()), WriteOptions::new()).unwrap();
+    let sid = w
+        .add_schema(
+            "railvti.WheelRailContact",
+            "jsonschema",
+            br#"{"type":"object"}"#,
+        )
+        .unwrap();
+    let ch = w
+        .add_channel(sid, "/contact/wheel_rail", "json", &BTreeMap::new())
+        .unwrap();
+    let json = format!(
+        "{{\"t_s\":0.0,\"step\":0,\"wheels\":{}{}}}",
+        "[".repeat(depth),
+        "]".repeat(depth)
+    );
+    w.write_to_known_channel(
+        &MessageHeader {
+            channel_id: ch,
+            sequence: 1,
+            log_time: 0,
+            publish_time: 0,
+        },
+        json.as_bytes(),
+    )
+    .unwrap();
+    w.finish().unwrap();
+    fs::write(path, w.into_inner().into_inner()).unwrap();
+}
+
+#[test]
+fn json_nested_100_000_deep_in_a_log_is_an_error_naming_the_file_not_an_abort() {
+    let dir = temp_dir("bad-input", "nested");
+    let log = dir.join("nested.mcap");
+    nested_log(&log, 100_000);
+    let export = dir.join("export");
+    for args in [
+        vec!["analyze", s(&log)],
+        vec!["analyze", s(&log), "--from-channels"],
+        vec!["analyze", "line", s(&log)],
+        vec!["analyze", "export", "--out", s(&export), s(&log)],
+    ] {
+        let o = railvti(&args);
+        let out = text(&o);
+        eprintln!("{args:?}: exit {:?}", o.status.code());
+        assert!(
+            o.status.code().is_some(),
+            "{args:?} killed by a signal: {out}"
+        );
+        assert!(matches!(o.status.code(), Some(0 | 2)), "{args:?}: {out}");
+        assert!(
+            out.contains("nested.mcap"),
+            "{args:?} names the file: {out}"
+        );
+        if args[1] == "export" || args.contains(&"--from-channels") {
+            // the message is read: its depth is refused, by name
+            assert!(
+                out.contains("at most 256 nested arrays and objects"),
+                "{args:?}: {out}"
+            );
+        }
+    }
+    // 200 deep reads as a message of its own (within the limit)
+    let shallow = dir.join("shallow.mcap");
+    nested_log(&shallow, 200);
+    let o = railvti(&[
+        "analyze",
+        "export",
+        "--out",
+        s(&dir.join("export2")),
+        s(&shallow),
+    ]);
+    assert!(!text(&o).contains("nested arrays"), "{}", text(&o));
+    let _ = fs::remove_dir_all(&dir);
+}
