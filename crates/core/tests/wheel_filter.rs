@@ -213,3 +213,44 @@ fn the_filter_is_what_the_wheels_meet_in_a_run_and_raw_is_the_default() {
         .to_string();
     assert!(e.contains("raw") && e.contains("wheel_curvature"), "{e}");
 }
+
+#[test]
+fn on_a_random_profile_the_filter_is_the_construction_on_its_samples() {
+    // FRA class 4 over 20 m, wavelengths from 0.1 m: the filter's search,
+    // which passes over groups of samples that cannot hold the contact point,
+    // against the construction over every 1 mm sample within R
+    let mut raw = RailProfile::from_scenario(&[Irregularity::Random {
+        spectrum: railvti_core::scenario::Spectrum::FraClass4,
+        seed: 3,
+        min_wavelength_m: 0.1,
+        max_wavelength_m: 20.0,
+        harmonics: 200,
+    }])
+    .unwrap();
+    raw.tabulate(0.0, 20.0);
+    let raw = Arc::new(raw);
+    let (from, to) = (5.0, 7.0);
+    let filtered = FilteredRailProfile::new(Arc::clone(&raw), R, from, to);
+    let h = FILTER_STEP_M;
+    let mut worst: f64 = 0.0;
+    let mut lifted: f64 = 0.0;
+    for i in (0..2000).step_by(7) {
+        let xc = from + i as f64 * h;
+        let k0 = ((xc - R - from) / h).floor() as i64 - 1;
+        let k1 = ((xc + R - from) / h).ceil() as i64 + 1;
+        let vertices: Vec<(f64, f64)> = (k0..=k1)
+            .map(|k| {
+                let x = from + k as f64 * h;
+                (x, raw.at(x))
+            })
+            .collect();
+        let f = filtered.at(xc);
+        worst = worst.max((f - construction(&vertices, xc)).abs());
+        lifted = lifted.max(raw.at(xc) - f);
+    }
+    eprintln!(
+        "random FRA class 4: filter - construction at most {worst:.2e} m; the filter lifts the profile by up to {:.3} mm",
+        lifted * 1e3
+    );
+    assert!(worst <= 1e-12, "{worst}");
+}

@@ -47,6 +47,9 @@ pub const FILTER_STEP_M: f64 = 1e-3;
 /// Grid points per block of the table (a block of raw zeros keeps none).
 const BLOCK_NODES: usize = 1024;
 
+/// Samples per group whose lowest value bounds the search for a contact point.
+const GROUP: usize = 16;
+
 /// The rise of a circle of radius `r` at the horizontal distance `s` from its
 /// lowest point, `R - sqrt(R^2 - s^2)`, without cancellation.
 fn rise_m(radius_m: f64, s_m: f64) -> f64 {
@@ -222,16 +225,37 @@ fn contact_points(
         return None;
     }
     let r_min = rs.iter().cloned().fold(f64::INFINITY, f64::min);
+    // the lowest sample of each group of GROUP, so that a group that cannot
+    // hold the contact point (its nearest point's rise plus its lowest value
+    // above the best found) is passed over whole
+    let group_min: Vec<f64> = rs
+        .chunks(GROUP)
+        .map(|g| g.iter().cloned().fold(f64::INFINITY, f64::min))
+        .collect();
+    let last = xs.len() - 1;
     let offsets = (first..first + count)
         .map(|i| {
             let xc = node_x(i);
-            let j0 = xs.partition_point(|&x| x < xc).min(xs.len() - 1);
+            let j0 = xs.partition_point(|&x| x < xc).min(last);
             let mut best = (raw.at(xc), xc);
             // outward from xc on both sides, piece by piece, until the circle's
             // rise alone exceeds what the lowest sample could give back
             let reach = |best: f64| distance_for_rise_m(radius_m, best - r_min);
             let mut j = j0;
-            while j + 1 < xs.len() && xs[j] - xc <= reach(best.0) {
+            while j < last && xs[j] - xc <= reach(best.0) {
+                let g = j / GROUP;
+                let group_end = ((g + 1) * GROUP).min(last);
+                if j % GROUP == 0
+                    && group_end > j + 1
+                    && rise_m(radius_m, xs[j] - xc) + group_min[g] >= best.0
+                {
+                    // the pieces j..group_end touch samples of this group
+                    // only, up to the next group's first (its own value)
+                    if rise_m(radius_m, xs[j] - xc) + rs[group_end] >= best.0 {
+                        j = group_end;
+                        continue;
+                    }
+                }
                 let m = piece_minimum(radius_m, xc, (xs[j], rs[j]), (xs[j + 1], rs[j + 1]));
                 if m.0 < best.0 {
                     best = m;
@@ -240,6 +264,15 @@ fn contact_points(
             }
             let mut j = j0;
             while j > 0 && xc - xs[j] <= reach(best.0) {
+                let g = (j - 1) / GROUP;
+                let group_start = g * GROUP;
+                if (j - 1) % GROUP == GROUP - 1
+                    && j > group_start + 1
+                    && rise_m(radius_m, xc - xs[j]) + group_min[g].min(rs[j]) >= best.0
+                {
+                    j = group_start;
+                    continue;
+                }
                 let m = piece_minimum(radius_m, xc, (xs[j - 1], rs[j - 1]), (xs[j], rs[j]));
                 if m.0 < best.0 {
                     best = m;
