@@ -261,6 +261,47 @@ CHILD_CASES = {
 }
 
 
+def nested_mcap(path, depth):
+    """A valid MCAP file (no chunks, no summary) whose one message on
+    /contact/wheel_rail is JSON nested `depth` arrays deep."""
+    import struct
+
+    def string(t):
+        b = t.encode()
+        return struct.pack("<I", len(b)) + b
+
+    def record(op, body):
+        return struct.pack("<BQ", op, len(body)) + body
+
+    magic = b"\x89MCAP0\r\n"
+    data = ('{"t_s":0.0,"step":0,"wheels":' + "[" * depth + "]" * depth + "}").encode()
+    out = magic
+    out += record(0x01, string("railvti") + string("test"))
+    out += record(0x03, struct.pack("<H", 1) + string("railvti.WheelRailContact") + string("jsonschema")
+                  + struct.pack("<I", 17) + b'{"type":"object"}')
+    out += record(0x04, struct.pack("<HH", 1, 1) + string("/contact/wheel_rail") + string("json")
+                  + struct.pack("<I", 0))
+    out += record(0x05, struct.pack("<HIQQ", 1, 1, 0, 0) + data)
+    out += record(0x0F, struct.pack("<I", 0))
+    out += record(0x02, struct.pack("<QQI", 0, 0, 0))
+    out += magic
+    path.write_bytes(out)
+
+
+def test_a_log_nested_100_000_deep_is_an_exception_in_a_child_interpreter(tmp_path):
+    import sys
+
+    log = tmp_path / "nested.mcap"
+    nested_mcap(log, 100_000)
+    code = f"import railvti\nrailvti.read_log({str(log)!r})"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 1, (out.returncode, out.stderr[-2000:])
+    assert "nested.mcap" in out.stderr and "at most 256 nested arrays and objects" in out.stderr, out.stderr[-2000:]
+    # within the limit, the same file reads
+    nested_mcap(log, 100)
+    railvti.read_log(str(log))
+
+
 @pytest.mark.parametrize("name", sorted(CHILD_CASES))
 def test_input_that_crashed_the_interpreter_is_an_exception_in_a_child_interpreter(name, tmp_path):
     # A crash here would kill pytest itself: each case runs in a child

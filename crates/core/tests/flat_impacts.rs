@@ -172,7 +172,7 @@ fn first_impact_factor(
 /// force is increasing with the vehicle speed"; Steenbergen 2008, "The role
 /// of the contact geometry in wheel-rail impact due to wheel flats: Part
 /// II": approximately linear in speed where inertia governs), and the worn
-/// (rounded) flat of the same depth strikes less hard than the new one (the
+/// (rounded) flat strikes less hard than the new one of its length (the
 /// impact grows with the wheel-centre trajectory's curvature, Steenbergen;
 /// Wu and Thompson 2002). For 50 mm on the Table 1 car, 40-120 km/h, both
 /// beam theories, continuous and discrete support.
@@ -198,6 +198,32 @@ fn impact_peaks_rise_with_speed_and_the_worn_flat_strikes_less_hard() {
                 );
                 last = new;
             }
+        }
+    }
+}
+
+/// The impact grows with the flat's depth (the trajectory's curvature grows
+/// with it; Wu and Thompson 2002 model the rounded flat's impact as rising
+/// with its depth): rounded flats of 50 mm, 0.1 to 0.68 mm deep (the
+/// sagitta), at 80 km/h on both supports.
+#[test]
+fn impact_peaks_rise_with_the_flats_depth() {
+    for support in [SupportKind::Continuous, SupportKind::Discrete] {
+        let mut last = 0.0;
+        for depth_mm in [0.1, 0.2, 0.34, 0.5, 0.6798] {
+            let mut s = sample();
+            s.vehicle.end_m = 29.6;
+            s.track.support.kind = support;
+            s.vehicle.wheel_flats[0].profile = FlatProfile::Worn;
+            s.vehicle.wheel_flats[0].depth_mm = Some(depth_mm);
+            let (_, r) = record(&s);
+            let factor = r.impacts[0].peak_force_n / r.impacts[0].static_load_n;
+            eprintln!("{support:?}: worn flat {depth_mm} mm deep: {factor:.3} x static");
+            assert!(
+                factor > last,
+                "{support:?} {depth_mm}: {factor} after {last}"
+            );
+            last = factor;
         }
     }
 }
