@@ -445,3 +445,204 @@ fn json_nested_100_000_deep_in_a_log_is_an_error_naming_the_file_not_an_abort() 
     assert!(!text(&o).contains("nested arrays"), "{}", text(&o));
     let _ = fs::remove_dir_all(&dir);
 }
+
+/// The `notes` of a `simulate --json` summary.
+fn notes_of(o: &std::process::Output) -> Vec<String> {
+    assert_eq!(o.status.code(), Some(0), "{}", text(o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    serde_json::from_value(v["notes"].clone()).unwrap()
+}
+
+#[test]
+fn choices_made_for_the_user_are_noted_in_the_summary_and_the_log() {
+    let dir = temp_dir("bad-input", "notes");
+    let discrete = "track.support.kind=\"discrete\"";
+    let csv = |name: &str, body: &str| {
+        let p = dir.join(name);
+        fs::write(&p, body).unwrap();
+        p.to_string_lossy().into_owned()
+    };
+    // the baseline's wheels pass 4 to 35 m (a 21.5 m car from 25.5 to 35 m)
+    let near = csv("near.csv", "chainage_m,void_mm\n34.54,1\n");
+    let beyond = csv("beyond.csv", "chainage_m,modulus_mpa\n30,40\n100,40\n");
+    let profile = csv("profile.csv", "x_m,r_mm\n20,0\n30,0.2\n40,0\n");
+    let off_path = csv("off-path.csv", "x_m,r_mm\n36,0\n38,0.2\n");
+    // nothing chosen: no note
+    assert_eq!(
+        notes_of(&railvti(&["simulate", "--json"])),
+        Vec::<String>::new()
+    );
+    for (what, sets, words) in [
+        (
+            "a sleepers_csv row 4 cm off a sleeper",
+            vec![
+                discrete.to_string(),
+                format!("track.support.sleepers_csv=\"{near}\""),
+            ],
+            vec![
+                "track.support.sleepers_csv",
+                "1 of its rows",
+                "the sleeper at 34.5 m",
+                "0.04",
+            ],
+        ),
+        (
+            "a sleeper range whose ends are off a sleeper",
+            vec![
+                discrete.to_string(),
+                "track.support.sleepers=[{from_m=34.52, to_m=34.54, void_mm=1.0}]".into(),
+            ],
+            vec![
+                "track.support.sleepers.0",
+                "the sleepers from 34.5 to 34.5 m",
+                "half an element (0.05 m)",
+            ],
+        ),
+        (
+            "a sleeper range beyond the line's end",
+            vec![
+                discrete.to_string(),
+                "track.support.sleepers=[{from_m=37.0, to_m=100.0, void_mm=1.0}]".into(),
+            ],
+            vec![
+                "track.support.sleepers.0",
+                "beyond the line's end at 39 m",
+                "37.5 to 38.7 m",
+            ],
+        ),
+        (
+            "a modulus_csv beyond the line's end",
+            vec![format!("track.support.modulus_csv=\"{beyond}\"")],
+            vec![
+                "track.support.modulus_csv",
+                "from 30 to 100 m",
+                "beyond the line's end at 39 m",
+            ],
+        ),
+        (
+            "a dip the wheels reach in part",
+            vec![
+                "irregularity=[{kind=\"cosine_dip\", x_m=4.0, depth_mm=0.5, length_m=2.0}]".into(),
+            ],
+            vec!["irregularity.0 (a dip from 3 to 5 m)", "only from 4 to 5 m"],
+        ),
+        (
+            "a measured profile the wheels reach in part",
+            vec![format!(
+                "irregularity=[{{kind=\"measured\", path=\"{profile}\"}}]"
+            )],
+            vec![
+                "irregularity.0 (a measured profile from 20 to 40 m)",
+                "only from 20 to 35 m",
+                "zero where it has no samples",
+            ],
+        ),
+        (
+            "a probe between two sleepers",
+            vec![
+                discrete.to_string(),
+                "probes=[{name=\"p\", x_m=35.0}]".into(),
+            ],
+            vec!["probes.0 (x_m = 35)", "the nearest sleeper, at 35.1 m"],
+        ),
+    ] {
+        let mut args = vec!["simulate", "--json"];
+        for set in &sets {
+            args.extend(["--set", set.as_str()]);
+        }
+        let notes = notes_of(&railvti(&args));
+        assert_eq!(notes.len(), 1, "{what}: {notes:?}");
+        for w in &words {
+            assert!(notes[0].contains(w), "{what}: `{w}` not in {notes:?}");
+        }
+    }
+    // the note is in the printed summary and in both records of the log
+    let log = dir.join("near.mcap");
+    let sleepers = format!("track.support.sleepers_csv=\"{near}\"");
+    let o = railvti(&[
+        "simulate",
+        "-o",
+        s(&log),
+        "--set",
+        discrete,
+        "--set",
+        &sleepers,
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        printed.contains("note: track.support.sleepers_csv"),
+        "{printed}"
+    );
+    let info = railvti::log::read_info(&log).unwrap();
+    let summary = info.summary.unwrap();
+    assert_eq!(summary.notes.len(), 1, "{:?}", summary.notes);
+    let run: Vec<String> = serde_json::from_str(&info.metadata["railvti.run"]["notes"]).unwrap();
+    assert_eq!(run, summary.notes);
+    // and the receptance of that track says the same, in its resonances too
+    let o = railvti(&[
+        "receptance",
+        "--points",
+        "20",
+        "--json",
+        "--set",
+        discrete,
+        "--set",
+        &sleepers,
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        serde_json::from_value::<Vec<String>>(v["notes"].clone()).unwrap(),
+        summary.notes
+    );
+    // the row taken to the sleeper at 34.5 m runs as the row at 34.5 m
+    let at = csv("at.csv", "chainage_m,void_mm\n34.5,1\n");
+    let peaks = |path: &str| {
+        let o = railvti(&[
+            "simulate",
+            "--json",
+            "--set",
+            discrete,
+            "--set",
+            &format!("track.support.sleepers_csv=\"{path}\""),
+        ]);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        (
+            v["max_contact_force_kn"].as_f64(),
+            v["void_closings"].as_u64(),
+        )
+    };
+    assert_eq!(peaks(&near), peaks(&at));
+    // on the line but where no wheel passes: a note; wholly off the line: refused
+    let notes = notes_of(&railvti(&[
+        "simulate",
+        "--json",
+        "--set",
+        &format!(
+            "irregularity=[{{kind=\"v_dip\", x_m=37.0, depth_mm=2.0, length_m=1.0}}, {{kind=\"measured\", path=\"{off_path}\"}}]"
+        ),
+    ]));
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert!(
+        notes[0].contains("2 of the listed irregularities (irregularity.0, irregularity.1) lie on the line where no wheel passes (the wheels pass 4 to 35 m)"),
+        "{notes:?}"
+    );
+    let beyond_line = csv("beyond-line.csv", "x_m,r_mm\n40,0\n41,0.2\n");
+    check(&[case(
+        "a measured profile wholly off the line",
+        &[
+            "simulate",
+            "--set",
+            &format!("irregularity=[{{kind=\"measured\", path=\"{beyond_line}\"}}]"),
+        ],
+        2,
+        &[
+            "irregularity.0.path",
+            &beyond_line,
+            "a measured profile on the line, 0 to track.length_m = 39 m",
+            "40 to 41 m",
+        ],
+    )]);
+    let _ = fs::remove_dir_all(&dir);
+}

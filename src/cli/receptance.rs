@@ -315,6 +315,9 @@ fn print_text(
             m.file, m.points, m.rms_log10_difference, m.rms_difference_db
         );
     }
+    for n in &s.notes {
+        println!("  note: {n}");
+    }
     for w in written {
         println!("  wrote {}", w.display());
     }

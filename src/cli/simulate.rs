@@ -440,4 +440,7 @@ fn print_human(s: &Summary) {
         s.wall_s,
         s.dof_steps_per_s / 1e6
     );
+    for n in &s.notes {
+        println!("  note: {n}");
+    }
 }

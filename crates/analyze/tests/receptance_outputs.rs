@@ -80,6 +80,7 @@ fn summary() -> ResonanceSummary {
             rms_log10_difference: 0.05,
             rms_difference_db: 1.0,
         }),
+        notes: vec!["a note".into()],
     }
 }
 

@@ -11,6 +11,7 @@ mod overrides;
 mod validate;
 
 pub use overrides::{apply_override, parse_override};
+pub(crate) use validate::off_the_line;
 pub use validate::{MAX_VOID_MM, ScenarioError, check_spectral_radius, validate, validate_track};
 
 /// One simulation run.

@@ -81,6 +81,11 @@ pub struct Summary {
     pub wall_s: f64,
     /// Coupled DOFs x steps / loop wall time.
     pub dof_steps_per_s: f64,
+    /// What railvti chose for the user in building the run ([`Model::notes`]):
+    /// a chainage taken to the nearest sleeper, data the wheels reach only in
+    /// part. Empty when it chose nothing.
+    #[serde(default)]
+    pub notes: Vec<String>,
 }
 
 /// Observer that keeps a [`Summary`].
@@ -125,6 +130,7 @@ impl Observer for SummaryObserver {
             s.static_wheel_load_kn = v.model.static_wheel_load_n() / 1e3;
             s.axle_load_t = v.model.vehicle.axle_load_t;
             s.axial_force_kn = v.model.rail.axial_force_n / 1e3;
+            s.notes = v.model.notes.clone();
             if v.model.excitation.strikes_wheels() {
                 self.impacts = Some(crate::impact::ImpactWindows::new(v.model));
             }

@@ -891,8 +891,16 @@ fn a_sleeper_file_is_the_same_line_as_its_sleeper_ranges() {
     file.track.support.sleepers_csv = Some(temp_file("sleepers.csv", &text));
     let (ma, a) = statics(&ranges);
     let (mb, b) = statics(&file);
-    // the same sleepers, value by value
-    assert_eq!(ma.support, mb.support);
+    // the same sleepers, value by value; the file's rows off the sleepers said
+    assert_eq!(ma.support.foundation, mb.support.foundation);
+    assert_eq!(ma.support.sleepers, mb.support.sleepers);
+    assert!(ma.support.notes.is_empty(), "{:?}", ma.support.notes);
+    assert_eq!(mb.support.notes.len(), 1, "{:?}", mb.support.notes);
+    assert!(
+        mb.support.notes[0].contains("5 of its rows are off a sleeper's chainage"),
+        "{:?}",
+        mb.support.notes
+    );
     let line = ma.support.sleepers.as_ref().unwrap();
     let p = &line.props[25];
     assert_eq!(

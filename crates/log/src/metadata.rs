@@ -131,6 +131,11 @@ pub fn run_metadata(
     put("compression", log.compression.clone());
     put("chunk_size_bytes", log.chunk_size_bytes.to_string());
     put("flush_interval_s", log.flush_interval_s.to_string());
+    // as in `railvti.summary`: a JSON array of sentences
+    put(
+        "notes",
+        serde_json::to_string(&model.notes).unwrap_or_default(),
+    );
     for (topic, every) in schedule.by_topic() {
         put(&format!("channel{topic}.every_n_steps"), every.to_string());
     }
@@ -163,9 +168,11 @@ pub fn summary_from_metadata(map: &BTreeMap<String, String>) -> Result<Summary, 
     let mut out = serde_json::Map::new();
     for (k, text) in map {
         let value = match fields.get(k) {
-            Some(serde_json::Value::Number(_) | serde_json::Value::Bool(_)) => {
-                serde_json::from_str(text).map_err(|e| format!("key `{k}` = `{text}`: {e}"))?
-            }
+            Some(
+                serde_json::Value::Number(_)
+                | serde_json::Value::Bool(_)
+                | serde_json::Value::Array(_),
+            ) => serde_json::from_str(text).map_err(|e| format!("key `{k}` = `{text}`: {e}"))?,
             // strings, and optional strings absent from the default (diverged_reason)
             _ => serde_json::Value::String(text.clone()),
         };
@@ -195,6 +202,7 @@ mod tests {
             max_contact_force_kn: 1e-300,
             separations: 3,
             dof_steps_per_s: 1.234e7,
+            notes: vec!["a \"quoted\", note".into(), "another".into()],
             ..Summary::default()
         };
         let back = summary_from_metadata(&summary_metadata(&s)).unwrap();

@@ -166,6 +166,7 @@ pub fn summary_non_finite(s: &ResonanceSummary) -> Option<&'static str> {
         pinned_pinned_over_sleeper_m,
         peaks_hz,
         measured,
+        notes: _,
     } = s;
     let fields = [
         ("at_m", Some(*at_m)),
@@ -311,6 +312,11 @@ fn record(
         put("to_hz", last.frequency_hz.to_string());
     }
     put("at_m", summary.at_m.to_string());
+    // as in a run log's `railvti.run`: a JSON array of sentences
+    put(
+        "notes",
+        serde_json::to_string(&summary.notes).unwrap_or_default(),
+    );
     if let Some(r) = summary.response_at_m {
         put("response_at_m", r.to_string());
     }
@@ -472,7 +478,7 @@ pub fn readme_section() -> String {
          metadata records `railvti.scenario` (as in a run log) and `railvti.receptance` \
          (`program`, `version`, `log_format` (`railvti-receptance-mcap/1`), `start_time_utc`, \
          `scenario_name`, `scenario_source`, `frequencies`, `from_hz`, `to_hz`, `at_m`, \
-         `response_at_m`, `compression`, `log_time`) and the attachment \
+         `response_at_m`, `notes` (a JSON array, as in the resonances), `compression`, `log_time`) and the attachment \
          `scenario.resolved.toml`. `log_time` = `publish_time` of a `/receptance` message \
          is the index of its frequency in nanoseconds (0, 1, 2, ...): plot its fields against \
          `/receptance.frequency_hz` (Foxglove's Plot panel, x axis a message path; \
@@ -542,6 +548,7 @@ mod tests {
             pinned_pinned_over_sleeper_m: None,
             peaks_hz: vec![120.0],
             measured: None,
+            notes: Vec::new(),
         }
     }
 

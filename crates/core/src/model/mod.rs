@@ -114,6 +114,11 @@ pub struct Model {
     pub dt_s: f64,
     /// Number of time steps.
     pub steps: usize,
+    /// What railvti chose for the user while building the model, one
+    /// sentence each naming the field (a chainage taken to the nearest
+    /// sleeper, data the wheels reach only in part): the summary's and the
+    /// log's `notes`.
+    pub notes: Vec<String>,
 }
 
 impl Model {
@@ -171,8 +176,10 @@ impl Model {
                 },
             })
             .collect();
-        let wheels_m = (v.start_m - max_offset - 1.0, v.end_m - min_offset + 1.0);
-        let excitation = Excitations::from_scenario(scenario, wheels_m)?;
+        let wheels_m = (v.start_m - max_offset, v.end_m - min_offset);
+        let mut notes = support.notes.clone();
+        let excitation = Excitations::from_scenario(scenario, wheels_m, &mut notes)?;
+        notes.extend(probe_notes(scenario, &support));
         let speed = v.speed_kmh / 3.6;
         let dt = scenario.solver.dt_s;
         check_time_step(&vehicle, &contact, dt)?;
@@ -192,6 +199,7 @@ impl Model {
             end_m: v.end_m,
             dt_s: dt,
             steps,
+            notes,
         })
     }
 
@@ -227,6 +235,39 @@ impl Model {
             .map(|w| w.static_load_n)
             .fold(0.0, f64::max)
     }
+}
+
+/// Notes for the probes on sleepers off a sleeper's chainage: their support
+/// channels are those of the nearest sleeper ([`SupportModel::point_near`]).
+fn probe_notes(scenario: &Scenario, support: &SupportModel) -> Vec<String> {
+    let Some(line) = &support.sleepers else {
+        return Vec::new();
+    };
+    let l = scenario.track.element_length_m;
+    let mut notes = Vec::new();
+    for (i, p) in scenario.probes.iter().enumerate() {
+        if support.foundation_at(p.x_m).is_some() {
+            continue;
+        }
+        let x = |k: usize| (line.first_node + k * line.step_elements) as f64 * l;
+        // the nearest sleeper, the first of two equally near (as point_near)
+        let Some((k, _)) = line.nearest(p.x_m, l) else {
+            continue;
+        };
+        let k = if k > 0 && (x(k - 1) - p.x_m).abs() <= (x(k) - p.x_m).abs() {
+            k - 1
+        } else {
+            k
+        };
+        if (x(k) - p.x_m).abs() > 1e-9 {
+            notes.push(format!(
+                "probes.{i} (x_m = {}) is off a sleeper's chainage: its sleeper and support channels are those of the nearest sleeper, at {} m",
+                p.x_m,
+                x(k)
+            ));
+        }
+    }
+    notes
 }
 
 /// Smallest number of time steps per period of the wheel on its contact spring

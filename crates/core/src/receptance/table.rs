@@ -93,6 +93,10 @@ pub struct ResonanceSummary {
     pub peaks_hz: Vec<f64>,
     /// The comparison with a measured receptance, if one was given.
     pub measured: Option<MeasuredComparison>,
+    /// What railvti chose for the user in building the track (as a run's
+    /// summary's `notes`): a chainage taken to the nearest sleeper, data
+    /// beyond the line's end left unused.
+    pub notes: Vec<String>,
 }
 
 impl Receptance {
@@ -137,6 +141,7 @@ impl Receptance {
             pinned_pinned_over_sleeper_m: r.pinned_pinned_positions_m.map(|p| p.1),
             peaks_hz: r.peaks.iter().map(|p| p.frequency_hz).collect(),
             measured: None,
+            notes: t.support.notes.clone(),
         })
     }
 }

@@ -22,6 +22,7 @@
 //! them ([`Excitation::strikes`]); the list keeps which entries do, so a run
 //! without them asks nobody ([`strike`] collects them per step).
 
+mod coverage;
 pub mod rail_profile;
 pub mod strike;
 pub mod wheel_filter;
@@ -69,10 +70,17 @@ pub struct Excitations {
 
 impl Excitations {
     /// The scenario's excitations: the rail-fixed irregularities (reads measured
-    /// files; the rail joints' dips are V-dips after the listed ones), sums of cosines tabulated over `wheels_m`, the chainages the
-    /// wheels pass ([`RailProfile::tabulate`]); then one [`WheelFlat`] per
-    /// `vehicle.wheel_flats` entry, in list order.
-    pub fn from_scenario(scenario: &Scenario, wheels_m: (f64, f64)) -> Result<Self, ScenarioError> {
+    /// files; the rail joints' dips are V-dips after the listed ones), sums of
+    /// cosines tabulated over `wheels_m` (the chainages the wheels pass,
+    /// [`RailProfile::tabulate`]); then one [`WheelFlat`] per
+    /// `vehicle.wheel_flats` entry, in list order. A listed irregularity wholly
+    /// off the line is refused; one the wheels reach in part or not at all
+    /// gets a note in `notes` ([`coverage`]).
+    pub fn from_scenario(
+        scenario: &Scenario,
+        wheels_m: (f64, f64),
+        notes: &mut Vec<String>,
+    ) -> Result<Self, ScenarioError> {
         // the joints' dips after the listed irregularities (their indices stay)
         let joint_dips = scenario
             .track
@@ -91,15 +99,24 @@ impl Excitations {
             .chain(joint_dips)
             .collect();
         let mut profile = RailProfile::from_scenario(&irregularities)?;
-        profile.tabulate(wheels_m.0, wheels_m.1);
+        let length_m = scenario.track.length_m;
+        coverage::check(
+            &scenario.irregularity,
+            profile.parts(),
+            length_m,
+            wheels_m,
+            notes,
+        )?;
+        // one metre beyond the path: the filter looks ahead and behind
+        profile.tabulate(wheels_m.0 - 1.0, wheels_m.1 + 1.0);
         let mut all = Self::default();
         match scenario.contact.filter {
             ContactFilter::Raw => all.push(Arc::new(profile)),
             ContactFilter::WheelCurvature => all.push(Arc::new(FilteredRailProfile::new(
                 Arc::new(profile),
                 scenario.contact.wheel_radius_m,
-                wheels_m.0,
-                wheels_m.1,
+                wheels_m.0 - 1.0,
+                wheels_m.1 + 1.0,
             ))),
         }
         for f in &scenario.vehicle.wheel_flats {

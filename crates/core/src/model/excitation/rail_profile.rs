@@ -67,6 +67,21 @@ pub enum Profile {
 pub const TABLE_POINTS_PER_WAVELENGTH: f64 = 32.0;
 
 impl Profile {
+    /// The chainages outside which it is zero (None: nonzero anywhere, a sum
+    /// of cosines).
+    pub fn extent_m(&self) -> Option<(f64, f64)> {
+        match self {
+            Profile::VDip {
+                x_m, half_length_m, ..
+            } => Some((x_m - half_length_m, x_m + half_length_m)),
+            Profile::CosineDip { x_m, length_m, .. } => {
+                Some((x_m - 0.5 * length_m, x_m + 0.5 * length_m))
+            }
+            Profile::Measured { x_m, .. } => Some((*x_m.first()?, *x_m.last()?)),
+            Profile::Harmonics { .. } | Profile::Tabulated { .. } => None,
+        }
+    }
+
     /// Value at `x`.
     pub fn at(&self, x: f64) -> f64 {
         match self {
@@ -224,15 +239,8 @@ impl RailProfile {
         let mut dips = Vec::new();
         let mut others = Vec::new();
         for (part, p) in parts.iter().enumerate() {
-            let span = match p {
-                Profile::VDip {
-                    x_m, half_length_m, ..
-                } => Some((x_m - half_length_m, x_m + half_length_m)),
-                Profile::CosineDip { x_m, length_m, .. } => {
-                    Some((x_m - 0.5 * length_m, x_m + 0.5 * length_m))
-                }
-                _ => None,
-            };
+            let is_dip = matches!(p, Profile::VDip { .. } | Profile::CosineDip { .. });
+            let span = p.extent_m().filter(|_| is_dip);
             match span {
                 Some((from_m, to_m)) if from_m.is_finite() && to_m.is_finite() => {
                     dips.push(DipSpan { from_m, to_m, part })

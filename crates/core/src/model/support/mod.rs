@@ -33,6 +33,10 @@ pub struct SupportModel {
     pub foundation: FoundationLine,
     /// The sleepers, on a line with sleepers anywhere (None: continuous only).
     pub sleepers: Option<SleeperLine>,
+    /// What was chosen for the user while reading the support, one sentence
+    /// each naming the field: a chainage taken to the sleeper within half an
+    /// element of it, data beyond the line left unused.
+    pub notes: Vec<String>,
 }
 
 /// Where a support force is evaluated.
@@ -162,19 +166,27 @@ impl SupportModel {
                 },
             });
         }
+        let mut notes = Vec::new();
         if let Some(path) = &s.modulus_csv {
             let rows = modulus_pieces(path, track_foundation.damping_ns_per_m2)?;
-            if let (Some(first), Some(last)) = (rows.first(), rows.last())
-                && (first.from_m >= t.length_m || last.to_m <= 0.0)
-            {
-                return Err(ScenarioError::invalid(
-                    "track.support.modulus_csv",
-                    path,
-                    format!(
-                        "rows on the line, 0 to track.length_m = {} m (its rows run from {} to {} m)",
-                        t.length_m, first.from_m, last.to_m
-                    ),
-                ));
+            if let (Some(first), Some(last)) = (rows.first(), rows.last()) {
+                let (from, to) = (first.from_m, last.to_m);
+                if from >= t.length_m || to <= 0.0 {
+                    return Err(ScenarioError::invalid(
+                        "track.support.modulus_csv",
+                        path,
+                        format!(
+                            "rows on the line, 0 to track.length_m = {} m (its rows run from {from} to {to} m)",
+                            t.length_m
+                        ),
+                    ));
+                }
+                if to > t.length_m {
+                    notes.push(format!(
+                        "track.support.modulus_csv ({path}): its rows run from {from} to {to} m; beyond the line's end at {} m they are not used",
+                        t.length_m
+                    ));
+                }
             }
             pieces.extend(rows);
         }
@@ -217,6 +229,7 @@ impl SupportModel {
         let mut model = Self {
             foundation,
             sleepers,
+            notes,
         };
         if let Some(line) = &mut model.sleepers {
             let nodes: Vec<usize> = line.nodes().collect();
@@ -243,9 +256,27 @@ impl SupportModel {
                 for props in &mut line.props[lo as usize..=hi] {
                     r.apply(props);
                 }
+                let x = |i: usize| (line.first_node + i * line.step_elements) as f64 * l;
+                let (first, last) = (x(lo as usize), x(hi));
+                let field = format!("track.support.sleepers.{n}");
+                if r.to_m > t.length_m {
+                    model.notes.push(format!(
+                        "{field} (from {} to {} m) runs beyond the line's end at {} m: it applies to the sleepers from {first} to {last} m",
+                        r.from_m, r.to_m, t.length_m
+                    ));
+                } else if first < r.from_m - 1e-9 || last > r.to_m + 1e-9 {
+                    model.notes.push(format!(
+                        "{field} (from {} to {} m) applies to the sleepers from {first} to {last} m: sleepers within half an element ({} m) of the range are in it",
+                        r.from_m,
+                        r.to_m,
+                        0.5 * l
+                    ));
+                }
             }
-            if let Some(path) = &s.sleepers_csv {
-                apply_sleeper_csv(path, line, l)?;
+            if let Some(path) = &s.sleepers_csv
+                && let Some(note) = apply_sleeper_csv(path, line, l)?
+            {
+                model.notes.push(note);
             }
             // no sleeper where a foundation carries the rail
             for (props, &node) in line.props.iter_mut().zip(&nodes) {
@@ -521,8 +552,13 @@ fn nearest_sleepers(line: &SleeperLine, x_m: f64, l: f64) -> String {
     }
 }
 
-/// Applies the rows of `track.support.sleepers_csv` to the line's sleepers.
-fn apply_sleeper_csv(path: &str, line: &mut SleeperLine, l: f64) -> Result<(), ScenarioError> {
+/// Applies the rows of `track.support.sleepers_csv` to the line's sleepers;
+/// says how many rows were taken to a sleeper off their chainage, if any.
+fn apply_sleeper_csv(
+    path: &str,
+    line: &mut SleeperLine,
+    l: f64,
+) -> Result<Option<String>, ScenarioError> {
     let field = "track.support.sleepers_csv";
     let t = line_table::read(path, field, &SLEEPER_CSV_COLUMNS, false, 2, 1, true)?;
     if t.columns.len() < 2 {
@@ -535,11 +571,12 @@ fn apply_sleeper_csv(path: &str, line: &mut SleeperLine, l: f64) -> Result<(), S
             ),
         ));
     }
+    let mut moved = Vec::new();
     for (n, row) in t.rows.iter().enumerate() {
         let x = row[0];
         // a sleeper's chainage, within half an element (the rule of the
         // [[track.support.sleepers]] ranges too)
-        let Some((i, _)) = line.nearest(x, l).filter(|(_, off)| *off <= 0.5 * l + 1e-9) else {
+        let Some((i, off)) = line.nearest(x, l).filter(|(_, off)| *off <= 0.5 * l + 1e-9) else {
             return Err(ScenarioError::invalid(
                 field,
                 path,
@@ -592,8 +629,22 @@ fn apply_sleeper_csv(path: &str, line: &mut SleeperLine, l: f64) -> Result<(), S
             }
         }
         range.apply(&mut line.props[i]);
+        if off > 1e-9 {
+            moved.push((n + 1, x, off));
+        }
     }
-    Ok(())
+    Ok(moved.first().map(|&(row, x, _)| {
+        let largest = (moved.iter().map(|m| m.2).fold(0.0, f64::max) * 1e6).round() / 1e6;
+        let at = |x: f64| {
+            let (i, _) = line.nearest(x, l).unwrap_or_default();
+            (line.first_node + i * line.step_elements) as f64 * l
+        };
+        format!(
+            "track.support.sleepers_csv ({path}): {} of its rows are off a sleeper's chainage and apply to the nearest sleeper, at most {largest} m away (row {row}, chainage_m = {x}: the sleeper at {} m)",
+            moved.len(),
+            at(x)
+        )
+    }))
 }
 
 #[cfg(test)]

@@ -108,6 +108,25 @@ pub(crate) fn wheel_offsets_m(s: &Scenario) -> Vec<f64> {
     }
 }
 
+/// The error for line data `field = value` spanning `extent_m` that lies
+/// wholly off the line `0..length_m`.
+pub(crate) fn off_the_line(
+    field: String,
+    value: impl std::fmt::Display,
+    what: &str,
+    extent_m: (f64, f64),
+    length_m: f64,
+) -> ScenarioError {
+    ScenarioError::invalid(
+        field,
+        value,
+        format!(
+            "{what} on the line, 0 to track.length_m = {length_m} m (this one spans {} to {} m)",
+            extent_m.0, extent_m.1
+        ),
+    )
+}
+
 /// Longest wheel flat, mm (`vehicle.wheel_flats.N.length_mm`).
 const MAX_FLAT_LENGTH_MM: f64 = 200.0;
 /// Largest `vehicle.wheel_flats.N.start_angle_deg` either way: a thousand turns.
@@ -450,15 +469,14 @@ fn validate_vehicle_and_run(s: &Scenario) -> Result<(), ScenarioError> {
                 finite(&format!("{p}.x_m"), *x_m)?;
                 finite(&format!("{p}.depth_mm"), *depth_mm)?;
                 positive(&format!("{p}.length_m"), *length_m)?;
-                let (from, to) = (x_m - 0.5 * length_m, x_m + 0.5 * length_m);
-                if to <= 0.0 || from >= s.track.length_m {
-                    return Err(ScenarioError::invalid(
+                let extent = (x_m - 0.5 * length_m, x_m + 0.5 * length_m);
+                if extent.1 <= 0.0 || extent.0 >= t.length_m {
+                    return Err(off_the_line(
                         format!("{p}.x_m"),
                         x_m,
-                        format!(
-                            "a dip on the line, 0 to track.length_m = {} m (this one spans {from} to {to} m)",
-                            s.track.length_m
-                        ),
+                        "a dip",
+                        extent,
+                        t.length_m,
                     ));
                 }
             }
