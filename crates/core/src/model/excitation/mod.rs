@@ -75,7 +75,7 @@ impl Excitations {
     /// [`RailProfile::tabulate`]); then one [`WheelFlat`] per
     /// `vehicle.wheel_flats` entry, in list order. A listed irregularity wholly
     /// off the line is refused; one the wheels reach in part or not at all
-    /// gets a note in `notes` ([`coverage`]).
+    /// gets a note in `notes` (`coverage.rs`).
     pub fn from_scenario(
         scenario: &Scenario,
         wheels_m: (f64, f64),
