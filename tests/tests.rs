@@ -22,6 +22,7 @@ mod k8s_job;
 mod line_data;
 mod live;
 mod mcap;
+mod module_cycles;
 mod no_nonfinite_logged;
 mod nonuniform_log;
 mod python;

@@ -15,6 +15,19 @@ use railvti::analyze::{
 use super::Failure;
 
 /// Arguments of `analyze`.
+
+/// A clap parser for one of `all`, by the names their `Display` gives (the
+/// library's enums carry no clap).
+fn one_of<T: Copy + std::fmt::Display + Send + Sync + 'static>(
+    all: &'static [T],
+) -> impl clap::builder::TypedValueParser<Value = T> {
+    clap::builder::PossibleValuesParser::new(all.iter().map(|v| v.to_string())).map(move |name| {
+        *all.iter()
+            .find(|v| v.to_string() == name)
+            .expect("a listed name")
+    })
+}
+
 #[derive(clap::Args, Debug)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct AnalyzeArgs {
@@ -99,10 +112,10 @@ struct BatchArgs {
     #[arg(long, value_name = "COLS", value_delimiter = ',')]
     by: Vec<String>,
     /// Form of the fits.
-    #[arg(long, value_enum, default_value_t = FitModel::Power)]
+    #[arg(long, value_parser = one_of(&FitModel::ALL), default_value_t = FitModel::Power)]
     model: FitModel,
     /// Output format; csv, json and parquet need --out (default with --out: parquet).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = one_of(&Format::ALL))]
     format: Option<Format>,
     /// Folder for the runs, peaks and fits files.
     #[arg(long, value_name = "DIR")]

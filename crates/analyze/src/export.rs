@@ -14,7 +14,7 @@ use super::runs::run_row;
 use super::table::{FinishFrame, TableBuilder};
 
 /// File format of written tables.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Format {
     /// Readable tables on stdout.
     #[default]
@@ -27,7 +27,21 @@ pub enum Format {
     Parquet,
 }
 
+impl std::fmt::Display for Format {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Format::Table => "table",
+            Format::Csv => "csv",
+            Format::Json => "json",
+            Format::Parquet => "parquet",
+        })
+    }
+}
+
 impl Format {
+    /// Every format, by the names [`std::fmt::Display`] gives.
+    pub const ALL: [Format; 4] = [Format::Table, Format::Csv, Format::Json, Format::Parquet];
+
     /// The file extension.
     pub fn extension(self) -> &'static str {
         match self {

@@ -19,7 +19,7 @@ use super::runs::FILE_COLUMN;
 use super::table::{Cell, FinishFrame, TableBuilder, cell_from_any};
 
 /// The form of a fit.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum FitModel {
     /// `Y = a*X^b`, fitted as `ln Y = ln a + b ln X`.
     #[default]
@@ -41,6 +41,9 @@ impl fmt::Display for FitModel {
 }
 
 impl FitModel {
+    /// Every form, by the names [`fmt::Display`] gives (`power`, `linear`, `exp`).
+    pub const ALL: [FitModel; 3] = [FitModel::Power, FitModel::Linear, FitModel::Exp];
+
     /// The formula, for tables and legends.
     pub fn formula(self) -> &'static str {
         match self {

@@ -4,7 +4,7 @@
 //! sleeper of the line, kept by an observer at every step at full resolution.
 //!
 //! Bins are centred at `k * step_m` for `k = 0..=round(length_m / step_m)`
-//! (`output.envelope_step_m`, see [`step_m`]); a value at chainage `x` goes
+//! (`output.envelope_step_m`, see [`Scenario::envelope_step_m`]); a value at chainage `x` goes
 //! to bin `round(x / step_m)`, clamped to the line. The deflection takes
 //! exactly the values the summary takes (every rail node of the simulated
 //! rail with a `w` DOF, and every wheel's `rail_w_m` at the wheel's `x_m`), and
@@ -24,21 +24,6 @@ use crate::model::Model;
 use crate::model::support::{SupportForces, SupportPoint, void_closed};
 use crate::observer::{Observer, ObserverError, StepView};
 use crate::scenario::{Scenario, SupportKind};
-
-/// The chainage step of the envelope bins: `output.envelope_step_m` if set
-/// (> 0), else the element length on continuous support and the sleeper
-/// spacing on discrete support.
-pub fn step_m(s: &Scenario) -> f64 {
-    let set = s.output.envelope_step_m;
-    if set > 0.0 {
-        set
-    } else {
-        match s.track.support.kind {
-            SupportKind::Continuous => s.track.element_length_m,
-            SupportKind::Discrete => s.track.support.sleeper_spacing_m,
-        }
-    }
-}
 
 /// Number of chainage bins of a line of `length_m` at `step_m`.
 pub fn bin_count(length_m: f64, step_m: f64) -> usize {
@@ -132,7 +117,7 @@ impl EnvelopeObserver {
     /// Empty envelopes over the whole line of `model` (`track.length_m`).
     pub fn new(model: &Model) -> Self {
         let s = &model.scenario;
-        let step = step_m(s);
+        let step = s.envelope_step_m();
         let n = bin_count(s.track.length_m, step);
         let l = s.track.element_length_m;
         let line_elements = (s.track.length_m / l).round() as usize;

@@ -4,9 +4,8 @@
 
 use crate::model::Model;
 use crate::model::excitation::Strike;
-use crate::model::track::TrackLayout;
-use crate::solver::RunOutcome;
-use crate::solver::integrator::Integrator;
+use crate::model::layout::TrackLayout;
+use crate::outcome::RunOutcome;
 use crate::state::{TrackState, VehicleMotion, WheelState};
 
 /// An error raised by an observer (an I/O error of a log, say); it stops the run.
@@ -25,8 +24,6 @@ pub struct StepView<'a> {
     /// The simulated rail at this step: the whole track (`model.layout`), or
     /// the moving window where it is now. Chainages go through it.
     pub layout: &'a TrackLayout,
-    /// The integrator after the step (its work vectors, the window's moves).
-    pub integrator: &'a Integrator<'a>,
     /// Track state.
     pub track: &'a TrackState,
     /// Vehicle state.
@@ -39,6 +36,11 @@ pub struct StepView<'a> {
     pub newton_residual_n: f64,
     /// Loss-of-contact events so far (a wheel going from contact to no contact).
     pub separations: usize,
+    /// Times a void under a hanging sleeper closed so far (its ballast went
+    /// from no force to force).
+    pub void_closings: usize,
+    /// Times a void opened again so far.
+    pub void_openings: usize,
     /// The wheel flats' strikes during this step (none at step 0; see
     /// [`crate::model::excitation::strike`]).
     pub strikes: &'a [Strike],

@@ -899,6 +899,21 @@ impl Default for Output {
 }
 
 impl Scenario {
+    /// The chainage step of the envelope bins: `output.envelope_step_m` if
+    /// set (> 0), else the element length on continuous support and the
+    /// sleeper spacing on discrete support.
+    pub fn envelope_step_m(&self) -> f64 {
+        let set = self.output.envelope_step_m;
+        if set > 0.0 {
+            set
+        } else {
+            match self.track.support.kind {
+                SupportKind::Continuous => self.track.element_length_m,
+                SupportKind::Discrete => self.track.support.sleeper_spacing_m,
+            }
+        }
+    }
+
     /// Parses a scenario from TOML text, applies `--set` overrides, validates.
     /// `source` names the file in error messages.
     pub fn from_toml_with_overrides(

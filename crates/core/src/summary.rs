@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::model::Model;
 use crate::observer::{Observer, ObserverError, StepView};
-use crate::solver::RunOutcome;
+use crate::outcome::{RunOutcome, RunStatus};
 
 /// A deflection in m as the summary states it, in mm (`w * 1e3`): the one
 /// conversion of every `max_rail_deflection_mm`.
@@ -173,7 +173,7 @@ impl Observer for SummaryObserver {
             }
         }
         s.separations = v.separations;
-        (s.void_closings, s.void_openings) = v.integrator.void_events();
+        (s.void_closings, s.void_openings) = (v.void_closings, v.void_openings);
         Ok(())
     }
 
@@ -183,7 +183,7 @@ impl Observer for SummaryObserver {
             s.take_impacts(w.finish());
         }
         s.status = outcome.status.label().into();
-        if let crate::solver::RunStatus::Diverged { t_s, reason } = &outcome.status {
+        if let RunStatus::Diverged { t_s, reason } = &outcome.status {
             s.diverged_reason = Some(format!("at t = {t_s:.6} s: {reason}"));
         }
         s.dynamic_factor = s.max_contact_force_kn / s.static_wheel_load_kn.max(1e-12);

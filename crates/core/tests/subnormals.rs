@@ -9,9 +9,10 @@
 
 use railvti_core::linalg::banded::FLUSH_BELOW;
 use railvti_core::model::Model;
-use railvti_core::observer::{Observer, ObserverError, StepView};
 use railvti_core::scenario::{Scenario, Window};
-use railvti_core::solver::{RunStatus, simulate};
+use railvti_core::solver::integrator::Integrator;
+use railvti_core::solver::statics::static_equilibrium;
+use railvti_core::state::{TrackState, VehicleMotion, WheelState};
 
 /// Time steps of the run (0.1 s, 4.4 m at 160 km/h and 5e-5 s).
 const STEPS: usize = 2000;
@@ -42,41 +43,47 @@ struct Count {
     tiny_nonzero: usize,
 }
 
-impl Observer for Count {
-    fn observe(&mut self, v: &StepView<'_>) -> Result<(), ObserverError> {
-        let (t, veh) = (v.track, v.vehicle);
+impl Count {
+    fn add(&mut self, t: &TrackState, veh: &VehicleMotion, wheels: &[WheelState], work: usize) {
         let mut state = subnormals(&t.u) + subnormals(&t.v) + subnormals(&t.a);
         state += subnormals(veh.u.as_slice())
             + subnormals(veh.v.as_slice())
             + subnormals(veh.a.as_slice());
-        for w in v.wheels {
+        for w in wheels {
             state += subnormals(&[w.force_n, w.penetration_m, w.rail_w_m, w.wheel_z_m]);
         }
         self.state.push(state);
-        self.work.push(
-            v.integrator
-                .work_vectors()
-                .iter()
-                .map(|w| subnormals(w))
-                .sum(),
-        );
+        self.work.push(work);
         self.zero_u.push(t.u.iter().filter(|x| **x == 0.0).count());
         self.tiny_nonzero += [&t.u, &t.v, &t.a]
             .iter()
             .flat_map(|x| x.iter())
             .filter(|x| **x != 0.0 && x.abs() < FLUSH_BELOW)
             .count();
-        Ok(())
     }
 }
 
+/// The solver's work vectors hold no subnormal: the time loop of
+/// `railvti_core::simulate`, driven here step by step, since an observer
+/// sees the state and never the integrator.
 #[test]
 fn a_3km_whole_track_holds_no_subnormal_after_any_step() {
     let model = Model::build(&whole_track_3km()).unwrap();
     assert!(model.window.is_none());
     let mut count = Count::default();
-    let outcome = simulate(&model, &mut [&mut count], None).unwrap();
-    assert_eq!(outcome.status, RunStatus::Complete);
+    let st = static_equilibrium(&model, model.start_m).unwrap();
+    let mut integrator = Integrator::new(&model).unwrap();
+    let (mut track, mut vehicle, mut wheels) = (st.track, st.vehicle, st.wheels);
+    let work = |i: &Integrator<'_>| i.work_vectors().iter().map(|w| subnormals(w)).sum();
+    count.add(&track, &vehicle, &wheels, work(&integrator));
+    for step in 1..=model.steps {
+        let x = model.front_x_m(step as f64 * model.dt_s);
+        integrator.follow(x, &mut track).unwrap();
+        integrator
+            .step(&mut track, &mut vehicle, &mut wheels, x)
+            .unwrap();
+        count.add(&track, &vehicle, &wheels, work(&integrator));
+    }
     assert_eq!(count.state.len(), STEPS + 1);
     let (state, work): (usize, usize) = (count.state.iter().sum(), count.work.iter().sum());
     assert_eq!(state, 0, "subnormals in the state over the run");

@@ -5,6 +5,7 @@
 pub mod contact;
 pub mod excitation;
 pub mod joints;
+pub mod layout;
 pub mod rail;
 pub mod support;
 pub mod track;
@@ -14,9 +15,11 @@ pub mod window;
 use crate::scenario::{ContactModel, Scenario, ScenarioError, Track, VehicleKind};
 use contact::ContactLaw;
 use excitation::Excitations;
+use layout::TrackLayout;
 use rail::RailBeam;
+use rail::RailProperties;
 use support::SupportModel;
-use track::{RailProperties, TrackLayout, TrackMatrices};
+use track::TrackMatrices;
 use vehicle::VehicleModel;
 use window::WindowSpec;
 

@@ -23,9 +23,11 @@
 //! die in the zone instead of reflecting from the ends. The zone is part of
 //! the window, not of the line, and moves with it.
 
+use super::layout::TrackLayout;
 use super::rail::RailElement;
+use super::rail::RailProperties;
 use super::support::SupportModel;
-use super::track::{self, RailProperties, TrackLayout, TrackMatrices};
+use super::track::{self, TrackMatrices};
 use crate::scenario::{Scenario, ScenarioError, Window};
 
 /// Margin between the vehicle and each absorbing zone, in decay lengths

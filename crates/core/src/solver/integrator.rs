@@ -23,8 +23,8 @@ use super::newmark::Newmark;
 use crate::linalg::banded::{BandPair, BandedCholesky, NotPositiveDefinite, flush_tiny};
 use crate::linalg::dense::solve_in_place;
 use crate::model::Model;
+use crate::model::layout::TrackLayout;
 use crate::model::support::{VoidLaw, void_closed};
-use crate::model::track::TrackLayout;
 use crate::model::window::WindowSpec;
 use crate::state::{TrackState, VehicleMotion, WheelState};
 

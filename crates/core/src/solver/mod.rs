@@ -7,4 +7,5 @@ pub mod newmark;
 pub mod run;
 pub mod statics;
 
-pub use run::{RunError, RunOutcome, RunStatus, simulate};
+pub use crate::outcome::{RunOutcome, RunStatus};
+pub use run::{RunError, simulate};

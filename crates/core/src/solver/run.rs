@@ -9,58 +9,7 @@ use super::statics::{StaticError, static_equilibrium};
 use crate::model::Model;
 use crate::model::excitation::Strikes;
 use crate::observer::{Observer, ObserverError, StepView};
-
-/// How a run ended.
-#[derive(Clone, Debug, PartialEq)]
-pub enum RunStatus {
-    /// All steps done.
-    Complete,
-    /// Stopped on request (SIGINT/SIGTERM) at the current step.
-    Interrupted,
-    /// Stopped because the solution diverged.
-    Diverged {
-        /// Time of the failed step.
-        t_s: f64,
-        /// Why.
-        reason: String,
-    },
-}
-
-impl RunStatus {
-    /// `complete`, `interrupted` or `diverged`.
-    pub fn label(&self) -> &'static str {
-        match self {
-            Self::Complete => "complete",
-            Self::Interrupted => "interrupted",
-            Self::Diverged { .. } => "diverged",
-        }
-    }
-}
-
-/// The outcome of a run.
-#[derive(Clone, Debug)]
-pub struct RunOutcome {
-    /// How it ended.
-    pub status: RunStatus,
-    /// Steps completed.
-    pub steps: usize,
-    /// DOFs of the coupled system.
-    pub dofs: usize,
-    /// Wall time of the whole run (setup, statics, loop).
-    pub wall_s: f64,
-    /// Wall time of the time loop only.
-    pub loop_wall_s: f64,
-    /// Bays the moving window advanced and times it was refactored because
-    /// the track under it changed (0, 0 on a whole track).
-    pub window_moves: (usize, usize),
-}
-
-impl RunOutcome {
-    /// DOF-steps per second of the time loop.
-    pub fn dof_steps_per_s(&self) -> f64 {
-        self.dofs as f64 * self.steps as f64 / self.loop_wall_s.max(1e-12)
-    }
-}
+use crate::outcome::{RunOutcome, RunStatus};
 
 /// A run that could not start or was stopped by an observer.
 #[derive(Debug, thiserror::Error)]
@@ -96,13 +45,14 @@ pub fn simulate(
         front_x_m: model.start_m,
         model,
         layout: integrator.layout(),
-        integrator: &integrator,
         track: &track,
         vehicle: &vehicle,
         wheels: &wheels,
         newton_iterations: st.iterations,
         newton_residual_n: 0.0,
         separations: 0,
+        void_closings: 0,
+        void_openings: 0,
         strikes: strikes.as_slice(),
     };
     for o in observers.iter_mut() {
@@ -140,19 +90,21 @@ pub fn simulate(
         }
         strikes.step(model, &wheels, t);
         done = step;
+        let (void_closings, void_openings) = integrator.void_events();
         let v = StepView {
             step,
             t_s: t,
             front_x_m: model.front_x_m(t),
             model,
             layout: integrator.layout(),
-            integrator: &integrator,
             track: &track,
             vehicle: &vehicle,
             wheels: &wheels,
             newton_iterations: report.iterations,
             newton_residual_n: report.residual_n,
             separations,
+            void_closings,
+            void_openings,
             strikes: strikes.as_slice(),
         };
         for o in observers.iter_mut() {

@@ -26,8 +26,8 @@ use crate::messages::{Timestamp, grid_m, time_ns};
 use crate::numbers::Numbers;
 use crate::rates::Rate;
 use railvti_core::model::Model;
+use railvti_core::model::layout::TrackLayout;
 use railvti_core::model::support::void_closed;
-use railvti_core::model::track::TrackLayout;
 use railvti_core::observer::StepView;
 
 /// Topic of the Foxglove 3D scene.

@@ -90,8 +90,7 @@ impl Source for SolverSource {
         m.newton_iterations = v.newton_iterations as u64;
         m.newton_residual_n = v.newton_residual_n;
         m.separations = v.separations as u64;
-        let (closings, openings) = v.integrator.void_events();
-        (m.void_closings, m.void_openings) = (closings as u64, openings as u64);
+        (m.void_closings, m.void_openings) = (v.void_closings as u64, v.void_openings as u64);
         m.wheels_in_contact = v.wheels.iter().filter(|w| w.in_contact).count() as u64;
         v.front_x_m.is_finite() && v.newton_residual_n.is_finite()
     }

@@ -3,7 +3,7 @@
 //! Element DOFs: `[w1, theta1, w2, theta2]`, `w` positive downward, `theta = dw/dx`.
 
 use super::{ElementMatrix, RailElement};
-use crate::model::track::RailProperties;
+use crate::model::rail::RailProperties;
 
 /// The Euler-Bernoulli rail: bending stiffness and mass per length.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -2,7 +2,7 @@
 //! theory has two DOFs per node, `[w1, theta1, w2, theta2]` per element (`w`
 //! positive downward, `theta` the rotation of the cross-section; for
 //! Euler-Bernoulli `theta = dw/dx`), so the DOF numbering of
-//! [`TrackLayout`](super::track::TrackLayout) does not depend on it.
+//! [`TrackLayout`](super::layout::TrackLayout) does not depend on it.
 //!
 //! [`RailElement`] is the seam: element matrices for the assembly, the
 //! load/interpolation vector for the wheels, probes and statics, and the slope and
@@ -21,12 +21,13 @@
 //! [`Model`]: super::Model
 
 pub mod euler_bernoulli;
+mod properties;
 pub mod timoshenko;
 
 pub use euler_bernoulli::EulerBernoulli;
+pub use properties::RailProperties;
 pub use timoshenko::Timoshenko;
 
-use super::track::RailProperties;
 use crate::scenario::{self, BeamTheory, ScenarioError};
 
 /// A 4x4 element matrix in the element DOF order `[w1, theta1, w2, theta2]`.

@@ -15,7 +15,7 @@
 //! for their polynomial degree (at most 6).
 
 use super::{ElementMatrix, RailElement};
-use crate::model::track::RailProperties;
+use crate::model::rail::RailProperties;
 
 /// The Timoshenko rail: bending and shear stiffness, mass and rotary inertia
 /// per length.

@@ -21,7 +21,7 @@ mod sleepers;
 pub use foundation::{Foundation, FoundationLine, FoundationPiece, PieceSupport};
 pub use sleepers::{SleeperLine, SleeperProps, StepVoidLaw, VoidLaw, void_closed};
 
-use super::track::TrackLayout;
+use super::layout::TrackLayout;
 use crate::linalg::banded::SymBanded;
 use crate::scenario::{ScenarioError, SleeperRange, SupportKind, Track};
 use crate::state::TrackState;

@@ -604,7 +604,7 @@ fn validate_vehicle_and_run(s: &Scenario) -> Result<(), ScenarioError> {
     if o.envelope_step_m != 0.0 {
         positive("output.envelope_step_m", o.envelope_step_m)?;
     }
-    let bins = t.length_m / crate::envelope::step_m(s);
+    let bins = t.length_m / s.envelope_step_m();
     if bins > MAX_ENVELOPE_BINS {
         return Err(ScenarioError::invalid(
             "output.envelope_step_m",
@@ -657,15 +657,12 @@ mod tests {
     #[test]
     fn the_envelope_step_is_positive_or_the_default() {
         let mut s = Scenario::default();
-        assert_eq!(crate::envelope::step_m(&s), s.track.element_length_m);
+        assert_eq!(s.envelope_step_m(), s.track.element_length_m);
         s.track.support.kind = SupportKind::Discrete;
-        assert_eq!(
-            crate::envelope::step_m(&s),
-            s.track.support.sleeper_spacing_m
-        );
+        assert_eq!(s.envelope_step_m(), s.track.support.sleeper_spacing_m);
         s.output.envelope_step_m = 0.25;
         validate(&s).unwrap();
-        assert_eq!(crate::envelope::step_m(&s), 0.25);
+        assert_eq!(s.envelope_step_m(), 0.25);
         for bad in [-1.0, f64::NAN, f64::INFINITY, 1e-9] {
             s.output.envelope_step_m = bad;
             let e = validate(&s).unwrap_err().to_string();
