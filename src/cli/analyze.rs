@@ -15,19 +15,6 @@ use railvti::analyze::{
 use super::Failure;
 
 /// Arguments of `analyze`.
-
-/// A clap parser for one of `all`, by the names their `Display` gives (the
-/// library's enums carry no clap).
-fn one_of<T: Copy + std::fmt::Display + Send + Sync + 'static>(
-    all: &'static [T],
-) -> impl clap::builder::TypedValueParser<Value = T> {
-    clap::builder::PossibleValuesParser::new(all.iter().map(|v| v.to_string())).map(move |name| {
-        *all.iter()
-            .find(|v| v.to_string() == name)
-            .expect("a listed name")
-    })
-}
-
 #[derive(clap::Args, Debug)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct AnalyzeArgs {
@@ -112,10 +99,10 @@ struct BatchArgs {
     #[arg(long, value_name = "COLS", value_delimiter = ',')]
     by: Vec<String>,
     /// Form of the fits.
-    #[arg(long, value_parser = one_of(&FitModel::ALL), default_value_t = FitModel::Power)]
+    #[arg(long, value_parser = one_of(&FitModel::ALL, FitModel::name), default_value_t = FitModel::Power)]
     model: FitModel,
     /// Output format; csv, json and parquet need --out (default with --out: parquet).
-    #[arg(long, value_parser = one_of(&Format::ALL))]
+    #[arg(long, value_parser = one_of(&Format::ALL, Format::name))]
     format: Option<Format>,
     /// Folder for the runs, peaks and fits files.
     #[arg(long, value_name = "DIR")]
@@ -514,4 +501,18 @@ fn batch(a: &BatchArgs) -> Result<u8, Failure> {
     }
     report_failed();
     Ok(0)
+}
+
+/// A clap parser for one of `all`, by the names `name` gives them (the
+/// library's enums carry no clap).
+fn one_of<T: Copy + Send + Sync + 'static>(
+    all: &'static [T],
+    name: fn(T) -> &'static str,
+) -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(all.iter().map(|v| name(*v))).map(move |given| {
+        *all.iter()
+            .find(|v| name(**v) == given)
+            .expect("a listed name")
+    })
 }

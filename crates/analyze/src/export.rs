@@ -27,20 +27,19 @@ pub enum Format {
     Parquet,
 }
 
-impl std::fmt::Display for Format {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+impl Format {
+    /// Every format.
+    pub const ALL: [Format; 4] = [Format::Table, Format::Csv, Format::Json, Format::Parquet];
+
+    /// Its name (`table`, `csv`, `json`, `parquet`): what `--format` takes.
+    pub fn name(self) -> &'static str {
+        match self {
             Format::Table => "table",
             Format::Csv => "csv",
             Format::Json => "json",
             Format::Parquet => "parquet",
-        })
+        }
     }
-}
-
-impl Format {
-    /// Every format, by the names [`std::fmt::Display`] gives.
-    pub const ALL: [Format; 4] = [Format::Table, Format::Csv, Format::Json, Format::Parquet];
 
     /// The file extension.
     pub fn extension(self) -> &'static str {

@@ -32,17 +32,22 @@ pub enum FitModel {
 
 impl fmt::Display for FitModel {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            FitModel::Power => "power",
-            FitModel::Linear => "linear",
-            FitModel::Exp => "exp",
-        })
+        f.write_str(self.name())
     }
 }
 
 impl FitModel {
-    /// Every form, by the names [`fmt::Display`] gives (`power`, `linear`, `exp`).
+    /// Every form.
     pub const ALL: [FitModel; 3] = [FitModel::Power, FitModel::Linear, FitModel::Exp];
+
+    /// Its name (`power`, `linear`, `exp`): what `--model` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            FitModel::Power => "power",
+            FitModel::Linear => "linear",
+            FitModel::Exp => "exp",
+        }
+    }
 
     /// The formula, for tables and legends.
     pub fn formula(self) -> &'static str {

@@ -23,7 +23,6 @@
 use crate::model::Model;
 use crate::model::support::{SupportForces, SupportPoint, void_closed};
 use crate::observer::{Observer, ObserverError, StepView};
-use crate::scenario::{Scenario, SupportKind};
 
 /// Number of chainage bins of a line of `length_m` at `step_m`.
 pub fn bin_count(length_m: f64, step_m: f64) -> usize {

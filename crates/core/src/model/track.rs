@@ -3,10 +3,9 @@
 //! the layout's [`RailBeam`]; everything here goes through [`RailElement`].
 
 use super::layout::TrackLayout;
-use super::rail::{ElementMatrix, RailBeam, RailElement, RailProperties};
+use super::rail::{ElementMatrix, RailElement, RailProperties};
 use super::support::SupportModel;
 use crate::linalg::banded::SymBanded;
-use crate::scenario::Boundary;
 
 /// Assembled track matrices.
 #[derive(Clone, Debug)]
