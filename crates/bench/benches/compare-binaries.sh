@@ -13,11 +13,12 @@ here=$(cd "$(dirname "$0")/../../.." && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail=0
+# timing fields, and the summary keys added since OLD (NEW_KEYS)
 drop_timing() { python3 -c '
 import json,sys
 d=json.load(sys.stdin)
-for k in ["wall_s","loop_wall_s","dof_steps_per_s","peak_memory_mb","log_bytes","log_mb"]: d.pop(k,None)
-print(json.dumps(d,sort_keys=True))'; }
+for k in ["wall_s","loop_wall_s","dof_steps_per_s","peak_memory_mb","log_bytes","log_mb"] + sys.argv[1].split(","): d.pop(k,None)
+print(json.dumps(d,sort_keys=True))' "${NEW_KEYS:-}"; }
 dip='irregularity=[{kind="v_dip", x_m=30.0, depth_mm=2.0}]'
 for b in old new; do
   bin=${!b}
