@@ -4,7 +4,7 @@
 //! sleeper of the line, kept by an observer at every step at full resolution.
 //!
 //! Bins are centred at `k * step_m` for `k = 0..=round(length_m / step_m)`
-//! (`output.envelope_step_m`, see [`Scenario::envelope_step_m`]); a value at chainage `x` goes
+//! (`output.envelope_step_m`, see [`crate::scenario::Scenario::envelope_step_m`]); a value at chainage `x` goes
 //! to bin `round(x / step_m)`, clamped to the line. The deflection takes
 //! exactly the values the summary takes (every rail node of the simulated
 //! rail with a `w` DOF, and every wheel's `rail_w_m` at the wheel's `x_m`), and

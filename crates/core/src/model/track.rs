@@ -1,6 +1,6 @@
 //! The track as a finite-element system: the rail beam (eq. 2-6, 22) on its
 //! supports, assembled into banded `M`, `C`, `K` (eq. 8, 24). The beam theory is
-//! the layout's [`RailBeam`]; everything here goes through [`RailElement`].
+//! the layout's [`RailBeam`](super::rail::RailBeam); everything here goes through [`RailElement`].
 
 use super::layout::TrackLayout;
 use super::rail::{ElementMatrix, RailElement, RailProperties};
