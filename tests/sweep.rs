@@ -60,7 +60,7 @@ fn a_small_study_runs_resumes_and_redoes_damaged_outputs() {
         (6, 6, 0, 6, 0),
         "{r:?}"
     );
-    assert_eq!(r.exit_code(), 0);
+    assert!(r.all_complete(), "{r:?}");
     let m = Manifest::read(&dir.join("manifest.csv")).unwrap();
     assert_eq!(m.parameters, ["modulus_mpa", "depth_mm"]);
     let files: Vec<&str> = m.rows.iter().map(|r| r.file.as_str()).collect();
@@ -158,7 +158,7 @@ values = [-1, 62.3]
 "#;
     let s = study(text);
     let r = run_sweep(&s, &options(&dir)).unwrap();
-    assert_eq!((r.ok, r.failed, r.exit_code()), (1, 1, 1), "{r:?}");
+    assert_eq!((r.ok, r.failed, r.all_complete()), (1, 1, false), "{r:?}");
     let m = Manifest::read(&dir.join("manifest.csv")).unwrap();
     assert_eq!(m.rows[0].status, RunState::Failed);
     assert!(
@@ -175,7 +175,7 @@ values = [-1, 62.3]
         "key = \"solver.max_penetration_mm\"\nvalues = [0.05, 5]",
     );
     let r = run_sweep(&study(&diverging), &options(&dir)).unwrap();
-    assert_eq!((r.ok, r.failed, r.exit_code()), (1, 1, 1), "{r:?}");
+    assert_eq!((r.ok, r.failed, r.all_complete()), (1, 1, false), "{r:?}");
     let m = Manifest::read(&dir.join("manifest.csv")).unwrap();
     assert_eq!(m.rows[0].status, RunState::Failed);
     assert!(
@@ -198,7 +198,7 @@ values = [-1, 62.3]
     )
     .unwrap_err();
     assert!(matches!(e, SweepError::NoValidCombination { .. }), "{e}");
-    assert_eq!(e.exit_code(), 2);
+    assert!(e.is_bad_input(), "{e}");
     let e = run_sweep(
         &study(&text.replace("modulus_mpa\"", "modulus_mp\"")),
         &options(&dir),
@@ -222,7 +222,7 @@ fn a_second_sweep_into_the_same_manifest_or_log_is_refused() {
     let e = run_sweep(&s, &options(&dir)).unwrap_err();
     assert!(matches!(e, SweepError::Busy { .. }), "{e}");
     assert!(e.to_string().contains("another railvti sweep"), "{e}");
-    assert_eq!(e.exit_code(), 1);
+    assert!(!e.is_bad_input(), "{e}");
     assert!(!manifest.exists());
     drop(held);
 
@@ -273,10 +273,10 @@ fn shards_run_into_one_folder_and_merge_back() {
     assert!(r0.manifest.ends_with("manifest-shard-0-of-2.csv"));
     // Only shard 0 so far: the merge marks the other half missing.
     let m = merge_dirs(std::slice::from_ref(&dir), None).unwrap();
-    assert_eq!((m.ok, m.missing, m.exit_code()), (3, 3, 1), "{m:?}");
+    assert_eq!((m.ok, m.missing, m.all_complete()), (3, 3, false), "{m:?}");
     run_sweep(&s, &shard(1)).unwrap();
     let m = merge_dirs(std::slice::from_ref(&dir), None).unwrap();
-    assert_eq!((m.ok, m.missing, m.exit_code()), (6, 0, 0), "{m:?}");
+    assert_eq!((m.ok, m.missing, m.all_complete()), (6, 0, true), "{m:?}");
     let merged = Manifest::read(&dir.join("manifest.csv")).unwrap();
     assert_eq!(
         merged.rows.iter().map(|r| r.index).collect::<Vec<_>>(),
@@ -310,7 +310,10 @@ fn a_stopped_sweep_starts_nothing_and_leaves_a_manifest() {
         },
     )
     .unwrap();
-    assert_eq!((r.ran, r.ok, r.stopped, r.exit_code()), (0, 0, true, 130));
+    assert_eq!(
+        (r.ran, r.ok, r.stopped, r.all_complete()),
+        (0, 0, true, false)
+    );
     assert!(Manifest::read(&r.manifest).unwrap().rows.is_empty());
     fs::remove_dir_all(&dir).unwrap();
 }
@@ -392,7 +395,7 @@ fn oversized_study_scenario_and_manifest_files_are_refused() {
     };
     let big_study = sparse("big-study.toml", MAX_TOML_FILE_BYTES + 1);
     let e = Study::from_path(&big_study).unwrap_err();
-    assert_eq!(e.exit_code(), 2);
+    assert!(e.is_bad_input(), "{e}");
     let msg = e.to_string();
     assert!(
         msg.contains("big-study.toml")
@@ -407,7 +410,7 @@ fn oversized_study_scenario_and_manifest_files_are_refused() {
         &dir,
     )
     .unwrap_err();
-    assert_eq!(e.exit_code(), 2);
+    assert!(e.is_bad_input(), "{e}");
     let msg = e.to_string();
     assert!(
         msg.contains("study.toml") && msg.contains("big-base.toml") && msg.contains("larger than"),
@@ -416,7 +419,7 @@ fn oversized_study_scenario_and_manifest_files_are_refused() {
 
     let big_manifest = sparse("manifest.csv", MAX_MANIFEST_BYTES + 1);
     let e = Manifest::read(&big_manifest).unwrap_err();
-    assert_eq!(e.exit_code(), 2);
+    assert!(e.is_bad_input(), "{e}");
     let msg = e.to_string();
     assert!(
         msg.contains("manifest.csv")

@@ -20,6 +20,8 @@ mod signals;
 mod simulate;
 mod sweep;
 
+/// Exit code: everything asked for was done.
+pub const EXIT_OK: u8 = 0;
 /// Exit code: the run failed (diverged, I/O).
 pub const EXIT_RUN_FAILED: u8 = 1;
 /// Exit code: bad input or usage.
@@ -160,7 +162,11 @@ pub fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(&args),
         Command::Recover(args) => recover::run(&args),
         Command::Sweep(args) => sweep::run(&args).map_err(|e| Failure {
-            code: e.exit_code(),
+            code: if e.is_bad_input() {
+                EXIT_BAD_INPUT
+            } else {
+                EXIT_RUN_FAILED
+            },
             message: e.to_string(),
         }),
         Command::Analyze(args) => analyze::run(&args),

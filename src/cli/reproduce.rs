@@ -36,7 +36,11 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, Failure> {
         progress: ProgressMode::detect(args.quiet),
     };
     let r = reproduce(&options).map_err(|e| Failure {
-        code: e.exit_code(),
+        code: if e.is_bad_input() {
+            super::EXIT_BAD_INPUT
+        } else {
+            super::EXIT_RUN_FAILED
+        },
         message: e.to_string(),
     })?;
     println!(

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use railvti::sweep::error::{EXIT_INTERRUPTED, EXIT_OK, EXIT_RUN_FAILED, SweepError};
+use super::{EXIT_INTERRUPTED, EXIT_OK, EXIT_RUN_FAILED};
+use railvti::sweep::error::SweepError;
 use railvti::sweep::merge::merge_dirs;
 use railvti::sweep::plan::{Plan, Shard, value_text};
 use railvti::sweep::progress::ProgressMode;
@@ -54,7 +55,8 @@ pub struct SweepArgs {
     pub force: bool,
 }
 
-/// Runs `railvti sweep`; returns the exit code (errors: see [`SweepError::exit_code`]).
+/// Runs `railvti sweep`; returns the exit code: 0 every run complete, 1 a
+/// run failed or is missing, 130 stopped (errors: 2 for bad input, 1 otherwise).
 pub fn run(args: &SweepArgs) -> Result<u8, SweepError> {
     if !args.merge.is_empty() {
         let r = merge_dirs(&args.merge, args.out.as_deref())?;
@@ -71,7 +73,11 @@ pub fn run(args: &SweepArgs) -> Result<u8, SweepError> {
             r.interrupted,
             r.manifest.display()
         );
-        return Ok(r.exit_code());
+        return Ok(if r.all_complete() {
+            EXIT_OK
+        } else {
+            EXIT_RUN_FAILED
+        });
     }
     let Some(study_path) = &args.study else {
         return Err(SweepError::Usage(
@@ -119,7 +125,13 @@ pub fn run(args: &SweepArgs) -> Result<u8, SweepError> {
     if r.failed > 0 {
         println!("failed runs keep their row in the manifest with status `failed` and the error");
     }
-    Ok(r.exit_code())
+    Ok(if r.stopped {
+        EXIT_INTERRUPTED
+    } else if r.all_complete() {
+        EXIT_OK
+    } else {
+        EXIT_RUN_FAILED
+    })
 }
 
 /// SIGINT/SIGTERM: the first asks the sweep to stop (running runs end at their
@@ -274,7 +286,7 @@ mod tests {
             .unwrap()
             .sweep;
         let e = run(&args).unwrap_err();
-        assert_eq!(e.exit_code(), 2);
+        assert!(e.is_bad_input(), "{e}");
         assert!(
             e.to_string().contains("bad.toml") && e.to_string().contains("axis[0].count = 0"),
             "{e}"

@@ -64,12 +64,13 @@ pub enum ReproduceError {
 }
 
 impl ReproduceError {
-    /// Exit code: 2 for bad input, 1 otherwise.
-    pub fn exit_code(&self) -> u8 {
+    /// Whether the input is at fault (a bad study or analysis request), not
+    /// a run, a plot or a file.
+    pub fn is_bad_input(&self) -> bool {
         match self {
-            Self::Sweep(e) => e.exit_code(),
-            Self::Analyze(e) if e.is_bad_input() => 2,
-            _ => 1,
+            Self::Sweep(e) => e.is_bad_input(),
+            Self::Analyze(e) => e.is_bad_input(),
+            _ => false,
         }
     }
 }

@@ -1,20 +1,11 @@
-//! The one error type of the sweep boundary. A bad study (exit 2) names the
-//! study file, the field and the value; a failure of the sweep itself (exit 1)
-//! names the file it could not write. A failed *run* is not an error: it is a
+//! The one error type of the sweep boundary. A bad study
+//! ([`SweepError::is_bad_input`]) names the study file, the field and the
+//! value; a failure of the sweep itself names the file it could not write. A failed *run* is not an error: it is a
 //! row with status `failed` in the manifest.
 
 use std::path::PathBuf;
 
 use railvti_log::error::FileError;
-
-/// Exit code: every run finished and is complete.
-pub const EXIT_OK: u8 = 0;
-/// Exit code: at least one run failed (or, for `--merge`, is failed or missing).
-pub const EXIT_RUN_FAILED: u8 = 1;
-/// Exit code: the study, the arguments or a manifest is bad.
-pub const EXIT_BAD_INPUT: u8 = 2;
-/// Exit code: interrupted by SIGINT/SIGTERM.
-pub const EXIT_INTERRUPTED: u8 = 130;
 
 /// An error of `railvti sweep` that stops the whole sweep.
 #[derive(Debug, thiserror::Error)]
@@ -107,12 +98,10 @@ pub enum SweepError {
 }
 
 impl SweepError {
-    /// The process exit code for this error: 2 for bad input, 1 otherwise.
-    pub fn exit_code(&self) -> u8 {
-        match self {
-            Self::Io(_) | Self::Busy { .. } => EXIT_RUN_FAILED,
-            _ => EXIT_BAD_INPUT,
-        }
+    /// Whether the input is at fault (the study, the arguments, a
+    /// manifest), not the sweep's files or another sweep holding the folder.
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, Self::Io(_) | Self::Busy { .. })
     }
 
     /// An [`SweepError::Io`] error.

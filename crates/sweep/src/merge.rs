@@ -5,7 +5,7 @@
 
 use std::path::{Component, Path, PathBuf};
 
-use super::error::{EXIT_OK, EXIT_RUN_FAILED, SweepError};
+use super::error::SweepError;
 use super::manifest::{self, MANIFEST, Manifest, Row, RunState, write_atomic};
 use super::plan::{Plan, value_text};
 use super::runner::STUDY_FILE;
@@ -31,13 +31,9 @@ pub struct MergeReport {
 }
 
 impl MergeReport {
-    /// 0 if every run is ok, 1 otherwise.
-    pub fn exit_code(&self) -> u8 {
-        if self.failed + self.interrupted + self.missing == 0 {
-            EXIT_OK
-        } else {
-            EXIT_RUN_FAILED
-        }
+    /// Whether every run of the study is there and ok.
+    pub fn all_complete(&self) -> bool {
+        self.failed + self.interrupted + self.missing == 0
     }
 }
 

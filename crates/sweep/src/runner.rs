@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::error::{EXIT_INTERRUPTED, EXIT_OK, EXIT_RUN_FAILED, SweepError};
+use super::error::SweepError;
 use super::execute::execute;
 use super::manifest::{self, MANIFEST, Manifest, Row, RunState, shard_manifest_name, write_atomic};
 use super::plan::{Plan, PlannedRun, Shard, resolve, value_text};
@@ -87,15 +87,10 @@ pub struct SweepReport {
 }
 
 impl SweepReport {
-    /// 130 if stopped, 1 if any run failed, 0 otherwise.
-    pub fn exit_code(&self) -> u8 {
-        if self.stopped {
-            EXIT_INTERRUPTED
-        } else if self.failed > 0 || self.interrupted > 0 {
-            EXIT_RUN_FAILED
-        } else {
-            EXIT_OK
-        }
+    /// Whether every planned run is complete: not stopped, none failed or
+    /// interrupted.
+    pub fn all_complete(&self) -> bool {
+        !self.stopped && self.failed == 0 && self.interrupted == 0
     }
 }
 
