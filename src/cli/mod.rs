@@ -19,6 +19,7 @@ mod reproduce;
 mod signals;
 mod simulate;
 mod sweep;
+mod sweep_progress;
 
 /// Exit code: everything asked for was done.
 pub const EXIT_OK: u8 = 0;

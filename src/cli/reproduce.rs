@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
+use super::sweep_progress::ProgressMode;
 use railvti::reproduce::{ReproduceOptions, reproduce};
-use railvti::sweep::ProgressMode;
 
 use super::Failure;
 
@@ -33,7 +33,7 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, Failure> {
             .unwrap_or_else(railvti::sweep::runner::default_jobs)
             .max(1),
         quick: args.quick,
-        progress: ProgressMode::detect(args.quiet),
+        progress: ProgressMode::detect(args.quiet).sink(),
     };
     let r = reproduce(&options).map_err(|e| Failure {
         code: if e.is_bad_input() {

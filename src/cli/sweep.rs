@@ -7,11 +7,11 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
+use super::sweep_progress::ProgressMode;
 use super::{EXIT_INTERRUPTED, EXIT_OK, EXIT_RUN_FAILED};
 use railvti::sweep::error::SweepError;
 use railvti::sweep::merge::merge_dirs;
 use railvti::sweep::plan::{Plan, Shard, value_text};
-use railvti::sweep::progress::ProgressMode;
 use railvti::sweep::resume::{self, Existing};
 use railvti::sweep::runner::{SweepOptions, default_jobs, manifest_path, resolve_all, run_sweep};
 use railvti::sweep::study::Study;
@@ -99,7 +99,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, SweepError> {
         jobs: args.jobs.map_or_else(default_jobs, NonZeroUsize::get),
         shard,
         force: args.force,
-        progress: ProgressMode::detect(args.quiet),
+        progress: ProgressMode::detect(args.quiet).sink(),
         stop: Some(stop_flag()?),
     };
     let r = run_sweep(&study, &options)?;

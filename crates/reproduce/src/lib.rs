@@ -21,7 +21,7 @@ use railvti_analyze::fit::{FitModel, FitResult, FitSpec, fit_groups, join_runs_p
 use railvti_analyze::plot::plot_fit;
 use railvti_log::LogError;
 use railvti_sweep::plan::resolve;
-use railvti_sweep::{Plan, ProgressMode, Study, SweepError, SweepOptions, run_sweep};
+use railvti_sweep::{Plan, ProgressSink, Study, SweepError, SweepOptions, run_sweep};
 
 /// Why the reproduction stopped.
 #[derive(Debug, thiserror::Error)]
@@ -84,8 +84,8 @@ pub struct ReproduceOptions {
     pub jobs: usize,
     /// Three moduli instead of twelve (the CI check).
     pub quick: bool,
-    /// Progress display of the sweeps.
-    pub progress: ProgressMode,
+    /// Where the sweeps report their progress.
+    pub progress: ProgressSink,
 }
 
 /// What was computed.
@@ -115,7 +115,7 @@ fn run_study(
 ) -> Result<usize, ReproduceError> {
     let mut sweep = SweepOptions::new(dir);
     sweep.jobs = options.jobs.max(1);
-    sweep.progress = options.progress;
+    sweep.progress = options.progress.clone();
     let r = run_sweep(study, &sweep)?;
     if r.failed > 0 || r.interrupted > 0 {
         return Err(ReproduceError::RunsFailed {

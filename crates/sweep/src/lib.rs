@@ -52,6 +52,6 @@ pub use execute::execute;
 pub use manifest::{Manifest, Row, RunState};
 pub use merge::{MergeReport, merge_dirs};
 pub use plan::{Plan, PlannedRun, Shard, shard_indices};
-pub use progress::ProgressMode;
+pub use progress::{ProgressSink, SweepProgress};
 pub use runner::{SweepOptions, SweepReport, run_sweep};
 pub use study::{Axis, Study};

@@ -1,129 +1,49 @@
-//! Progress of a sweep: an indicatif bar (runs done/total, failures, elapsed
-//! time, ETA) when stdout is a terminal; otherwise one plain line per finished
-//! run, which reads well in a Slurm or CI log. `--quiet` prints only failures
-//! and the final line.
+//! What a sweep tells whoever shows its progress ([`SweepProgress`]): what it
+//! will run, each run that finishes, the end. How it is shown (a bar, a line
+//! per run, nothing) is the caller's: the command line draws it.
 
-use std::io::IsTerminal;
-use std::time::Duration;
+use std::fmt;
+use std::sync::{Arc, Mutex};
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use super::manifest::Row;
 
-use super::manifest::{Row, RunState};
-
-/// How progress is shown.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ProgressMode {
-    /// A progress bar on stdout.
-    Bar,
-    /// One line per finished run on stdout.
-    Lines,
-    /// Only failed runs and the final line.
-    Quiet,
-    /// Nothing (library use, tests).
-    Silent,
+/// Watches a sweep. Every method does nothing by default.
+pub trait SweepProgress: Send {
+    /// The sweep will run `to_run` runs; `line` says what it planned.
+    fn planned(&mut self, _line: &str, _to_run: usize) {}
+    /// A run finished with `row`: the `done`-th of `to_run`.
+    fn finished(&mut self, _row: &Row, _done: usize, _to_run: usize) {}
+    /// The sweep is over (its report follows).
+    fn finish(&mut self) {}
 }
 
-impl ProgressMode {
-    /// `Quiet` if asked, `Lines` if stdout is not a terminal, `Bar` otherwise.
-    pub fn detect(quiet: bool) -> Self {
-        if quiet {
-            Self::Quiet
-        } else if std::io::stdout().is_terminal() {
-            Self::Bar
+/// Where a sweep reports its progress: a shared [`SweepProgress`], or
+/// nowhere (the default: library use, tests).
+#[derive(Clone, Default)]
+pub struct ProgressSink(Option<Arc<Mutex<dyn SweepProgress>>>);
+
+impl ProgressSink {
+    /// Reports to `progress`.
+    pub fn new(progress: impl SweepProgress + 'static) -> Self {
+        Self(Some(Arc::new(Mutex::new(progress))))
+    }
+
+    /// Calls `f` on the progress, if there is one.
+    pub(crate) fn with(&self, f: impl FnOnce(&mut dyn SweepProgress)) {
+        if let Some(p) = &self.0 {
+            // a panic while drawing leaves the drawing, not the sweep, broken
+            let mut guard = p.lock().unwrap_or_else(|e| e.into_inner());
+            f(&mut *guard);
+        }
+    }
+}
+
+impl fmt::Debug for ProgressSink {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "ProgressSink(shown)"
         } else {
-            Self::Lines
-        }
-    }
-}
-
-/// Shows the runs of one sweep finishing.
-pub struct Progress {
-    mode: ProgressMode,
-    bar: Option<ProgressBar>,
-    total: usize,
-    done: usize,
-    failed: usize,
-}
-
-impl Progress {
-    /// Progress of `total` runs to do (runs skipped as already done are not counted).
-    pub fn new(mode: ProgressMode, total: usize) -> Self {
-        let bar = (mode == ProgressMode::Bar).then(|| {
-            let bar =
-                ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stdout());
-            let style = ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:32.cyan/blue}] {pos}/{len} runs  {msg}  ETA {eta}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> ");
-            bar.set_style(style);
-            bar.set_message("0 failed");
-            bar.enable_steady_tick(Duration::from_millis(250));
-            bar
-        });
-        Self {
-            mode,
-            bar,
-            total,
-            done: 0,
-            failed: 0,
-        }
-    }
-
-    /// Prints a line above the bar (or plainly), unless silent.
-    pub fn println(&self, line: &str) {
-        match (&self.bar, self.mode) {
-            (_, ProgressMode::Silent) => {}
-            (Some(bar), _) => bar.println(line),
-            (None, _) => println!("{line}"),
-        }
-    }
-
-    /// One run has finished with `row`.
-    pub fn finished(&mut self, row: &Row) {
-        self.done += 1;
-        let failed = row.status == RunState::Failed;
-        if failed {
-            self.failed += 1;
-        }
-        let width = self.total.to_string().len();
-        let line = format!(
-            "[{:>width$}/{}] {:<11} {}  {} s{}",
-            self.done,
-            self.total,
-            row.status.label(),
-            row.run,
-            if row.wall_s.is_empty() {
-                "-"
-            } else {
-                &row.wall_s
-            },
-            if row.error.is_empty() {
-                String::new()
-            } else {
-                format!("  {}", row.error.replace('\n', " "))
-            }
-        );
-        match self.mode {
-            ProgressMode::Bar => {
-                if let Some(bar) = &self.bar {
-                    if failed {
-                        bar.println(&line);
-                    }
-                    bar.set_message(format!("{} failed", self.failed));
-                    bar.inc(1);
-                }
-            }
-            ProgressMode::Lines => println!("{line}"),
-            ProgressMode::Quiet if failed => println!("{line}"),
-            ProgressMode::Quiet | ProgressMode::Silent => {}
-        }
-    }
-
-    /// Ends the bar.
-    pub fn finish(&self) {
-        if let Some(bar) = &self.bar {
-            bar.finish_and_clear();
-        }
+            "ProgressSink(none)"
+        })
     }
 }

@@ -16,7 +16,7 @@ use super::error::SweepError;
 use super::execute::execute;
 use super::manifest::{self, MANIFEST, Manifest, Row, RunState, shard_manifest_name, write_atomic};
 use super::plan::{Plan, PlannedRun, Shard, resolve, value_text};
-use super::progress::{Progress, ProgressMode};
+use super::progress::ProgressSink;
 use super::resume::{self, Existing};
 use super::study::Study;
 use railvti_core::scenario::Scenario;
@@ -36,8 +36,8 @@ pub struct SweepOptions {
     pub shard: Shard,
     /// Redo every run, even complete ones.
     pub force: bool,
-    /// How progress is shown.
-    pub progress: ProgressMode,
+    /// Where progress is reported (nowhere by default).
+    pub progress: ProgressSink,
     /// Set to stop: running runs end at their current step, no new one starts.
     pub stop: Option<Arc<AtomicBool>>,
 }
@@ -50,7 +50,7 @@ impl SweepOptions {
             jobs: default_jobs(),
             shard: Shard::ALL,
             force: false,
-            progress: ProgressMode::Silent,
+            progress: ProgressSink::default(),
             stop: None,
         }
     }
@@ -253,13 +253,13 @@ pub fn run_sweep(study: &Study, options: &SweepOptions) -> Result<SweepReport, S
     }
     manifest.write(&manifest_file)?;
 
-    let mut progress = Progress::new(options.progress, todo.len());
+    let progress = &options.progress;
     let shard_text = if options.shard.is_all() {
         String::new()
     } else {
         format!(", shard {} has {}", options.shard, mine.len())
     };
-    progress.println(&format!(
+    let line = format!(
         "study `{}`: {} runs{shard_text}; {} already complete, {} impossible, {} to run on {} thread(s) into {}",
         study.name,
         plan.runs.len(),
@@ -268,7 +268,8 @@ pub fn run_sweep(study: &Study, options: &SweepOptions) -> Result<SweepReport, S
         todo.len(),
         options.jobs.max(1),
         out.display()
-    ));
+    );
+    progress.with(|p| p.planned(&line, todo.len()));
     let stop = options.stop.as_deref();
     let stopped = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
     let mut write_error = None;
@@ -290,14 +291,14 @@ pub fn run_sweep(study: &Study, options: &SweepOptions) -> Result<SweepReport, S
         });
         for row in rx {
             ran += 1;
-            progress.finished(&row);
+            progress.with(|p| p.finished(&row, ran, todo.len()));
             manifest.put(row);
             if let Err(e) = manifest.write(&manifest_file) {
                 write_error.get_or_insert(e);
             }
         }
     });
-    progress.finish();
+    progress.with(|p| p.finish());
     if let Some(e) = write_error {
         return Err(e);
     }
