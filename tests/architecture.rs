@@ -1,5 +1,5 @@
 //! The crate graph is the architecture: these tests read the workspace's
-//! manifests and check that the README's design section shows exactly their
+//! manifests and check that the design section of docs/architecture.md shows exactly their
 //! internal dependencies, and that the core crate stays free of logging and
 //! analysis dependencies.
 
@@ -38,15 +38,17 @@ fn manifests() -> BTreeMap<String, (BTreeSet<String>, BTreeSet<String>)> {
     out
 }
 
-/// The edges the README's design section lists: lines `A -> B, C` in the
+/// Where the crate graph is drawn.
+const DOC: &str = "docs/architecture.md";
+
+/// The edges the design section of [`DOC`] lists: lines `A -> B, C` in the
 /// block after the `crate-graph` marker.
-fn readme_graph() -> BTreeMap<String, BTreeSet<String>> {
-    let readme =
-        fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
-    let start = readme
-        .find("<!-- crate-graph")
-        .expect("README.md has a `<!-- crate-graph -->` block in its design section");
-    let after = &readme[start..];
+fn documented_graph() -> BTreeMap<String, BTreeSet<String>> {
+    let doc = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(DOC)).unwrap();
+    let start = doc.find("<!-- crate-graph").unwrap_or_else(|| {
+        panic!("{DOC} has a `<!-- crate-graph -->` block in its design section")
+    });
+    let after = &doc[start..];
     let open = after.find("```").expect("a ``` block after the marker");
     let body = &after[open..];
     let body = &body[body.find('\n').unwrap() + 1..];
@@ -67,14 +69,14 @@ fn readme_graph() -> BTreeMap<String, BTreeSet<String>> {
 }
 
 #[test]
-fn the_readme_crate_graph_is_the_manifests_graph() {
+fn the_documented_crate_graph_is_the_manifests_graph() {
     let m = manifests();
     let from_manifests: BTreeMap<String, BTreeSet<String>> =
         m.iter().map(|(k, (i, _))| (k.clone(), i.clone())).collect();
     assert_eq!(
-        readme_graph(),
+        documented_graph(),
         from_manifests,
-        "the README's crate graph (left) differs from the manifests (right): update the README"
+        "the crate graph of {DOC} (left) differs from the manifests (right): update {DOC}"
     );
 }
 
