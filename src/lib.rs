@@ -3,7 +3,7 @@
 //! The facade over railvti's crates, for the command line, the top-level
 //! tests and the benchmarks: the physics ([`railvti_core`], re-exported at
 //! the top), [`log`] (MCAP), [`analyze`] (polars), [`sweep`] and
-//! [`reproduce`]. See the README's design section for what each crate owns.
+//! [`reproduce`]. See docs/architecture.md ("Design") for what each crate owns.
 //!
 //! ```
 //! use railvti::{Model, Scenario, SummaryObserver, simulate};

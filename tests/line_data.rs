@@ -1,5 +1,5 @@
 //! Non-uniform track from the command line (issue 14): the three samples run
-//! and show what the README says they show, and bad line data (scenario keys
+//! and show what docs/model.md says they show, and bad line data (scenario keys
 //! and CSV files) exits 2 with a message naming the file, field and value.
 
 use std::path::Path;

@@ -1,4 +1,4 @@
-"""The tables of README.md that hang on the contact geometry (wheel flats, and
+"""The tables of docs/model.md that hang on the contact geometry (wheel flats, and
 the rail-fixed dips and joints with `contact.filter` raw and `wheel_curvature`),
 from runs of the built binary: `python3 docs/generate/contact_geometry_tables.py
 [path/to/railvti]` (long: about 130 runs, 4 minutes on 2 cores). Prints Markdown.

@@ -3,8 +3,8 @@
 //! ([`mutate`]) and handed to the project's readers ([`targets`]), each call
 //! under `catch_unwind` ([`runner`]). `tests/fuzz.rs` runs every target for a
 //! fixed budget in a child process (an allocation failure aborts, which no
-//! `catch_unwind` catches) and replays `tests/fuzz-regressions/`. See the
-//! README's "Fuzzing" section.
+//! `catch_unwind` catches) and replays `tests/fuzz-regressions/`. See
+//! docs/fuzzing.md.
 
 pub mod mutate;
 pub mod runner;

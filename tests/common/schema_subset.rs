@@ -8,7 +8,7 @@
 //! Why not the `jsonschema` crate: every JSON Schema crate pulls in URL and
 //! IDNA handling (ICU), whose proc-macros change `syn`'s features, and that
 //! makes `cargo test --release` rebuild polars (about 20 minutes here) after
-//! `cargo build --release` built it once; see the README's build figures. The
+//! `cargo build --release` built it once; see docs/performance.md ("Build times"). The
 //! tests of this file (`tests/mcap.rs`) show that it rejects each kind of
 //! mismatch.
 

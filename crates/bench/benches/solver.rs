@@ -125,7 +125,7 @@ fn bench_run(c: &mut Criterion, group: &str, label: &str, s: Scenario, timed: Ti
         })
     });
     g.finish();
-    // one more run for the figures the README quotes
+    // one more run for the figures docs/performance.md quotes
     let out = simulate(&model, &mut [], None).expect("benchmark run");
     let dof_steps = (model.dofs() * model.steps) as f64;
     let simulated_s = model.steps as f64 * model.dt_s;

@@ -10,7 +10,7 @@
 //! uses Table 1 of the source paper (ballast 46 MN/m per rail seat) and a
 //! stiffer ballast (120 MN/m), and checks what the published result says
 //! that does not depend on them: the neighbours take tens of per cent more
-//! force, more for a deeper void and at a higher speed. The README puts the
+//! force, more for a deeper void and at a higher speed. docs/model.md puts the
 //! numbers beside the published 70 % and explains the difference.
 
 use railvti_core::envelope::{EnvelopeObserver, LineEnvelope};

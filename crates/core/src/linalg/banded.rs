@@ -7,7 +7,8 @@
 //!
 //! Hand-written rather than taken from a crate because it wins: about 36 times
 //! faster than `nalgebra-sparse`'s `CscCholesky` on the 2 km track's matrix
-//! (`cargo bench -p railvti-bench --bench factorization`; figures in the README).
+//! (`cargo bench -p railvti-bench --bench factorization`; figures in
+//! docs/architecture.md, "Dependencies").
 
 /// Magnitude below which the solves and the time step store zero (issue 13).
 ///

@@ -9,7 +9,8 @@
 //! non-finite pivot (an undamped track exactly at a resonance) is reported,
 //! not divided by. Hand-written for the same reason as [`super::banded`]:
 //! nalgebra has no banded complex factorization, and its dense LU is O(n^3)
-//! (`cargo bench -p railvti-bench --bench receptance`; figures in the README).
+//! (`cargo bench -p railvti-bench --bench receptance`; figures in
+//! docs/receptance.md).
 
 use nalgebra::Complex;
 
