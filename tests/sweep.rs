@@ -319,6 +319,7 @@ fn a_stopped_sweep_starts_nothing_and_leaves_a_manifest() {
 fn the_sample_studies_plan_valid_runs() {
     for (file, runs) in [
         ("small.toml", 6),
+        ("table2-short.toml", 12),
         ("paper-modulus-dip.toml", 120),
         ("paper-temperature.toml", 100),
         ("analyze-bench-100.toml", 100),
