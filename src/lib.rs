@@ -23,5 +23,3 @@ pub use railvti_live as live;
 pub use railvti_log as log;
 pub use railvti_reproduce as reproduce;
 pub use railvti_sweep as sweep;
-
-pub mod fuzz;

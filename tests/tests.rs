@@ -18,7 +18,6 @@ mod crash_sweep;
 mod damaged_logs;
 mod docs_commands;
 mod flat_impacts;
-mod fuzz;
 mod k8s_job;
 mod line_data;
 mod live;

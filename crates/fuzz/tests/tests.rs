@@ -1,4 +1,4 @@
-//! The fuzz targets of `railvti::fuzz`, each for a fixed budget, and the
+//! The fuzz targets of `railvti_fuzz`, each for a fixed budget, and the
 //! replay of every saved crash (`tests/fuzz-regressions/<target>/`).
 //!
 //! Each target runs in a child process (this test binary again, with
@@ -14,8 +14,8 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use railvti::fuzz::runner::{execute, regression_dir};
-use railvti::fuzz::{Budget, Limit, TARGETS, fuzz, target};
+use railvti_fuzz::runner::{execute, regression_dir};
+use railvti_fuzz::{Budget, Limit, TARGETS, fuzz, target};
 
 const CHILD: &str = "RAILVTI_FUZZ_CHILD";
 
@@ -72,7 +72,7 @@ fn run_target(name: &str) {
     let out = Command::new(std::env::current_exe().unwrap())
         .args([
             "--exact",
-            &format!("fuzz::fuzz_{name}"),
+            &format!("fuzz_{name}"),
             "--nocapture",
             "--test-threads",
             "1",

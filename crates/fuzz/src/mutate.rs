@@ -157,7 +157,7 @@ mod tests {
     fn length_fields_of_a_real_log_are_found() {
         let data = std::fs::read(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/samples/paper-baseline.mcap"
+            "/../../samples/paper-baseline.mcap"
         ))
         .expect("samples/paper-baseline.mcap");
         let f = mcap_length_fields(&data);

@@ -6,9 +6,11 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::analyze::batch::{BatchOptions, analyze_file};
-use crate::model::support::{SLEEPER_CSV_COLUMNS, line_table};
-use crate::{Scenario, log, sweep};
+use railvti_analyze::batch::{BatchOptions, analyze_file};
+use railvti_core::Scenario;
+use railvti_core::model::support::{SLEEPER_CSV_COLUMNS, line_table};
+use railvti_log as log;
+use railvti_sweep as sweep;
 
 /// One fuzz target.
 pub struct Target {
@@ -20,9 +22,9 @@ pub struct Target {
     pub run: fn(input: &Path, bytes: &[u8], work: &Path),
 }
 
-/// The repository's root.
+/// The repository's root (this package is `crates/fuzz`).
 pub fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
 const LOGS: &[&str] = &[
