@@ -117,6 +117,8 @@ pub struct Model {
     pub dt_s: f64,
     /// Number of time steps.
     pub steps: usize,
+    /// The solver's parameters (SI), from `[solver]`.
+    pub solver: crate::solver::SolverParams,
     /// What railvti chose for the user while building the model, one
     /// sentence each naming the field (a chainage taken to the nearest
     /// sleeper, data the wheels reach only in part): the summary's and the
@@ -186,6 +188,12 @@ impl Model {
         let speed = v.speed_kmh / 3.6;
         let dt = scenario.solver.dt_s;
         check_time_step(&vehicle, &contact, dt)?;
+        let heaviest_n = vehicle
+            .wheels
+            .iter()
+            .map(|w| w.static_load_n)
+            .fold(0.0, f64::max);
+        let solver = crate::solver::SolverParams::from_scenario(&scenario.solver, heaviest_n)?;
         let steps = ((v.end_m - v.start_m) / speed / dt).ceil() as usize;
         Ok(Self {
             scenario: scenario.clone(),
@@ -202,6 +210,7 @@ impl Model {
             end_m: v.end_m,
             dt_s: dt,
             steps,
+            solver,
             notes,
         })
     }

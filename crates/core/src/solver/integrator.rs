@@ -37,9 +37,6 @@ pub enum SetupError {
     /// The vehicle's effective matrix cannot be inverted.
     #[error("effective vehicle matrix is singular")]
     VehicleSingular,
-    /// The integration scheme's settings are invalid.
-    #[error("{0}")]
-    Scheme(String),
 }
 
 /// Why a step failed.
@@ -216,9 +213,7 @@ pub struct StepReport {
 impl<'m> Integrator<'m> {
     /// Factors the effective matrices of `model`.
     pub fn new(model: &'m Model) -> Result<Self, SetupError> {
-        let s = &model.scenario.solver;
-        let scheme = AlphaScheme::from_solver(s, model.dt_s)
-            .map_err(|e| SetupError::Scheme(e.to_string()))?;
+        let scheme = model.solver.scheme;
         let nm = scheme.newmark;
         let chol = effective_factor(&model.track, &scheme)?;
         let window = model.window.as_ref().map(|spec| {
@@ -664,7 +659,7 @@ impl<'m> Integrator<'m> {
                 return Err(StepFailure::NonFinite("the vehicle acceleration"));
             }
         }
-        let max_pen = model.scenario.solver.max_penetration_mm * 1e-3;
+        let max_pen = model.solver.max_penetration_m;
         for (i, (w, wheel)) in wheels.iter_mut().zip(&veh.wheels).enumerate() {
             w.force_n = self.f[i];
             w.rail_w_m = self.w_star[i] + (0..nc).map(|j| self.g[(i, j)] * self.f[j]).sum::<f64>();
@@ -702,9 +697,9 @@ impl<'m> Integrator<'m> {
         if na == 0 {
             return Ok(StepReport::default());
         }
-        let s = &model.scenario.solver;
+        let s = &model.solver;
         let nm = self.nm;
-        let tol = s.contact_tolerance * model.static_wheel_load_n().max(1.0);
+        let tol = s.contact_tolerance_n;
         let mut residual = f64::INFINITY;
         for iteration in 1..=s.max_newton_iterations {
             // closures or penetrations and residuals at the current forces

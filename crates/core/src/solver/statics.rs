@@ -240,7 +240,6 @@ fn with_voids(
     let mut iterations = 0;
     if !active.is_empty() {
         let na = active.len();
-        let scale = model.static_wheel_load_n().max(1.0);
         for &i in &active {
             let d0 = model.contact[i].penetration_m(f[i]);
             let w_r: f64 = (0..nw).map(|j| g[(i, j)] * f[j]).sum();
@@ -262,7 +261,7 @@ fn with_voids(
             (res, d)
         };
         let (mut res, mut d) = residual(&uv, &f);
-        let tol = model.scenario.solver.contact_tolerance * scale;
+        let tol = model.solver.contact_tolerance_n;
         loop {
             iterations += 1;
             if iterations > 200 {
