@@ -7,10 +7,13 @@ pub mod excitation;
 pub mod joints;
 pub mod layout;
 pub mod rail;
+mod solver_params;
 pub mod support;
 pub mod track;
 pub mod vehicle;
 pub mod window;
+
+pub use solver_params::SolverParams;
 
 use crate::scenario::{ContactModel, Scenario, ScenarioError, Track, VehicleKind};
 use contact::ContactLaw;
@@ -118,7 +121,7 @@ pub struct Model {
     /// Number of time steps.
     pub steps: usize,
     /// The solver's parameters (SI), from `[solver]`.
-    pub solver: crate::solver::SolverParams,
+    pub solver: SolverParams,
     /// What railvti chose for the user while building the model, one
     /// sentence each naming the field (a chainage taken to the nearest
     /// sleeper, data the wheels reach only in part): the summary's and the
@@ -193,7 +196,7 @@ impl Model {
             .iter()
             .map(|w| w.static_load_n)
             .fold(0.0, f64::max);
-        let solver = crate::solver::SolverParams::from_scenario(&scenario.solver, heaviest_n)?;
+        let solver = SolverParams::from_scenario(&scenario.solver, heaviest_n);
         let steps = ((v.end_m - v.start_m) / speed / dt).ceil() as usize;
         Ok(Self {
             scenario: scenario.clone(),

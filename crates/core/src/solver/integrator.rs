@@ -37,6 +37,9 @@ pub enum SetupError {
     /// The vehicle's effective matrix cannot be inverted.
     #[error("effective vehicle matrix is singular")]
     VehicleSingular,
+    /// The integration scheme's settings are invalid.
+    #[error("{0}")]
+    Scheme(String),
 }
 
 /// Why a step failed.
@@ -213,7 +216,8 @@ pub struct StepReport {
 impl<'m> Integrator<'m> {
     /// Factors the effective matrices of `model`.
     pub fn new(model: &'m Model) -> Result<Self, SetupError> {
-        let scheme = model.solver.scheme;
+        let scheme = AlphaScheme::from_solver(&model.scenario.solver, model.dt_s)
+            .map_err(|e| SetupError::Scheme(e.to_string()))?;
         let nm = scheme.newmark;
         let chol = effective_factor(&model.track, &scheme)?;
         let window = model.window.as_ref().map(|spec| {

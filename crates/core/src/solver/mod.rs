@@ -4,10 +4,8 @@
 pub mod generalized_alpha;
 pub mod integrator;
 pub mod newmark;
-pub mod params;
 pub mod run;
 pub mod statics;
 
 pub use crate::outcome::{RunOutcome, RunStatus};
-pub use params::SolverParams;
 pub use run::{RunError, simulate};
