@@ -2,6 +2,21 @@
 //! studies of `samples/paper/` with [`railvti_sweep`], analyzes their logs with
 //! [`railvti_analyze`], draws the figures and writes `REPORT.md` with the
 //! published coefficients beside the computed ones.
+//!
+//! The quick reproduction (three moduli instead of twelve, a few minutes on
+//! two cores), into `reproduction/`:
+//!
+//! ```no_run
+//! use railvti_reproduce::{ReproduceOptions, reproduce};
+//! let r = reproduce(&ReproduceOptions {
+//!     out: "reproduction".into(),
+//!     jobs: 2,
+//!     quick: true,
+//!     progress: Default::default(),
+//! })
+//! .unwrap();
+//! println!("{} runs; the report: {}", r.runs, r.report.display());
+//! ```
 
 #![warn(missing_docs)]
 
