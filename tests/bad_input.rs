@@ -55,6 +55,13 @@ fn check(cases: &[Case]) {
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
 
+/// Writes `body` to `dir/name`; its path as text.
+fn csv_file(dir: &Path, name: &str, body: &str) -> String {
+    let p = dir.join(name);
+    fs::write(&p, body).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
 #[test]
 fn a_window_shorter_than_the_train_and_its_margins_is_refused() {
     let mut cases = Vec::new();
@@ -214,11 +221,7 @@ fn impossible_parameters_are_refused_at_validation_naming_field_and_range() {
 fn line_data_that_reaches_no_part_of_the_line_or_selects_nothing_is_refused() {
     let dir = temp_dir("bad-input", "line-data");
     let discrete = "track.support.kind=\"discrete\"";
-    let csv = |name: &str, body: &str| {
-        let p = dir.join(name);
-        fs::write(&p, body).unwrap();
-        p.to_string_lossy().into_owned()
-    };
+    let csv = |name: &str, body: &str| csv_file(&dir, name, body);
     let between = csv("between.csv", "chainage_m,void_mm\n35.0,1\n");
     let negative = csv("negative.csv", "chainage_m,void_mm\n34.5,-1\n");
     let beyond = csv("beyond.csv", "chainage_m,modulus_mpa\n1000,40\n2000,40\n");
@@ -457,11 +460,7 @@ fn notes_of(o: &std::process::Output) -> Vec<String> {
 fn choices_made_for_the_user_are_noted_in_the_summary_and_the_log() {
     let dir = temp_dir("bad-input", "notes");
     let discrete = "track.support.kind=\"discrete\"";
-    let csv = |name: &str, body: &str| {
-        let p = dir.join(name);
-        fs::write(&p, body).unwrap();
-        p.to_string_lossy().into_owned()
-    };
+    let csv = |name: &str, body: &str| csv_file(&dir, name, body);
     // the baseline's wheels pass 4 to 35 m (a 21.5 m car from 25.5 to 35 m)
     let near = csv("near.csv", "chainage_m,void_mm\n34.54,1\n");
     let beyond = csv("beyond.csv", "chainage_m,modulus_mpa\n30,40\n100,40\n");

@@ -191,12 +191,8 @@ impl Model {
         let speed = v.speed_kmh / 3.6;
         let dt = scenario.solver.dt_s;
         check_time_step(&vehicle, &contact, dt)?;
-        let heaviest_n = vehicle
-            .wheels
-            .iter()
-            .map(|w| w.static_load_n)
-            .fold(0.0, f64::max);
-        let solver = SolverParams::from_scenario(&scenario.solver, heaviest_n);
+        let solver =
+            SolverParams::from_scenario(&scenario.solver, vehicle.heaviest_static_load_n());
         let steps = ((v.end_m - v.start_m) / speed / dt).ceil() as usize;
         Ok(Self {
             scenario: scenario.clone(),
@@ -244,11 +240,7 @@ impl Model {
 
     /// Static load of the heaviest wheel.
     pub fn static_wheel_load_n(&self) -> f64 {
-        self.vehicle
-            .wheels
-            .iter()
-            .map(|w| w.static_load_n)
-            .fold(0.0, f64::max)
+        self.vehicle.heaviest_static_load_n()
     }
 }
 
@@ -264,7 +256,7 @@ fn probe_notes(scenario: &Scenario, support: &SupportModel) -> Vec<String> {
         if support.foundation_at(p.x_m).is_some() {
             continue;
         }
-        let x = |k: usize| (line.first_node + k * line.step_elements) as f64 * l;
+        let x = |k: usize| line.x_m(k, l);
         // the nearest sleeper, the first of two equally near (as point_near)
         let Some((k, _)) = line.nearest(p.x_m, l) else {
             continue;

@@ -69,6 +69,16 @@ pub struct VehicleModel {
     pub axle_load_t: f64,
 }
 
+impl VehicleModel {
+    /// Static load of the heaviest wheel (N).
+    pub fn heaviest_static_load_n(&self) -> f64 {
+        self.wheels
+            .iter()
+            .map(|w| w.static_load_n)
+            .fold(0.0, f64::max)
+    }
+}
+
 /// A spring-damper: the relative displacement `sum c_k u_k` over `(dof, c_k)`,
 /// its stiffness and its damping.
 type Spring = (Vec<(usize, f64)>, f64, f64);

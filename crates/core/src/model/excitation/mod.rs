@@ -108,15 +108,16 @@ impl Excitations {
             notes,
         )?;
         // one metre beyond the path: the filter looks ahead and behind
-        profile.tabulate(wheels_m.0 - 1.0, wheels_m.1 + 1.0);
+        let (from_m, to_m) = (wheels_m.0 - 1.0, wheels_m.1 + 1.0);
+        profile.tabulate(from_m, to_m);
         let mut all = Self::default();
         match scenario.contact.filter {
             ContactFilter::Raw => all.push(Arc::new(profile)),
             ContactFilter::WheelCurvature => all.push(Arc::new(FilteredRailProfile::new(
                 Arc::new(profile),
                 scenario.contact.wheel_radius_m,
-                wheels_m.0 - 1.0,
-                wheels_m.1 + 1.0,
+                from_m,
+                to_m,
             ))),
         }
         for f in &scenario.vehicle.wheel_flats {

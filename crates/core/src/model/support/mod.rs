@@ -256,8 +256,7 @@ impl SupportModel {
                 for props in &mut line.props[lo as usize..=hi] {
                     r.apply(props);
                 }
-                let x = |i: usize| (line.first_node + i * line.step_elements) as f64 * l;
-                let (first, last) = (x(lo as usize), x(hi));
+                let (first, last) = (line.x_m(lo as usize, l), line.x_m(hi, l));
                 let field = format!("track.support.sleepers.{n}");
                 if r.to_m > t.length_m {
                     model.notes.push(format!(
@@ -538,7 +537,7 @@ fn nearest_sleepers(line: &SleeperLine, x_m: f64, l: f64) -> String {
     let Some((i, _)) = line.nearest(x_m, l) else {
         return "the line has no sleeper".into();
     };
-    let x = |i: usize| (line.first_node + i * line.step_elements) as f64 * l;
+    let x = |i: usize| line.x_m(i, l);
     let last = line.props.len() - 1;
     let (a, b) = if x(i) <= x_m {
         (i, (i + 1).min(last))
@@ -630,19 +629,15 @@ fn apply_sleeper_csv(
         }
         range.apply(&mut line.props[i]);
         if off > 1e-9 {
-            moved.push((n + 1, x, off));
+            moved.push((n + 1, x, off, i));
         }
     }
-    Ok(moved.first().map(|&(row, x, _)| {
+    Ok(moved.first().map(|&(row, x, _, i)| {
         let largest = (moved.iter().map(|m| m.2).fold(0.0, f64::max) * 1e6).round() / 1e6;
-        let at = |x: f64| {
-            let (i, _) = line.nearest(x, l).unwrap_or_default();
-            (line.first_node + i * line.step_elements) as f64 * l
-        };
         format!(
             "track.support.sleepers_csv ({path}): {} of its rows are off a sleeper's chainage and apply to the nearest sleeper, at most {largest} m away (row {row}, chainage_m = {x}: the sleeper at {} m)",
             moved.len(),
-            at(x)
+            line.x_m(i, l)
         )
     }))
 }

@@ -215,6 +215,11 @@ impl SleeperLine {
         (0..self.props.len()).map(|i| self.first_node + i * self.step_elements)
     }
 
+    /// The chainage of sleeper `i` on elements of `l`.
+    pub fn x_m(&self, i: usize, l: f64) -> f64 {
+        (self.first_node + i * self.step_elements) as f64 * l
+    }
+
     /// The sleeper on line node `node`, if one is.
     pub fn index_of_node(&self, node: usize) -> Option<usize> {
         let from_first = node.checked_sub(self.first_node)?;
