@@ -2,7 +2,7 @@
 //! the scenario's `[output]` rate keys, the Foxglove layout, the peaks' topics
 //! and the generated tables of `schemas/README.md`.
 //!
-//! After changing a channel, regenerate the README's tables with
+//! After changing a channel, regenerate its schema file and the README's tables with
 //! `RAILVTI_BLESS=1 cargo test --release --test tests channels`.
 
 use std::collections::BTreeSet;
@@ -45,14 +45,42 @@ fn every_schema_file_belongs_to_exactly_one_channel_and_back() {
         let file = c.schema_file();
         assert!(files.contains(&file), "{}: no schemas/{file}", c.topic);
         let text = fs::read_to_string(format!("schemas/{file}")).unwrap();
-        assert_eq!(
-            c.schema, text,
-            "{}: the embedded schema is not schemas/{file}",
-            c.topic
-        );
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
         assert_eq!(v["title"], c.schema_name, "schemas/{file}: title");
     }
+}
+
+/// Each schema file is what its channel's message type derives (or, for
+/// Foxglove's scene, the vendored text the log embeds).
+#[test]
+fn the_schema_files_are_derived_from_the_message_types() {
+    for c in &CHANNELS {
+        bless_or_check(&format!("schemas/{}", c.schema_file()), &c.schema_text());
+    }
+}
+
+/// Passes when the file at `path` is `fresh`; with `RAILVTI_BLESS` set,
+/// writes `fresh` there; otherwise fails naming the first differing line.
+fn bless_or_check(path: &str, fresh: &str) {
+    let text = fs::read_to_string(path).unwrap_or_default();
+    if fresh == text {
+        return;
+    }
+    if std::env::var_os("RAILVTI_BLESS").is_some() {
+        fs::write(path, fresh).unwrap();
+        return;
+    }
+    let first = text
+        .lines()
+        .zip(fresh.lines())
+        .position(|(a, b)| a != b)
+        .unwrap_or(0);
+    panic!(
+        "{path} is not what the channel registry generates (first difference at line {}):\n  file:      {:?}\n  generated: {:?}\nregenerate it with `RAILVTI_BLESS=1 cargo test --release --test tests channels`",
+        first + 1,
+        text.lines().nth(first).unwrap_or(""),
+        fresh.lines().nth(first).unwrap_or("")
+    );
 }
 
 #[test]
@@ -161,24 +189,7 @@ fn the_readme_tables_are_generated_from_the_registry() {
             docs::MESSAGES
         )
     });
-    if fresh == text {
-        return;
-    }
-    if std::env::var_os("RAILVTI_BLESS").is_some() {
-        fs::write(README, &fresh).unwrap();
-        return;
-    }
-    let first = text
-        .lines()
-        .zip(fresh.lines())
-        .position(|(a, b)| a != b)
-        .unwrap_or(0);
-    panic!(
-        "{README} is not what the channel registry generates (first difference at line {}):\n  file:      {:?}\n  generated: {:?}\nregenerate it with `RAILVTI_BLESS=1 cargo test --release --test tests channels`",
-        first + 1,
-        text.lines().nth(first).unwrap_or(""),
-        fresh.lines().nth(first).unwrap_or("")
-    );
+    bless_or_check(README, &fresh);
 }
 
 #[test]

@@ -1168,7 +1168,11 @@ fn schemas_readme_documents_every_channel_and_field() {
         );
         if c.schema_name.starts_with("railvti.") {
             let mut fields = BTreeSet::new();
-            schema_fields(&serde_json::from_str(c.schema).unwrap(), "", &mut fields);
+            schema_fields(
+                &serde_json::from_str(&c.schema_text()).unwrap(),
+                "",
+                &mut fields,
+            );
             for f in fields {
                 assert!(
                     readme.contains(&format!("| `{f}` |")),
@@ -1207,7 +1211,11 @@ fn the_foxglove_layout_plots_fields_that_exist() {
         let (topic, rest) = p.split_at(p.find('.').unwrap());
         let spec = channel(topic).unwrap_or_else(|| panic!("layout path {p}: no channel {topic}"));
         let mut fields = BTreeSet::new();
-        schema_fields(&serde_json::from_str(spec.schema).unwrap(), "", &mut fields);
+        schema_fields(
+            &serde_json::from_str(&spec.schema_text()).unwrap(),
+            "",
+            &mut fields,
+        );
         // `.wheels[0].force_n` / `.bodies[:]{name=="x"}.bounce_m` -> `wheels[].force_n`
         let mut field = String::new();
         let mut depth = 0;

@@ -155,7 +155,7 @@ impl LiveServer {
                     .schema(Schema::new(
                         c.schema_name,
                         SCHEMA_ENCODING,
-                        c.schema.as_bytes(),
+                        c.schema_text().into_bytes(),
                     ))
                     .message_encoding(MESSAGE_ENCODING)
                     .metadata(railvti_log::channel_metadata(*period, model.dt_s))

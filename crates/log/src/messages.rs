@@ -8,6 +8,8 @@
 //! pitch positive nose-down, the axial force tension positive, an irregularity
 //! positive where it lowers the rail top.
 
+use crate::numbers::Numbers;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 pub use crate::channels::axial::{AXIAL_SIGN_CONVENTION, AxialForce, AxialOrigin};
@@ -18,12 +20,18 @@ pub use crate::channels::probes::{ProbeSample, TrackProbes};
 pub use crate::channels::solver::SolverStep;
 pub use crate::channels::vehicle::{BodyState, CarState, VehicleState};
 
-/// Foxglove's `time`: simulation time since the start of the run.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+/// Simulation time as seconds and nanoseconds since the start of the run (Foxglove convention);
+/// equals the message log_time.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Numbers,
+)]
+#[serde(deny_unknown_fields)]
+#[schemars(title = "time")]
 pub struct Timestamp {
-    /// Whole seconds.
+    /// Whole seconds (s).
     pub sec: u32,
-    /// Nanoseconds within the second.
+    /// Nanoseconds within the second (ns).
+    #[schemars(range(min = 0, max = 999999999))]
     pub nsec: u32,
 }
 

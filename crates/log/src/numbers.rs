@@ -8,10 +8,11 @@
 //! array's length before its elements and resizes the array to it: see
 //! `len`.)
 //!
-//! Each channel's message implements [`Numbers`] in its own file of
-//! [`crate::channels`]; the helpers here visit the parts they share.
+//! Each channel's message derives [`Numbers`] (`railvti-log-derive`): its
+//! fields are visited in the order they are declared, the order its schema
+//! lists them in. The implementations here visit the field types.
 
-use super::messages::Timestamp;
+pub(crate) use railvti_log_derive::Numbers;
 
 /// A message whose numbers can be read out and written back in a fixed order.
 /// Optional fields take part when present; which ones are present never
@@ -22,7 +23,7 @@ pub trait Numbers {
 }
 
 /// An integer, visited as an `f64` (exact below 2^53).
-pub(crate) fn int<T: Copy + TryFrom<u64> + Into<u64>>(x: &mut T, f: &mut dyn FnMut(&mut f64)) {
+fn int<T: Copy + TryFrom<u64> + Into<u64>>(x: &mut T, f: &mut dyn FnMut(&mut f64)) {
     let mut v = (*x).into() as f64;
     f(&mut v);
     if let Ok(back) = T::try_from(v as u64) {
@@ -31,14 +32,14 @@ pub(crate) fn int<T: Copy + TryFrom<u64> + Into<u64>>(x: &mut T, f: &mut dyn FnM
 }
 
 /// A flag, visited as 0 or 1.
-pub(crate) fn flag(x: &mut bool, f: &mut dyn FnMut(&mut f64)) {
+fn flag(x: &mut bool, f: &mut dyn FnMut(&mut f64)) {
     let mut v = if *x { 1.0 } else { 0.0 };
     f(&mut v);
     *x = v != 0.0;
 }
 
 /// A number that may be missing (JSON `null`), visited always, as NaN when
-/// missing: unlike [`opt`], whether it is present may change from message to
+/// missing: unlike an `Option` field's, whether it is present may change from message to
 /// message.
 pub(crate) fn nullable(x: &mut Option<f64>, f: &mut dyn FnMut(&mut f64)) {
     let mut v = x.unwrap_or(f64::NAN);
@@ -59,23 +60,48 @@ pub(crate) fn len<T: Default + Clone>(items: &mut Vec<T>, f: &mut dyn FnMut(&mut
     items.resize(n, T::default());
 }
 
-/// An optional number, visited when present.
-pub(crate) fn opt(x: &mut Option<f64>, f: &mut dyn FnMut(&mut f64)) {
-    if let Some(v) = x {
-        f(v);
-    }
-}
-
-impl Numbers for Timestamp {
+impl Numbers for f64 {
     fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
-        int(&mut self.sec, f);
-        int(&mut self.nsec, f);
+        f(self);
     }
 }
 
-/// timestamp, t_s, step: the head of every railvti message.
-pub(crate) fn head(ts: &mut Timestamp, t_s: &mut f64, step: &mut u64, f: &mut dyn FnMut(&mut f64)) {
-    ts.numbers(f);
-    f(t_s);
-    int(step, f);
+impl Numbers for u64 {
+    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        int(self, f);
+    }
+}
+
+impl Numbers for u32 {
+    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        int(self, f);
+    }
+}
+
+impl Numbers for bool {
+    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        flag(self, f);
+    }
+}
+
+/// Names are fixed when the run starts: not visited.
+impl Numbers for String {
+    fn numbers(&mut self, _: &mut dyn FnMut(&mut f64)) {}
+}
+
+/// Present or not for the whole run (unlike [`nullable`]).
+impl<T: Numbers> Numbers for Option<T> {
+    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        if let Some(x) = self {
+            x.numbers(f);
+        }
+    }
+}
+
+/// Element by element; the length is fixed for the run unless the field is
+/// `#[numbers(len)]`.
+impl<T: Numbers> Numbers for Vec<T> {
+    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        self.iter_mut().for_each(|x| x.numbers(f));
+    }
 }

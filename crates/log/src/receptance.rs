@@ -452,7 +452,7 @@ fn message_section(c: &ReceptanceChannel) -> Option<String> {
     let dressed = ChannelDef {
         topic: c.topic,
         schema_name: c.schema_name,
-        schema: c.schema,
+        schema: crate::channels::Schema::Vendored(c.schema),
         rate: Rate::AtEnd,
         what: c.what,
         ..crate::channels::CHANNELS[0]

@@ -29,8 +29,8 @@ mod tests {
     #[test]
     fn every_schema_is_json_titled_with_its_name() {
         for c in &CHANNELS {
-            let v: serde_json::Value =
-                serde_json::from_str(c.schema).unwrap_or_else(|e| panic!("{}: {e}", c.schema_name));
+            let v: serde_json::Value = serde_json::from_str(&c.schema_text())
+                .unwrap_or_else(|e| panic!("{}: {e}", c.schema_name));
             assert_eq!(v["title"], c.schema_name, "{}", c.topic);
             assert_eq!(v["type"], "object");
         }
@@ -43,6 +43,8 @@ mod tests {
                 for (k, p) in props {
                     let d = p.get("description").and_then(|d| d.as_str()).unwrap_or("");
                     assert!(!d.is_empty(), "{name}.{k} has no description");
+                    // a doc comment's rustdoc link would leak into the schema
+                    assert!(!d.contains("[`"), "{name}.{k}: a rustdoc link in `{d}`");
                     let numeric = |t: &serde_json::Value| {
                         matches!(
                             t.get("type").and_then(|t| t.as_str()),
@@ -66,7 +68,10 @@ mod tests {
             .iter()
             .filter(|c| c.schema_name.starts_with("railvti."))
         {
-            walk(c.schema_name, &serde_json::from_str(c.schema).unwrap());
+            walk(
+                c.schema_name,
+                &serde_json::from_str(&c.schema_text()).unwrap(),
+            );
         }
     }
 }

@@ -310,7 +310,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         let mut ids = [0u16; CHANNELS.len()];
         for ((id, c), period) in ids.iter_mut().zip(&CHANNELS).zip(&schedule.periods) {
             let schema = writer
-                .add_schema(c.schema_name, SCHEMA_ENCODING, c.schema.as_bytes())
+                .add_schema(c.schema_name, SCHEMA_ENCODING, c.schema_text().as_bytes())
                 .map_err(err("cannot add a schema"))?;
             *id = writer
                 .add_channel(

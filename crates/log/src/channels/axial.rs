@@ -1,11 +1,12 @@
 //! `/rail/axial_force` (`railvti.AxialForce`): the rail's axial force, its
 //! origin and sign convention, written at the start and whenever it changes.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::{ChannelDef, Source, recorder};
+use super::{ChannelDef, Schema, Source, recorder};
 use crate::messages::{Timestamp, time_ns};
-use crate::numbers::{Numbers, head, opt};
+use crate::numbers::Numbers;
 use crate::peaks::LivePeaks;
 use crate::rates::Rate;
 use railvti_core::model::Model;
@@ -18,14 +19,14 @@ pub const TOPIC: &str = "/rail/axial_force";
 pub const CHANNEL: ChannelDef = ChannelDef {
     topic: TOPIC,
     schema_name: "railvti.AxialForce",
-    schema: include_str!("../../../../schemas/railvti.AxialForce.json"),
+    schema: Schema::of::<AxialForce>(),
     rate: Rate::OnChange,
     what: "the rail's axial force, its origin and sign convention",
     recorder: recorder::<AxialSource>,
 };
 
 /// Where the rail's axial force comes from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum AxialOrigin {
     /// `N = -E A alpha_0 dT` of the restrained rail.
@@ -37,37 +38,37 @@ pub enum AxialOrigin {
     None,
 }
 
-/// `/rail/axial_force` (`railvti.AxialForce`).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// Axial force of the rail, which enters the rail beam as geometric stiffness (eq. 22-24). Written
+/// at step 0 and whenever it changes. Channel /rail/axial_force.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct AxialForce {
-    /// Simulation time.
+    /// Simulation time as seconds and nanoseconds since the start of the run (Foxglove convention);
+    /// equals the message log_time.
     pub timestamp: Timestamp,
-    /// Simulation time (s).
+    /// Simulation time (s); step 0 is the static equilibrium at t = 0.
+    #[schemars(range(min = 0))]
     pub t_s: f64,
-    /// Step number.
+    /// Time step number (0 = static start).
     pub step: u64,
-    /// Axial force, tension positive (N).
+    /// Axial force of the rail, tension positive (N).
     pub force_n: f64,
-    /// Its origin.
+    /// Where the force comes from: temperature_change (N = -E A alpha_0 dT, a rise compresses the
+    /// rail), given_force (track.axial.force_kn) or none (no unit).
+    #[numbers(skip)]
     pub origin: AxialOrigin,
-    /// Temperature change (degC), when that is the origin.
+    /// Rail temperature change from the neutral temperature (degC, i.e. K); present when origin is
+    /// temperature_change.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub temperature_change_c: Option<f64>,
-    /// Always `tension positive`.
+    /// Sign of force_n (no unit): tension positive, compression negative.
+    #[schemars(extend("const" = "tension positive"))]
     pub sign_convention: String,
 }
 
 /// The sign convention written into every [`AxialForce`].
 pub const AXIAL_SIGN_CONVENTION: &str = "tension positive";
-
-impl Numbers for AxialForce {
-    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
-        head(&mut self.timestamp, &mut self.t_s, &mut self.step, f);
-        f(&mut self.force_n);
-        opt(&mut self.temperature_change_c, f);
-    }
-}
 
 /// Fills [`AxialForce`] and tells when the force has changed.
 pub(crate) struct AxialSource {

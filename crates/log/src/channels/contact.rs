@@ -1,11 +1,12 @@
 //! `/contact/wheel_rail` (`railvti.WheelRailContact`): the wheel-rail contact
 //! of every wheel.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::{ChannelDef, Source, recorder};
+use super::{ChannelDef, Schema, Source, recorder};
 use crate::messages::{Timestamp, time_ns};
-use crate::numbers::{Numbers, flag, head};
+use crate::numbers::Numbers;
 use crate::peaks::LivePeaks;
 use crate::rates::Rate;
 use railvti_core::model::Model;
@@ -18,61 +19,52 @@ pub const TOPIC: &str = "/contact/wheel_rail";
 pub const CHANNEL: ChannelDef = ChannelDef {
     topic: TOPIC,
     schema_name: "railvti.WheelRailContact",
-    schema: include_str!("../../../../schemas/railvti.WheelRailContact.json"),
+    schema: Schema::of::<WheelRailContact>(),
     rate: Rate::EveryNSteps("contact_every_n_steps"),
     what: "per wheel: position, contact force, penetration, rail deflection under it, irregularity, contact flag",
     recorder: recorder::<ContactSource>,
 };
 
-/// `/contact/wheel_rail` (`railvti.WheelRailContact`).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// Wheel-rail contact of every wheel after one time step, wheels in order from the front. Channel
+/// /contact/wheel_rail.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct WheelRailContact {
-    /// Simulation time.
+    /// Simulation time as seconds and nanoseconds since the start of the run (Foxglove convention);
+    /// equals the message log_time.
     pub timestamp: Timestamp,
-    /// Simulation time (s).
+    /// Simulation time (s); step 0 is the static equilibrium at t = 0.
+    #[schemars(range(min = 0))]
     pub t_s: f64,
-    /// Step number.
+    /// Time step number (0 = static start).
     pub step: u64,
-    /// Wheels from the front.
+    /// One entry per wheel, from the front.
     pub wheels: Vec<WheelContact>,
 }
 
-/// One wheel of [`WheelRailContact`].
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// One wheel (or moving force).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct WheelContact {
-    /// Wheel name (`car1.wheel1`, `force1`).
+    /// Wheel name, e.g. car1.wheel1 (force1 for a moving force).
     pub wheel: String,
-    /// Wheel position (m).
+    /// Position of the wheel along the track (m).
     pub x_m: f64,
-    /// Contact force (N).
+    /// Wheel-rail contact force, positive pressing the rail down (N); the prescribed force for a
+    /// moving force.
     pub force_n: f64,
-    /// Penetration (m).
+    /// Hertz penetration z_wheel - w_rail - r, positive when the wheel presses into the rail (m); 0
+    /// for a moving force.
     pub penetration_m: f64,
-    /// Rail deflection under the wheel (m).
+    /// Rail deflection under the wheel, positive downward (m).
     pub rail_w_m: f64,
-    /// Irregularity under the wheel (m).
+    /// Rail-top irregularity under the wheel, positive for a dip that lowers the rail top (m).
     pub irregularity_m: f64,
-    /// Wheel displacement (m).
+    /// Wheel displacement, positive downward (m); rail deflection + irregularity for a moving
+    /// force.
     pub wheel_z_m: f64,
-    /// Whether the wheel touches the rail.
+    /// Whether the wheel touches the rail (no unit).
     pub in_contact: bool,
-}
-
-impl Numbers for WheelRailContact {
-    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
-        head(&mut self.timestamp, &mut self.t_s, &mut self.step, f);
-        for w in &mut self.wheels {
-            f(&mut w.x_m);
-            f(&mut w.force_n);
-            f(&mut w.penetration_m);
-            f(&mut w.rail_w_m);
-            f(&mut w.irregularity_m);
-            f(&mut w.wheel_z_m);
-            flag(&mut w.in_contact, f);
-        }
-    }
 }
 
 /// Fills [`WheelRailContact`].

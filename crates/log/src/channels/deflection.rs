@@ -1,11 +1,12 @@
 //! `/rail/deflection` (`railvti.RailDeflection`): the deflection and rotation
 //! of every rail node (and the sleepers' displacements) as arrays.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::{ChannelDef, Source, recorder};
+use super::{ChannelDef, Schema, Source, recorder};
 use crate::messages::{Timestamp, grid_m, time_ns};
-use crate::numbers::{Numbers, head};
+use crate::numbers::Numbers;
 use crate::peaks::LivePeaks;
 use crate::rates::Rate;
 use railvti_core::model::Model;
@@ -18,44 +19,35 @@ pub const TOPIC: &str = "/rail/deflection";
 pub const CHANNEL: ChannelDef = ChannelDef {
     topic: TOPIC,
     schema_name: "railvti.RailDeflection",
-    schema: include_str!("../../../../schemas/railvti.RailDeflection.json"),
+    schema: Schema::of::<RailDeflection>(),
     rate: Rate::Hz("deflection_rate_hz"),
     what: "deflection and rotation of every rail node, as arrays against `x_m[]`",
     recorder: recorder::<DeflectionSource>,
 };
 
-/// `/rail/deflection` (`railvti.RailDeflection`).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// Deflection profile of the whole rail at one time step: one entry per beam node, so that
+/// Foxglove's Plot panel can draw w_m[:] against x_m[:]. Channel /rail/deflection.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct RailDeflection {
-    /// Simulation time.
+    /// Simulation time as seconds and nanoseconds since the start of the run (Foxglove convention);
+    /// equals the message log_time.
     pub timestamp: Timestamp,
-    /// Simulation time (s).
+    /// Simulation time (s); step 0 is the static equilibrium at t = 0.
+    #[schemars(range(min = 0))]
     pub t_s: f64,
-    /// Step number.
+    /// Time step number (0 = static start).
     pub step: u64,
-    /// Node positions (m).
+    /// Position of every rail node along the track (m).
     pub x_m: Vec<f64>,
-    /// Node deflections (m).
+    /// Rail deflection at every node, positive downward (m).
     pub w_m: Vec<f64>,
-    /// Node rotations (rad).
+    /// Rail rotation dw/dx at every node (rad).
     pub theta_rad: Vec<f64>,
-    /// Sleeper positions (m), discrete support.
+    /// Position of every sleeper (m); empty for continuous support.
     pub sleeper_x_m: Vec<f64>,
-    /// Sleeper displacements (m), discrete support.
+    /// Displacement of every sleeper, positive downward (m); empty for continuous support.
     pub sleeper_w_m: Vec<f64>,
-}
-
-impl Numbers for RailDeflection {
-    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
-        head(&mut self.timestamp, &mut self.t_s, &mut self.step, f);
-        // the chainages too: a moving window moves them (their number is fixed)
-        self.x_m.iter_mut().for_each(&mut *f);
-        self.w_m.iter_mut().for_each(&mut *f);
-        self.theta_rad.iter_mut().for_each(&mut *f);
-        self.sleeper_x_m.iter_mut().for_each(&mut *f);
-        self.sleeper_w_m.iter_mut().for_each(&mut *f);
-    }
 }
 
 /// Fills [`RailDeflection`].

@@ -161,7 +161,7 @@ fn field_rows(schema: &Json, prefix: &str, out: &mut String) {
 /// The section of one channel: heading, rate, the schema's description and
 /// a table of every field (None for a schema that is not JSON).
 pub fn message_section(c: &ChannelDef) -> Option<String> {
-    let schema = Json::parse(c.schema).ok()?;
+    let schema = Json::parse(&c.schema_text()).ok()?;
     let mut s = format!(
         "### `{}` — `{}`\n\n{}\n\n",
         c.topic,

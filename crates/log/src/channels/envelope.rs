@@ -13,11 +13,12 @@
 //! sleeper its pad, ballast, mass, void and whether it is missing, beside the
 //! times its void closed and opened over the run.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::{ChannelDef, Source, recorder};
+use super::{ChannelDef, Schema, Source, recorder};
 use crate::messages::{Timestamp, grid_m};
-use crate::numbers::{Numbers, flag, head, int, len, nullable};
+use crate::numbers::Numbers;
 use crate::peaks::LivePeaks;
 use crate::rates::Rate;
 use railvti_core::envelope::EnvelopeObserver;
@@ -35,126 +36,132 @@ pub const PART_BINS: usize = 4096;
 pub const CHANNEL: ChannelDef = ChannelDef {
     topic: TOPIC,
     schema_name: "railvti.LineEnvelope",
-    schema: include_str!("../../../../schemas/railvti.LineEnvelope.json"),
+    schema: Schema::of::<LineEnvelope>(),
     rate: Rate::AtEnd,
     what: "per chainage bin (`output.envelope_step_m`) of the whole line: the support modulus and rail bending factor there, max and min rail deflection and contact force over the run (every step); per sleeper: its pad, ballast, mass and void, max pad and ballast force, void closings and openings",
     recorder: recorder::<EnvelopeSource>,
 };
 
-/// `/line/envelope` (`railvti.LineEnvelope`): one part of the envelopes.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// Envelopes along the whole line (track.length_m), computed at every step of the run at full
+/// resolution and written once at the end of the run, whatever its status (complete, interrupted,
+/// diverged), in parts. Units as /contact/wheel_rail: m and N; the support in SI (Pa, N/m, kg).
+/// Channel /line/envelope.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct LineEnvelope {
-    /// Simulation time of the last step.
+    /// Simulation time as seconds and nanoseconds since the start of the run (Foxglove convention);
+    /// equals the message log_time.
     pub timestamp: Timestamp,
-    /// Simulation time of the last step (s).
+    /// Simulation time of the last step of the run (s).
+    #[schemars(range(min = 0))]
     pub t_s: f64,
-    /// Number of the last step.
+    /// Number of the last step of the run (0 = static start).
     pub step: u64,
-    /// This part (from 0).
+    /// This part of the envelopes, from 0 (parts are written in chainage order).
     pub part: u64,
-    /// Parts of the envelopes.
+    /// Number of parts the envelopes are written in (at most 4096 bins and 4096 sleepers each).
     pub parts: u64,
-    /// Chainage step between bin centres (m).
+    /// Chainage step between bin centres, output.envelope_step_m (default: the element length, or
+    /// the sleeper spacing on discrete support) (m).
+    #[schemars(range(min = 0))]
     pub step_m: f64,
-    /// Line index of the first bin of this part.
+    /// Line index k of the first bin of this part (bin k is centred at k * step_m).
     pub first_bin: u64,
-    /// Chainage bins, in chainage order.
+    /// Chainage bins of this part, in chainage order: a value at chainage x goes to bin round(x /
+    /// step_m).
+    #[numbers(len)]
     pub bins: Vec<EnvelopeBin>,
-    /// Line index of the first sleeper of this part.
+    /// Line index of the first sleeper of this part (sleepers counted from the start of the line).
     pub first_sleeper: u64,
-    /// Sleepers (discrete support), in chainage order.
+    /// Sleepers of this part (discrete support anywhere on the line; empty for continuous support),
+    /// in chainage order: every sleeper of the line's grid, missing ones included.
+    #[numbers(len)]
     pub sleepers: Vec<SleeperEnvelope>,
 }
 
-/// One chainage bin of [`LineEnvelope`].
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// One chainage bin of the envelopes.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct EnvelopeBin {
-    /// Chainage of the bin's centre (m).
+    /// Chainage of the bin's centre along the line, k * step_m (m).
     pub x_m: f64,
-    /// Support modulus at the bin's centre (N/m per m of rail = Pa): the
-    /// foundation's, or where sleepers carry the rail the nearest sleeper's
-    /// equivalent modulus (the softer of two equally near; 0 for a missing
-    /// or hanging sleeper).
+    /// Support modulus under the rail at the bin's centre, from the scenario (the same at every
+    /// step): the continuous foundation's modulus there (sections, ramps, modulus_csv), or where
+    /// sleepers carry the rail the equivalent modulus of the nearest sleeper (the softer of two
+    /// equally near, as with the default bins midway between sleepers), pad and ballast in series
+    /// per sleeper spacing (62.3 MPa with Table 1), 0 for a missing or hanging sleeper (N/m per m
+    /// of rail = Pa).
+    #[schemars(range(min = 0))]
     pub support_modulus_n_per_m2: f64,
-    /// The rail's bending stiffness over its own EI, the smallest over the
-    /// rail elements overlapping the bin (1 but at a joint).
+    /// The rail's bending stiffness over its own EI, the smallest of the rail elements overlapping
+    /// the bin (each element's factor is the one at its middle, as the assembly takes it): below 1
+    /// at a rail joint (track.joints), else 1 (ratio).
+    #[schemars(range(min = 0))]
     pub bending_stiffness_factor: f64,
-    /// Largest rail deflection (m).
+    /// Largest rail deflection in the bin over the run, positive downward, from every rail node of
+    /// the simulated rail and the rail under every wheel at every step (m); null if the simulated
+    /// rail never covered the bin.
+    #[numbers(nullable)]
     pub max_rail_w_m: Option<f64>,
-    /// When it first occurred (s).
+    /// Simulation time at which max_rail_w_m first occurred (s); null with it.
+    #[numbers(nullable)]
     pub max_rail_w_t_s: Option<f64>,
-    /// Smallest rail deflection (m).
+    /// Smallest rail deflection in the bin over the run, negative upward (m); null if never
+    /// covered.
+    #[numbers(nullable)]
     pub min_rail_w_m: Option<f64>,
-    /// Largest contact force of a wheel passing the bin (N).
+    /// Largest wheel-rail contact force of any wheel in the bin over the run (N); null if no wheel
+    /// passed.
+    #[numbers(nullable)]
     pub max_force_n: Option<f64>,
-    /// When it first occurred (s).
+    /// Simulation time at which max_force_n first occurred (s); null with it.
+    #[numbers(nullable)]
     pub max_force_t_s: Option<f64>,
-    /// Smallest contact force of a wheel passing the bin (N).
+    /// Smallest wheel-rail contact force of any wheel in the bin over the run (N), 0 where a wheel
+    /// lost contact; null if no wheel passed.
+    #[numbers(nullable)]
     pub min_force_n: Option<f64>,
 }
 
-/// One sleeper of [`LineEnvelope`].
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// One sleeper of the envelopes (discrete support).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct SleeperEnvelope {
-    /// Chainage of the sleeper (m).
+    /// Chainage of the sleeper along the line (m).
     pub x_m: f64,
-    /// Rail pad stiffness (N/m).
+    /// Rail pad stiffness of the sleeper's rail seat, from the scenario (N/m).
+    #[schemars(range(min = 0))]
     pub pad_stiffness_n_per_m: f64,
-    /// Ballast stiffness (N/m).
+    /// Ballast stiffness under the sleeper per rail seat (N/m); over a void, once the void has
+    /// closed.
+    #[schemars(range(min = 0))]
     pub ballast_stiffness_n_per_m: f64,
-    /// Sleeper mass per rail seat (kg).
+    /// Sleeper mass per rail seat, half a sleeper (kg).
+    #[schemars(range(min = 0))]
     pub sleeper_mass_kg: f64,
-    /// Depth of the void under the sleeper (m); None where the ballast is bonded.
+    /// Depth of the void between sleeper and ballast (m): the sleeper hangs and its ballast carries
+    /// force only once the sleeper has moved down by it, never tension; null where the ballast is
+    /// bonded to the sleeper.
+    #[schemars(range(min = 0))]
+    #[numbers(nullable)]
     pub void_m: Option<f64>,
-    /// No sleeper carries the rail here (removed, or a foundation's stretch).
+    /// True where no sleeper carries the rail: removed or broken (track.support.sleepers missing),
+    /// or on a stretch of the line a continuous foundation carries.
     pub missing: bool,
-    /// Largest rail pad force (N).
+    /// Largest rail pad force of the sleeper over the run, compression positive (N); null if the
+    /// simulated rail never covered it.
+    #[numbers(nullable)]
     pub max_pad_force_n: Option<f64>,
-    /// Largest ballast force (N).
+    /// Largest ballast force under the sleeper over the run, compression positive (N); null if
+    /// never covered.
+    #[numbers(nullable)]
     pub max_ballast_force_n: Option<f64>,
-    /// Times the void closed over the run (0 without a void).
+    /// Times the sleeper's void closed over the run, its ballast going from no force to force
+    /// (count); 0 without a void. Their sum over the line is the summary's void_closings.
     pub void_closings: u64,
-    /// Times the void opened again.
+    /// Times the void opened again, the ballast force back to 0 (count); their sum is the summary's
+    /// void_openings.
     pub void_openings: u64,
-}
-
-impl Numbers for LineEnvelope {
-    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
-        head(&mut self.timestamp, &mut self.t_s, &mut self.step, f);
-        int(&mut self.part, f);
-        int(&mut self.parts, f);
-        f(&mut self.step_m);
-        int(&mut self.first_bin, f);
-        len(&mut self.bins, f);
-        for b in &mut self.bins {
-            f(&mut b.x_m);
-            f(&mut b.support_modulus_n_per_m2);
-            f(&mut b.bending_stiffness_factor);
-            nullable(&mut b.max_rail_w_m, f);
-            nullable(&mut b.max_rail_w_t_s, f);
-            nullable(&mut b.min_rail_w_m, f);
-            nullable(&mut b.max_force_n, f);
-            nullable(&mut b.max_force_t_s, f);
-            nullable(&mut b.min_force_n, f);
-        }
-        int(&mut self.first_sleeper, f);
-        len(&mut self.sleepers, f);
-        for s in &mut self.sleepers {
-            f(&mut s.x_m);
-            f(&mut s.pad_stiffness_n_per_m);
-            f(&mut s.ballast_stiffness_n_per_m);
-            f(&mut s.sleeper_mass_kg);
-            nullable(&mut s.void_m, f);
-            flag(&mut s.missing, f);
-            nullable(&mut s.max_pad_force_n, f);
-            nullable(&mut s.max_ballast_force_n, f);
-            int(&mut s.void_closings, f);
-            int(&mut s.void_openings, f);
-        }
-    }
 }
 
 /// A value the envelope reached (finite), else None.

@@ -8,11 +8,12 @@
 //! channel); the strike's own time is `strike_t_s`. The windows still open
 //! when the run ends are written then, with `complete` false.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::{ChannelDef, Source, recorder};
+use super::{ChannelDef, Schema, Source, recorder};
 use crate::messages::{Timestamp, time_ns};
-use crate::numbers::{Numbers, flag, head, int};
+use crate::numbers::Numbers;
 use crate::rates::Rate;
 use railvti_core::impact::{Impact, ImpactWindows};
 use railvti_core::model::Model;
@@ -25,58 +26,52 @@ pub const TOPIC: &str = "/vehicle/flat_impacts";
 pub const CHANNEL: ChannelDef = ChannelDef {
     topic: TOPIC,
     schema_name: "railvti.FlatImpact",
-    schema: include_str!("../../../../schemas/railvti.FlatImpact.json"),
+    schema: Schema::of::<FlatImpact>(),
     rate: Rate::PerEvent,
     what: "per strike of a wheel flat: when and where it struck, which wheel and flat, the wheel's peak contact force over the following quarter revolution and its static load",
     recorder: recorder::<FlatImpactSource>,
 };
 
-/// `/vehicle/flat_impacts` (`railvti.FlatImpact`).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// One strike of a wheel flat and its impact peak. Written once per strike, after the step that
+/// closes its window, and at the end of the run for the windows still open. Channel
+/// /vehicle/flat_impacts.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct FlatImpact {
-    /// Simulation time of the step that closed the window.
+    /// Simulation time of the step after which the message was written (the step that closed the
+    /// impact's window) as seconds and nanoseconds since the start of the run (Foxglove
+    /// convention); equals the message log_time.
     pub timestamp: Timestamp,
     /// Simulation time of that step (s).
+    #[schemars(range(min = 0))]
     pub t_s: f64,
-    /// Its step number.
+    /// Its time step number (0 = static start).
     pub step: u64,
-    /// Struck wheel (index from the front).
+    /// The struck wheel: its index in the vehicle's wheel list, from the front (no unit).
     pub wheel: u64,
-    /// The flat (index in `vehicle.wheel_flats`).
+    /// The flat: its index in vehicle.wheel_flats (no unit).
     pub flat: u64,
-    /// When the flat's centre was under the wheel (s).
+    /// When the flat's centre was under the wheel's contact point (s), interpolated in its step.
+    #[schemars(range(min = 0))]
     pub strike_t_s: f64,
-    /// Chainage of the strike (m).
+    /// Chainage of the wheel at the strike (m).
     pub chainage_m: f64,
-    /// Largest contact force of the wheel in the window (N).
+    /// Impact peak: the largest contact force of the wheel from the strike's step over a quarter
+    /// revolution of travel (pi R / 2), or until the wheel's next strike if sooner (N, compression
+    /// positive).
     pub peak_force_n: f64,
-    /// When it first occurred (s).
+    /// When the peak first occurred (s).
+    #[schemars(range(min = 0))]
     pub peak_t_s: f64,
-    /// Chainage of the wheel then (m).
+    /// Chainage of the wheel at the peak (m).
     pub peak_x_m: f64,
-    /// Static load of the wheel (N).
+    /// Static load of the wheel, for reference (N).
     pub static_load_n: f64,
-    /// Time of the window's last step (s).
+    /// Time of the last step counted in the window (s).
+    #[schemars(range(min = 0))]
     pub window_end_t_s: f64,
-    /// False if the run ended before the window did.
+    /// False if the run ended before the window did (then the peak is over what was run).
     pub complete: bool,
-}
-
-impl Numbers for FlatImpact {
-    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
-        head(&mut self.timestamp, &mut self.t_s, &mut self.step, f);
-        int(&mut self.wheel, f);
-        int(&mut self.flat, f);
-        f(&mut self.strike_t_s);
-        f(&mut self.chainage_m);
-        f(&mut self.peak_force_n);
-        f(&mut self.peak_t_s);
-        f(&mut self.peak_x_m);
-        f(&mut self.static_load_n);
-        f(&mut self.window_end_t_s);
-        flag(&mut self.complete, f);
-    }
 }
 
 /// Keeps the impact windows and fills [`FlatImpact`] from those that close.

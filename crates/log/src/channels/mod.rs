@@ -1,17 +1,17 @@
 //! The channel registry: one definition per channel of a railvti log, from
 //! which everything else about the channel is derived.
 //!
-//! A [`ChannelDef`] holds the topic, the schema name and text (embedded from
-//! `schemas/`), the rate (which `[output]` key sets it), a line for the docs,
+//! A [`ChannelDef`] holds the topic, the schema name and its [`Schema`]
+//! (derived from the message type), the rate (which `[output]` key sets it), a line for the docs,
 //! and how its message is made and refilled from a step (a `Source`). The
 //! writer registers and fills the channels by iterating [`CHANNELS`]; the run
 //! metadata lists their periods from it; the schema files, the Foxglove layout
 //! and the channel table of `schemas/README.md` ([`docs::markdown_table`]) are
 //! checked against it by tests.
 //!
-//! Adding a channel: a file here with its message type, its [`Numbers`]
-//! order, its `Source` and its `CHANNEL` definition, its entry in
-//! [`CHANNELS`], and its schema file in `schemas/`; then regenerate the
+//! Adding a channel: a file here with its message type (deriving
+//! `JsonSchema` and [`Numbers`]), its `Source` and its `CHANNEL` definition,
+//! and its entry in [`CHANNELS`]; then generate its schema file and the
 //! README's tables (`RAILVTI_BLESS=1 cargo test --test tests channels`).
 //!
 //! [`Numbers`]: crate::numbers::Numbers
@@ -25,10 +25,12 @@ pub mod flat_impacts;
 mod ordered;
 pub mod probes;
 pub mod scene;
+mod schema;
 pub mod solver;
 mod source;
 pub mod vehicle;
 
+pub use schema::Schema;
 pub(crate) use source::{Recorder, Source, recorder};
 
 use crate::rates::Rate;
@@ -47,8 +49,9 @@ pub struct ChannelDef {
     /// MCAP schema name (`railvti.<Type>`, or `foxglove.SceneUpdate`), the
     /// `title` of its schema and the stem of its file in `schemas/`.
     pub schema_name: &'static str,
-    /// JSON Schema text (the file `schemas/<schema_name>.json`).
-    pub schema: &'static str,
+    /// Its JSON Schema: derived from the message type, or Foxglove's
+    /// (written to `schemas/<schema_name>.json` by the bless step).
+    pub schema: Schema,
     /// How often it is written.
     pub rate: Rate,
     /// What it holds, one line for the channel table of the docs.
@@ -61,6 +64,11 @@ impl ChannelDef {
     /// The schema's file name in `schemas/`.
     pub fn schema_file(&self) -> String {
         format!("{}.json", self.schema_name)
+    }
+
+    /// The text of its JSON Schema, as the log embeds it.
+    pub fn schema_text(&self) -> String {
+        self.schema.text(self.schema_name)
     }
 }
 

@@ -2,11 +2,12 @@
 //! scenario's named probes and the support force there, from the support's
 //! own force law ([`SupportModel::forces_at`]).
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::{ChannelDef, Source, recorder};
+use super::{ChannelDef, Schema, Source, recorder};
 use crate::messages::{Timestamp, grid_m, time_ns};
-use crate::numbers::{Numbers, head, opt};
+use crate::numbers::Numbers;
 use crate::peaks::LivePeaks;
 use crate::rates::Rate;
 use railvti_core::model::Model;
@@ -20,70 +21,68 @@ pub const TOPIC: &str = "/track/probes";
 pub const CHANNEL: ChannelDef = ChannelDef {
     topic: TOPIC,
     schema_name: "railvti.TrackProbes",
-    schema: include_str!("../../../../schemas/railvti.TrackProbes.json"),
+    schema: Schema::of::<TrackProbes>(),
     rate: Rate::EveryNSteps("probes_every_n_steps"),
     what: "at the scenario's named probes: rail displacement, velocity, acceleration and support force (and sleeper)",
     recorder: recorder::<ProbesSource>,
 };
 
-/// `/track/probes` (`railvti.TrackProbes`).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// Rail response at the user-named probe positions (scenario probes) after one time step. Channel
+/// /track/probes.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct TrackProbes {
-    /// Simulation time.
+    /// Simulation time as seconds and nanoseconds since the start of the run (Foxglove convention);
+    /// equals the message log_time.
     pub timestamp: Timestamp,
-    /// Simulation time (s).
+    /// Simulation time (s); step 0 is the static equilibrium at t = 0.
+    #[schemars(range(min = 0))]
     pub t_s: f64,
-    /// Step number.
+    /// Time step number (0 = static start).
     pub step: u64,
-    /// Probes in scenario order.
+    /// One entry per probe, in scenario order.
     pub probes: Vec<ProbeSample>,
 }
 
-/// One probe of [`TrackProbes`].
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// One probe.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct ProbeSample {
-    /// Probe name.
+    /// Probe name from the scenario (probes.<i>.name).
     pub name: String,
-    /// Probe position (m).
+    /// Probe position along the track (m).
+    #[numbers(skip)] // fixed for the run
     pub x_m: f64,
-    /// Rail deflection (m).
+    /// Rail deflection at the probe, positive downward (m).
     pub displacement_m: f64,
-    /// Rail velocity (m/s).
+    /// Rail vertical velocity at the probe, positive downward (m/s).
     pub velocity_m_per_s: f64,
-    /// Rail acceleration (m/s^2).
+    /// Rail vertical acceleration at the probe, positive downward (m/s^2).
     pub acceleration_m_per_s2: f64,
-    /// Continuous support: foundation force per metre of rail (N/m).
+    /// Continuous support only: force per metre of rail between rail and foundation, k w + c dw/dt,
+    /// positive in compression (N/m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub foundation_pressure_n_per_m: Option<f64>,
-    /// Discrete support: the nearest sleeper's position (m).
+    /// Discrete support only: position of the sleeper nearest to the probe (m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
+    #[numbers(skip)] // fixed for the run
     pub sleeper_x_m: Option<f64>,
-    /// Discrete support: that sleeper's displacement (m).
+    /// Discrete support only: displacement of that sleeper, positive downward (m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub sleeper_displacement_m: Option<f64>,
-    /// Discrete support: pad force (N), compression positive.
+    /// Discrete support only: rail pad force at that sleeper, k_p (w_rail - w_sleeper) + c_p
+    /// d/dt(w_rail - w_sleeper), positive in compression (N).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub pad_force_n: Option<f64>,
-    /// Discrete support: ballast force (N), compression positive.
+    /// Discrete support only: ballast force under that sleeper, k_b w_sleeper + c_b dw_sleeper/dt,
+    /// positive in compression (N).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub ballast_force_n: Option<f64>,
-}
-
-impl Numbers for TrackProbes {
-    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
-        head(&mut self.timestamp, &mut self.t_s, &mut self.step, f);
-        for p in &mut self.probes {
-            f(&mut p.displacement_m);
-            f(&mut p.velocity_m_per_s);
-            f(&mut p.acceleration_m_per_s2);
-            opt(&mut p.foundation_pressure_n_per_m, f);
-            opt(&mut p.sleeper_displacement_m, f);
-            opt(&mut p.pad_force_n, f);
-            opt(&mut p.ballast_force_n, f);
-        }
-    }
 }
 
 /// Fills [`TrackProbes`].

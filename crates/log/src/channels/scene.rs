@@ -21,7 +21,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::vehicle::car_count;
-use super::{ChannelDef, Source, recorder};
+use super::{ChannelDef, Schema, Source, recorder};
 use crate::messages::{Timestamp, grid_m, time_ns};
 use crate::numbers::Numbers;
 use crate::rates::Rate;
@@ -37,7 +37,9 @@ pub const TOPIC: &str = "/foxglove/scene";
 pub const CHANNEL: ChannelDef = ChannelDef {
     topic: TOPIC,
     schema_name: "foxglove.SceneUpdate",
-    schema: include_str!("../../../../schemas/foxglove.SceneUpdate.json"),
+    schema: Schema::Vendored(include_str!(
+        "../../../../schemas/foxglove.SceneUpdate.json"
+    )),
     rate: Rate::Hz("scene_rate_hz"),
     what: "the rail (exaggerated deflection), sleepers (hanging ones orange, missing ones grey), the continuous support coloured by its modulus, and car bodies for the 3D panel",
     recorder: recorder::<SceneBuilder>,

@@ -1,10 +1,11 @@
 //! `/solver/step` (`railvti.SolverStep`): diagnostics of each time step.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::{ChannelDef, Source, recorder};
+use super::{ChannelDef, Schema, Source, recorder};
 use crate::messages::{Timestamp, time_ns};
-use crate::numbers::{Numbers, head, int};
+use crate::numbers::Numbers;
 use crate::rates::Rate;
 use railvti_core::model::Model;
 use railvti_core::observer::StepView;
@@ -16,49 +17,42 @@ pub const TOPIC: &str = "/solver/step";
 pub const CHANNEL: ChannelDef = ChannelDef {
     topic: TOPIC,
     schema_name: "railvti.SolverStep",
-    schema: include_str!("../../../../schemas/railvti.SolverStep.json"),
+    schema: Schema::of::<SolverStep>(),
     rate: Rate::EveryNSteps("solver_every_n_steps"),
     what: "Newton iterations and residual, separations, void closings and openings (diagnostics)",
     recorder: recorder::<SolverSource>,
 };
 
-/// `/solver/step` (`railvti.SolverStep`).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// Diagnostics of one time step of the coupled Newmark / contact-Newton solver. Channel
+/// /solver/step.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct SolverStep {
-    /// Simulation time.
+    /// Simulation time as seconds and nanoseconds since the start of the run (Foxglove convention);
+    /// equals the message log_time.
     pub timestamp: Timestamp,
-    /// Simulation time (s).
+    /// Simulation time (s); step 0 is the static equilibrium at t = 0.
+    #[schemars(range(min = 0))]
     pub t_s: f64,
-    /// Step number.
+    /// Time step number (0 = static start).
     pub step: u64,
-    /// Leading-wheel position (m).
+    /// Position of the leading wheel (m).
     pub front_x_m: f64,
-    /// Newton iterations of the step.
+    /// Newton iterations on the contact forces in this step (count).
     pub newton_iterations: u64,
-    /// Remaining Newton residual (N).
+    /// Remaining contact-force residual max abs(F - h(d)) of this step (N).
+    #[schemars(range(min = 0))]
     pub newton_residual_n: f64,
-    /// Loss-of-contact events so far.
+    /// Loss-of-contact events so far: a wheel going from contact to no contact (count).
     pub separations: u64,
-    /// Times a void under a hanging sleeper closed, so far.
+    /// Times a void under a hanging sleeper closed so far, its ballast going from no force to force
+    /// (count); at the end, the summary's void_closings.
     pub void_closings: u64,
-    /// Times a void opened again, so far.
+    /// Times such a void opened again so far, its ballast force back to 0 (count); at the end, the
+    /// summary's void_openings.
     pub void_openings: u64,
-    /// Wheels in contact after the step.
+    /// Wheels touching the rail after this step (count).
     pub wheels_in_contact: u64,
-}
-
-impl Numbers for SolverStep {
-    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
-        head(&mut self.timestamp, &mut self.t_s, &mut self.step, f);
-        f(&mut self.front_x_m);
-        int(&mut self.newton_iterations, f);
-        f(&mut self.newton_residual_n);
-        int(&mut self.separations, f);
-        int(&mut self.void_closings, f);
-        int(&mut self.void_openings, f);
-        int(&mut self.wheels_in_contact, f);
-    }
 }
 
 /// Fills [`SolverStep`].

@@ -1,11 +1,12 @@
 //! `/vehicle/state` (`railvti.VehicleState`): displacement, velocity and
 //! acceleration of every vehicle DOF, per car and rigid body.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::{ChannelDef, Source, recorder};
+use super::{ChannelDef, Schema, Source, recorder};
 use crate::messages::{Timestamp, time_ns};
-use crate::numbers::{Numbers, head, opt};
+use crate::numbers::Numbers;
 use crate::peaks::LivePeaks;
 use crate::rates::Rate;
 use railvti_core::model::Model;
@@ -18,79 +19,70 @@ pub const TOPIC: &str = "/vehicle/state";
 pub const CHANNEL: ChannelDef = ChannelDef {
     topic: TOPIC,
     schema_name: "railvti.VehicleState",
-    schema: include_str!("../../../../schemas/railvti.VehicleState.json"),
+    schema: Schema::of::<VehicleState>(),
     rate: Rate::EveryNSteps("vehicle_every_n_steps"),
     what: "displacement, velocity, acceleration of every vehicle DOF, per car and body; car positions",
     recorder: recorder::<VehicleSource>,
 };
 
-/// `/vehicle/state` (`railvti.VehicleState`).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// State of every vehicle DOF after one time step, per car and per rigid body. Displacements are
+/// positive downward (bounce) and nose-down (pitch), measured from the unloaded position of the
+/// vehicle model. Channel /vehicle/state.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleState {
-    /// Simulation time.
+    /// Simulation time as seconds and nanoseconds since the start of the run (Foxglove convention);
+    /// equals the message log_time.
     pub timestamp: Timestamp,
-    /// Simulation time (s).
+    /// Simulation time (s); step 0 is the static equilibrium at t = 0.
+    #[schemars(range(min = 0))]
     pub t_s: f64,
-    /// Step number (0 = static start).
+    /// Time step number (0 = static start).
     pub step: u64,
-    /// Cars from the front.
+    /// One entry per car of the train, from the front (a single entry for a quarter car or moving
+    /// forces).
     pub cars: Vec<CarState>,
 }
 
-/// One car of [`VehicleState`].
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// One car (or moving force), from the front.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct CarState {
-    /// Car name (`car1`).
+    /// Car name (car1, car2, ...).
     pub car: String,
-    /// Position of the car's leading wheel (m).
+    /// Position along the track of this car's leading wheel (m).
     pub x_m: f64,
-    /// Rigid bodies of the car.
+    /// Rigid bodies of the car (carbody, bogies, wheels); empty for moving forces. Each body's DOFs
+    /// are named <body>.bounce_m and <body>.pitch_rad in the railvti.run metadata.
     pub bodies: Vec<BodyState>,
 }
 
-/// One rigid body of a [`CarState`].
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// One rigid body of a car.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct BodyState {
-    /// Body name (`car1.carbody`).
+    /// Body name, e.g. car1.carbody, car1.bogie1, car1.wheel1.
     pub name: String,
-    /// Position of the body's centre (m).
+    /// Position of the body's centre along the track (m).
     pub x_m: f64,
-    /// Bounce, positive downward (m).
+    /// Vertical displacement, positive downward (m).
     pub bounce_m: f64,
-    /// Bounce velocity (m/s).
+    /// Vertical velocity, positive downward (m/s).
     pub bounce_m_per_s: f64,
-    /// Bounce acceleration (m/s^2).
+    /// Vertical acceleration, positive downward (m/s^2).
     pub bounce_m_per_s2: f64,
-    /// Pitch, positive nose-down (rad); None for a body without pitch.
+    /// Pitch angle, positive nose-down (rad). Absent for bodies without pitch (wheels).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub pitch_rad: Option<f64>,
-    /// Pitch rate (rad/s).
+    /// Pitch rate, positive nose-down (rad/s). Absent for bodies without pitch.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub pitch_rad_per_s: Option<f64>,
-    /// Pitch acceleration (rad/s^2).
+    /// Pitch acceleration, positive nose-down (rad/s^2). Absent for bodies without pitch.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub pitch_rad_per_s2: Option<f64>,
-}
-
-impl Numbers for VehicleState {
-    fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
-        head(&mut self.timestamp, &mut self.t_s, &mut self.step, f);
-        for car in &mut self.cars {
-            f(&mut car.x_m);
-            for b in &mut car.bodies {
-                f(&mut b.x_m);
-                f(&mut b.bounce_m);
-                f(&mut b.bounce_m_per_s);
-                f(&mut b.bounce_m_per_s2);
-                opt(&mut b.pitch_rad, f);
-                opt(&mut b.pitch_rad_per_s, f);
-                opt(&mut b.pitch_rad_per_s2, f);
-            }
-        }
-    }
 }
 
 /// Number of cars of the vehicle (at least 1).
