@@ -17,8 +17,8 @@ use railvti::log::messages::{
     WheelRailContact,
 };
 use railvti::log::metadata::{RECOVERY, RUN, SCENARIO, SCENARIO_GIVEN, SCENARIO_RESOLVED, SUMMARY};
-use railvti::log::rates::Rates;
 use railvti::log::scene::SceneUpdate;
+use railvti::log::schedule::Rates;
 use railvti::log::schemas::*;
 use railvti::log::{LogOptions, LogStatus, McapObserver, ScenarioSource, read_info, read_messages};
 use railvti::observer::ObserverError;

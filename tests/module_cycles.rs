@@ -2,8 +2,7 @@
 //! path in a module's code (comments and its `#[cfg(test)] mod tests` left
 //! out), the edge between the two sibling modules under their common parent
 //! (`model::rail -> model::track`, `observer -> solver`) must not close a
-//! loop. Checked for the core crate; the log crate's modules still form one
-//! (issue 29).
+//! loop. Checked for the core and the log crates.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
@@ -169,18 +168,32 @@ fn the_checker_finds_a_cycle_and_the_edges_it_is_made_of() {
 
 #[test]
 fn the_modules_of_the_core_crate_form_no_cycle() {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/core/src");
+    no_cycle_in("crates/core/src", "railvti-core", 40, ("solver", "model"));
+}
+
+#[test]
+fn the_modules_of_the_log_crate_form_no_cycle() {
+    no_cycle_in("crates/log/src", "railvti-log", 40, ("capture", "channels"));
+}
+
+/// Fails naming the loop if the modules of the crate in `dir` form one;
+/// `at_least` modules must be read and the edge `seen` must be found, so
+/// the check cannot pass by reading nothing.
+fn no_cycle_in(dir: &str, name: &str, at_least: usize, seen: (&str, &str)) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
     let mods = modules(&src);
     assert!(
-        mods.len() > 40,
+        mods.len() > at_least,
         "read {} modules of {}",
         mods.len(),
         src.display()
     );
     let e = edges(&mods);
     assert!(
-        e.contains(&(vec!["solver".into()], vec!["model".into()])),
-        "the checker sees the solver use the model"
+        e.contains(&(vec![seen.0.into()], vec![seen.1.into()])),
+        "the checker sees {} use {}",
+        seen.0,
+        seen.1
     );
     if let Some(c) = cycle(&e) {
         let along: Vec<String> = e
@@ -189,7 +202,7 @@ fn the_modules_of_the_core_crate_form_no_cycle() {
             .map(|(a, b)| format!("{} -> {}", a.join("::"), b.join("::")))
             .collect();
         panic!(
-            "a module cycle in railvti-core: {}\nedges among them:\n  {}",
+            "a module cycle in {name}: {}\nedges among them:\n  {}",
             show(&c),
             along.join("\n  ")
         );

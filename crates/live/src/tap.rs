@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use foxglove::{PartialMetadata, RawChannel, WebSocketServerHandle};
 use railvti_log::MessageTap;
-use railvti_log::capture::Interest;
+use railvti_log::worker::Interest;
 
 use crate::server::{Latest, LiveServer};
 

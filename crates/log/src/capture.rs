@@ -14,13 +14,11 @@
 use crate::channels::{CHANNELS, Recorder};
 use crate::messages::time_ns;
 use crate::peaks::LivePeaks;
-use crate::rates::{Period, Rate, Schedule, due};
-use crate::worker::{MessageBatch, Template};
+use crate::rates::{Period, Rate, due};
+use crate::schedule::Schedule;
+use crate::worker::{Interest, MessageBatch, Template};
 use railvti_core::model::Model;
 use railvti_core::observer::StepView;
-
-/// Which channels (indices into [`CHANNELS`]) someone takes now.
-pub type Interest = dyn Fn(usize) -> bool + Send + Sync;
 
 /// The messages of every channel of a run, ready to be refilled.
 pub struct Capture {
@@ -85,7 +83,7 @@ impl Capture {
             self.sequence[i] += 1;
             recorder.push(batch, i as u8, self.sequence[i], log_time_ns);
             *messages += 1;
-            recorder.offer(live);
+            live.offer(recorder.message_any());
             return true;
         }
         false
@@ -137,7 +135,7 @@ impl Capture {
                         *sequence += 1;
                         recorder.push(batch, i as u8, *sequence, log_time);
                         *messages += 1;
-                        recorder.offer(live);
+                        live.offer(recorder.message_any());
                         k += 1;
                     }
                     false
@@ -154,7 +152,7 @@ impl Capture {
             *sequence += 1;
             recorder.push(batch, i as u8, *sequence, log_time);
             *messages += 1;
-            recorder.offer(live);
+            live.offer(recorder.message_any());
         }
         Ok(())
     }

@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use super::rates::Schedule;
+use super::schedule::Schedule;
 use railvti_core::model::Model;
 use railvti_core::summary::Summary;
 

@@ -3,12 +3,10 @@
 //! (rounded to a whole number of steps) for the deflection profile and the
 //! scene, on change for the axial force, once at the end of the run for the
 //! envelopes along the line, once per event for the wheel flats' impacts. Each channel's [`Rate`] names its
-//! `[output]` key; a [`Schedule`] holds the periods of every channel of
-//! [`CHANNELS`] for one run.
+//! `[output]` key; `crate::schedule` holds the periods of every channel of
+//! the registry for one run.
 
 use railvti_core::scenario::Output;
-
-use crate::channels::CHANNELS;
 
 /// How often a channel is written; step 0 (the static start) always is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -105,74 +103,6 @@ impl Period {
     }
 }
 
-/// The period of every channel of [`CHANNELS`] for one run, in that order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Schedule {
-    /// Per channel.
-    pub periods: [Period; CHANNELS.len()],
-}
-
-impl Schedule {
-    /// The periods for `output` and time step `dt_s`; a channel whose rate
-    /// key `output` lacks is written every step (a test keeps every key present).
-    pub fn new(output: &Output, dt_s: f64) -> Self {
-        let mut periods = [Period::Every(1); CHANNELS.len()];
-        for (p, c) in periods.iter_mut().zip(&CHANNELS) {
-            *p = c.rate.period(output, dt_s).unwrap_or(Period::Every(1));
-        }
-        Self { periods }
-    }
-
-    /// `(topic, period in steps)` of every periodic channel, for the metadata.
-    pub fn by_topic(&self) -> impl Iterator<Item = (&'static str, usize)> + '_ {
-        CHANNELS
-            .iter()
-            .zip(&self.periods)
-            .filter_map(|(c, p)| Some((c.topic, p.every_n_steps()?)))
-    }
-
-    /// The period of `topic`, if it is one of ours.
-    pub fn of(&self, topic: &str) -> Option<Period> {
-        let i = CHANNELS.iter().position(|c| c.topic == topic)?;
-        Some(self.periods[i])
-    }
-}
-
-/// Steps between two messages of the built-in periodic channels by name (1 =
-/// every step): a convenience for tests and tools, read off the [`Schedule`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Rates {
-    /// `/vehicle/state`.
-    pub vehicle: usize,
-    /// `/contact/wheel_rail`.
-    pub contact: usize,
-    /// `/track/probes`.
-    pub probes: usize,
-    /// `/solver/step`.
-    pub solver: usize,
-    /// `/rail/deflection`.
-    pub deflection: usize,
-    /// `/foxglove/scene`.
-    pub scene: usize,
-}
-
-impl Rates {
-    /// The periods for time step `dt_s`.
-    pub fn new(output: &Output, dt_s: f64) -> Self {
-        use crate::channels::{contact, deflection, probes, scene, solver, vehicle};
-        let s = Schedule::new(output, dt_s);
-        let every = |topic| s.of(topic).and_then(Period::every_n_steps).unwrap_or(1);
-        Self {
-            vehicle: every(vehicle::TOPIC),
-            contact: every(contact::TOPIC),
-            probes: every(probes::TOPIC),
-            solver: every(solver::TOPIC),
-            deflection: every(deflection::TOPIC),
-            scene: every(scene::TOPIC),
-        }
-    }
-}
-
 /// Whole steps between messages at `rate_hz` (at least 1).
 pub fn steps_for_rate(rate_hz: f64, dt_s: f64) -> usize {
     let n = (1.0 / (rate_hz * dt_s)).round();
@@ -195,43 +125,10 @@ mod tests {
 
     #[test]
     fn rates_round_to_whole_steps() {
-        let o = Output::default();
-        let r = Rates::new(&o, 5e-5);
-        assert_eq!(r.deflection, 40); // 500 Hz
-        assert_eq!(r.scene, 200); // 100 Hz
-        assert_eq!(r.vehicle, 1);
+        assert_eq!(steps_for_rate(500.0, 5e-5), 40);
+        assert_eq!(steps_for_rate(100.0, 5e-5), 200);
         assert_eq!(steps_for_rate(1e9, 5e-5), 1);
         assert!(due(0, 40) && due(80, 40) && !due(81, 40));
-    }
-
-    #[test]
-    fn every_rate_key_is_an_output_setting() {
-        let o = Output::default();
-        for c in &CHANNELS {
-            assert!(
-                c.rate.period(&o, 5e-5).is_some(),
-                "{}: {:?}",
-                c.topic,
-                c.rate
-            );
-        }
-        let o = Output {
-            probes_every_n_steps: 3,
-            deflection_rate_hz: 1000.0,
-            ..Output::default()
-        };
-        let s = Schedule::new(&o, 5e-5);
-        assert_eq!(s.of(crate::channels::probes::TOPIC), Some(Period::Every(3)));
-        assert_eq!(
-            s.of(crate::channels::deflection::TOPIC),
-            Some(Period::Every(20))
-        );
-        assert_eq!(s.of(crate::channels::axial::TOPIC), Some(Period::OnChange));
-        assert_eq!(s.of(crate::channels::envelope::TOPIC), Some(Period::AtEnd));
-        assert_eq!(
-            s.of(crate::channels::flat_impacts::TOPIC),
-            Some(Period::PerEvent)
-        );
         assert!(Period::PerEvent.watches() && Period::AtEnd.watches());
         assert!(!Period::OnChange.watches() && !Period::Every(1).watches());
     }

@@ -15,9 +15,11 @@ use std::thread::JoinHandle;
 use mcap::Writer;
 use mcap::records::{MessageHeader, Metadata};
 
-use super::capture::Interest;
 use super::error::LogError;
 use super::numbers::Numbers;
+
+/// Which channels (indices into the registry's `CHANNELS`) someone takes now.
+pub type Interest = dyn Fn(usize) -> bool + Send + Sync;
 
 /// Batches that may wait in the queue before the observer blocks.
 pub const QUEUE_BATCHES: usize = 4;

@@ -25,11 +25,13 @@ use std::time::{Duration, Instant};
 use mcap::records::Metadata;
 use mcap::{Attachment, WriteOptions, Writer};
 
-use super::capture::{Capture, Interest};
+use super::capture::Capture;
 use super::channels::{CHANNELS, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use super::error::LogError;
 use super::metadata::{self, LogSettings, ScenarioSource};
-use super::rates::{Period, Schedule};
+use super::rates::Period;
+use super::schedule::Schedule;
+use super::worker::Interest;
 use super::worker::{self, BATCH_BYTES, Command, Encoder, MessageBatch, MessageTap, Slot, Worker};
 use crate::peaks::{LivePeaks, record};
 use railvti_core::model::Model;

@@ -5,9 +5,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::{ChannelDef, Schema, Source, recorder};
-use crate::messages::{Timestamp, time_ns};
+use crate::message_parts::{Timestamp, time_ns};
 use crate::numbers::Numbers;
-use crate::peaks::LivePeaks;
 use crate::rates::Rate;
 use railvti_core::model::Model;
 use railvti_core::observer::StepView;
@@ -120,9 +119,5 @@ impl Source for AxialSource {
         let changed = self.last_n != Some(now);
         self.last_n = Some(now);
         changed
-    }
-
-    fn offer(&self, live: &mut LivePeaks) {
-        live.axial(&self.message);
     }
 }

@@ -5,9 +5,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::{ChannelDef, Schema, Source, recorder};
-use crate::messages::{Timestamp, time_ns};
+use crate::message_parts::{Timestamp, time_ns};
 use crate::numbers::Numbers;
-use crate::peaks::LivePeaks;
 use crate::rates::Rate;
 use railvti_core::model::Model;
 use railvti_core::observer::StepView;
@@ -123,10 +122,6 @@ impl Source for ContactSource {
             .all(|x| x.is_finite());
         }
         finite
-    }
-
-    fn offer(&self, live: &mut LivePeaks) {
-        live.contact(&self.message);
     }
 }
 

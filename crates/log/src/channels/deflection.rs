@@ -5,9 +5,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::{ChannelDef, Schema, Source, recorder};
-use crate::messages::{Timestamp, grid_m, time_ns};
+use crate::message_parts::{Timestamp, grid_m, time_ns};
 use crate::numbers::Numbers;
-use crate::peaks::LivePeaks;
 use crate::rates::Rate;
 use railvti_core::model::Model;
 use railvti_core::observer::StepView;
@@ -111,9 +110,5 @@ impl Source for DeflectionSource {
             finite &= w.is_finite();
         }
         finite
-    }
-
-    fn offer(&self, live: &mut LivePeaks) {
-        live.deflection(&self.message);
     }
 }

@@ -17,9 +17,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::{ChannelDef, Schema, Source, recorder};
-use crate::messages::{Timestamp, grid_m};
+use crate::message_parts::{Timestamp, grid_m};
 use crate::numbers::Numbers;
-use crate::peaks::LivePeaks;
 use crate::rates::Rate;
 use railvti_core::envelope::EnvelopeObserver;
 use railvti_core::model::Model;
@@ -318,7 +317,7 @@ impl Source for EnvelopeSource {
         self.observer.observe_step(v);
         let m = &mut self.message;
         (m.timestamp, m.t_s, m.step) = (
-            Timestamp::from_ns(crate::messages::time_ns(v.t_s)),
+            Timestamp::from_ns(crate::message_parts::time_ns(v.t_s)),
             v.t_s,
             v.step as u64,
         );
@@ -369,10 +368,6 @@ impl Source for EnvelopeSource {
             }
         }));
         true
-    }
-
-    fn offer(&self, live: &mut LivePeaks) {
-        live.envelope(&self.message);
     }
 }
 

@@ -6,9 +6,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::{ChannelDef, Schema, Source, recorder};
-use crate::messages::{Timestamp, grid_m, time_ns};
+use crate::message_parts::{Timestamp, grid_m, time_ns};
 use crate::numbers::Numbers;
-use crate::peaks::LivePeaks;
 use crate::rates::Rate;
 use railvti_core::model::Model;
 use railvti_core::model::support::{SupportForces, SupportModel, SupportPoint};
@@ -212,10 +211,6 @@ impl Source for ProbesSource {
             }
         }
         finite
-    }
-
-    fn offer(&self, live: &mut LivePeaks) {
-        live.probes(&self.message);
     }
 }
 

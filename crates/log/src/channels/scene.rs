@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use super::vehicle::car_count;
 use super::{ChannelDef, Schema, Source, recorder};
-use crate::messages::{Timestamp, grid_m, time_ns};
+use crate::message_parts::{Timestamp, grid_m, time_ns};
 use crate::numbers::Numbers;
 use crate::rates::Rate;
 use railvti_core::model::Model;

@@ -4,7 +4,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::{ChannelDef, Schema, Source, recorder};
-use crate::messages::{Timestamp, time_ns};
+use crate::message_parts::{Timestamp, time_ns};
 use crate::numbers::Numbers;
 use crate::rates::Rate;
 use railvti_core::model::Model;

@@ -4,10 +4,11 @@
 //! nothing. The writer holds the sources as [`Recorder`]s, one per entry of
 //! [`super::CHANNELS`].
 
+use std::any::Any;
+
 use serde::Serialize;
 
 use crate::numbers::Numbers;
-use crate::peaks::LivePeaks;
 use crate::worker::{MessageBatch, Template};
 use railvti_core::model::Model;
 use railvti_core::observer::StepView;
@@ -37,9 +38,6 @@ pub(crate) trait Source: Send + 'static {
         v.step == 0
     }
 
-    /// Offers the filled message to the analysis peaks the log records.
-    fn offer(&self, _live: &mut LivePeaks) {}
-
     /// For a channel written at the end of the run or per event
     /// ([`crate::rates::Rate::AtEnd`], [`crate::rates::Rate::PerEvent`]):
     /// takes step `v`; called at every step, whatever the channel's period.
@@ -68,8 +66,9 @@ pub(crate) trait Recorder: Send {
     fn changed(&mut self, v: &StepView<'_>) -> bool;
     /// Appends the message's numbers to `batch` as entry `index` (its channel).
     fn push(&mut self, batch: &mut MessageBatch, index: u8, sequence: u32, log_time_ns: u64);
-    /// See [`Source::offer`].
-    fn offer(&self, live: &mut LivePeaks);
+    /// The message as last filled, for the analysis peaks the log records
+    /// (which take the message types they know).
+    fn message_any(&self) -> &dyn Any;
     /// See [`Source::watch`].
     fn watch(&mut self, v: &StepView<'_>);
     /// See [`Source::fill_event`].
@@ -97,8 +96,8 @@ impl<S: Source> Recorder for S {
     }
 
     #[inline]
-    fn offer(&self, live: &mut LivePeaks) {
-        Source::offer(self, live)
+    fn message_any(&self) -> &dyn Any {
+        self.message()
     }
 
     #[inline]

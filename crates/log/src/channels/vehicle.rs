@@ -5,9 +5,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::{ChannelDef, Schema, Source, recorder};
-use crate::messages::{Timestamp, time_ns};
+use crate::message_parts::{Timestamp, time_ns};
 use crate::numbers::Numbers;
-use crate::peaks::LivePeaks;
 use crate::rates::Rate;
 use railvti_core::model::Model;
 use railvti_core::observer::StepView;
@@ -193,9 +192,5 @@ impl Source for VehicleSource {
             }
         }
         finite
-    }
-
-    fn offer(&self, live: &mut LivePeaks) {
-        live.vehicle(&self.message);
     }
 }

@@ -42,7 +42,7 @@ pub const BOOKKEEPING: &[&str] = &["timestamp.sec", "timestamp.nsec", "step"];
 pub mod contact {
     use super::Field;
     /// Topic.
-    pub const TOPIC: &str = "/contact/wheel_rail";
+    pub const TOPIC: &str = crate::channels::contact::TOPIC;
     /// Contact force, kN.
     pub const FORCE_KN: Field = Field(&[
         ("force_n", 1e-3),
@@ -68,7 +68,7 @@ pub mod contact {
 pub mod deflection {
     use super::Field;
     /// Topic.
-    pub const TOPIC: &str = "/rail/deflection";
+    pub const TOPIC: &str = crate::channels::deflection::TOPIC;
     /// Node positions, m (a list column).
     pub const X_M: Field = Field(&[("x_m", 1.0)]);
     /// Deflections, mm (a list column, positive downward).
@@ -79,7 +79,7 @@ pub mod deflection {
 pub mod probes {
     use super::Field;
     /// Topic.
-    pub const TOPIC: &str = "/track/probes";
+    pub const TOPIC: &str = crate::channels::probes::TOPIC;
     /// Rail displacement at the probe, mm (positive downward).
     pub const RAIL_W_MM: Field = Field(&[
         ("rail_w_m", 1e3),
@@ -99,7 +99,7 @@ pub mod probes {
 /// `/vehicle/state`: the bodies' motion.
 pub mod vehicle {
     /// Topic.
-    pub const TOPIC: &str = "/vehicle/state";
+    pub const TOPIC: &str = crate::channels::vehicle::TOPIC;
     /// A column whose name holds one of these is an acceleration.
     pub const ACCELERATION: &[&str] = &["acc", "_per_s2", "_m_s2", "_rad_s2"];
 }
@@ -107,7 +107,7 @@ pub mod vehicle {
 /// `/rail/axial_force`: the rail's axial force (tension positive).
 pub mod axial {
     /// Topic.
-    pub const TOPIC: &str = "/rail/axial_force";
+    pub const TOPIC: &str = crate::channels::axial::TOPIC;
     /// A column whose name holds this is a force.
     pub const FORCE: &str = "force";
 }
@@ -116,7 +116,7 @@ pub mod axial {
 /// (array `sleepers`) of the whole line, written at the end of the run.
 pub mod envelope {
     /// Topic.
-    pub const TOPIC: &str = "/line/envelope";
+    pub const TOPIC: &str = crate::channels::envelope::TOPIC;
     /// The array of chainage bins.
     pub const BINS: &str = "bins";
     /// The array of sleepers.
@@ -158,7 +158,7 @@ pub mod envelope {
 /// `analyze impacts`, not by the peaks).
 pub mod flat_impacts {
     /// Topic.
-    pub const TOPIC: &str = "/vehicle/flat_impacts";
+    pub const TOPIC: &str = crate::channels::flat_impacts::TOPIC;
     /// The struck wheel's index.
     pub const WHEEL: &str = "wheel";
     /// The flat's index in `vehicle.wheel_flats`.

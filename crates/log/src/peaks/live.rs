@@ -10,6 +10,8 @@
 //! the tables do, with the same unit factors applied to the same numbers, so
 //! the result is the same to the bit. A test compares the two on varied runs.
 
+use std::any::Any;
+
 use super::contact::ContactPeaks;
 use super::envelope::EnvelopePeaks;
 use super::extremes::{ColumnPeaks, Extremes};
@@ -138,6 +140,25 @@ impl LivePeaks {
             envelope: EnvelopePeaks::new(),
             factors: Factors::new(),
             counts: Counts::default(),
+        }
+    }
+
+    /// Takes a message the log writes: those of the channels with peaks
+    /// (contact, deflection, probes, vehicle, axial force, envelopes) go to
+    /// their accumulators, any other is ignored.
+    pub fn offer(&mut self, message: &dyn Any) {
+        if let Some(m) = message.downcast_ref::<WheelRailContact>() {
+            self.contact(m);
+        } else if let Some(m) = message.downcast_ref::<RailDeflection>() {
+            self.deflection(m);
+        } else if let Some(m) = message.downcast_ref::<TrackProbes>() {
+            self.probes(m);
+        } else if let Some(m) = message.downcast_ref::<VehicleState>() {
+            self.vehicle(m);
+        } else if let Some(m) = message.downcast_ref::<AxialForce>() {
+            self.axial(m);
+        } else if let Some(m) = message.downcast_ref::<LineEnvelope>() {
+            self.envelope(m);
         }
     }
 
