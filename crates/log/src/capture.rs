@@ -11,10 +11,10 @@
 //! those written per event watch every step too, write the events each step
 //! completes after it, and those still open by [`Capture::end_message`].
 
-use crate::channels::{CHANNELS, Recorder};
+use crate::channels::{CHANNELS, NotFinite, Recorder};
 use crate::messages::time_ns;
 use crate::peaks::LivePeaks;
-use crate::rates::{Period, Rate, due};
+use crate::rates::{Period, Rate};
 use crate::schedule::Schedule;
 use crate::worker::{Interest, MessageBatch, Template};
 use railvti_core::model::Model;
@@ -108,51 +108,25 @@ impl Capture {
         only: Option<&Interest>,
     ) -> Result<(), NonFinite> {
         let log_time = time_ns(v.t_s);
-        for &i in &self.at_end {
-            self.recorders[i].watch(v);
-        }
         for &i in &self.order {
+            let period = self.schedule.periods[i];
             // only the channels written every n steps are skipped: those on
             // change and per event stay the file's, and cost next to nothing
-            if matches!(self.schedule.periods[i], Period::Every(_))
-                && only.is_some_and(|wants| !wants(i))
-            {
+            if matches!(period, Period::Every(_)) && only.is_some_and(|wants| !wants(i)) {
                 continue;
             }
-            let (recorder, sequence) = (&mut self.recorders[i], &mut self.sequence[i]);
-            let is_due = match self.schedule.periods[i] {
-                Period::Every(n) => due(v.step, n),
-                Period::OnChange => recorder.changed(v),
-                Period::AtEnd => false,
-                Period::PerEvent => {
-                    let mut k = 0;
-                    while let Some(finite) = recorder.fill_event(k) {
-                        if !finite {
-                            return Err(NonFinite {
-                                topic: CHANNELS[i].topic,
-                            });
-                        }
-                        *sequence += 1;
-                        recorder.push(batch, i as u8, *sequence, log_time);
-                        *messages += 1;
-                        live.offer(recorder.message_any());
-                        k += 1;
-                    }
-                    false
-                }
+            let sequence = &mut self.sequence[i];
+            let mut emit = |r: &mut dyn Recorder| {
+                *sequence += 1;
+                r.push(batch, i as u8, *sequence, log_time);
+                *messages += 1;
+                live.offer(r.message_any());
             };
-            if !is_due {
-                continue;
-            }
-            if !recorder.fill(v) {
-                return Err(NonFinite {
+            self.recorders[i]
+                .step(v, period, &mut emit)
+                .map_err(|NotFinite| NonFinite {
                     topic: CHANNELS[i].topic,
-                });
-            }
-            *sequence += 1;
-            recorder.push(batch, i as u8, *sequence, log_time);
-            *messages += 1;
-            live.offer(recorder.message_any());
+                })?;
         }
         Ok(())
     }

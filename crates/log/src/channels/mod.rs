@@ -31,7 +31,7 @@ mod source;
 pub mod vehicle;
 
 pub use schema::Schema;
-pub(crate) use source::{Recorder, Source, recorder};
+pub(crate) use source::{NotFinite, Recorder, Source, recorder};
 
 use crate::rates::Rate;
 use railvti_core::model::Model;

@@ -9,6 +9,7 @@ use std::any::Any;
 use serde::Serialize;
 
 use crate::numbers::Numbers;
+use crate::rates::{Period, due};
 use crate::worker::{MessageBatch, Template};
 use railvti_core::model::Model;
 use railvti_core::observer::StepView;
@@ -58,21 +59,28 @@ pub(crate) trait Source: Send + 'static {
     }
 }
 
+/// A message of step `v` was not all finite.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct NotFinite;
+
 /// A [`Source`] as the writer holds it, whatever its message type.
 pub(crate) trait Recorder: Send {
-    /// See [`Source::fill`].
-    fn fill(&mut self, v: &StepView<'_>) -> bool;
-    /// See [`Source::changed`].
-    fn changed(&mut self, v: &StepView<'_>) -> bool;
+    /// Takes step `v` as the channel's `period` says (the schedule is part of
+    /// the channel's definition, not of the writer): fills each message due
+    /// at `v` and hands it to `emit`, which writes it; every n steps, on
+    /// change, watched for the end of the run, or one message per event the
+    /// step completes.
+    fn step(
+        &mut self,
+        v: &StepView<'_>,
+        period: Period,
+        emit: &mut dyn FnMut(&mut dyn Recorder),
+    ) -> Result<(), NotFinite>;
     /// Appends the message's numbers to `batch` as entry `index` (its channel).
     fn push(&mut self, batch: &mut MessageBatch, index: u8, sequence: u32, log_time_ns: u64);
     /// The message as last filled, for the analysis peaks the log records
     /// (which take the message types they know).
     fn message_any(&self) -> &dyn Any;
-    /// See [`Source::watch`].
-    fn watch(&mut self, v: &StepView<'_>);
-    /// See [`Source::fill_event`].
-    fn fill_event(&mut self, k: usize) -> Option<bool>;
     /// See [`Source::fill_end`].
     fn fill_end(&mut self, part: usize) -> bool;
     /// The writer thread's copy of the message, into which it puts the numbers back.
@@ -80,14 +88,39 @@ pub(crate) trait Recorder: Send {
 }
 
 impl<S: Source> Recorder for S {
-    #[inline]
-    fn fill(&mut self, v: &StepView<'_>) -> bool {
-        Source::fill(self, v)
-    }
-
-    #[inline]
-    fn changed(&mut self, v: &StepView<'_>) -> bool {
-        Source::changed(self, v)
+    fn step(
+        &mut self,
+        v: &StepView<'_>,
+        period: Period,
+        emit: &mut dyn FnMut(&mut dyn Recorder),
+    ) -> Result<(), NotFinite> {
+        let due_now = match period {
+            Period::Every(n) => due(v.step, n),
+            Period::OnChange => Source::changed(self, v),
+            Period::AtEnd => {
+                Source::watch(self, v);
+                false
+            }
+            Period::PerEvent => {
+                Source::watch(self, v);
+                let mut k = 0;
+                while let Some(finite) = Source::fill_event(self, k) {
+                    if !finite {
+                        return Err(NotFinite);
+                    }
+                    emit(self);
+                    k += 1;
+                }
+                false
+            }
+        };
+        if due_now {
+            if !Source::fill(self, v) {
+                return Err(NotFinite);
+            }
+            emit(self);
+        }
+        Ok(())
     }
 
     #[inline]
@@ -98,16 +131,6 @@ impl<S: Source> Recorder for S {
     #[inline]
     fn message_any(&self) -> &dyn Any {
         self.message()
-    }
-
-    #[inline]
-    fn watch(&mut self, v: &StepView<'_>) {
-        Source::watch(self, v)
-    }
-
-    #[inline]
-    fn fill_event(&mut self, k: usize) -> Option<bool> {
-        Source::fill_event(self, k)
     }
 
     fn fill_end(&mut self, part: usize) -> bool {
