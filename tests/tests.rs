@@ -27,5 +27,6 @@ mod no_nonfinite_logged;
 mod nonuniform_log;
 mod python;
 mod receptance_cli;
+mod sleepers_channel;
 mod slurm;
 mod sweep;

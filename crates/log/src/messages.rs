@@ -13,6 +13,7 @@ pub use crate::channels::contact::{WheelContact, WheelRailContact};
 pub use crate::channels::deflection::RailDeflection;
 pub use crate::channels::envelope::{EnvelopeBin, LineEnvelope, SleeperEnvelope};
 pub use crate::channels::probes::{ProbeSample, TrackProbes};
+pub use crate::channels::sleepers::TrackSleepers;
 pub use crate::channels::solver::SolverStep;
 pub use crate::channels::vehicle::{BodyState, CarState, VehicleState};
 pub use crate::message_parts::{Timestamp, grid_m, time_ns};

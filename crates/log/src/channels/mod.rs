@@ -26,6 +26,7 @@ mod ordered;
 pub mod probes;
 pub mod scene;
 mod schema;
+pub mod sleepers;
 pub mod solver;
 mod source;
 pub mod vehicle;
@@ -85,7 +86,7 @@ impl std::fmt::Debug for ChannelDef {
 /// Every channel of a railvti log, in the order they are registered (the
 /// order of their MCAP schema and channel ids; within a step, the channels
 /// sampled in Hz are written after the others, see [`crate::capture`]).
-pub const CHANNELS: [ChannelDef; 9] = [
+pub const CHANNELS: [ChannelDef; 10] = [
     vehicle::CHANNEL,
     contact::CHANNEL,
     axial::CHANNEL,
@@ -95,6 +96,7 @@ pub const CHANNELS: [ChannelDef; 9] = [
     scene::CHANNEL,
     envelope::CHANNEL,
     flat_impacts::CHANNEL,
+    sleepers::CHANNEL,
 ];
 
 /// The channel of `topic`, if it is one of ours.
