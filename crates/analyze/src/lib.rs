@@ -1,16 +1,38 @@
 //! `railvti analyze`: MCAP logs -> polars tables -> peaks, fits, Parquet, plots.
 //! It needs nothing but the log files: it never re-runs a simulation.
 //!
-//! ```no_run
-//! use std::path::PathBuf;
-//! use railvti_analyze::{self as analyze, BatchOptions, FitModel, FitSpec};
+//! Two short runs on stiffer and softer ground, logged and analysed: their
+//! peaks beside their scenarios, and how the deflection follows the modulus:
 //!
-//! let files = analyze::discover(&[PathBuf::from("runs/")]).unwrap();
+//! ```
+//! use std::fs::File;
+//! use std::io::BufWriter;
+//! use railvti_analyze::{self as analyze, BatchOptions, FitModel, FitSpec};
+//! use railvti_core::{Model, Scenario, simulate};
+//! use railvti_log::{LogOptions, McapObserver, ScenarioSource};
+//!
+//! let dir = std::env::temp_dir().join(format!("railvti-analyze-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir).unwrap();
+//! for modulus_mpa in [30.0, 60.0] {
+//!     let mut s = Scenario::default();
+//!     s.vehicle.end_m = s.vehicle.start_m + 0.05;
+//!     s.track.support.modulus_mpa = modulus_mpa;
+//!     let model = Model::build(&s).unwrap();
+//!     let path = dir.join(format!("k{modulus_mpa}.mcap"));
+//!     let file = BufWriter::new(File::create(&path).unwrap());
+//!     let mut log = McapObserver::new(file, &path, &model, &ScenarioSource::default(), &LogOptions::default()).unwrap();
+//!     simulate(&model, &mut [&mut log], None).unwrap();
+//!     log.into_inner().unwrap();
+//! }
+//! let files = analyze::discover(&[dir.clone()]).unwrap();
+//! assert_eq!(files.len(), 2);
 //! let batch = analyze::analyze_files(&files, &BatchOptions::default(), false).unwrap();
 //! let table = analyze::join_runs_peaks(&batch.runs, &batch.peaks).unwrap();
+//! assert_eq!(table.height(), 2);
 //! let spec: FitSpec = "max_rail_deflection_mm:track.support.modulus_mpa".parse().unwrap();
-//! let fit = analyze::fit_groups(&table, &spec, &["vehicle.car.target_axle_load_t".into()], FitModel::Power).unwrap();
+//! let fit = analyze::fit_groups(&table, &spec, &[], FitModel::Power).unwrap();
 //! println!("{}", analyze::fits_table(&[fit]).unwrap());
+//! std::fs::remove_dir_all(&dir).unwrap();
 //! ```
 //!
 //! The pieces, one per file: [`files`] (which logs), [`load`] (one log into
