@@ -26,6 +26,8 @@ use std::io::{self, Read, Seek, SeekFrom};
 use mcap::records::op;
 use mcap::sans_io::LinearReaderOptions;
 
+use crate::mcap_records::file::{FileRecords, Head, RecordError};
+
 /// The largest record (outside chunks) read: 1 GiB. A railvti log's records
 /// are chunks of a few MiB, attachments and metadata of a few KiB.
 pub const MAX_RECORD_BYTES: u64 = 1 << 30;
@@ -39,8 +41,6 @@ pub const MAX_COMPRESSION_RATIO: u64 = 1024;
 /// claim a few records).
 pub const RATIO_SLACK: u64 = 1 << 20;
 
-/// Opcode and length in front of every record.
-const RECORD_HEAD: u64 = 9;
 /// A chunk header up to and including the compression string's length.
 const CHUNK_FIXED: usize = 8 + 8 + 8 + 4 + 4;
 
@@ -104,25 +104,12 @@ fn u64_at(buf: &[u8], at: usize) -> u64 {
     u64::from_le_bytes(b)
 }
 
-/// Reads up to `buf.len()` bytes (fewer only at the end of the source).
-fn fill(src: &mut impl Read, buf: &mut [u8]) -> io::Result<usize> {
-    let mut got = 0;
-    while got < buf.len() {
-        match src.read(&mut buf[got..]) {
-            Ok(0) => break,
-            Ok(n) => got += n,
-            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(e),
-        }
-    }
-    Ok(got)
-}
-
 /// Walks the record framing of an MCAP file of `bytes` bytes from the start
 /// (opcode and length of each record, and each chunk's header; nothing else
-/// is read) and returns how much of it a reader may be given. A file that
-/// does not start with the magic bytes, or ends in the middle of a record, is
-/// left to the reader to name. Leaves `src` at its start.
+/// is read: the heads come from [`FileRecords`]) and returns how much of it a
+/// reader may be given. A file that does not start with the magic bytes, or
+/// ends in the middle of a record, is left to the reader to name. Leaves `src`
+/// at its start.
 pub fn check_framing(src: &mut (impl Read + Seek), bytes: u64) -> io::Result<Framing> {
     let mut framing = Framing {
         sound_end: bytes,
@@ -130,79 +117,90 @@ pub fn check_framing(src: &mut (impl Read + Seek), bytes: u64) -> io::Result<Fra
         largest_chunk: 0,
     };
     src.seek(SeekFrom::Start(0))?;
-    let mut magic = [0u8; 8];
-    if fill(src, &mut magic)? < 8 || magic != *mcap::MAGIC {
-        src.seek(SeekFrom::Start(0))?;
-        return Ok(framing);
-    }
-    let mut at = 8u64;
-    while bytes - at >= RECORD_HEAD {
-        let mut head = [0u8; RECORD_HEAD as usize];
-        src.seek(SeekFrom::Start(at))?;
-        if fill(src, &mut head)? < head.len() {
-            break;
-        }
-        let opcode = head[0];
-        let len = u64_at(&head, 1);
-        let left = bytes - at - RECORD_HEAD;
-        let mut bad = |what: String| {
-            framing.sound_end = at;
-            framing.violation = Some(Violation { offset: at, what });
-        };
-        if len > MAX_RECORD_BYTES {
-            bad(format!(
-                "record (opcode 0x{opcode:02x}) claims {len} bytes, more than the limit of {MAX_RECORD_BYTES} ({left} are left in the file)"
-            ));
-            break;
-        }
-        if opcode == op::CHUNK {
-            let mut fixed = [0u8; CHUNK_FIXED];
-            let got = fill(src, &mut fixed)?;
-            if got == CHUNK_FIXED {
-                let uncompressed = u64_at(&fixed, 16);
-                let name_len = u64::from(u32::from_le_bytes([
-                    fixed[28], fixed[29], fixed[30], fixed[31],
-                ]));
-                let header = CHUNK_FIXED as u64 + name_len + 8;
-                if header > len {
-                    bad(format!(
-                        "chunk header claims {header} bytes, the chunk record holds {len}"
-                    ));
+    if let Some(mut records) = FileRecords::open(&mut *src, bytes, false)? {
+        // bounded: every head moves at least its 9 bytes on in a file of `bytes`
+        loop {
+            let head = match records.next_head() {
+                Ok(Some(head)) => head,
+                Ok(None) => break,
+                Err(RecordError::Io(e)) => return Err(e),
+                Err(e @ RecordError::TooLarge { offset, .. }) => {
+                    framing.sound_end = offset;
+                    framing.violation = Some(Violation {
+                        offset,
+                        what: e.to_string(),
+                    });
                     break;
                 }
-                if header <= left {
-                    let mut name = vec![0u8; name_len as usize];
-                    let mut size = [0u8; 8];
-                    if fill(src, &mut name)? == name.len() && fill(src, &mut size)? == 8 {
-                        let compressed = u64::from_le_bytes(size);
-                        let compression = String::from_utf8_lossy(&name);
-                        if compressed > len - header {
-                            bad(format!(
-                                "chunk claims {compressed} compressed bytes, the chunk record holds {}",
-                                len - header
-                            ));
-                            break;
-                        }
-                        let present = compressed.min(left - header);
-                        if let Err(what) =
-                            check_chunk_sizes(&compression, compressed, present, uncompressed)
-                        {
-                            bad(what);
-                            break;
-                        }
-                        framing.largest_chunk = framing.largest_chunk.max(uncompressed);
+                Err(RecordError::Cut { .. }) => break,
+            };
+            if head.opcode == op::CHUNK {
+                match chunk_header(&mut records, &head)? {
+                    Ok(Some(uncompressed)) => {
+                        framing.largest_chunk = framing.largest_chunk.max(uncompressed)
+                    }
+                    Ok(None) => {}
+                    Err(what) => {
+                        framing.sound_end = head.offset;
+                        framing.violation = Some(Violation {
+                            offset: head.offset,
+                            what,
+                        });
+                        break;
                     }
                 }
             }
+            if head.is_cut() || head.opcode == op::FOOTER {
+                // the last record: whole (the footer), or cut off (a killed run)
+                break;
+            }
+            records.skip_body(&head)?;
         }
-        if len > left || opcode == op::FOOTER {
-            // the last record: whole (the footer), or cut off (a killed run)
-            break;
-        }
-        at += RECORD_HEAD + len;
     }
     src.seek(SeekFrom::Start(0))?;
     Ok(framing)
+}
+
+/// Whether the header of the chunk `head` can be true: its uncompressed size,
+/// `None` if the file ends inside the header, or what is wrong.
+fn chunk_header<R: Read + Seek>(
+    records: &mut FileRecords<R>,
+    head: &Head,
+) -> io::Result<Result<Option<u64>, String>> {
+    let len = head.len;
+    let mut fixed = [0u8; CHUNK_FIXED];
+    if records.read_after_head(&mut fixed)? < CHUNK_FIXED {
+        return Ok(Ok(None));
+    }
+    let uncompressed = u64_at(&fixed, 16);
+    let name_len = u64::from(u32::from_le_bytes([
+        fixed[28], fixed[29], fixed[30], fixed[31],
+    ]));
+    let header = CHUNK_FIXED as u64 + name_len + 8;
+    if header > len {
+        return Ok(Err(format!(
+            "chunk header claims {header} bytes, the chunk record holds {len}"
+        )));
+    }
+    if header > head.left {
+        return Ok(Ok(None));
+    }
+    // within the record and the file: at most `bytes`
+    let mut name = vec![0u8; name_len as usize];
+    let mut size = [0u8; 8];
+    if records.read_after_head(&mut name)? < name.len() || records.read_after_head(&mut size)? < 8 {
+        return Ok(Ok(None));
+    }
+    let compressed = u64::from_le_bytes(size);
+    let compression = String::from_utf8_lossy(&name);
+    if compressed > len - header {
+        return Ok(Err(format!(
+            "chunk claims {compressed} compressed bytes, the chunk record holds {}",
+            len - header
+        )));
+    }
+    let present = compressed.min(head.left - header);
+    Ok(check_chunk_sizes(&compression, compressed, present, uncompressed).map(|()| Some(uncompressed)))
 }
 
 /// The `mcap` reader's options for a file whose framing is `framing`: its

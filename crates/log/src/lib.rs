@@ -33,6 +33,7 @@ pub mod bounds;
 pub mod capture;
 pub mod channels;
 pub mod error;
+mod mcap_records;
 pub mod messages;
 pub mod metadata;
 pub mod numbers;

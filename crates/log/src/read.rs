@@ -16,18 +16,22 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs::File;
-use std::io::{BufReader, ErrorKind, Read, Seek, SeekFrom};
+use std::io::{Read, Seek, SeekFrom};
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use mcap::read::ChannelAccumulator;
 use mcap::records::{AttachmentIndex, MetadataIndex, Record, Statistics, op};
-use mcap::sans_io::{LinearReadEvent, LinearReader};
 use serde::de::DeserializeOwned;
 
 use super::bounds;
 use super::error::LogError;
+use super::mcap_records::frames::{frames, only_record};
+use super::mcap_records::linear::{LinearRecords, LinearStop};
+use super::mcap_records::summary::summary_bytes;
+#[cfg(test)]
+use super::mcap_records::summary::FOOTER_BYTES;
 use super::metadata;
 use super::parse::parse_record;
 use railvti_core::scenario::Scenario;
@@ -194,7 +198,7 @@ pub fn read_attachment(path: &Path, name: &str) -> Result<Vec<u8>, LogError> {
         ));
     }
     let mut found = None;
-    scan_records(BufReader::new(open(path)?), path, |rec| {
+    scan_records(open(path)?, path, |rec| {
         if let Record::Attachment { header, data, .. } = rec
             && header.name == name
         {
@@ -212,18 +216,16 @@ pub fn read_messages<T: DeserializeOwned>(
     path: &Path,
     topic: &str,
 ) -> Result<TopicMessages<T>, LogError> {
-    let mut file = open(path)?;
+    let file = open(path)?;
     let bytes = file
         .metadata()
         .map_err(|e| LogError::io(path, "cannot read", e))?
         .len();
-    let framing = bounds::check_framing(&mut file, bytes)
+    let records = LinearRecords::open(file, bytes, |o| o)
         .map_err(|e| LogError::io(path, "cannot read", e))?;
     Ok(TopicMessages {
-        reader: LinearReader::new_with_options(bounds::reader_options(&framing)),
-        source: BufReader::new(file).take(framing.sound_end),
+        records,
         channels: BTreeMap::new(),
-        violation: framing.violation,
         done: false,
         topic: topic.into(),
         path: path.into(),
@@ -235,12 +237,9 @@ pub fn read_messages<T: DeserializeOwned>(
 /// guarded [`parse_record`] (the crate's own message reader panics on a short
 /// attachment).
 pub struct TopicMessages<T> {
-    reader: LinearReader,
-    source: std::io::Take<BufReader<File>>,
+    records: LinearRecords<File>,
     /// Topic of each channel id seen.
     channels: BTreeMap<u16, String>,
-    /// A damaged length field where the readable part ends, reported last.
-    violation: Option<bounds::Violation>,
     done: bool,
     topic: String,
     path: PathBuf,
@@ -251,7 +250,7 @@ impl<T: DeserializeOwned> TopicMessages<T> {
     /// The last item: the damage, or the reader's error.
     fn fail(&mut self, e: Option<mcap::McapError>) -> Option<Result<(u64, T), LogError>> {
         self.done = true;
-        match (e, self.violation.take()) {
+        match (e, self.records.violation()) {
             (None | Some(mcap::McapError::UnexpectedEof), Some(v)) => {
                 Some(Err(LogError::invalid(&self.path, v.to_string())))
             }
@@ -268,57 +267,38 @@ impl<T: DeserializeOwned> Iterator for TopicMessages<T> {
         if self.done {
             return None;
         }
-        loop {
-            let (opcode, data) = match self.reader.next_event() {
-                None => return self.fail(None),
-                Some(Err(e)) => return self.fail(Some(e)),
-                Some(Ok(LinearReadEvent::ReadRequest(n))) => {
-                    let n = bounds::capped_request(n, self.source.limit());
-                    match read_retrying(&mut self.source, self.reader.insert(n)) {
-                        Ok(got) => self.reader.notify_read(got),
-                        Err(e) => {
-                            self.done = true;
-                            return Some(Err(LogError::io(&self.path, "cannot read", e)));
-                        }
-                    }
-                    continue;
-                }
-                Some(Ok(LinearReadEvent::Record { opcode, data })) => (opcode, data),
-            };
-            let (log_time, bytes) = match parse_record(opcode, data) {
-                Err(e) => {
-                    self.done = true;
-                    return Some(Err(LogError::mcap(&self.path, "cannot read a message", e)));
-                }
-                Ok(Record::Channel(c)) => {
-                    self.channels.insert(c.id, c.topic);
-                    continue;
-                }
-                Ok(Record::Message { header, data })
-                    if self.channels.get(&header.channel_id) == Some(&self.topic) =>
-                {
-                    (header.log_time, data)
-                }
-                Ok(_) => continue,
-            };
-            return Some(
-                serde_json::from_slice(&bytes)
+        let channels = &mut self.channels;
+        let topic = &self.topic;
+        let next = self.records.next_with(|record| match record {
+            Record::Channel(c) => {
+                channels.insert(c.id, c.topic);
+                None
+            }
+            Record::Message { header, data } if channels.get(&header.channel_id) == Some(topic) => {
+                Some((header.log_time, serde_json::from_slice::<T>(&data)))
+            }
+            _ => None,
+        });
+        match next {
+            None => self.fail(None),
+            Some(Err(LinearStop::Reader(e))) => self.fail(Some(e)),
+            Some(Err(LinearStop::Io(e))) => {
+                self.done = true;
+                Some(Err(LogError::io(&self.path, "cannot read", e)))
+            }
+            Some(Err(LinearStop::Parse(e))) => {
+                self.done = true;
+                Some(Err(LogError::mcap(&self.path, "cannot read a message", e)))
+            }
+            Some(Ok((log_time, message))) => Some(
+                message
                     .map(|t| (log_time, t))
                     .map_err(|source| LogError::Json {
                         path: self.path.clone(),
                         topic: self.topic.clone(),
                         source,
                     }),
-            );
-        }
-    }
-}
-
-fn read_retrying(src: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
-    loop {
-        match src.read(buf) {
-            Err(e) if e.kind() == ErrorKind::Interrupted => continue,
-            other => return other,
+            ),
         }
     }
 }
@@ -327,7 +307,7 @@ fn read_library(path: &Path, file: &mut File) -> Result<String, LogError> {
     let mut library = String::new();
     file.seek(SeekFrom::Start(0))
         .map_err(|e| LogError::io(path, "cannot seek", e))?;
-    scan_records(BufReader::new(&mut *file), path, |rec| {
+    scan_records(&mut *file, path, |rec| {
         if let Record::Header(h) = rec {
             library = h.library;
         }
@@ -419,7 +399,7 @@ fn info_from_scan(path: &Path, mut file: File) -> Result<LogInfo, LogError> {
     };
     let mut schemas: BTreeMap<u16, (String, String, String)> = BTreeMap::new();
     let mut channel_ids: BTreeMap<u16, usize> = BTreeMap::new();
-    scan_records(BufReader::new(file), path, |rec| {
+    scan_records(file, path, |rec| {
         match rec {
             Record::Header(h) => info.library = h.library,
             Record::Metadata(m) => {
@@ -505,57 +485,43 @@ pub(crate) fn scan_records<R: Read + Seek>(
     let bytes = src
         .seek(SeekFrom::End(0))
         .map_err(|e| LogError::io(path, "cannot seek", e))?;
-    let framing =
-        bounds::check_framing(&mut src, bytes).map_err(|e| LogError::io(path, "cannot read", e))?;
-    let mut src = src.take(framing.sound_end);
-    let mut reader = LinearReader::new_with_options(
-        bounds::reader_options(&framing)
-            .with_skip_end_magic(true)
-            .with_prevalidate_chunk_crcs(true),
-    );
-    let damaged = |e: Option<mcap::McapError>| match (e, &framing.violation) {
+    let mut records = LinearRecords::open(src, bytes, |o| {
+        o.with_skip_end_magic(true)
+            .with_prevalidate_chunk_crcs(true)
+    })
+    .map_err(|e| LogError::io(path, "cannot read", e))?;
+    let mut seen_record = false;
+    let end = records.next_with(|record| {
+        seen_record = true;
+        let stop_after = record.opcode() == op::FOOTER;
+        match f(record) {
+            Ok(true) if !stop_after => None,
+            other => Some(other),
+        }
+    });
+    let damaged = |e: Option<mcap::McapError>| match (e, records.violation()) {
         (None | Some(mcap::McapError::UnexpectedEof), Some(v)) => {
             Some(StopReason::Damaged(v.clone()))
         }
         (e, _) => e.map(StopReason::Mcap),
     };
-    let mut seen_record = false;
-    while let Some(event) = reader.next_event() {
-        match event {
-            Ok(LinearReadEvent::ReadRequest(n)) => {
-                let n = bounds::capped_request(n, src.limit());
-                let got = read_retrying(&mut src, reader.insert(n))
-                    .map_err(|e| LogError::io(path, "cannot read", e))?;
-                reader.notify_read(got);
-            }
-            Ok(LinearReadEvent::Record { opcode, data }) => {
-                seen_record = true;
-                let record = match parse_record(opcode, data) {
-                    Ok(r) => r,
-                    Err(e) => return Ok(Some(StopReason::Mcap(e))),
-                };
-                let stop_after = opcode == op::FOOTER;
-                if !f(record)? || stop_after {
-                    return Ok(None);
-                }
-            }
-            Err(mcap::McapError::BadMagic) if !seen_record => {
-                return Err(LogError::invalid(
-                    path,
-                    "not an MCAP file (bad magic bytes at the start)",
-                ));
-            }
-            Err(e) if !seen_record => {
-                let why = damaged(Some(e)).map_or_else(String::new, |r| r.to_string());
-                return Err(LogError::invalid(
-                    path,
-                    format!("not a readable MCAP file: {why}"),
-                ));
-            }
-            Err(e) => return Ok(damaged(Some(e))),
+    match end {
+        None => Ok(damaged(None)),
+        Some(Ok(done)) => done.map(|_| None),
+        Some(Err(LinearStop::Io(e))) => Err(LogError::io(path, "cannot read", e)),
+        Some(Err(LinearStop::Parse(e))) => Ok(Some(StopReason::Mcap(e))),
+        Some(Err(LinearStop::Reader(mcap::McapError::BadMagic))) if !seen_record => Err(
+            LogError::invalid(path, "not an MCAP file (bad magic bytes at the start)"),
+        ),
+        Some(Err(LinearStop::Reader(e))) if !seen_record => {
+            let why = damaged(Some(e)).map_or_else(String::new, |r| r.to_string());
+            Err(LogError::invalid(
+                path,
+                format!("not a readable MCAP file: {why}"),
+            ))
         }
+        Some(Err(LinearStop::Reader(e))) => Ok(damaged(Some(e))),
     }
-    Ok(damaged(None))
 }
 
 /// What `railvti analyze` needs of a finished log, from its summary section
@@ -610,8 +576,6 @@ pub(crate) struct SummarySection {
     attachment_indexes: Vec<AttachmentIndex>,
 }
 
-/// Footer record (opcode, length, 20-byte body) and closing magic.
-const FOOTER_BYTES: u64 = 1 + 8 + 20 + 8;
 /// Records that may only be in the data section.
 const DATA_SECTION_ONLY: [u8; 8] = [
     op::HEADER,
@@ -623,50 +587,17 @@ const DATA_SECTION_ONLY: [u8; 8] = [
     op::METADATA,
     op::DATA_END,
 ];
-/// The largest summary section read (a railvti log's is a few hundred bytes
-/// per chunk): a larger one is left to the linear reader.
-const MAX_SUMMARY_BYTES: u64 = 64 << 20;
-
 /// The summary section of a source of `bytes` bytes, or `None` if it ends
 /// with no sound footer and summary section: the footer must be whole, the
-/// section within the file and at most [`MAX_SUMMARY_BYTES`], its CRC (when
-/// not 0) right, its records fill it exactly, are of the kinds a summary
+/// section within the file and at most 64 MiB, its CRC (when not 0) right
+/// ([`summary_bytes`]), its records fill it exactly, are of the kinds a summary
 /// section holds and parse (through the guarded parser), and its schemas and
 /// channels agree as the `mcap` crate requires.
 /// Only statistics, schemas, channels and metadata and attachment indexes
 /// are parsed; the chunks are not looked at.
 pub(crate) fn summary_section(file: &mut (impl Read + Seek), bytes: u64) -> Option<SummarySection> {
-    if bytes < 8 + FOOTER_BYTES {
-        return None;
-    }
-    let footer_at = bytes - FOOTER_BYTES;
-    let mut tail = [0u8; FOOTER_BYTES as usize];
-    file.seek(SeekFrom::Start(footer_at)).ok()?;
-    file.read_exact(&mut tail).ok()?;
-    if tail[29..] != mcap::MAGIC[..] || tail[0] != op::FOOTER || tail[1..9] != 20u64.to_le_bytes() {
-        return None;
-    }
-    let word = |at: usize| u64::from_le_bytes(tail[at..at + 8].try_into().unwrap_or([0; 8]));
-    let summary_start = word(9);
-    let crc = u32::from_le_bytes(tail[25..29].try_into().unwrap_or([0; 4]));
-    if summary_start < 8
-        || summary_start >= footer_at
-        || footer_at - summary_start > MAX_SUMMARY_BYTES
-    {
-        return None;
-    }
-    let mut summary = vec![0u8; usize::try_from(footer_at - summary_start).ok()?];
-    file.seek(SeekFrom::Start(summary_start)).ok()?;
-    file.read_exact(&mut summary).ok()?;
-    if crc != 0 {
-        // The CRC covers the summary section and the footer up to the CRC itself.
-        let mut hasher = crc32fast::Hasher::new();
-        hasher.update(&summary);
-        hasher.update(&tail[..25]);
-        if hasher.finalize() != crc {
-            return None;
-        }
-    }
+    let summary = summary_bytes(file, bytes).ok()?;
+    let summary_start = summary.start;
     let mut section = SummarySection {
         summary_start,
         stats: None,
@@ -676,7 +607,8 @@ pub(crate) fn summary_section(file: &mut (impl Read + Seek), bytes: u64) -> Opti
     };
     let mut channels = ChannelAccumulator::default();
     let mut channel_ids = BTreeSet::new();
-    for (opcode, body) in records(&summary)? {
+    for frame in frames(&summary.bytes) {
+        let (opcode, body) = frame.ok().map(|f| (f.opcode, f.body))?;
         // A record of the data section has no place here (MCAP spec); of the
         // others, only the kinds needed are parsed (and only as what they say
         // they are): chunk indexes, summary offsets and custom records are not.
@@ -777,7 +709,7 @@ fn indexed_record(
     let mut record = vec![0u8; len];
     file.seek(SeekFrom::Start(offset))?;
     file.read_exact(&mut record)?;
-    if !matches!(records(&record).as_deref(), Some([(op, _)]) if *op == opcode) {
+    if !only_record(&record).is_some_and(|r| r.opcode == opcode) {
         return Ok(None);
     }
     record.drain(..9);
@@ -790,21 +722,6 @@ fn span_error(path: &Path, offset: u64, length: u64, e: std::io::Error) -> LogEr
         format!("cannot read {length} bytes at offset {offset}"),
         e,
     )
-}
-
-/// The records (opcode, body) that exactly fill `buf`, or `None`.
-fn records(mut buf: &[u8]) -> Option<Vec<(u8, &[u8])>> {
-    let mut out = Vec::new();
-    while !buf.is_empty() {
-        if buf.len() < 9 {
-            return None;
-        }
-        let len = usize::try_from(u64::from_le_bytes(buf[1..9].try_into().ok()?)).ok()?;
-        let body = buf.get(9..9usize.checked_add(len)?)?;
-        out.push((buf[0], body));
-        buf = &buf[9 + len..];
-    }
-    Some(out)
 }
 
 #[cfg(test)]
@@ -904,15 +821,5 @@ mod tests {
         assert!(!info.finished_file);
         assert!(read_attachment(&path, "x").is_err());
         let _ = std::fs::remove_file(&path);
-    }
-
-    #[test]
-    fn records_must_fill_the_buffer_exactly() {
-        let mut buf = vec![op::DATA_END];
-        buf.extend_from_slice(&4u64.to_le_bytes());
-        buf.extend_from_slice(&[0, 0, 0, 0]);
-        assert_eq!(records(&buf).unwrap(), vec![(op::DATA_END, &[0u8; 4][..])]);
-        assert!(records(&buf[..buf.len() - 1]).is_none());
-        assert!(records(&buf[..5]).is_none());
     }
 }

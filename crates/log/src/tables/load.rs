@@ -5,7 +5,8 @@
 //! plus one chunk), chunk CRCs are checked before a chunk's messages are used,
 //! and reading stops at the data-end record. A sound file takes the quick way
 //! ([`super::records`]); any other is read again through
-//! [`mcap::sans_io::LinearReader`]. A file that ends early (a killed run) or
+//! [`mcap::sans_io::LinearReader`] (both come from the record source,
+//! `crate::mcap_records`). A file that ends early (a killed run) or
 //! whose data turns bad is read up to its last complete chunk and reported as
 //! [`Damage`].
 
@@ -20,10 +21,9 @@ use super::flatten::{Flattener, Keep};
 use super::json::JsonError;
 use super::records::{QuickReader, Step};
 use crate::FileError;
-use crate::bounds::{self, Framing};
+use crate::mcap_records::linear::{LinearRecords, LinearStop};
 use crate::peaks::fields;
 use mcap::records::Record;
-use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader};
 
 pub use crate::peaks::fields::LOG_TIME_COLUMN;
 
@@ -418,112 +418,76 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<LogTables, ReadEr
     careful_way(path, filter, bytes, source)
 }
 
-/// [`read_carefully`] of the sound part of `source` (a file of `bytes` bytes).
+/// Reads `source` (a file of `bytes` bytes) the careful way: through the
+/// record source's [`LinearRecords`] (the `mcap` crate's reader, given only
+/// the part of the file that [`crate::bounds::check_framing`] found sound),
+/// which names what is wrong with a damaged file and stops at its last sound
+/// chunk. A length field that cannot be true ends the sound part; it is
+/// reported as the damage.
 fn careful_way(
     path: &Path,
     filter: &ChannelFilter,
     bytes: u64,
-    mut source: impl Read + Seek,
+    source: impl Read + Seek,
 ) -> Result<LogTables, ReadError> {
     let io_err = |source| ReadError::Io(FileError::new(path, "cannot read", source));
-    let framing = bounds::check_framing(&mut source, bytes).map_err(io_err)?;
-    read_carefully(
-        path,
-        filter,
-        bytes,
-        &framing,
-        source.take(framing.sound_end),
-    )
-}
-
-/// Reads `source` (the part of the file that [`bounds::check_framing`] found
-/// sound) through [`LinearReader`], which names what is wrong with a damaged
-/// file and stops at its last sound chunk. A length field that cannot be true
-/// ends the sound part; it is reported as the damage.
-fn read_carefully(
-    path: &Path,
-    filter: &ChannelFilter,
-    bytes: u64,
-    framing: &Framing,
-    mut source: std::io::Take<impl Read>,
-) -> Result<LogTables, ReadError> {
-    let io_err = |source| ReadError::Io(FileError::new(path, "cannot read", source));
-    let mut reader = LinearReader::new_with_options(
-        bounds::reader_options(framing).with_prevalidate_chunk_crcs(true),
-    );
-    // The reader's complaint, unless it only ran into the end of the sound part.
-    let damaged = |e: &mcap::McapError| match (e, &framing.violation) {
-        (mcap::McapError::UnexpectedEof, Some(v)) => (false, v.to_string()),
-        (e, _) => (
-            matches!(
-                e,
-                mcap::McapError::UnexpectedEof | mcap::McapError::UnexpectedEoc
-            ),
-            e.to_string(),
-        ),
-    };
+    let mut records =
+        LinearRecords::open(source, bytes, |o| o.with_prevalidate_chunk_crcs(true)).map_err(io_err)?;
     let mut collector = Collector::new(path, filter);
     let mut seen_record = false;
-    let mut damage = None;
-
-    while let Some(event) = reader.next_event() {
-        let event = match event {
-            Ok(e) => e,
-            Err(e) => {
-                let (truncated, reason) = damaged(&e);
-                if !seen_record {
-                    return Err(ReadError::NotMcap {
-                        path: path.to_path_buf(),
-                        reason: match framing.violation {
-                            Some(_) => reason,
-                            None => describe_start_error(&e),
-                        },
-                    });
-                }
-                damage = Some(Damage {
-                    truncated,
-                    reason,
-                    recovered_messages: collector.messages,
-                });
-                break;
-            }
-        };
-        match event {
-            LinearReadEvent::ReadRequest(need) => {
-                let need = bounds::capped_request(need, source.limit());
-                let n = read_retrying(&mut source, reader.insert(need)).map_err(io_err)?;
-                reader.notify_read(n);
-            }
-            LinearReadEvent::Record { opcode, data } => {
-                let record = match crate::parse::parse_record(opcode, data) {
-                    Ok(r) => r,
-                    Err(e) if !seen_record => {
-                        return Err(ReadError::NotMcap {
-                            path: path.to_path_buf(),
-                            reason: e.to_string(),
-                        });
-                    }
-                    Err(e) => {
-                        damage = Some(Damage {
-                            truncated: false,
-                            reason: format!("bad record: {e}"),
-                            recovered_messages: collector.messages,
-                        });
-                        break;
-                    }
-                };
-                seen_record = true;
-                match collector.record(record)? {
-                    Outcome::Next => {}
-                    Outcome::Stop => break,
-                    Outcome::Damaged(d) => {
-                        damage = Some(d);
-                        break;
-                    }
-                }
-            }
+    let end = records.next_with(|record| {
+        seen_record = true;
+        match collector.record(record) {
+            Ok(Outcome::Next) => None,
+            Ok(Outcome::Stop) => Some(Ok(None)),
+            Ok(Outcome::Damaged(d)) => Some(Ok(Some(d))),
+            Err(e) => Some(Err(e)),
         }
-    }
+    });
+    let damage = match end {
+        None => None,
+        Some(Ok(Ok(damage))) => damage,
+        Some(Ok(Err(e))) => return Err(e),
+        Some(Err(LinearStop::Io(e))) => return Err(io_err(e)),
+        Some(Err(LinearStop::Parse(e))) if !seen_record => {
+            return Err(ReadError::NotMcap {
+                path: path.to_path_buf(),
+                reason: e.to_string(),
+            });
+        }
+        Some(Err(LinearStop::Parse(e))) => Some(Damage {
+            truncated: false,
+            reason: format!("bad record: {e}"),
+            recovered_messages: collector.messages,
+        }),
+        Some(Err(LinearStop::Reader(e))) => {
+            // The reader's complaint, unless it only ran into the end of the sound part.
+            let (truncated, reason) = match (&e, records.violation()) {
+                (mcap::McapError::UnexpectedEof, Some(v)) => (false, v.to_string()),
+                (e, _) => (
+                    matches!(
+                        e,
+                        mcap::McapError::UnexpectedEof | mcap::McapError::UnexpectedEoc
+                    ),
+                    e.to_string(),
+                ),
+            };
+            if !seen_record {
+                return Err(ReadError::NotMcap {
+                    path: path.to_path_buf(),
+                    reason: match records.violation() {
+                        Some(_) => reason,
+                        None => describe_start_error(&e),
+                    },
+                });
+            }
+            Some(Damage {
+                truncated,
+                reason,
+                recovered_messages: collector.messages,
+            })
+        }
+    };
     if !seen_record && damage.is_none() {
         return Err(ReadError::NotMcap {
             path: path.to_path_buf(),
@@ -531,16 +495,6 @@ fn read_carefully(
         });
     }
     Ok(collector.finish(bytes, damage))
-}
-
-fn read_retrying(source: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
-    loop {
-        match source.read(buf) {
-            Ok(n) => return Ok(n),
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-            Err(e) => return Err(e),
-        }
-    }
 }
 
 fn describe_start_error(e: &mcap::McapError) -> String {

@@ -1,7 +1,8 @@
-//! The quick way through a sound MCAP file: its records in file order, each
-//! chunk checked against its CRC and opened whole into one reused buffer
-//! (one zstd call per chunk, no copy through a stream, the output buffer not
-//! zero-filled first).
+//! The quick way through a sound MCAP file: its records in file order from
+//! the record source ([`FileRecords`]), each chunk checked against its CRC and
+//! opened whole into one reused buffer ([`ChunkOpener`]: one zstd call per
+//! chunk, no copy through a stream, the output buffer not zero-filled first),
+//! and the data section checked against the data-end record's CRC.
 //!
 //! It reads only what it is sure of. Anything unusual (the file ends early,
 //! a length or CRC does not add up, a compression other than zstd or none, a
@@ -13,7 +14,9 @@ use std::io::{self, Read};
 
 use mcap::records::{Record, op};
 
-use crate::bounds;
+use crate::mcap_records::chunk::ChunkOpener;
+use crate::mcap_records::file::{FileRecords, RecordError};
+use crate::mcap_records::frames::frames;
 use crate::parse::parse_record;
 
 /// Why the quick way stopped: the file needs the careful reader.
@@ -35,8 +38,7 @@ pub enum Step {
 #[derive(Default)]
 pub struct QuickReader {
     body: Vec<u8>,
-    chunk: Vec<u8>,
-    zstd: Option<zstd::bulk::Decompressor<'static>>,
+    chunks: ChunkOpener,
 }
 
 /// The result of [`QuickReader::read`]: the file was read (or `each` failed
@@ -51,88 +53,47 @@ impl QuickReader {
     /// forgotten. Errors of `each` are passed on as they are.
     pub fn read<E>(
         &mut self,
-        mut source: impl Read,
+        source: impl Read,
         len: u64,
         mut each: impl FnMut(Record<'_>) -> Result<Step, E>,
     ) -> io::Result<Quick<E>> {
-        let QuickReader { body, chunk, zstd } = self;
-        let mut magic = [0u8; 8];
-        if len < 8 || read_exact(&mut source, &mut magic)?.is_err() || magic != mcap::MAGIC {
+        let QuickReader { body, chunks } = self;
+        let Some(mut records) = FileRecords::open(source, len, true)? else {
             return Ok(Err(Irregular));
-        }
-        let mut left = len - 8;
+        };
+        // bounded: every record moves at least its 9-byte head on in a file of `len`
         loop {
-            let mut head = [0u8; 9];
-            if left < 9 || read_exact(&mut source, &mut head)?.is_err() {
-                return Ok(Err(Irregular));
-            }
-            left -= 9;
-            let opcode = head[0];
-            let mut body_len = [0u8; 8];
-            body_len.copy_from_slice(&head[1..]);
-            let body_len = u64::from_le_bytes(body_len);
-            if body_len > left {
-                return Ok(Err(Irregular));
-            }
-            left -= body_len;
-            let Ok(n) = usize::try_from(body_len) else {
-                return Ok(Err(Irregular));
+            let head = match records.next_head() {
+                Ok(Some(head)) => head,
+                Err(RecordError::Io(e)) => return Err(e),
+                Ok(None) | Err(_) => return Ok(Err(Irregular)),
             };
-            body.resize(n, 0);
-            if read_exact(&mut source, body)?.is_err() {
-                return Ok(Err(Irregular));
+            match records.read_body(&head, body) {
+                Ok(()) => {}
+                Err(RecordError::Io(e)) => return Err(e),
+                Err(_) => return Ok(Err(Irregular)),
             }
-            let Ok(record) = parse_record(opcode, body) else {
+            let Ok(record) = parse_record(head.opcode, body) else {
                 return Ok(Err(Irregular));
             };
             let step = match record {
                 Record::Chunk { header, data } => {
-                    // never reserve what a damaged header claims (see crate::bounds)
-                    let present = data.len() as u64;
-                    if bounds::check_chunk_sizes(
-                        &header.compression,
-                        header.compressed_size,
-                        present,
-                        header.uncompressed_size,
-                    )
-                    .is_err()
-                    {
-                        return Ok(Err(Irregular));
-                    }
-                    let Ok(size) = usize::try_from(header.uncompressed_size) else {
+                    let Ok(opened) = chunks.open(&header, &data) else {
                         return Ok(Err(Irregular));
                     };
-                    let records: &[u8] = match header.compression.as_str() {
-                        "" => &data,
-                        "zstd" => {
-                            if zstd.is_none() {
-                                *zstd = zstd::bulk::Decompressor::new().ok();
-                            }
-                            let Some(z) = zstd.as_mut() else {
-                                return Ok(Err(Irregular));
-                            };
-                            chunk.clear();
-                            chunk.reserve(size);
-                            match z.decompress_to_buffer(&data, chunk) {
-                                Ok(_) => chunk,
-                                Err(_) => return Ok(Err(Irregular)),
-                            }
-                        }
-                        _ => return Ok(Err(Irregular)),
-                    };
-                    if records.len() != size
-                        || (header.uncompressed_crc != 0
-                            && crc32fast::hash(records) != header.uncompressed_crc)
-                    {
-                        return Ok(Err(Irregular));
-                    }
-                    match chunk_records(records, &mut each) {
+                    match chunk_records(opened, &mut each) {
                         Err(Irregular) => return Ok(Err(Irregular)),
                         Ok(Ok(step)) => step,
                         Ok(Err(e)) => return Ok(Ok(Err(e))),
                     }
                 }
-                Record::DataEnd(_) => Step::Stop,
+                Record::DataEnd(end) => {
+                    let saved = end.data_section_crc;
+                    if saved != 0 && records.data_crc() != Some(saved) {
+                        return Ok(Err(Irregular));
+                    }
+                    Step::Stop
+                }
                 other => match each(other) {
                     Ok(step) => step,
                     Err(e) => return Ok(Ok(Err(e))),
@@ -150,35 +111,22 @@ impl QuickReader {
 /// Passes the records of one opened chunk to `each`: `Err(Irregular)` if the
 /// chunk does not parse, else what `each` said last.
 fn chunk_records<E>(
-    mut records: &[u8],
+    records: &[u8],
     each: &mut impl FnMut(Record<'_>) -> Result<Step, E>,
 ) -> Result<Result<Step, E>, Irregular> {
-    while let Some((&opcode, rest)) = records.split_first() {
-        let (len, rest) = rest.split_first_chunk::<8>().ok_or(Irregular)?;
-        let len = usize::try_from(u64::from_le_bytes(*len)).map_err(|_| Irregular)?;
-        let (body, rest) = rest.split_at_checked(len).ok_or(Irregular)?;
-        records = rest;
+    for frame in frames(records) {
+        let frame = frame.map_err(|_| Irregular)?;
         // Only these belong in a chunk; anything else is for the careful reader.
-        if !matches!(opcode, op::SCHEMA | op::CHANNEL | op::MESSAGE) {
+        if !matches!(frame.opcode, op::SCHEMA | op::CHANNEL | op::MESSAGE) {
             return Err(Irregular);
         }
-        let record = parse_record(opcode, body).map_err(|_| Irregular)?;
+        let record = parse_record(frame.opcode, frame.body).map_err(|_| Irregular)?;
         match each(record) {
             Ok(Step::Next) => {}
             other => return Ok(other),
         }
     }
     Ok(Ok(Step::Next))
-}
-
-/// `read_exact`, with a file that ends early as `Err(Irregular)` rather than
-/// an I/O error.
-fn read_exact(source: &mut impl Read, buf: &mut [u8]) -> io::Result<Result<(), Irregular>> {
-    match source.read_exact(buf) {
-        Ok(()) => Ok(Ok(())),
-        Err(e) if e.kind() == io::ErrorKind::UnexpectedEof => Ok(Err(Irregular)),
-        Err(e) => Err(e),
-    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,28 @@
+//! The one source of MCAP records for every reader of the project: records
+//! come as opcode, position and body, every length checked against the bytes
+//! actually there before anything is allocated (and against the limits of
+//! [`crate::bounds`]), every loop over input bounded by that input, and the
+//! CRCs of the format checked wherever their data is read: a chunk's
+//! uncompressed CRC when it is opened, the summary section's CRC in the
+//! footer, the data section's in the data-end record (when the whole data
+//! section was read), an attachment's by the `mcap` crate's parser.
+//!
+//! * [`frames`]: the records of a buffer in memory (an opened chunk, a
+//!   summary section, an indexed record);
+//! * [`file`]: the top-level records of a file, in order;
+//! * [`chunk`]: a chunk's records, opened and checked;
+//! * [`summary`]: a finished file's summary section, from its end;
+//! * [`linear`]: the `mcap` crate's reader, bounded, for files that are not
+//!   plainly sound (it names the damage in its own words).
+//!
+//! Built on it: the framing check ([`crate::bounds::check_framing`]), the
+//! quick reader of the log tables (`tables/records.rs`), the summary reader
+//! and the linear scans of [`crate::read`] (which [`crate::recover`] uses),
+//! and the careful reader of the log tables (`tables/load.rs`). Each maps the
+//! typed errors here to its own messages and damage notes.
+
+pub(crate) mod chunk;
+pub(crate) mod file;
+pub(crate) mod frames;
+pub(crate) mod linear;
+pub(crate) mod summary;
