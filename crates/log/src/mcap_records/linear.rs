@@ -98,3 +98,114 @@ fn read_retrying(src: &mut impl Read, buf: &mut [u8]) -> io::Result<usize> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mcap::records::op;
+    use std::collections::BTreeMap;
+    use std::io::Cursor;
+
+    /// A file of `n` messages in chunks of ~1 KiB, and where each chunk
+    /// starts and its length.
+    fn file(n: u64) -> (Vec<u8>, Vec<(usize, usize)>) {
+        let opts = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .chunk_size(Some(1024));
+        let mut out = Cursor::new(Vec::new());
+        let mut w = mcap::Writer::with_options(&mut out, opts).unwrap();
+        let schema = w.add_schema("t", "jsonschema", b"{}").unwrap();
+        let channel = w.add_channel(schema, "/t", "json", &BTreeMap::new()).unwrap();
+        for k in 0..n {
+            let header = mcap::records::MessageHeader {
+                channel_id: channel,
+                sequence: k as u32,
+                log_time: k,
+                publish_time: k,
+            };
+            w.write_to_known_channel(&header, format!("{{\"k\":{k}}}").as_bytes())
+                .unwrap();
+        }
+        w.finish().unwrap();
+        drop(w);
+        let bytes = out.into_inner();
+        let mut chunks = Vec::new();
+        let mut at = 8;
+        while at + 9 <= bytes.len() {
+            let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+            if bytes[at] == op::CHUNK {
+                chunks.push((at, len));
+            }
+            at += 9 + len;
+        }
+        (bytes, chunks)
+    }
+
+    /// The messages read and what ended the records.
+    fn read(bytes: &[u8]) -> (u64, Option<LinearStop>, Option<String>) {
+        let mut records = LinearRecords::open(Cursor::new(bytes), bytes.len() as u64, |o| {
+            o.with_prevalidate_chunk_crcs(true)
+        })
+        .unwrap();
+        let mut messages = 0;
+        let end = records.next_with(|r| {
+            messages += u64::from(matches!(r, Record::Message { .. }));
+            None::<()>
+        });
+        let note = records.violation().map(|v| v.to_string());
+        (messages, end.map(|e| e.unwrap_err()), note)
+    }
+
+    #[test]
+    fn a_truncated_file_ends_where_it_was_cut_with_the_readers_words() {
+        let (bytes, chunks) = file(300);
+        assert!(chunks.len() > 4);
+        assert!(matches!(read(&bytes), (300, None, None)));
+        let cut = chunks[3].0 + 20;
+        let (messages, end, note) = read(&bytes[..cut]);
+        assert!(messages > 0 && messages < 300);
+        assert!(matches!(end, Some(LinearStop::Reader(McapError::UnexpectedEof))), "{end:?}");
+        assert_eq!(note, None);
+        assert_eq!(
+            McapError::UnexpectedEof.to_string(),
+            "MCAP file ended in the middle of a record",
+            "the note a truncated file gets"
+        );
+    }
+
+    #[test]
+    fn a_length_of_u64_max_ends_the_sound_part_with_its_note() {
+        let (mut bytes, chunks) = file(300);
+        let at = chunks[2].0;
+        bytes[at + 1..at + 9].copy_from_slice(&u64::MAX.to_le_bytes());
+        let (messages, end, note) = read(&bytes);
+        assert!(messages > 0 && messages < 300);
+        assert!(matches!(end, Some(LinearStop::Reader(McapError::UnexpectedEof))), "{end:?}");
+        let left = bytes.len() - at - 9;
+        assert_eq!(
+            note.unwrap(),
+            format!(
+                "damaged record at byte {at}: record (opcode 0x06) claims 18446744073709551615 bytes, more than the limit of 1073741824 ({left} are left in the file)"
+            )
+        );
+    }
+
+    #[test]
+    fn a_flipped_byte_in_a_chunk_is_the_readers_crc_mismatch() {
+        let (mut bytes, chunks) = file(300);
+        // in the compressed records of the second chunk (not its header)
+        let (at, len) = chunks[1];
+        bytes[at + 9 + len / 2] ^= 0x40;
+        let (messages, end, _) = read(&bytes);
+        assert!(messages < 300);
+        assert!(
+            matches!(
+                end,
+                Some(LinearStop::Reader(
+                    McapError::BadChunkCrc { .. } | McapError::DecompressionError(_)
+                ))
+            ),
+            "{end:?}"
+        );
+    }
+}

@@ -196,4 +196,14 @@ mod tests {
         );
         assert_eq!(messages(b"not an MCAP file at all"), Err(Irregular));
     }
+
+    #[test]
+    fn a_changed_byte_outside_the_chunks_fails_the_data_section_crc() {
+        let mut data = file(Some(mcap::Compression::Zstd), 50);
+        assert_eq!(messages(&data).map(|m| m.len()), Ok(50));
+        // the last byte of the header record's library text: it still parses
+        let header_len = u64::from_le_bytes(data[9..17].try_into().unwrap()) as usize;
+        data[17 + header_len - 1] ^= 0x01;
+        assert_eq!(messages(&data), Err(Irregular));
+    }
 }
