@@ -1,7 +1,8 @@
 //! What a damaged length field may make a reader allocate: never what it
-//! claims, at most what the file can hold. Every MCAP reader of the project
-//! ([`super::read`], [`mod@super::recover`], `railvti analyze`) goes through
-//! [`check_framing`] and [`reader_options`] before the `mcap` crate's
+//! claims, at most what the file can hold: the limits the record source
+//! (`crate::mcap_records`) applies. Every MCAP reader of the project
+//! ([`super::read`], [`mod@super::recover`], `railvti analyze`) reads through
+//! that source, which runs [`check_framing`] and [`reader_options`] before the `mcap` crate's
 //! [`LinearReader`](mcap::sans_io::LinearReader) sees a byte (that reader
 //! allocates whatever a record header or chunk header claims; see
 //! `docs/mcap.md` and `docs/mcap-upstream-issue.md`).
@@ -200,7 +201,10 @@ fn chunk_header<R: Read + Seek>(
         )));
     }
     let present = compressed.min(head.left - header);
-    Ok(check_chunk_sizes(&compression, compressed, present, uncompressed).map(|()| Some(uncompressed)))
+    Ok(
+        check_chunk_sizes(&compression, compressed, present, uncompressed)
+            .map(|()| Some(uncompressed)),
+    )
 }
 
 /// The `mcap` reader's options for a file whose framing is `framing`: its

@@ -29,9 +29,9 @@ use super::bounds;
 use super::error::LogError;
 use super::mcap_records::frames::{frames, only_record};
 use super::mcap_records::linear::{LinearRecords, LinearStop};
-use super::mcap_records::summary::summary_bytes;
 #[cfg(test)]
 use super::mcap_records::summary::FOOTER_BYTES;
+use super::mcap_records::summary::summary_bytes;
 use super::metadata;
 use super::parse::parse_record;
 use railvti_core::scenario::Scenario;
@@ -290,15 +290,13 @@ impl<T: DeserializeOwned> Iterator for TopicMessages<T> {
                 self.done = true;
                 Some(Err(LogError::mcap(&self.path, "cannot read a message", e)))
             }
-            Some(Ok((log_time, message))) => Some(
-                message
-                    .map(|t| (log_time, t))
-                    .map_err(|source| LogError::Json {
-                        path: self.path.clone(),
-                        topic: self.topic.clone(),
-                        source,
-                    }),
-            ),
+            Some(Ok((log_time, message))) => Some(message.map(|t| (log_time, t)).map_err(
+                |source| LogError::Json {
+                    path: self.path.clone(),
+                    topic: self.topic.clone(),
+                    source,
+                },
+            )),
         }
     }
 }
@@ -559,9 +557,10 @@ pub fn finished_from(mut file: impl Read + Seek, bytes: u64) -> Option<Finished>
 }
 
 /// What the summary section of a finished log says. The one reader of it, for
-/// [`read_info`], [`read_attachment`] and [`read_finished`]: hand-written
-/// because the `mcap` crate's summary reader checks no CRC, reads a summary of
-/// any size and parses every record with the parser that panics on a short
+/// [`read_info`], [`read_attachment`] and [`read_finished`], on the record
+/// source's summary section and frames (`crate::mcap_records`) rather than the
+/// `mcap` crate's summary reader, which checks no CRC, reads a summary of any
+/// size and parses every record with the parser that panics on a short
 /// attachment (see [`super::parse`]).
 pub(crate) struct SummarySection {
     /// Where the summary section starts (where the data section ends).
@@ -709,7 +708,7 @@ fn indexed_record(
     let mut record = vec![0u8; len];
     file.seek(SeekFrom::Start(offset))?;
     file.read_exact(&mut record)?;
-    if !only_record(&record).is_some_and(|r| r.opcode == opcode) {
+    if only_record(&record).is_none_or(|r| r.opcode != opcode) {
         return Ok(None);
     }
     record.drain(..9);

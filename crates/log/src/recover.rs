@@ -10,7 +10,6 @@
 
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
 use mcap::records::{Metadata, Record};
@@ -62,11 +61,7 @@ pub fn recover(input: &Path, output: &Path, force: bool) -> Result<Recovery, Log
     if super::output::is_locked(input)? {
         return Err(LogError::InUse { path: input.into() });
     }
-    let open = || {
-        File::open(input)
-            .map(BufReader::new)
-            .map_err(|e| LogError::io(input, "cannot open", e))
-    };
+    let open = || File::open(input).map_err(|e| LogError::io(input, "cannot open", e));
     let mut library = String::new();
     scan_records(open()?, input, |rec| {
         if let Record::Header(h) = rec {
@@ -91,7 +86,7 @@ pub fn recover(input: &Path, output: &Path, force: bool) -> Result<Recovery, Log
 fn rewrite(
     input: &Path,
     partial: &Path,
-    src: BufReader<File>,
+    src: File,
     sink: std::io::BufWriter<File>,
     library: &str,
 ) -> Result<(std::io::BufWriter<File>, Recovery), LogError> {

@@ -156,9 +156,15 @@ mod tests {
         let mut opener = ChunkOpener::default();
         let mut h = header("zstd", b"x", 10);
         h.uncompressed_size = u64::MAX;
-        assert!(matches!(opener.open(&h, &[0; 10]), Err(ChunkError::Sizes(_))));
+        assert!(matches!(
+            opener.open(&h, &[0; 10]),
+            Err(ChunkError::Sizes(_))
+        ));
         assert_eq!(opener.buf.capacity(), 0);
         let h = header("lz4", b"x", 1);
-        assert!(matches!(opener.open(&h, b"x"), Err(ChunkError::Compression(_))));
+        assert!(matches!(
+            opener.open(&h, b"x"),
+            Err(ChunkError::Compression(_))
+        ));
     }
 }

@@ -158,15 +158,17 @@ impl<R: Read> FileRecords<R> {
     /// whose body the file does not hold whole ([`Head::is_cut`]) is the last.
     /// The rest of the previous record's body is read past.
     pub fn next_head(&mut self) -> Result<Option<Head>, RecordError> {
-        let mut skip = [0u8; 4096];
-        // bounded: each pass reads at least one byte of what is left, or ends
-        while self.body_left > 0 {
-            let n = usize::try_from(self.body_left).map_or(skip.len(), |l| l.min(skip.len()));
-            let got = self.read_hashed(&mut skip[..n])?;
-            if got == 0 {
-                return Ok(None);
+        if self.body_left > 0 {
+            let mut skip = [0u8; 4096];
+            // bounded: each pass reads at least one byte of what is left, or ends
+            while self.body_left > 0 {
+                let n = usize::try_from(self.body_left).map_or(skip.len(), |l| l.min(skip.len()));
+                let got = self.read_hashed(&mut skip[..n])?;
+                if got == 0 {
+                    return Ok(None);
+                }
+                self.body_left -= got as u64;
             }
-            self.body_left -= got as u64;
         }
         let offset = self.at;
         if self.bytes.saturating_sub(offset) < HEAD_BYTES as u64 {
@@ -313,7 +315,9 @@ mod tests {
         let mut f = file(&[(op::METADATA, &[0; 40])]);
         f[9..17].copy_from_slice(&(MAX_RECORD_BYTES - 1).to_le_bytes());
         let n = f.len() as u64;
-        let mut records = FileRecords::open(Cursor::new(&f), n, false).unwrap().unwrap();
+        let mut records = FileRecords::open(Cursor::new(&f), n, false)
+            .unwrap()
+            .unwrap();
         let head = records.next_head().unwrap().unwrap();
         assert!(head.is_cut() && head.present() == 40);
         let mut buf = Vec::new();
@@ -328,7 +332,9 @@ mod tests {
         let whole = f.len();
         f.extend_from_slice(&[op::FOOTER, 1, 2]);
         let n = f.len() as u64;
-        let mut records = FileRecords::open(Cursor::new(&f), n, true).unwrap().unwrap();
+        let mut records = FileRecords::open(Cursor::new(&f), n, true)
+            .unwrap()
+            .unwrap();
         let mut buf = Vec::new();
         let head = records.next_head().unwrap().unwrap();
         assert_eq!((head.opcode, head.offset, head.len), (op::METADATA, 8, 3));
@@ -339,6 +345,10 @@ mod tests {
         assert_eq!(records.data_crc(), Some(crc32fast::hash(&f[..whole - 13])));
         // the data-end body is left unread: the next head reads past it
         assert!(records.next_head().unwrap().is_none());
-        assert!(FileRecords::open(Cursor::new(b"not mcap"), 8, false).unwrap().is_none());
+        assert!(
+            FileRecords::open(Cursor::new(b"not mcap"), 8, false)
+                .unwrap()
+                .is_none()
+        );
     }
 }

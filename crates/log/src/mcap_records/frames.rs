@@ -99,9 +99,7 @@ impl<'a> Iterator for Frames<'a> {
         let mut len = [0u8; 8];
         len.copy_from_slice(&head[1..]);
         let claimed = u64::from_le_bytes(len);
-        let body = usize::try_from(claimed)
-            .ok()
-            .and_then(|n| after.get(..n));
+        let body = usize::try_from(claimed).ok().and_then(|n| after.get(..n));
         let Some(body) = body else {
             return Some(Err(FrameError::CutBody {
                 offset,
@@ -140,7 +138,14 @@ mod tests {
         );
         assert!(only_record(&buf).is_some());
         let cut: Vec<_> = frames(&buf[..buf.len() - 1]).collect();
-        assert!(matches!(cut[..], [Err(FrameError::CutBody { claimed: 4, left: 3, .. })]));
+        assert!(matches!(
+            cut[..],
+            [Err(FrameError::CutBody {
+                claimed: 4,
+                left: 3,
+                ..
+            })]
+        ));
         assert!(only_record(&buf[..buf.len() - 1]).is_none());
         let head: Vec<_> = frames(&buf[..5]).collect();
         assert_eq!(head, vec![Err(FrameError::CutHead { offset: 0, left: 5 })]);

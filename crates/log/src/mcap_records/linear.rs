@@ -115,7 +115,9 @@ mod tests {
         let mut out = Cursor::new(Vec::new());
         let mut w = mcap::Writer::with_options(&mut out, opts).unwrap();
         let schema = w.add_schema("t", "jsonschema", b"{}").unwrap();
-        let channel = w.add_channel(schema, "/t", "json", &BTreeMap::new()).unwrap();
+        let channel = w
+            .add_channel(schema, "/t", "json", &BTreeMap::new())
+            .unwrap();
         for k in 0..n {
             let header = mcap::records::MessageHeader {
                 channel_id: channel,
@@ -164,7 +166,10 @@ mod tests {
         let cut = chunks[3].0 + 20;
         let (messages, end, note) = read(&bytes[..cut]);
         assert!(messages > 0 && messages < 300);
-        assert!(matches!(end, Some(LinearStop::Reader(McapError::UnexpectedEof))), "{end:?}");
+        assert!(
+            matches!(end, Some(LinearStop::Reader(McapError::UnexpectedEof))),
+            "{end:?}"
+        );
         assert_eq!(note, None);
         assert_eq!(
             McapError::UnexpectedEof.to_string(),
@@ -180,7 +185,10 @@ mod tests {
         bytes[at + 1..at + 9].copy_from_slice(&u64::MAX.to_le_bytes());
         let (messages, end, note) = read(&bytes);
         assert!(messages > 0 && messages < 300);
-        assert!(matches!(end, Some(LinearStop::Reader(McapError::UnexpectedEof))), "{end:?}");
+        assert!(
+            matches!(end, Some(LinearStop::Reader(McapError::UnexpectedEof))),
+            "{end:?}"
+        );
         let left = bytes.len() - at - 9;
         assert_eq!(
             note.unwrap(),

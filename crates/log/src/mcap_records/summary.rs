@@ -153,7 +153,10 @@ mod tests {
         bad[12] ^= 1;
         assert!(matches!(read(&bad), Err(SummaryError::Crc { .. })));
         // a cut file has no footer
-        assert!(matches!(read(&f[..f.len() - 1]), Err(SummaryError::NoFooter)));
+        assert!(matches!(
+            read(&f[..f.len() - 1]),
+            Err(SummaryError::NoFooter)
+        ));
     }
 
     #[test]

@@ -431,8 +431,8 @@ fn careful_way(
     source: impl Read + Seek,
 ) -> Result<LogTables, ReadError> {
     let io_err = |source| ReadError::Io(FileError::new(path, "cannot read", source));
-    let mut records =
-        LinearRecords::open(source, bytes, |o| o.with_prevalidate_chunk_crcs(true)).map_err(io_err)?;
+    let mut records = LinearRecords::open(source, bytes, |o| o.with_prevalidate_chunk_crcs(true))
+        .map_err(io_err)?;
     let mut collector = Collector::new(path, filter);
     let mut seen_record = false;
     let end = records.next_with(|record| {
