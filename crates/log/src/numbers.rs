@@ -89,7 +89,7 @@ impl Numbers for String {
     fn numbers(&mut self, _: &mut dyn FnMut(&mut f64)) {}
 }
 
-/// Present or not for the whole run (unlike [`nullable`]).
+/// Present or not for the whole run (unlike a `#[numbers(nullable)]` field).
 impl<T: Numbers> Numbers for Option<T> {
     fn numbers(&mut self, f: &mut dyn FnMut(&mut f64)) {
         if let Some(x) = self {

@@ -456,7 +456,7 @@ pub type ScanStop = Option<StopReason>;
 pub enum StopReason {
     /// The `mcap` reader's complaint (a truncated file ends with `UnexpectedEof`).
     Mcap(mcap::McapError),
-    /// A length field that cannot be true ([`bounds::check_framing`]).
+    /// A length field that cannot be true (`mcap_records::framing::check_framing`).
     Damaged(bounds::Violation),
 }
 

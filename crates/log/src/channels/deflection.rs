@@ -25,7 +25,7 @@ pub const CHANNEL: ChannelDef = ChannelDef {
 };
 
 /// Deflection profile of the whole rail at one time step: one entry per beam node, so that
-/// Foxglove's Plot panel can draw w_m[:] against x_m[:]. Channel /rail/deflection.
+/// Foxglove's Plot panel can draw `w_m[:]` against `x_m[:]`. Channel /rail/deflection.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct RailDeflection {

@@ -47,7 +47,7 @@ pub struct TrackProbes {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
 #[serde(deny_unknown_fields)]
 pub struct ProbeSample {
-    /// Probe name from the scenario (probes.<i>.name).
+    /// Probe name from the scenario (`probes.<i>.name`).
     pub name: String,
     /// Probe position along the track (m).
     #[numbers(skip)] // fixed for the run

@@ -29,7 +29,7 @@ pub const CHANNEL: ChannelDef = ChannelDef {
 };
 
 /// What the support carries along the simulated rail at one time step, as arrays so that
-/// Foxglove's Plot panel can draw pad_force_n[:] against x_m[:]: one entry per sleeper (discrete
+/// Foxglove's Plot panel can draw `pad_force_n[:]` against `x_m[:]`: one entry per sleeper (discrete
 /// support) and one per rail element, a bay (its foundation's force, continuous support). Forces
 /// are compression positive. Channel /track/sleepers, at the rate of /rail/deflection.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]

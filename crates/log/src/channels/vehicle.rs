@@ -52,7 +52,7 @@ pub struct CarState {
     /// Position along the track of this car's leading wheel (m).
     pub x_m: f64,
     /// Rigid bodies of the car (carbody, bogies, wheels); empty for moving forces. Each body's DOFs
-    /// are named <body>.bounce_m and <body>.pitch_rad in the railvti.run metadata.
+    /// are named `<body>.bounce_m` and `<body>.pitch_rad` in the railvti.run metadata.
     pub bodies: Vec<BodyState>,
 }
 

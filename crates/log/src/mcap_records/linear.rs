@@ -1,8 +1,8 @@
 //! The careful way through any file, sound or not: the `mcap` crate's
 //! [`LinearReader`], which names what is wrong with a damaged file in its own
 //! words and keeps what can be kept, given only the part of the file that
-//! [`bounds::check_framing`] found sound, its length limit from
-//! [`bounds::reader_options`], each read request capped at the bytes left,
+//! [`framing::check_framing`] found sound, its length limit from
+//! [`framing::reader_options`], each read request capped at the bytes left,
 //! and its records parsed by the guarded [`parse_record`].
 
 use std::io::{self, BufReader, ErrorKind, Read, Seek, Take};
@@ -11,6 +11,7 @@ use mcap::McapError;
 use mcap::records::Record;
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
+use super::framing;
 use crate::bounds::{self, Violation};
 use crate::parse::parse_record;
 
@@ -34,16 +35,16 @@ pub(crate) struct LinearRecords<R> {
 
 impl<R: Read + Seek> LinearRecords<R> {
     /// The records of `src` (a file of `bytes` bytes, read from its start),
-    /// with the reader's options from [`bounds::reader_options`] turned by
+    /// with the reader's options from [`framing::reader_options`] turned by
     /// `options`.
     pub fn open(
         mut src: R,
         bytes: u64,
         options: impl FnOnce(LinearReaderOptions) -> LinearReaderOptions,
     ) -> io::Result<Self> {
-        let framing = bounds::check_framing(&mut src, bytes)?;
+        let framing = framing::check_framing(&mut src, bytes)?;
         Ok(Self {
-            reader: LinearReader::new_with_options(options(bounds::reader_options(&framing))),
+            reader: LinearReader::new_with_options(options(framing::reader_options(&framing))),
             source: BufReader::new(src).take(framing.sound_end),
             violation: framing.violation,
         })

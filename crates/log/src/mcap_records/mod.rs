@@ -15,7 +15,7 @@
 //! * [`linear`]: the `mcap` crate's reader, bounded, for files that are not
 //!   plainly sound (it names the damage in its own words).
 //!
-//! Built on it: the framing check ([`crate::bounds::check_framing`]), the
+//! Built on it: the framing check ([`crate::mcap_records::framing::check_framing`]), the
 //! quick reader of the log tables (`tables/records.rs`), the summary reader
 //! and the linear scans of [`crate::read`] (which [`crate::recover`] uses),
 //! and the careful reader of the log tables (`tables/load.rs`). Each maps the
@@ -24,5 +24,6 @@
 pub(crate) mod chunk;
 pub(crate) mod file;
 pub(crate) mod frames;
+pub(crate) mod framing;
 pub(crate) mod linear;
 pub(crate) mod summary;

@@ -420,7 +420,7 @@ pub fn read_log(path: &Path, filter: &ChannelFilter) -> Result<LogTables, ReadEr
 
 /// Reads `source` (a file of `bytes` bytes) the careful way: through the
 /// record source's [`LinearRecords`] (the `mcap` crate's reader, given only
-/// the part of the file that [`crate::bounds::check_framing`] found sound),
+/// the part of the file that [`crate::mcap_records::framing::check_framing`] found sound),
 /// which names what is wrong with a damaged file and stops at its last sound
 /// chunk. A length field that cannot be true ends the sound part; it is
 /// reported as the damage.

@@ -1,6 +1,6 @@
 //! The quick way through a sound MCAP file: its records in file order from
-//! the record source ([`FileRecords`]), each chunk checked against its CRC and
-//! opened whole into one reused buffer ([`ChunkOpener`]: one zstd call per
+//! the record source (`mcap_records::file::FileRecords`), each chunk checked against its CRC and
+//! opened whole into one reused buffer (`mcap_records::chunk::ChunkOpener`: one zstd call per
 //! chunk, no copy through a stream, the output buffer not zero-filled first),
 //! and the data section checked against the data-end record's CRC.
 //!
