@@ -23,8 +23,8 @@
 //! assert_eq!(contact, model.steps + 1); // step 0 (static) and every step
 //! ```
 //!
-//! On disk, [`OutputFile`] writes `run.mcap.partial` and renames it when the
-//! run has finished; [`recover()`] rescues a killed run's `.partial`; [`read_info`]
+//! On disk, [`run_logged`] writes `run.mcap.partial` and renames it when the
+//! run has finished, or leaves it by one policy ([`logged_run`]); [`recover()`] rescues a killed run's `.partial`; [`read_info`]
 //! and [`read_messages`] read logs back.
 
 #![warn(missing_docs)]
@@ -33,6 +33,7 @@ pub mod bounds;
 pub mod capture;
 pub mod channels;
 pub mod error;
+pub mod logged_run;
 pub mod messages;
 pub mod metadata;
 pub mod numbers;
@@ -50,6 +51,7 @@ pub mod writer;
 
 pub use channels::scene;
 pub use error::{FileError, LogError};
+pub use logged_run::{LogTarget, LoggedError, LoggedRun, PartialLog, run_logged};
 pub use metadata::ScenarioSource;
 pub use output::{OutputFile, partial_path};
 pub use read::{LogInfo, LogStatus, read_info, read_messages, read_scenario};
