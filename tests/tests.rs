@@ -21,6 +21,7 @@ mod flat_impacts;
 mod k8s_job;
 mod line_data;
 mod live;
+mod logged_run;
 mod mcap;
 mod module_cycles;
 mod no_nonfinite_logged;

@@ -113,7 +113,9 @@ def simulate(
     A run that diverges returns its result (``summary["status"]`` is
     ``"diverged"``), as its log keeps it. Raises ``ValueError`` for an
     invalid scenario (the command line's message), ``OSError`` for a file
-    that cannot be read or written, ``RuntimeError`` if the run fails.
+    that cannot be read or written, ``RuntimeError`` if the run fails; a
+    run whose log stopped after it began keeps ``run.mcap.partial``, and the
+    message names it (``railvti recover`` rescues it).
     """
     topics = list(DEFAULT_CHANNELS if channels is None else channels)
     if envelope and ENVELOPE not in topics:

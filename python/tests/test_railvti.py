@@ -364,6 +364,34 @@ def test_a_run_releases_the_gil(tmp_path):
     assert seen, "the run's .partial was never seen while the run went on"
 
 
+def test_a_logged_run_stopped_after_writing_keeps_its_partial_and_says_so(tmp_path):
+    # The one logged run's policy (crates/log/src/logged_run.rs): a finished
+    # log is renamed and leaves no .partial; a run whose writing fails after
+    # it began (here a 1 MiB file size limit in a child interpreter, as
+    # tests/crash_disk_full.rs sets one) keeps its .partial, and the
+    # RuntimeError names it.
+    import sys
+
+    log = tmp_path / "run.mcap"
+    partial = tmp_path / "run.mcap.partial"
+    code = (
+        "import resource, signal, railvti\n"
+        "signal.signal(signal.SIGXFSZ, signal.SIG_IGN)\n"
+        "resource.setrlimit(resource.RLIMIT_FSIZE, (1 << 20, 1 << 20))\n"
+        f"railvti.simulate(log={str(log)!r})\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 1, (out.returncode, out.stderr[-2000:])
+    assert "RuntimeError" in out.stderr, out.stderr[-2000:]
+    assert f"what was written is kept in {partial}" in out.stderr, out.stderr[-2000:]
+    assert partial.exists() and not log.exists()
+    # the next run is told of it, and with force=True replaces it
+    with pytest.raises(ValueError, match="railvti recover"):
+        railvti.simulate(overrides={"vehicle.end_m": 26}, log=str(log))
+    railvti.simulate(overrides={"vehicle.end_m": 26}, log=str(log), force=True)
+    assert log.exists() and not partial.exists()
+
+
 def test_the_example_study_runs(tmp_path):
     import sys
 

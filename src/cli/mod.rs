@@ -112,6 +112,18 @@ impl From<railvti::log::LogError> for Failure {
     }
 }
 
+impl From<railvti::log::LoggedError> for Failure {
+    /// A logged run's error: bad input (exit 2) only before anything was
+    /// written, a run failure (exit 1) otherwise; the message names a kept `.partial`.
+    fn from(e: railvti::log::LoggedError) -> Self {
+        if e.is_bad_input() {
+            Self::bad_input(e.to_string())
+        } else {
+            Self::run_failed(e.to_string())
+        }
+    }
+}
+
 impl ScenarioInput {
     /// Reads, overrides and validates the scenario. Returns it with the text as given.
     pub fn load(&self) -> Result<(Scenario, String, String), Failure> {

@@ -8,10 +8,9 @@ use std::time::{Duration, Instant};
 
 use railvti::live::{LiveServer, LiveTap, Pacer};
 use railvti::log::{
-    self, DiscardSink, LogOptions, McapObserver, MessageTap, OutputFile, ScenarioSource,
+    self, DiscardSink, LogOptions, LogTarget, McapObserver, MessageTap, ScenarioSource,
 };
 use railvti::observer::Observer;
-use railvti::solver::run::RunError;
 use railvti::{Model, RunOutcome, RunStatus, Summary, SummaryObserver, simulate};
 
 use super::progress::ProgressObserver;
@@ -306,15 +305,16 @@ fn run_live_only(
     Ok((outcome, logger.summary().clone()))
 }
 
-/// Runs with the MCAP observer (and the live view's `tap`, if any), then
-/// renames the finished `.partial`.
+/// Runs into the log `path` (with the live view's `tap`, if any): the log
+/// crate's one logged run, which renames the finished `.partial` or leaves it
+/// by its policy (`railvti::log::logged_run`).
 fn run_logged(
     model: &Model,
     path: &Path,
     args: &SimulateArgs,
     source: &ScenarioSource,
     stop: &AtomicBool,
-    extra: Vec<&mut (dyn Observer + 'static)>,
+    mut extra: Vec<&mut (dyn Observer + 'static)>,
     tap: Option<Box<dyn MessageTap>>,
 ) -> Result<(RunOutcome, Summary, Logged), Failure> {
     let compression = match args.compression {
@@ -322,63 +322,22 @@ fn run_logged(
         CompressionArg::Lz4 => log::Compression::Lz4,
         CompressionArg::Zstd => log::Compression::Zstd,
     };
-    let (out, sink) = OutputFile::create(path, args.force)?;
-    let options = LogOptions::with_compression(compression);
-    let started = match tap {
-        None => McapObserver::new(sink, out.partial(), model, source, &options),
-        Some(tap) => {
-            McapObserver::with_tap(sink, out.partial(), model, source, &options, tap, true)
-        }
+    let target = LogTarget {
+        path,
+        force: args.force,
+        options: LogOptions::with_compression(compression),
+        tap,
     };
-    let mut logger = match started {
-        Ok(l) => l,
-        Err(e) => {
-            let _ = out.discard();
-            return Err(e.into());
-        }
-    };
-    let mut observers: Vec<&mut dyn Observer> = vec![&mut logger];
-    for o in extra {
-        observers.push(o);
-    }
-    let result = simulate(model, &mut observers, Some(stop));
-    drop(observers);
-    match result {
-        Ok(outcome) => {
-            let summary = logger.summary().clone();
-            let messages = logger.messages();
-            let sink = logger.into_inner().ok_or_else(|| {
-                Failure::run_failed(format!(
-                    "{}: the log was not finished",
-                    out.partial().display()
-                ))
-            })?;
-            let path = out.commit(sink)?;
-            let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
-            Ok((
-                outcome,
-                summary,
-                Logged {
-                    path,
-                    messages,
-                    bytes,
-                },
-            ))
-        }
-        Err(RunError::Observer(e)) => {
-            drop(logger);
-            Err(Failure::run_failed(format!(
-                "{e}; what was written is in {} (`railvti recover` rescues its complete chunks)",
-                out.partial().display()
-            )))
-        }
-        Err(e) => {
-            // Nothing was logged but the header: the run never started.
-            drop(logger);
-            let _ = out.discard();
-            Err(Failure::run_failed(e.to_string()))
-        }
-    }
+    let run = log::run_logged(model, source, target, &mut extra, Some(stop))?;
+    Ok((
+        run.outcome,
+        run.summary,
+        Logged {
+            path: run.path,
+            messages: run.messages,
+            bytes: run.bytes,
+        },
+    ))
 }
 
 /// Peak resident memory of this process (Linux `VmHWM`), in kB.

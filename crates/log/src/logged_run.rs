@@ -171,11 +171,11 @@ pub struct LoggedRun {
 /// observers, then `extra` (a pacer, a progress bar); `stop` ends the run at
 /// the current step (status `interrupted`). The `.partial` is renamed or
 /// left by the policy of this module.
-pub fn run_logged(
+pub fn run_logged<'o>(
     model: &Model,
     source: &ScenarioSource,
     target: LogTarget<'_>,
-    extra: &mut [&mut dyn Observer],
+    extra: &mut [&mut (dyn Observer + 'o)],
     stop: Option<&AtomicBool>,
 ) -> Result<LoggedRun, LoggedError> {
     let (log, sink) = PartialLog::create(target.path, target.force)?;

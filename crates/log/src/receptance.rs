@@ -27,7 +27,9 @@
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
 
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, WriteOptions, Writer};
@@ -35,8 +37,8 @@ use serde_json::Value;
 
 use crate::channels::{ChannelDef, MESSAGE_ENCODING, SCHEMA_ENCODING, docs};
 use crate::error::LogError;
+use crate::logged_run::{Cause, LoggedError, PartialLog};
 use crate::metadata;
-use crate::output::OutputFile;
 use crate::rates::Rate;
 use crate::writer::{Compression, library};
 use railvti_core::scenario::Scenario;
@@ -333,8 +335,9 @@ fn record(
 /// and `scenario_source` names where it came from). Written as
 /// `path.partial` and renamed when complete; an existing `path` is refused
 /// unless `force` (and stays untouched until the new log is complete).
-/// Every value is checked before the file is created. Returns the number of
-/// messages written (the rows and the resonances).
+/// Every value is checked before the file is created; a write that fails
+/// leaves the `.partial` as a logged run does ([`crate::logged_run`]).
+/// Returns the number of messages written (the rows and the resonances).
 pub fn write_receptance_log(
     path: &Path,
     force: bool,
@@ -342,49 +345,67 @@ pub fn write_receptance_log(
     scenario_source: &str,
     rows: &[ReceptanceRow],
     summary: &ResonanceSummary,
-) -> Result<u64, LogError> {
+) -> Result<u64, LoggedError> {
     // a receptance needs the track only: the vehicle is not validated (a
     // short track need not hold the default car)
     let scenario = Scenario::parse_with_overrides(scenario_toml, scenario_source, &[])
         .and_then(|s| railvti_core::scenario::validate_track(&s).map(|()| s))
         .map_err(|e| {
             LogError::invalid(path, format!("the scenario to record is not valid: {e}"))
-        })?;
-    let messages = encode(path, rows, summary)?;
-    let (out, sink) = OutputFile::create(path, force)?;
-    match write_mcap(
-        path,
-        sink,
-        &scenario,
+        })
+        .map_err(LoggedError::NotCreated)?;
+    let messages = encode(path, rows, summary).map_err(LoggedError::NotCreated)?;
+    let content = Content {
+        scenario: &scenario,
         scenario_toml,
         scenario_source,
         rows,
         summary,
-        &messages,
-    ) {
-        Ok(sink) => {
-            out.commit(sink)?;
-            Ok(messages.len() as u64)
-        }
-        Err(e) => {
-            // Nothing to recover: the receptance is cheap to compute again.
-            let _ = out.discard();
-            Err(e)
-        }
+        messages: &messages,
+    };
+    let (log, sink) = PartialLog::create(path, force)?;
+    write_log(log, sink, |sink| sink, &content)?;
+    Ok(messages.len() as u64)
+}
+
+/// What the receptance log holds.
+struct Content<'a> {
+    scenario: &'a Scenario,
+    scenario_toml: &'a str,
+    scenario_source: &'a str,
+    rows: &'a [ReceptanceRow],
+    summary: &'a ResonanceSummary,
+    /// The encoded messages (see [`encode`]).
+    messages: &'a [(usize, u64, Vec<u8>)],
+}
+
+/// Writes `content` into `log` through `sink` (the `.partial`'s writer, as
+/// given or wrapped; `file` unwraps it for the rename): a log whose head
+/// cannot be written is removed, one that fails after it is kept.
+fn write_log<W: std::io::Write + std::io::Seek>(
+    log: PartialLog,
+    sink: W,
+    file: impl FnOnce(W) -> BufWriter<File>,
+    content: &Content<'_>,
+) -> Result<PathBuf, LoggedError> {
+    let partial = log.partial().to_path_buf();
+    let (writer, ids) = match start_mcap(&partial, sink, content) {
+        Ok(started) => started,
+        Err(e) => return Err(log.remove(LoggedError::NotCreated(e))),
+    };
+    match write_messages(&partial, writer, &ids, content.messages) {
+        Ok(sink) => log.commit(file(sink)),
+        Err(e) => Err(log.keep(Cause::Log(e))),
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn write_mcap<W: std::io::Write + std::io::Seek>(
+/// The log's head: the metadata, the attachment, the schemas and channels
+/// (their ids, by [`CHANNELS`]).
+fn start_mcap<W: std::io::Write + std::io::Seek>(
     path: &Path,
     sink: W,
-    scenario: &Scenario,
-    scenario_toml: &str,
-    scenario_source: &str,
-    rows: &[ReceptanceRow],
-    summary: &ResonanceSummary,
-    messages: &[(usize, u64, Vec<u8>)],
-) -> Result<W, LogError> {
+    content: &Content<'_>,
+) -> Result<(Writer<W>, [u16; CHANNELS.len()]), LogError> {
     let err = |action: &'static str| move |e| LogError::mcap(path, action, e);
     let opts = WriteOptions::new()
         .library(library())
@@ -392,6 +413,7 @@ fn write_mcap<W: std::io::Write + std::io::Seek>(
         .compression_level(1);
     let mut writer = Writer::with_options(sink, opts).map_err(err("cannot start the MCAP file"))?;
     let (start_ns, start_utc) = metadata::now_utc();
+    let scenario = content.scenario;
     writer
         .write_metadata(&Metadata {
             name: metadata::SCENARIO.into(),
@@ -401,7 +423,13 @@ fn write_mcap<W: std::io::Write + std::io::Seek>(
     writer
         .write_metadata(&Metadata {
             name: RECORD.into(),
-            metadata: record(scenario, scenario_source, &start_utc, rows, summary),
+            metadata: record(
+                scenario,
+                content.scenario_source,
+                &start_utc,
+                content.rows,
+                content.summary,
+            ),
         })
         .map_err(err("cannot write the receptance metadata"))?;
     writer
@@ -410,7 +438,7 @@ fn write_mcap<W: std::io::Write + std::io::Seek>(
             create_time: start_ns,
             name: metadata::SCENARIO_RESOLVED.into(),
             media_type: metadata::TOML_MEDIA_TYPE.into(),
-            data: Cow::Borrowed(scenario_toml.as_bytes()),
+            data: Cow::Borrowed(content.scenario_toml.as_bytes()),
         })
         .map_err(err("cannot attach the scenario"))?;
     let mut ids = [0u16; CHANNELS.len()];
@@ -422,6 +450,17 @@ fn write_mcap<W: std::io::Write + std::io::Seek>(
             .add_channel(schema, c.topic, MESSAGE_ENCODING, &BTreeMap::new())
             .map_err(err("cannot add a channel"))?;
     }
+    Ok((writer, ids))
+}
+
+/// The messages after the head, then the summary section; gives the sink back.
+fn write_messages<W: std::io::Write + std::io::Seek>(
+    path: &Path,
+    mut writer: Writer<W>,
+    ids: &[u16; CHANNELS.len()],
+    messages: &[(usize, u64, Vec<u8>)],
+) -> Result<W, LogError> {
+    let err = |action: &'static str| move |e| LogError::mcap(path, action, e);
     let mut sequence = [0u32; CHANNELS.len()];
     for (c, log_time, data) in messages {
         let header = MessageHeader {
@@ -519,6 +558,92 @@ pub fn regenerate_readme(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A sink that refuses the writes past its first `left` bytes, as a full disk does.
+    struct Full<W> {
+        inner: W,
+        left: usize,
+    }
+
+    impl<W: std::io::Write> std::io::Write for Full<W> {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if buf.len() > self.left {
+                return Err(std::io::Error::other("no space left (a test)"));
+            }
+            self.left -= buf.len();
+            self.inner.write(buf)
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            self.inner.flush()
+        }
+    }
+
+    impl<W: std::io::Seek> std::io::Seek for Full<W> {
+        fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+            self.inner.seek(to)
+        }
+    }
+
+    /// Writes a small receptance log into `path` through a sink that takes
+    /// `left(bytes of the whole log)` bytes.
+    fn write_full(path: &Path, left: impl Fn(usize) -> usize) -> Result<PathBuf, LoggedError> {
+        let scenario = Scenario::default();
+        let rows: Vec<ReceptanceRow> = (1..=20)
+            .map(|i| ReceptanceRow {
+                frequency_hz: 10.0 * i as f64,
+                point: value(1e-8 / i as f64),
+                transfer: None,
+            })
+            .collect();
+        let summary = summary();
+        let messages = encode(path, &rows, &summary).unwrap();
+        let content = Content {
+            scenario: &scenario,
+            scenario_toml: &scenario.to_toml(),
+            scenario_source: "<test>",
+            rows: &rows,
+            summary: &summary,
+            messages: &messages,
+        };
+        let (writer, ids) =
+            start_mcap(path, std::io::Cursor::new(Vec::new()), &content).unwrap();
+        let whole = write_messages(path, writer, &ids, &messages).unwrap();
+        let left = left(whole.into_inner().len());
+        let (log, sink) = PartialLog::create(path, false).unwrap();
+        write_log(log, Full { inner: sink, left }, |f| f.inner, &content)
+    }
+
+    #[test]
+    fn a_write_that_fails_after_the_head_keeps_the_partial_and_names_it() {
+        let dir = std::env::temp_dir().join(format!(
+            "railvti-receptance-full-{}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("receptance.mcap");
+        let partial = crate::partial_path(&path);
+        // the log does not fit (the last byte of the file, or earlier: the
+        // writer writes some bytes twice)
+        let e = write_full(&path, |whole| whole - 1).unwrap_err();
+        let text = e.to_string();
+        assert_eq!(e.kept(), Some(partial.as_path()), "{text}");
+        assert!(text.contains("no space left (a test)"), "{text}");
+        assert!(
+            text.contains(&format!("what was written is kept in {}", partial.display())),
+            "{text}"
+        );
+        assert!(partial.exists() && !path.exists());
+        std::fs::remove_file(&partial).unwrap();
+        // no room for the head: nothing is left
+        let e = write_full(&path, |_| 0).unwrap_err();
+        assert!(matches!(e, LoggedError::NotCreated(_)), "{e}");
+        assert!(!partial.exists() && !path.exists());
+        // room for everything: the log, and no .partial
+        assert_eq!(write_full(&path, |_| usize::MAX).unwrap(), path);
+        assert!(!partial.exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     fn value(m: f64) -> ReceptanceValue {
         ReceptanceValue {

@@ -16,7 +16,7 @@ use railvti_log::receptance::{
     self, CHANNELS, RECEPTANCE, RECORD, RESONANCES, ReceptanceRow, ReceptanceValue,
     ResonanceSummary, write_receptance_log,
 };
-use railvti_log::{LogError, partial_path, read_scenario};
+use railvti_log::{LogError, LoggedError, partial_path, read_scenario};
 use serde_json::Value;
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -52,7 +52,7 @@ fn write(
     s: &Scenario,
     rows: &[ReceptanceRow],
     summary: &ResonanceSummary,
-) -> Result<u64, LogError> {
+) -> Result<u64, LoggedError> {
     write_receptance_log(path, force, &s.to_toml(), "<test scenario>", rows, summary)
 }
 
@@ -215,7 +215,10 @@ fn an_existing_log_is_kept_without_force_and_replaced_with_it() {
     let path = dir.join("receptance.mcap");
     fs::write(&path, b"an earlier log").unwrap();
     let e = write(&path, false, &s, &rows, &summary).unwrap_err();
-    assert!(matches!(e, LogError::Exists { .. }), "{e}");
+    assert!(
+        matches!(e, LoggedError::NotCreated(LogError::Exists { .. })),
+        "{e}"
+    );
     assert!(e.to_string().contains(&path.display().to_string()), "{e}");
     assert_eq!(fs::read(&path).unwrap(), b"an earlier log");
     assert!(!partial_path(&path).exists());

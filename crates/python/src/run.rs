@@ -14,7 +14,8 @@ use railvti_log::capture::Interest;
 use railvti_log::channels::CHANNELS;
 use railvti_log::tables::{ChannelTable, ChannelTables};
 use railvti_log::{
-    Compression, DiscardSink, LogOptions, McapObserver, MessageTap, OutputFile, ScenarioSource,
+    Compression, DiscardSink, LogOptions, LogTarget, LoggedError, McapObserver, MessageTap,
+    ScenarioSource, run_logged,
 };
 
 /// What a run gives.
@@ -38,6 +39,17 @@ pub enum RunFailure {
 
 impl From<railvti_log::LogError> for RunFailure {
     fn from(e: railvti_log::LogError) -> Self {
+        if e.is_bad_input() {
+            RunFailure::BadInput(e.to_string())
+        } else {
+            RunFailure::Failed(e.to_string())
+        }
+    }
+}
+
+impl From<LoggedError> for RunFailure {
+    /// A logged run's error; its message names the `.partial` it kept.
+    fn from(e: LoggedError) -> Self {
         if e.is_bad_input() {
             RunFailure::BadInput(e.to_string())
         } else {
@@ -81,8 +93,10 @@ impl MessageTap for TableTap {
 
 /// Runs `model`, keeping the tables of the channels `wanted` (one flag per
 /// entry of [`CHANNELS`]) and writing the log to `log` (as `simulate -o`,
-/// `force` replacing an existing file) if given. A run that diverges still
-/// gives its result (the summary's status says so); its log is kept.
+/// `force` replacing an existing file) if given, through the log crate's one
+/// logged run: a run that diverges still gives its result (the summary's
+/// status says so) and its log; one stopped by an error after writing keeps
+/// its `.partial`, which the error names.
 pub fn run(
     model: &Model,
     source: &ScenarioSource,
@@ -122,35 +136,15 @@ pub fn run(
             (summary, None)
         }
         Some((path, force)) => {
-            let (out, sink) = OutputFile::create(path, force)?;
-            let options = one_core(LogOptions::default());
-            let mut logger = match McapObserver::with_tap(
-                sink,
-                out.partial(),
-                model,
-                source,
-                &options,
-                tap,
-                true,
-            ) {
-                Ok(l) => l,
-                Err(e) => {
-                    let _ = out.discard();
-                    return Err(e.into());
-                }
+            let target = LogTarget {
+                path,
+                force,
+                options: one_core(LogOptions::default()),
+                tap: Some(tap),
             };
-            let outcome = simulate(model, &mut [&mut logger], None)
-                .map_err(|e| RunFailure::Failed(e.to_string()))?;
-            let summary = logger.summary().clone();
-            let sink = logger.into_inner().ok_or_else(|| {
-                RunFailure::Failed(format!(
-                    "{}: the log was not finished",
-                    out.partial().display()
-                ))
-            })?;
-            let written = out.commit(sink)?;
-            check_outcome(&outcome.status)?;
-            (summary, Some(written))
+            let run = run_logged(model, source, target, &mut [], None)?;
+            check_outcome(&run.outcome.status)?;
+            (run.summary, Some(run.path))
         }
     };
     let (tables, bad) = Arc::try_unwrap(tables)
