@@ -237,10 +237,8 @@ mod tests {
     use railvti_core::solver::RunStatus;
 
     fn temp_dir(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!(
-            "railvti-logged-run-{name}-{}",
-            std::process::id()
-        ));
+        let d =
+            std::env::temp_dir().join(format!("railvti-logged-run-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         d
@@ -354,14 +352,7 @@ mod tests {
         .collect();
         let s = Scenario::parse_with_overrides("", "<test>", &overrides).unwrap();
         let m = Model::build(&s).unwrap();
-        let run = run_logged(
-            &m,
-            &ScenarioSource::default(),
-            target(&path),
-            &mut [],
-            None,
-        )
-        .unwrap();
+        let run = run_logged(&m, &ScenarioSource::default(), target(&path), &mut [], None).unwrap();
         assert!(
             matches!(run.outcome.status, RunStatus::Diverged { .. }),
             "{:?}",
@@ -402,8 +393,8 @@ mod tests {
         // a track without stiffness has no static equilibrium
         let (n, band) = (m.track.stiffness.size(), m.track.stiffness.half_bandwidth());
         m.track.stiffness = railvti_core::linalg::banded::SymBanded::zeros(n, band);
-        let e = run_logged(&m, &ScenarioSource::default(), target(&path), &mut [], None)
-            .unwrap_err();
+        let e =
+            run_logged(&m, &ScenarioSource::default(), target(&path), &mut [], None).unwrap_err();
         assert!(
             matches!(e, LoggedError::NotStarted(RunError::Static(_))),
             "{e}"

@@ -350,9 +350,7 @@ pub fn write_receptance_log(
     // short track need not hold the default car)
     let scenario = Scenario::parse_with_overrides(scenario_toml, scenario_source, &[])
         .and_then(|s| railvti_core::scenario::validate_track(&s).map(|()| s))
-        .map_err(|e| {
-            LogError::invalid(path, format!("the scenario to record is not valid: {e}"))
-        })
+        .map_err(|e| LogError::invalid(path, format!("the scenario to record is not valid: {e}")))
         .map_err(LoggedError::NotCreated)?;
     let messages = encode(path, rows, summary).map_err(LoggedError::NotCreated)?;
     let content = Content {
@@ -605,8 +603,7 @@ mod tests {
             summary: &summary,
             messages: &messages,
         };
-        let (writer, ids) =
-            start_mcap(path, std::io::Cursor::new(Vec::new()), &content).unwrap();
+        let (writer, ids) = start_mcap(path, std::io::Cursor::new(Vec::new()), &content).unwrap();
         let whole = write_messages(path, writer, &ids, &messages).unwrap();
         let left = left(whole.into_inner().len());
         let (log, sink) = PartialLog::create(path, false).unwrap();
@@ -615,10 +612,8 @@ mod tests {
 
     #[test]
     fn a_write_that_fails_after_the_head_keeps_the_partial_and_names_it() {
-        let dir = std::env::temp_dir().join(format!(
-            "railvti-receptance-full-{}",
-            std::process::id()
-        ));
+        let dir =
+            std::env::temp_dir().join(format!("railvti-receptance-full-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("receptance.mcap");
@@ -630,7 +625,10 @@ mod tests {
         assert_eq!(e.kept(), Some(partial.as_path()), "{text}");
         assert!(text.contains("no space left (a test)"), "{text}");
         assert!(
-            text.contains(&format!("what was written is kept in {}", partial.display())),
+            text.contains(&format!(
+                "what was written is kept in {}",
+                partial.display()
+            )),
             "{text}"
         );
         assert!(partial.exists() && !path.exists());
