@@ -211,7 +211,7 @@ impl EnvelopeObserver {
             }) = v.model.support.forces_at(layout, v.track, at)
             {
                 let e = &mut self.envelope;
-                if let Some(&f) = v.track.void_force_n.get(index) {
+                if let Some(&f) = v.track.constraint_force_n.get(index) {
                     let (was, now) = (e.void_closed[j], void_closed(f));
                     // a step of a sleeper that just entered a moving window
                     // continues the line at rest: open

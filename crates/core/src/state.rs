@@ -12,10 +12,10 @@ pub struct TrackState {
     pub v: Vec<f64>,
     /// Accelerations.
     pub a: Vec<f64>,
-    /// Ballast force of each sleeper of the layout that hangs over a void
-    /// (`TrackLayout::sleepers` order; 0 for the others and while the void
-    /// is open), as the step solved it (N, compression positive).
-    pub void_force_n: Vec<f64>,
+    /// Force of each unilateral constraint of the support, in the slot the
+    /// support gives it (`UnilateralConstraint::slot`; 0 in the other slots
+    /// and while open), as the step solved it (N, compression positive).
+    pub constraint_force_n: Vec<f64>,
 }
 
 /// Vehicle displacement, velocity and acceleration (order of `dof_names`).

@@ -182,7 +182,7 @@ fn one_mode_of_the_track_decays_and_turns_as_the_amplification_matrix_says() {
             u: phi.iter().map(|p| amp * p).collect(),
             v: vec![0.0; n],
             a: phi.iter().map(|p| -omega * omega * amp * p).collect(),
-            void_force_n: Vec::new(),
+            constraint_force_n: Vec::new(),
         };
         let mut vehicle = VehicleMotion {
             u: DVector::zeros(0),

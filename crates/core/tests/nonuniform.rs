@@ -127,7 +127,7 @@ struct History {
     force_n: Vec<Vec<f64>>,
     rail_w_m: Vec<Vec<f64>>,
     watch_sleeper_m: Option<f64>,
-    void_force_n: Vec<f64>,
+    constraint_force_n: Vec<f64>,
 }
 
 impl Observer for History {
@@ -149,7 +149,7 @@ impl Observer for History {
                 .iter()
                 .position(|s| (s.x_m - x).abs() < 1e-6)
                 .ok_or("watched sleeper not on the simulated rail")?;
-            self.void_force_n.push(v.track.void_force_n[i]);
+            self.constraint_force_n.push(v.track.constraint_force_n[i]);
         }
         Ok(())
     }
@@ -501,7 +501,7 @@ fn a_void_of_zero_depth_under_a_compressed_sleeper_is_the_bonded_sleeper() {
     let (_, b, hb) = run(&void0, Some(xs));
     assert_eq!(b.void_openings, 0, "the zero-depth void opened");
     let min_void = hb
-        .void_force_n
+        .constraint_force_n
         .iter()
         .cloned()
         .fold(f64::INFINITY, f64::min);
@@ -548,7 +548,7 @@ fn a_void_deeper_than_any_displacement_is_a_sleeper_without_ballast() {
         bonded.max_rail_deflection_mm
     );
     assert_eq!(b.void_closings, 0);
-    assert!(hb.void_force_n.iter().all(|&f| f == 0.0));
+    assert!(hb.constraint_force_n.iter().all(|&f| f == 0.0));
     let dw = rel(b.max_rail_deflection_mm, a.max_rail_deflection_mm);
     let df = rel(b.max_contact_force_kn, a.max_contact_force_kn);
     let p0 = model.static_wheel_load_n();
@@ -911,9 +911,9 @@ fn a_sleeper_file_is_the_same_line_as_its_sleeper_ranges() {
     assert_eq!((p.void_m, p.ballast_stiffness_n_per_m), (None, 0.0));
     // and the same static state (tolerance: bit-identical)
     assert_eq!(a.track.u, b.track.u);
-    assert_eq!(a.track.void_force_n, b.track.void_force_n);
+    assert_eq!(a.track.constraint_force_n, b.track.constraint_force_n);
     assert!(
-        a.track.void_force_n.iter().any(|&f| f > 0.0),
+        a.track.constraint_force_n.iter().any(|&f| f > 0.0),
         "some void should close"
     );
 }
@@ -1043,8 +1043,8 @@ fn the_static_start_settles_over_long_stretches_of_voids() {
     let model = Model::build(&long).unwrap();
     let st = railvti_core::solver::statics::static_equilibrium(&model, model.start_m)
         .expect("the active set settles");
-    assert!(st.track.void_force_n.iter().any(|&f| f > 0.0));
-    assert!(st.track.void_force_n.contains(&0.0));
+    assert!(st.track.constraint_force_n.iter().any(|&f| f > 0.0));
+    assert!(st.track.constraint_force_n.contains(&0.0));
     let mut zero = base();
     zero.track.support.sleepers = vec![SleeperRange {
         from_m: 0.0,
@@ -1076,7 +1076,7 @@ fn the_static_start_settles_over_long_stretches_of_voids() {
     }
     let mut open = 0;
     for (i, s) in mz.layout.sleepers.iter().enumerate() {
-        let (w, f) = (sz.track.u[s.dof], sz.track.void_force_n[i]);
+        let (w, f) = (sz.track.u[s.dof], sz.track.constraint_force_n[i]);
         if f > 0.0 {
             assert!(w > 0.0, "sleeper {i}: closed at w = {w}");
         } else {

@@ -4,10 +4,10 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
+use super::events::StepEvents;
 use super::integrator::{Integrator, SetupError};
 use super::statics::{StaticError, static_equilibrium};
 use crate::model::Model;
-use crate::model::excitation::Strikes;
 use crate::observer::{Observer, ObserverError, StepView};
 use crate::outcome::{RunOutcome, RunStatus};
 
@@ -37,8 +37,7 @@ pub fn simulate(
     let st = static_equilibrium(model, model.start_m)?;
     let mut integrator = Integrator::new(model).map_err(RunError::Setup)?;
     let (mut track, mut vehicle, mut wheels) = (st.track, st.vehicle, st.wheels);
-    let mut separations = 0usize;
-    let mut strikes = Strikes::new(model, &wheels);
+    let mut events = StepEvents::new(model, &wheels);
     let v0 = StepView {
         step: 0,
         t_s: 0.0,
@@ -53,12 +52,11 @@ pub fn simulate(
         separations: 0,
         void_closings: 0,
         void_openings: 0,
-        strikes: strikes.as_slice(),
+        strikes: events.strikes(),
     };
     for o in observers.iter_mut() {
         o.observe(&v0).map_err(RunError::Observer)?;
     }
-    let mut in_contact: Vec<bool> = wheels.iter().map(|w| w.in_contact).collect();
     let loop_start = Instant::now();
     let mut status = RunStatus::Complete;
     let mut done = 0;
@@ -82,15 +80,10 @@ pub fn simulate(
                     break;
                 }
             };
-        for (was, w) in in_contact.iter_mut().zip(&wheels) {
-            if *was && !w.in_contact {
-                separations += 1;
-            }
-            *was = w.in_contact;
-        }
-        strikes.step(model, &wheels, t);
+        events.collect(model, &wheels, t);
         done = step;
-        let (void_closings, void_openings) = integrator.void_events();
+        // the support's constraints are its hanging sleepers' voids
+        let (void_closings, void_openings) = integrator.constraint_events();
         let v = StepView {
             step,
             t_s: t,
@@ -102,10 +95,10 @@ pub fn simulate(
             wheels: &wheels,
             newton_iterations: report.iterations,
             newton_residual_n: report.residual_n,
-            separations,
+            separations: events.separations,
             void_closings,
             void_openings,
-            strikes: strikes.as_slice(),
+            strikes: events.strikes(),
         };
         for o in observers.iter_mut() {
             o.observe(&v).map_err(RunError::Observer)?;

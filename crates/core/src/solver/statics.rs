@@ -2,18 +2,18 @@
 //! run starts without a start-up transient: `K_t u_t = sum N_j F_j`,
 //! `K_v u_v = g - E F`, `F_j = h_j(z_wj - w_r(x_j) - r_j)` (`r_j` the summed
 //! excitation of wheel `j`), solved by Newton
-//! with a line search on `(u_v, F)` after condensing the track. Sleepers
-//! hanging over voids are solved by an active set around it: each void is
-//! open or closed (its ballast spring `k_b (w_s - gap)` in `K_t` and the load
-//! `k_b gap`), and the set is updated until every closed void is compressed
-//! and every open one is open.
+//! with a line search on `(u_v, F)` after condensing the track. The
+//! support's unilateral constraints (its hanging sleepers' voids) are
+//! solved by an active set around it: each is open or closed (its spring
+//! `k (w - gap)` in `K_t` and the load `k gap`), and the set is updated until
+//! every closed constraint is compressed and every open one is open.
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::linalg::banded::BandedCholesky;
 use crate::linalg::banded::SymBanded;
 use crate::model::Model;
-use crate::model::support::VoidLaw;
+use crate::model::support::UnilateralConstraint;
 use crate::state::{TrackState, VehicleMotion, WheelState};
 
 /// Why there is no static equilibrium.
@@ -34,9 +34,13 @@ pub enum StaticError {
 /// from the rail element; Euler-Bernoulli: `theta = dw/dx`), and the accelerations
 /// that satisfy the equations of motion with them, `M a = -C v` (since `K u = F`).
 /// Starting the rail at rest instead would shake it as the bowl starts to move.
-/// A closed void's force beyond its spring (`F - k_b d`, its damper's share)
-/// acts on the sleeper too: `M a = -C v - sum e_s (F_s - k_b d_s)`.
-fn convected_rates(model: &Model, u: &[f64], voids: &[StaticVoid]) -> Result<Rates, StaticError> {
+/// A closed constraint's force beyond its spring (`F - k d`, its damper's
+/// share) acts on its DOF too: `M a = -C v - sum e_k (F_k - k d_k)`.
+fn convected_rates(
+    model: &Model,
+    u: &[f64],
+    constraints: &[StaticConstraint],
+) -> Result<Rates, StaticError> {
     let layout = &model.layout;
     let speed = model.speed_m_per_s;
     let mut v = vec![0.0; u.len()];
@@ -49,43 +53,42 @@ fn convected_rates(model: &Model, u: &[f64], voids: &[StaticVoid]) -> Result<Rat
             v[d] = -speed * layout.node_curvature(u, i);
         }
     }
-    // sleepers follow their rail seat statically (the support's own law)
-    let mut closed = vec![false; layout.sleepers.len()];
-    for sv in voids {
-        closed[sv.sleeper] = sv.closed;
+    // the support's own DOFs follow the rail statically (its own law)
+    let slots = model.support.constraint_slots(layout);
+    let mut closed = vec![false; slots];
+    for sc in constraints {
+        closed[sc.constraint.slot] = sc.closed;
     }
-    for (index, s) in layout.sleepers.iter().enumerate() {
-        if let Some(w) = layout.node_dofs[s.node][0] {
-            v[s.dof] = model
-                .support
-                .sleeper_static_share(layout, index, v[w], closed[index]);
-        }
-    }
+    model.support.follow_statically(layout, &mut v, &closed);
     let mut a = vec![0.0; u.len()];
     model.track.damping.mul_vec(&v, &mut a);
-    let mut void_force_n = vec![0.0; layout.sleepers.len()];
-    for sv in voids.iter().filter(|sv| sv.closed) {
-        let dof = layout.sleepers[sv.sleeper].dof;
-        let d = u[dof] - sv.law.gap_m;
-        let f = sv.law.force_n(d, v[dof]);
-        void_force_n[sv.sleeper] = f;
-        a[dof] += f - sv.law.stiffness_n_per_m * d;
+    let mut constraint_force_n = vec![0.0; slots];
+    for sc in constraints.iter().filter(|sc| sc.closed) {
+        let c = &sc.constraint;
+        let d = c.closure_m(u);
+        let f = c.law.force_n(d, v[c.dof]);
+        constraint_force_n[c.slot] = f;
+        a[c.dof] += f - c.law.stiffness_n_per_m * d;
     }
     a.iter_mut().for_each(|x| *x = -*x);
     let mass = BandedCholesky::factor(&model.track.mass)
         .map_err(|e| StaticError::Track(format!("mass matrix: {e}")))?;
     mass.solve(&mut a);
-    Ok(Rates { v, a, void_force_n })
+    Ok(Rates {
+        v,
+        a,
+        constraint_force_n,
+    })
 }
 
-/// The static start's rates and the closed voids' forces.
+/// The static start's rates and the closed constraints' forces.
 struct Rates {
     v: Vec<f64>,
     a: Vec<f64>,
-    void_force_n: Vec<f64>,
+    constraint_force_n: Vec<f64>,
 }
 
-/// An equilibrium for one state of the voids.
+/// An equilibrium for one state of the constraints.
 struct Solution {
     /// Track displacements.
     u: Vec<f64>,
@@ -97,12 +100,10 @@ struct Solution {
     iterations: usize,
 }
 
-/// A sleeper over a void in the static active set.
+/// A unilateral constraint in the static active set.
 #[derive(Clone, Copy, Debug)]
-struct StaticVoid {
-    /// Index into the layout's sleepers.
-    sleeper: usize,
-    law: VoidLaw,
+struct StaticConstraint {
+    constraint: UnilateralConstraint,
     closed: bool,
 }
 
@@ -119,21 +120,21 @@ pub struct StaticState {
     pub iterations: usize,
 }
 
-/// Most updates of the voids' active set before the statics give up (plus
-/// ten per void).
-const MAX_VOID_ROUNDS: usize = 100;
+/// Most updates of the constraints' active set before the statics give up
+/// (plus ten per constraint).
+const MAX_ACTIVE_SET_ROUNDS: usize = 100;
 
 /// Computes the static equilibrium with the leading wheel at `front_x_m`.
 pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, StaticError> {
     let layout = &model.layout;
-    let mut voids: Vec<StaticVoid> = model
+    let mut constraints: Vec<StaticConstraint> = model
         .support
-        .voids(layout)
-        .map(|(sleeper, law)| StaticVoid {
-            sleeper,
-            law,
-            // every void starts closed (the bonded track, well conditioned;
-            // a long stretch of open voids first would leave the rail afloat)
+        .constraints(layout)
+        .map(|constraint| StaticConstraint {
+            constraint,
+            // every constraint starts closed (the bonded track, well
+            // conditioned; a long stretch of open voids first would leave
+            // the rail afloat)
             closed: true,
         })
         .collect();
@@ -149,62 +150,65 @@ pub fn static_equilibrium(model: &Model, front_x_m: f64) -> Result<StaticState, 
         .enumerate()
         .map(|(j, &x)| model.wheel_excitation_m(j, x))
         .collect();
-    // the active set: flip every void on the wrong side of its gap; if that
-    // returns to a set already tried (a cycle), flip only the worst one
-    let rounds = MAX_VOID_ROUNDS + 10 * voids.len();
+    // the active set: flip every constraint on the wrong side of its gap;
+    // if that returns to a set already tried (a cycle), flip only the worst
+    let rounds = MAX_ACTIVE_SET_ROUNDS + 10 * constraints.len();
     let mut seen = std::collections::HashSet::new();
     for _ in 0..rounds {
-        let sol = with_voids(model, &xs, &r, &voids)?;
-        seen.insert(voids.iter().map(|sv| sv.closed).collect::<Vec<bool>>());
-        // how far each void is on the wrong side (0: right side)
-        let wrong: Vec<f64> = voids
+        let sol = with_constraints(model, &xs, &r, &constraints)?;
+        seen.insert(
+            constraints
+                .iter()
+                .map(|sc| sc.closed)
+                .collect::<Vec<bool>>(),
+        );
+        // how far each constraint is on the wrong side (0: right side)
+        let wrong: Vec<f64> = constraints
             .iter()
-            .map(|sv| {
-                let d = sol.u[layout.sleepers[sv.sleeper].dof] - sv.law.gap_m;
-                if (d > 0.0) != sv.closed { d.abs() } else { 0.0 }
+            .map(|sc| {
+                let d = sc.constraint.closure_m(&sol.u);
+                if (d > 0.0) != sc.closed { d.abs() } else { 0.0 }
             })
             .collect();
         if wrong.iter().all(|&w| w == 0.0) {
-            return finish(model, (&xs, &r), sol, &voids);
+            return finish(model, (&xs, &r), sol, &constraints);
         }
-        let all: Vec<bool> = voids
+        let all: Vec<bool> = constraints
             .iter()
             .zip(&wrong)
-            .map(|(sv, &w)| sv.closed != (w > 0.0))
+            .map(|(sc, &w)| sc.closed != (w > 0.0))
             .collect();
         if !seen.contains(&all) {
-            for (sv, closed) in voids.iter_mut().zip(all) {
-                sv.closed = closed;
+            for (sc, closed) in constraints.iter_mut().zip(all) {
+                sc.closed = closed;
             }
         } else {
             let worst = (0..wrong.len())
                 .max_by(|&a, &b| wrong[a].total_cmp(&wrong[b]))
                 .unwrap_or(0);
-            voids[worst].closed = !voids[worst].closed;
+            constraints[worst].closed = !constraints[worst].closed;
         }
     }
     Err(StaticError::Vehicle(format!(
-        "the voids under {} sleepers did not settle open or closed in {rounds} rounds",
-        voids.len()
+        "the support's {} unilateral constraints (sleepers over voids) did not settle open or closed in {rounds} rounds",
+        constraints.len()
     )))
 }
 
-/// The equilibrium with the voids open or closed as given: track
+/// The equilibrium with the constraints open or closed as given: track
 /// displacements, vehicle displacements, wheel forces, Newton iterations.
-fn with_voids(
+fn with_constraints(
     model: &Model,
     xs: &[f64],
     excitation_m: &[f64],
-    voids: &[StaticVoid],
+    constraints: &[StaticConstraint],
 ) -> Result<Solution, StaticError> {
     let n = model.layout.dofs;
     let mut stiffness: SymBanded = model.track.stiffness.clone();
-    // the closed voids' springs k_b (w_s - gap): k_b on the diagonal, k_b gap as a load
+    // the closed constraints' springs k (w - gap): k on the diagonal, k gap as a load
     let mut u0 = vec![0.0; n];
-    for sv in voids.iter().filter(|sv| sv.closed) {
-        let dof = model.layout.sleepers[sv.sleeper].dof;
-        stiffness.add(dof, dof, sv.law.stiffness_n_per_m);
-        u0[dof] += sv.law.stiffness_n_per_m * sv.law.gap_m;
+    for sc in constraints.iter().filter(|sc| sc.closed) {
+        sc.constraint.add_closed_spring(&mut stiffness, &mut u0);
     }
     let chol = BandedCholesky::factor(&stiffness).map_err(|e| StaticError::Track(e.to_string()))?;
     chol.solve(&mut u0);
@@ -224,7 +228,7 @@ fn with_voids(
         z.push(v);
     }
     let g = DMatrix::from_fn(nw, nw, |i, j| model.layout.rail_value_at(&z[j], xs[i]));
-    // the rail under each wheel from the voids' loads alone, taken off like an
+    // the rail under each wheel from the constraints' loads alone, taken off like an
     // irregularity
     let r: Vec<f64> = xs
         .iter()
@@ -328,12 +332,12 @@ fn with_voids(
     })
 }
 
-/// The static state from the solution of [`with_voids`].
+/// The static state from the solution of [`with_constraints`].
 fn finish(
     model: &Model,
     (xs, r): (&[f64], &[f64]),
     sol: Solution,
-    voids: &[StaticVoid],
+    constraints: &[StaticConstraint],
 ) -> Result<StaticState, StaticError> {
     let Solution {
         u,
@@ -344,7 +348,11 @@ fn finish(
     let wheels = &model.vehicle.wheels;
     let nw = wheels.len();
     let nv = model.vehicle.dof_names.len();
-    let Rates { v, a, void_force_n } = convected_rates(model, &u, voids)?;
+    let Rates {
+        v,
+        a,
+        constraint_force_n,
+    } = convected_rates(model, &u, constraints)?;
     let wheel_states = (0..nw)
         .map(|i| {
             let rail = model.layout.rail_value_at(&u, xs[i]);
@@ -368,7 +376,7 @@ fn finish(
             u,
             v,
             a,
-            void_force_n,
+            constraint_force_n,
         },
         vehicle: VehicleMotion {
             u: uv,

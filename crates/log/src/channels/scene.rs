@@ -631,7 +631,7 @@ impl Source for SceneBuilder {
                 // the sleepers follow a moving window (a whole track's stay put)
                 c.pose.position.x = grid_m(s.x_m);
                 c.pose.position.z = -0.2 - ex * u[s.dof];
-                let force = v.track.void_force_n.get(i).copied().unwrap_or(0.0);
+                let force = v.track.constraint_force_n.get(i).copied().unwrap_or(0.0);
                 c.color = sleeper_color(model, layout, i, force);
                 finite &= c.pose.position.z.is_finite();
             }

@@ -10,16 +10,21 @@
 //! envelopes call it), [`SupportModel::add_to`] stamps the linear sleeper
 //! springs, dampers and masses into the track matrices,
 //! [`SupportModel::foundation_at`] gives the foundation whose consistent matrix
-//! the element assembly adds, and [`VoidLaw`] is the unilateral ballast under a
-//! hanging sleeper, which the integrator solves with the wheel contacts.
+//! the element assembly adds, and [`SupportModel::constraints`] are its
+//! unilateral constraints (the ballast under each hanging sleeper,
+//! [`constraint`]), which the integrator solves with the wheel contacts.
 //! Forces are positive in compression.
 
+pub mod constraint;
 mod foundation;
 pub mod line_table;
 mod sleepers;
 
+pub use constraint::{
+    Constraints, StepUnilateralLaw, UnilateralConstraint, UnilateralLaw, is_closed,
+};
 pub use foundation::{Foundation, FoundationLine, FoundationPiece, PieceSupport};
-pub use sleepers::{SleeperLine, SleeperProps, StepVoidLaw, VoidLaw, void_closed};
+pub use sleepers::{SleeperLine, SleeperProps, void_closed};
 
 use super::layout::TrackLayout;
 use crate::linalg::banded::SymBanded;
@@ -70,7 +75,7 @@ pub enum SupportForces {
         /// Pad force `k_p (w_rail - w_s) + c_p d/dt (w_rail - w_s)` (N).
         pad_force_n: f64,
         /// Ballast force `k_b w_s + c_b dw_s/dt` (N); over a void, the
-        /// unilateral law's force solved in the step ([`VoidLaw`]).
+        /// unilateral constraint's force solved in the step ([`UnilateralLaw`]).
         ballast_force_n: f64,
     },
 }
@@ -372,7 +377,7 @@ impl SupportModel {
                 let (wr, vr) = (layout.node_w(u, s.node), layout.node_w(v, s.node));
                 let (kp, cp) = p.pad();
                 let ballast_force_n = match p.void_law() {
-                    Some(_) => track.void_force_n.get(index).copied().unwrap_or(0.0),
+                    Some(_) => track.constraint_force_n.get(index).copied().unwrap_or(0.0),
                     None if p.present => {
                         p.ballast_stiffness_n_per_m * ws + p.ballast_damping_ns_per_m * vs
                     }
@@ -385,15 +390,6 @@ impl SupportModel {
                 })
             }
         }
-    }
-
-    /// The sleepers of `layout` hanging over a void, with their laws.
-    pub fn voids<'a>(
-        &'a self,
-        layout: &'a TrackLayout,
-    ) -> impl Iterator<Item = (usize, VoidLaw)> + 'a {
-        (0..layout.sleepers.len())
-            .filter_map(move |i| Some((i, self.sleeper(layout, i)?.void_law()?)))
     }
 
     /// How sleeper `index` of `layout` follows its rail seat statically: its
@@ -417,6 +413,18 @@ impl SupportModel {
                 rail * kp / (kp + kb)
             }
             _ => 0.0,
+        }
+    }
+
+    /// Sets the DOFs of `layout`'s support that follow their rail seat
+    /// statically (the sleepers) in `x` (displacements or rates) from the
+    /// rail's DOFs in it: each sleeper's [`Self::sleeper_static_share`],
+    /// with `closed` the constraints closed, by slot.
+    pub fn follow_statically(&self, layout: &TrackLayout, x: &mut [f64], closed: &[bool]) {
+        for (index, s) in layout.sleepers.iter().enumerate() {
+            if let Some(w) = layout.node_dofs[s.node][0] {
+                x[s.dof] = self.sleeper_static_share(layout, index, x[w], closed[index]);
+            }
         }
     }
 
@@ -680,7 +688,7 @@ mod tests {
             u: (0..n).map(|i| 1e-4 * ((i as f64) * 0.37).sin()).collect(),
             v: (0..n).map(|i| 1e-2 * ((i as f64) * 0.91).cos()).collect(),
             a: vec![0.0; n],
-            void_force_n: (0..sleepers).map(|i| 1e3 * i as f64).collect(),
+            constraint_force_n: (0..sleepers).map(|i| 1e3 * i as f64).collect(),
         }
     }
 
@@ -823,10 +831,13 @@ mod tests {
         }];
         let s = SupportModel::from_scenario(&t).unwrap();
         let l = layout(&s);
-        let voids: Vec<_> = s.voids(&l).collect();
-        assert_eq!(voids.len(), 1);
-        assert_eq!(voids[0].0, 2);
-        assert_eq!(voids[0].1.gap_m, 1e-3);
+        let constraints: Vec<_> = s.constraints(&l).collect();
+        assert_eq!(constraints.len(), 1);
+        assert_eq!(
+            (constraints[0].slot, constraints[0].dof),
+            (2, l.sleepers[2].dof)
+        );
+        assert_eq!(constraints[0].law.gap_m, 1e-3);
         let mut k = SymBanded::zeros(l.dofs, 6);
         let (mut m, mut c) = (k.clone(), k.clone());
         s.add_to(&l, &mut m, &mut k, &mut c);

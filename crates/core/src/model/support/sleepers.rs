@@ -2,6 +2,8 @@
 //! its own pad, mass and ballast (Table 1 by default), possibly missing or
 //! hanging over a void.
 
+use super::constraint::{UnilateralLaw, is_closed};
+
 /// One sleeper's support per rail seat, SI.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SleeperProps {
@@ -26,10 +28,12 @@ pub struct SleeperProps {
 }
 
 impl SleeperProps {
-    /// The void law of a present sleeper hanging over a void, None otherwise.
-    pub fn void_law(&self) -> Option<VoidLaw> {
+    /// The law of the ballast under a present sleeper hanging over a void
+    /// (a unilateral constraint closing after the void's depth), None
+    /// otherwise.
+    pub fn void_law(&self) -> Option<UnilateralLaw> {
         match (self.present, self.void_m) {
-            (true, Some(gap_m)) => Some(VoidLaw {
+            (true, Some(gap_m)) => Some(UnilateralLaw {
                 stiffness_n_per_m: self.ballast_stiffness_n_per_m,
                 damping_ns_per_m: self.ballast_damping_ns_per_m,
                 gap_m,
@@ -49,7 +53,7 @@ impl SleeperProps {
     }
 
     /// The ballast's linear spring and damper in the track matrices: none
-    /// under a void (the unilateral law carries it, see [`VoidLaw`]); a
+    /// under a void (the unilateral law carries it, see [`Self::void_law`]); a
     /// sleeper apart from the rail with no ballast keeps 1 N/m so its DOF
     /// stays determined.
     pub fn linear_ballast(&self) -> (f64, f64) {
@@ -76,84 +80,10 @@ impl SleeperProps {
     }
 }
 
-/// The ballast under a sleeper hanging over a void of `gap_m`: with the
-/// closure `d = w_s - gap` (the sleeper's displacement, down positive, past
-/// the gap) it carries `F = max(0, k d + c dw_s/dt)` while `d > 0` and
-/// nothing while the void is open: unilateral like the wheel-rail contact,
-/// no tension (Lundqvist and Dahlberg 2005 model a hanging sleeper so).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct VoidLaw {
-    /// Ballast stiffness once closed (N/m).
-    pub stiffness_n_per_m: f64,
-    /// Ballast damping once closed (N s/m).
-    pub damping_ns_per_m: f64,
-    /// Depth of the void (m).
-    pub gap_m: f64,
-}
-
-/// The void law within one implicit step: with the sleeper's new velocity
-/// `v = v0 + a1 w_s` (Newmark), `F = max(0, k' d + b0)` while `d > 0`, where
-/// `k' = k + a1 c` and `b0 = c (v0 + a1 gap)`. Where `b0 > 0` (the sleeper
-/// arrives moving down) the force jumps at `d = 0`; the step's solution is
-/// then the one of the monotone inclusion, written as the complementarity
-/// `min(F, max(0, F - b0) - k' d) = 0` (see [`StepVoidLaw::residual`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StepVoidLaw {
-    /// `k + a1 c` (N/m).
-    pub stiffness_n_per_m: f64,
-    /// `c (v0 + a1 gap)` (N).
-    pub offset_n: f64,
-}
-
-impl VoidLaw {
-    /// The force law: ballast force for closure `closure_m` and sleeper
-    /// velocity `velocity_m_per_s`.
-    pub fn force_n(&self, closure_m: f64, velocity_m_per_s: f64) -> f64 {
-        if closure_m > 0.0 {
-            (self.stiffness_n_per_m * closure_m + self.damping_ns_per_m * velocity_m_per_s).max(0.0)
-        } else {
-            0.0
-        }
-    }
-
-    /// The law within a step whose sleeper velocity is `v0 + a1 w_s`.
-    pub fn in_step(&self, a1: f64, v0_m_per_s: f64) -> StepVoidLaw {
-        StepVoidLaw {
-            stiffness_n_per_m: self.stiffness_n_per_m + a1 * self.damping_ns_per_m,
-            offset_n: self.damping_ns_per_m * (v0_m_per_s + a1 * self.gap_m),
-        }
-    }
-
-    /// The static law (no velocity): `k max(0, d)`.
-    pub fn in_statics(&self) -> StepVoidLaw {
-        StepVoidLaw {
-            stiffness_n_per_m: self.stiffness_n_per_m,
-            offset_n: 0.0,
-        }
-    }
-}
-
-impl StepVoidLaw {
-    /// The complementarity residual `phi(F, d) = min(F, max(0, F - b0) - k' d)`
-    /// (N), zero exactly where `F` is the law's force for closure `d` (or,
-    /// at a jump, between its two sides), with its derivatives by `F` and by
-    /// `d` on the branch taken (the semismooth Newton's Jacobian).
-    pub fn residual(&self, force_n: f64, closure_m: f64) -> (f64, f64, f64) {
-        let (k, b0) = (self.stiffness_n_per_m, self.offset_n);
-        let closed = (force_n - b0).max(0.0) - k * closure_m;
-        if force_n <= closed {
-            (force_n, 1.0, 0.0)
-        } else {
-            let slope = if force_n > b0 { 1.0 } else { 0.0 };
-            (closed, slope, -k)
-        }
-    }
-}
-
-/// Whether a void is closed: its ballast carries force. Closings and
-/// openings are counted by it.
+/// Whether a void is closed: its ballast carries force (the unilateral
+/// constraint's rule, [`is_closed`]).
 pub fn void_closed(force_n: f64) -> bool {
-    force_n > 0.0
+    is_closed(force_n)
 }
 
 /// The sleepers of the line: a grid from `first_m` at `spacing_m` (on the
@@ -242,39 +172,6 @@ impl SleeperLine {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_void_residual_vanishes_on_the_law() {
-        let law = VoidLaw {
-            stiffness_n_per_m: 46e6,
-            damping_ns_per_m: 60e3,
-            gap_m: 1e-3,
-        };
-        // static: k max(0, d)
-        let st = law.in_statics();
-        for d in [-1e-3, 0.0, 1e-5, 3e-4] {
-            let f = 46e6 * f64::max(d, 0.0);
-            assert!(st.residual(f, d).0.abs() <= 1e-9 * f.max(1.0), "d = {d}");
-            assert!(st.residual(f + 1.0, d).0.abs() > 0.5);
-        }
-        // in a step: F = max(0, k d + c v) with v = v0 + a1 (d + gap)
-        let (a1, v0) = (2e4, -25.0);
-        let step = law.in_step(a1, v0);
-        for d in [-2e-4, 1e-6, 5e-5, 2e-4] {
-            let v = v0 + a1 * (d + law.gap_m);
-            let f = law.force_n(d, v);
-            let (phi, _, _) = step.residual(f, d);
-            assert!(
-                phi.abs() <= 1e-6 * f.max(1.0),
-                "d = {d}: F = {f}, phi = {phi}"
-            );
-        }
-        // arriving downward (b0 > 0): at d = 0 any F in [0, b0] solves it
-        let arriving = law.in_step(a1, 0.1 - a1 * law.gap_m);
-        assert!(arriving.offset_n > 0.0);
-        assert_eq!(arriving.residual(0.5 * arriving.offset_n, 0.0).0, 0.0);
-        assert!(arriving.residual(0.5 * arriving.offset_n, 1e-6).0 < 0.0);
-    }
 
     #[test]
     fn the_grid_numbers_sleepers_by_node() {

@@ -1,0 +1,261 @@
+//! Stage 2 of a step, the condensed solve: the wheels' contact forces and
+//! the support's unilateral constraint forces, solved together, exactly,
+//! as a few equations in these forces alone.
+//!
+//! Each wheel's Hermite load vector `N_j` (and each constraint's, `-e_s`:
+//! it pushes its DOF up) is forward-solved locally, `y_j = L^-1 N_j`; the
+//! rail under force `i` is then `w_i = y_i . y* + sum_j G_ij F_j` with
+//! `G_ij = y_i . y_j`, and with the vehicle's flexibility `Y_v` at the wheels
+//! the closures are `d = c - (Y_v + G) F`. A semismooth Newton solves
+//! `phi(F) = 0`: `F - h(d)` (Hertz) for a wheel and the complementarity
+//! form of its law for a constraint
+//! (see [`crate::model::support::StepUnilateralLaw`]).
+
+use nalgebra::{DMatrix, DVector};
+
+use super::load_vector::LocalVector;
+use super::newmark::Newmark;
+use super::step_failure::StepFailure;
+use crate::linalg::banded::BandedCholesky;
+use crate::linalg::dense::solve_in_place;
+use crate::model::Model;
+use crate::model::layout::TrackLayout;
+use crate::model::support::UnilateralConstraint;
+use crate::state::{TrackState, WheelState};
+
+/// Result of one step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepReport {
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Final force residual `max |F - h(d)|`.
+    pub residual_n: f64,
+}
+
+/// The condensed system of the wheels, then the constraints, and its buffers
+/// (sized for the most constraints so far; only the first `nc` are used).
+pub(super) struct Condensed {
+    /// The forward-solved load vectors.
+    pub(super) local: Vec<LocalVector>,
+    /// The rail flexibility between the forces `G_ij = y_i . y_j`.
+    pub(super) g: DMatrix<f64>,
+    /// Vehicle flexibility at the wheels `e_i^T K^_v^-1 e_j` (0 for moving
+    /// forces), padded with zeros for the constraints.
+    yv: DMatrix<f64>,
+    /// The wheels' block of `yv`.
+    yv_wheels: DMatrix<f64>,
+    /// The rail under each force from the predictor alone, `y_i . y*`.
+    pub(super) w_star: Vec<f64>,
+    /// Closures at zero force.
+    c: Vec<f64>,
+    /// Closures (wheels: penetrations).
+    pub(super) d: Vec<f64>,
+    /// Forces (the first `nc` entries).
+    pub(super) f: Vec<f64>,
+    jac: Vec<f64>,
+    step_f: Vec<f64>,
+    /// The forces Newton solves for: the wheels with DOFs, every constraint.
+    active: Vec<usize>,
+}
+
+impl Condensed {
+    /// The system of `nw` wheels with vehicle flexibility `yv_wheels`, on
+    /// `n` track DOFs, without constraints yet.
+    pub(super) fn new(yv_wheels: DMatrix<f64>, n: usize) -> Self {
+        let nw = yv_wheels.nrows();
+        Self {
+            local: (0..nw).map(|_| LocalVector::zeros(n)).collect(),
+            g: DMatrix::zeros(nw, nw),
+            yv: yv_wheels.clone(),
+            yv_wheels,
+            w_star: vec![0.0; nw],
+            c: vec![0.0; nw],
+            d: vec![0.0; nw],
+            f: vec![0.0; nw],
+            jac: Vec::new(),
+            step_f: Vec::new(),
+            active: Vec::new(),
+        }
+    }
+
+    /// Sizes the buffers for `model`'s wheels and `constraints` constraints
+    /// on `n` track DOFs (allocates only when there are more constraints
+    /// than ever before).
+    pub(super) fn resize(&mut self, model: &Model, constraints: usize, n: usize) {
+        let nw = model.vehicle.wheels.len();
+        let nc = nw + constraints;
+        while self.local.len() < nc {
+            self.local.push(LocalVector::zeros(n));
+        }
+        // the buffers keep their size when constraints leave (only the first
+        // `nc` are used), so a window allocates only when it holds more
+        // constraints than ever before
+        if self.g.nrows() < nc {
+            self.g = DMatrix::zeros(nc, nc);
+            self.yv = DMatrix::zeros(nc, nc);
+            self.yv
+                .view_mut((0, 0), (nw, nw))
+                .copy_from(&self.yv_wheels);
+        }
+        for v in [&mut self.w_star, &mut self.c, &mut self.d, &mut self.f] {
+            v.resize(nc, 0.0);
+        }
+        self.active.clear();
+        self.active
+            .extend((0..nw).filter(|&i| model.vehicle.wheels[i].dof.is_some()));
+        self.active.extend(nw..nc);
+        let na = self.active.len();
+        self.jac.resize(na * na, 0.0);
+        self.step_f.resize(na, 0.0);
+    }
+
+    /// The work vectors, for diagnostics.
+    pub(super) fn work_vectors(&self) -> Vec<&[f64]> {
+        let mut out: Vec<&[f64]> = self.local.iter().map(LocalVector::values).collect();
+        out.extend([
+            self.g.as_slice(),
+            self.w_star.as_slice(),
+            &self.c,
+            &self.d,
+            &self.f,
+            &self.jac,
+            &self.step_f,
+        ]);
+        out
+    }
+
+    /// Sets up the step's system: moves the wheels to `front_x_m` (their
+    /// positions and excitations in `wheels`), forward-solves the load
+    /// vectors of the wheels and `constraints` through `chol`, and takes the
+    /// closures at zero force from the predictor (`y_star`, `uv_star`) and
+    /// the starting forces from `wheels` and `track` at `t`.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn set_up(
+        &mut self,
+        model: &Model,
+        layout: &TrackLayout,
+        chol: &BandedCholesky,
+        wheels: &mut [WheelState],
+        front_x_m: f64,
+        constraints: &[UnilateralConstraint],
+        track: &TrackState,
+        (y_star, uv_star): (&[f64], &DVector<f64>),
+    ) {
+        let veh = &model.vehicle;
+        let hb = model.track.mass.half_bandwidth();
+        let nw = veh.wheels.len();
+        for (j, (state, wheel)) in wheels.iter_mut().zip(&veh.wheels).enumerate() {
+            let x = front_x_m - wheel.offset_m;
+            state.x_m = x;
+            state.irregularity_m = model.wheel_excitation_m(j, x);
+            let (dofs, vals) = layout.interpolation(x);
+            self.local[j].forward(chol, hb, &dofs, &vals);
+        }
+        // a constraint: a unit upward load on its DOF
+        for (k, con) in constraints.iter().enumerate() {
+            self.local[nw + k].forward(chol, hb, &[Some(con.dof)], &[-1.0]);
+        }
+        let nc = nw + constraints.len();
+        for i in 0..nc {
+            for j in 0..=i {
+                let gij = self.local[i].dot(&self.local[j]);
+                self.g[(i, j)] = gij;
+                self.g[(j, i)] = gij;
+            }
+        }
+        // d_i = c_i - sum_j A_ij F_j, A = Y_v + G, F_i = h_i(d_i)
+        for (i, (state, wheel)) in wheels.iter().zip(&veh.wheels).enumerate() {
+            self.w_star[i] = self.local[i].dot_full(y_star);
+            let z_star = wheel.dof.map_or(0.0, |d| uv_star[d]);
+            self.c[i] = z_star - self.w_star[i] - state.irregularity_m;
+            self.f[i] = if wheel.dof.is_some() {
+                state.force_n
+            } else {
+                wheel.static_load_n
+            };
+        }
+        for (k, con) in constraints.iter().enumerate() {
+            let i = nw + k;
+            self.w_star[i] = self.local[i].dot_full(y_star);
+            // d = w - gap and the constrained DOF w = -(y_k . y*)
+            self.c[i] = -self.w_star[i] - con.law.gap_m;
+            self.f[i] = track.constraint_force_n[con.slot];
+        }
+    }
+
+    /// Newton on the contact forces of the wheels with DOFs (moving forces are
+    /// fixed) and the constraints' forces: `phi_i(F) = 0` with
+    /// `phi = F - h(d)` for a wheel and the complementarity form of the
+    /// constraint's law for a constraint, `d = c - (Y_v + G) F`; on `track`'s
+    /// state before the step.
+    pub(super) fn solve(
+        &mut self,
+        model: &Model,
+        nm: &Newmark,
+        constraints: &[UnilateralConstraint],
+        track: &TrackState,
+    ) -> Result<StepReport, StepFailure> {
+        let nw = model.vehicle.wheels.len();
+        let nc = self.f.len();
+        let na = self.active.len();
+        if na == 0 {
+            return Ok(StepReport::default());
+        }
+        let s = &model.solver;
+        let tol = s.contact_tolerance_n;
+        let mut residual = f64::INFINITY;
+        for iteration in 1..=s.max_newton_iterations {
+            // closures or penetrations and residuals at the current forces
+            for &i in &self.active {
+                let mut d = self.c[i];
+                for j in 0..nc {
+                    d -= (self.yv[(i, j)] + self.g[(i, j)]) * self.f[j];
+                }
+                self.d[i] = d;
+            }
+            residual = 0.0;
+            for (a, &i) in self.active.iter().enumerate() {
+                // phi_i and its derivatives by F_i and by d_i
+                let (phi, dphi_df, dphi_dd) = if i < nw {
+                    let (h, slope) = model.contact[i].force_and_slope(self.d[i]);
+                    (self.f[i] - h, 1.0, -slope)
+                } else {
+                    let con = &constraints[i - nw];
+                    // the DOF's new velocity is v0 + a1 w (Newmark)
+                    let v0 = -(nm.a1 * track.u[con.dof]
+                        + nm.a4 * track.v[con.dof]
+                        + nm.a5 * track.a[con.dof]);
+                    con.law.in_step(nm.a1, v0).residual(self.f[i], self.d[i])
+                };
+                residual = f64::max(residual, phi.abs());
+                self.step_f[a] = -phi;
+                for (b, &k) in self.active.iter().enumerate() {
+                    let own = if a == b { dphi_df } else { 0.0 };
+                    self.jac[a * na + b] = own - dphi_dd * (self.yv[(i, k)] + self.g[(i, k)]);
+                }
+            }
+            if !residual.is_finite() {
+                return Err(StepFailure::NonFinite("a contact force"));
+            }
+            if residual <= tol {
+                return Ok(StepReport {
+                    iterations: iteration - 1,
+                    residual_n: residual,
+                });
+            }
+            if !solve_in_place(&mut self.jac, &mut self.step_f, na) {
+                return Err(StepFailure::Newton {
+                    iterations: iteration,
+                    residual_n: residual,
+                });
+            }
+            for (a, &i) in self.active.iter().enumerate() {
+                self.f[i] += self.step_f[a];
+            }
+        }
+        Err(StepFailure::Newton {
+            iterations: s.max_newton_iterations,
+            residual_n: residual,
+        })
+    }
+}

@@ -1,0 +1,170 @@
+//! Stage 3 of a step, the corrector: with the forces of the condensed
+//! solve, superpose and back-solve once, `u_t = L^-T (y* + sum_j y_j F_j)`,
+//! `u_v = u_v* - K^_v^-1 E F`, and update the velocities and accelerations
+//! by Newmark's relations, the constraints' forces and the wheels.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::condensed::Condensed;
+use super::newmark::Newmark;
+use super::step_failure::StepFailure;
+use crate::linalg::banded::{BandedCholesky, flush_tiny};
+use crate::model::Model;
+use crate::model::support::Constraints;
+use crate::state::{TrackState, VehicleMotion, WheelState};
+
+/// The corrector's work buffers: the new displacements.
+pub(super) struct Corrector {
+    u_new: Vec<f64>,
+    uv_new: DVector<f64>,
+}
+
+impl Corrector {
+    /// Buffers for `n` track DOFs and `nv` vehicle DOFs.
+    pub(super) fn new(n: usize, nv: usize) -> Self {
+        Self {
+            u_new: vec![0.0; n],
+            uv_new: DVector::zeros(nv),
+        }
+    }
+
+    /// The work vectors, for diagnostics.
+    pub(super) fn work_vectors(&self) -> [&[f64]; 2] {
+        [&self.u_new, self.uv_new.as_slice()]
+    }
+
+    /// The new track state from the predictor's `y_star` and the first `nc`
+    /// forces of `sys`.
+    pub(super) fn track(
+        &mut self,
+        chol: &BandedCholesky,
+        nm: &Newmark,
+        y_star: &[f64],
+        sys: &Condensed,
+        nc: usize,
+        track: &mut TrackState,
+    ) -> Result<(), StepFailure> {
+        let n = self.u_new.len();
+        self.u_new.copy_from_slice(y_star);
+        for (j, lv) in sys.local.iter().enumerate().take(nc) {
+            let fj = sys.f[j];
+            let (start, values) = lv.range();
+            for (a, b) in self.u_new[start..start + values.len()]
+                .iter_mut()
+                .zip(values)
+            {
+                *a += fj * b;
+            }
+        }
+        chol.backward(&mut self.u_new);
+        // a NaN anywhere reaches every entry through the forward and backward
+        // solves, so the two ends tell whether the whole vector is finite
+        if !(self.u_new[0].is_finite() && self.u_new[n - 1].is_finite()) {
+            return Err(StepFailure::NonFinite("the rail displacement"));
+        }
+        for (((u, v), a), &un) in track
+            .u
+            .iter_mut()
+            .zip(track.v.iter_mut())
+            .zip(track.a.iter_mut())
+            .zip(&self.u_new)
+        {
+            // flushed like the solves, so the far field stays exactly zero
+            let an = flush_tiny(nm.a0 * (un - *u) - nm.a2 * *v - nm.a3 * *a);
+            *v = flush_tiny(*v + (nm.a6 * *a + nm.a7 * an));
+            *a = an;
+            *u = un;
+        }
+        if !(track.a[0].is_finite() && track.a[n - 1].is_finite()) {
+            return Err(StepFailure::NonFinite("the track acceleration"));
+        }
+        Ok(())
+    }
+
+    /// Stores the constraints' new forces of `sys` (after the `nw` wheels')
+    /// in `track`, recording in `constraints` those that closed and opened.
+    pub(super) fn constraints(
+        sys: &Condensed,
+        nw: usize,
+        constraints: &mut Constraints,
+        track: &mut TrackState,
+    ) {
+        for k in 0..constraints.len() {
+            let slot = constraints.as_slice()[k].slot;
+            let (was, now) = (track.constraint_force_n[slot], sys.f[nw + k]);
+            constraints.record(was, now);
+            track.constraint_force_n[slot] = now;
+        }
+    }
+
+    /// The new vehicle state from the predictor's `uv_star` and the wheel
+    /// forces of `sys` (`hv` is `K^_v^-1`).
+    pub(super) fn vehicle(
+        &mut self,
+        model: &Model,
+        nm: &Newmark,
+        hv: &DMatrix<f64>,
+        uv_star: &DVector<f64>,
+        sys: &Condensed,
+        vehicle: &mut VehicleMotion,
+    ) -> Result<(), StepFailure> {
+        let veh = &model.vehicle;
+        let nv = veh.dof_names.len();
+        if nv == 0 {
+            return Ok(());
+        }
+        self.uv_new.copy_from(uv_star);
+        for (j, w) in veh.wheels.iter().enumerate() {
+            if let Some(d) = w.dof {
+                self.uv_new.axpy(-sys.f[j], &hv.column(d), 1.0);
+            }
+        }
+        for i in 0..nv {
+            let un = self.uv_new[i];
+            let an = nm.a0 * (un - vehicle.u[i]) - nm.a2 * vehicle.v[i] - nm.a3 * vehicle.a[i];
+            vehicle.v[i] += nm.a6 * vehicle.a[i] + nm.a7 * an;
+            vehicle.a[i] = an;
+            vehicle.u[i] = un;
+        }
+        if !vehicle.a.iter().all(|x| x.is_finite()) {
+            return Err(StepFailure::NonFinite("the vehicle acceleration"));
+        }
+        Ok(())
+    }
+
+    /// The wheels after the step: forces, rail under them (from the first
+    /// `nc` forces of `sys`), positions of the wheels on `vehicle`, contact;
+    /// a penetration beyond the limit fails the step.
+    pub(super) fn wheels(
+        model: &Model,
+        sys: &Condensed,
+        nc: usize,
+        vehicle: &VehicleMotion,
+        wheels: &mut [WheelState],
+    ) -> Result<(), StepFailure> {
+        let max_pen = model.solver.max_penetration_m;
+        for (i, (w, wheel)) in wheels.iter_mut().zip(&model.vehicle.wheels).enumerate() {
+            w.force_n = sys.f[i];
+            w.rail_w_m = sys.w_star[i] + (0..nc).map(|j| sys.g[(i, j)] * sys.f[j]).sum::<f64>();
+            match wheel.dof {
+                Some(d) => {
+                    w.wheel_z_m = vehicle.u[d];
+                    w.penetration_m = sys.d[i];
+                    w.in_contact = sys.d[i] > 0.0;
+                    if sys.d[i] > max_pen {
+                        return Err(StepFailure::Penetration {
+                            wheel: wheel.name.clone(),
+                            penetration_m: sys.d[i],
+                        });
+                    }
+                }
+                None => {
+                    w.wheel_z_m = w.rail_w_m + w.irregularity_m;
+                    w.penetration_m = 0.0;
+                    w.in_contact = true;
+                }
+            }
+        }
+        Ok(())
+    }
+}

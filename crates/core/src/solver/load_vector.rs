@@ -1,0 +1,98 @@
+//! A forward-solved load vector `y = L^-1 N` of the condensed solve, kept
+//! only where it is not negligible: a wheel's (or a constraint's) load
+//! decays within metres, so each step solves and dots it locally.
+
+use crate::linalg::banded::BandedCholesky;
+
+/// Relative size below which a forward-solved load vector is cut off (its tail
+/// is then below double-precision round-off of the retained part).
+const LOCAL_CUTOFF: f64 = 1e-17;
+
+/// A forward-solved load vector `L^-1 N_j`, nonzero on `start..end`.
+pub(super) struct LocalVector {
+    start: usize,
+    end: usize,
+    values: Vec<f64>,
+}
+
+impl LocalVector {
+    /// A vector of `n` entries, empty.
+    pub(super) fn zeros(n: usize) -> Self {
+        Self {
+            start: 0,
+            end: 0,
+            values: vec![0.0; n],
+        }
+    }
+
+    /// All its entries (for diagnostics).
+    pub(super) fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// The entries it holds, from `start` on.
+    pub(super) fn range(&self) -> (usize, &[f64]) {
+        (self.start, &self.values[self.start..self.end])
+    }
+
+    /// `y . full`.
+    pub(super) fn dot_full(&self, full: &[f64]) -> f64 {
+        self.values[self.start..self.end]
+            .iter()
+            .zip(&full[self.start..self.end])
+            .map(|(a, b)| a * b)
+            .sum()
+    }
+
+    /// `y . other`.
+    pub(super) fn dot(&self, other: &LocalVector) -> f64 {
+        let (s, e) = (self.start.max(other.start), self.end.min(other.end));
+        if s >= e {
+            return 0.0;
+        }
+        self.values[s..e]
+            .iter()
+            .zip(&other.values[s..e])
+            .map(|(a, b)| a * b)
+            .sum()
+    }
+
+    /// Forward-solves the load with weights `vals` at `dofs` through `chol`
+    /// (`half_bandwidth` that of the track's matrices), locally.
+    pub(super) fn forward(
+        &mut self,
+        chol: &BandedCholesky,
+        half_bandwidth: usize,
+        dofs: &[Option<usize>],
+        vals: &[f64],
+    ) {
+        let mut start = usize::MAX;
+        let mut last = 0;
+        for d in dofs.iter().flatten() {
+            start = start.min(*d);
+            last = last.max(*d);
+        }
+        if start == usize::MAX {
+            self.start = 0;
+            self.end = 0;
+            return;
+        }
+        for v in &mut self.values[start..=last] {
+            *v = 0.0;
+        }
+        for (d, w) in dofs.iter().zip(vals) {
+            if let Some(i) = d {
+                self.values[*i] += w;
+            }
+        }
+        let end = chol.forward_local(
+            &mut self.values,
+            start,
+            last,
+            LOCAL_CUTOFF,
+            half_bandwidth + 1,
+        );
+        self.start = start;
+        self.end = end;
+    }
+}

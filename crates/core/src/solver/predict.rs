@@ -1,0 +1,158 @@
+//! Stage 1 of a step, the predictor: the part of the new state that the
+//! last step fixes. The track's `y* = L^-1 R` with
+//! `R = M (b0 u + b2 v + b3 a) + C (a1 u + b4 v + a5 a)` (Newmark:
+//! `b = a0, a2, a3, a4`) and the vehicle's `u_v* = K^_v^-1 (g + M_v p_v +
+//! C_v q_v)`: the new displacements if no contact or constraint force
+//! acted. Generalized-alpha adds the last step's stiffness and forces,
+//! weighted `af / (1 - af)`.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::generalized_alpha::AlphaScheme;
+use crate::linalg::banded::{BandPair, BandedCholesky, SymBanded};
+use crate::model::layout::TrackLayout;
+use crate::model::support::UnilateralConstraint;
+use crate::model::vehicle::VehicleModel;
+use crate::state::{TrackState, VehicleMotion, WheelState};
+
+/// The predictor's results and work buffers.
+pub(super) struct Predictor {
+    /// `M`'s vector `b0 u + b2 v + b3 a`.
+    p: Vec<f64>,
+    /// `C`'s vector `a1 u + b4 v + a5 a`.
+    q: Vec<f64>,
+    /// The track's right-hand side, forward-solved: `y* = L^-1 R`.
+    pub(super) y_star: Vec<f64>,
+    /// `K u_n` (generalized-alpha only; else empty).
+    k_u: Vec<f64>,
+    pv: DVector<f64>,
+    qv: DVector<f64>,
+    rhs_v: DVector<f64>,
+    /// The vehicle's predicted displacements `u_v*`.
+    pub(super) uv_star: DVector<f64>,
+}
+
+impl Predictor {
+    /// Buffers for `n` track DOFs and `nv` vehicle DOFs (`K u_n` kept when
+    /// `scheme` is not plain Newmark).
+    pub(super) fn new(n: usize, nv: usize, scheme: &AlphaScheme) -> Self {
+        Self {
+            p: vec![0.0; n],
+            q: vec![0.0; n],
+            y_star: vec![0.0; n],
+            k_u: if scheme.is_newmark() {
+                Vec::new()
+            } else {
+                vec![0.0; n]
+            },
+            pv: DVector::zeros(nv),
+            qv: DVector::zeros(nv),
+            rhs_v: DVector::zeros(nv),
+            uv_star: DVector::zeros(nv),
+        }
+    }
+
+    /// The work vectors, for diagnostics.
+    pub(super) fn work_vectors(&self) -> [&[f64]; 7] {
+        [
+            &self.p,
+            &self.q,
+            &self.y_star,
+            self.pv.as_slice(),
+            self.qv.as_slice(),
+            self.rhs_v.as_slice(),
+            self.uv_star.as_slice(),
+        ]
+    }
+
+    /// The track's `y*` from `track` at `t`, the wheels at `t` and the
+    /// constraints' forces at `t` (the last two for generalized-alpha,
+    /// whose `stiffness` is `Some`).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn track(
+        &mut self,
+        scheme: &AlphaScheme,
+        mass_damping: &BandPair,
+        stiffness: Option<&SymBanded>,
+        chol: &BandedCholesky,
+        layout: &TrackLayout,
+        track: &TrackState,
+        wheels: &[WheelState],
+        constraints: &[UnilateralConstraint],
+    ) {
+        let nm = scheme.newmark;
+        let [b0, b2, b3, b4] = scheme.predictor();
+        for ((((p, q), u), v), a) in self
+            .p
+            .iter_mut()
+            .zip(self.q.iter_mut())
+            .zip(&track.u)
+            .zip(&track.v)
+            .zip(&track.a)
+        {
+            *p = b0 * u + b2 * v + b3 * a;
+            *q = nm.a1 * u + b4 * v + nm.a5 * a;
+        }
+        mass_damping.mul2(&self.p, &self.q, &mut self.y_star);
+        if let Some(k) = stiffness {
+            // generalized-alpha: - w K u_n + w (the last step's loads), w = af / (1 - af)
+            let w = scheme.previous_weight();
+            k.mul_vec(&track.u, &mut self.k_u);
+            for (r, ku) in self.y_star.iter_mut().zip(&self.k_u) {
+                *r -= w * ku;
+            }
+            for state in wheels {
+                let (dofs, vals) = layout.interpolation(state.x_m);
+                for (d, nv) in dofs.iter().zip(vals) {
+                    if let Some(i) = d {
+                        self.y_star[*i] += w * nv * state.force_n;
+                    }
+                }
+            }
+            for c in constraints {
+                self.y_star[c.dof] -= w * track.constraint_force_n[c.slot];
+            }
+        }
+        chol.forward(&mut self.y_star);
+    }
+
+    /// The vehicle's `u_v*` from `vehicle` and the wheels' forces at `t`
+    /// (`hv` is `K^_v^-1`).
+    pub(super) fn vehicle(
+        &mut self,
+        scheme: &AlphaScheme,
+        veh: &VehicleModel,
+        hv: &DMatrix<f64>,
+        vehicle: &VehicleMotion,
+        wheels: &[WheelState],
+    ) {
+        if veh.dof_names.is_empty() {
+            return;
+        }
+        let nm = scheme.newmark;
+        let [b0, b2, b3, b4] = scheme.predictor();
+        self.pv.copy_from(&vehicle.u);
+        self.pv *= b0;
+        self.pv.axpy(b2, &vehicle.v, 1.0);
+        self.pv.axpy(b3, &vehicle.a, 1.0);
+        self.qv.copy_from(&vehicle.u);
+        self.qv *= nm.a1;
+        self.qv.axpy(b4, &vehicle.v, 1.0);
+        self.qv.axpy(nm.a5, &vehicle.a, 1.0);
+        self.rhs_v.copy_from(&veh.gravity_n);
+        if !scheme.is_newmark() {
+            // generalized-alpha: g / (1 - af) - w (K_v u_n + E F_n)
+            let w = scheme.previous_weight();
+            self.rhs_v *= 1.0 / (1.0 - scheme.alpha_f);
+            self.rhs_v.gemv(-w, &veh.stiffness, &vehicle.u, 1.0);
+            for (state, wheel) in wheels.iter().zip(&veh.wheels) {
+                if let Some(d) = wheel.dof {
+                    self.rhs_v[d] -= w * state.force_n;
+                }
+            }
+        }
+        self.rhs_v.gemv(1.0, &veh.mass, &self.pv, 1.0);
+        self.rhs_v.gemv(1.0, &veh.damping, &self.qv, 1.0);
+        self.uv_star.gemv(1.0, hv, &self.rhs_v, 0.0);
+    }
+}
