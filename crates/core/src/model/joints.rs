@@ -1,10 +1,13 @@
 //! Rail joints along the line (`track.joints`): short stretches where the
 //! rail's bending stiffness is a fraction of its own (a fishplated or
-//! insulated joint). The element assembly scales an element's bending
-//! stiffness matrix by [`RailJoints::bending_factor_at`] its middle; the
-//! joint's dip is a rail-top irregularity ([`crate::model::excitation`]). On a
-//! Timoshenko rail the element's whole stiffness matrix is scaled, so its
-//! shear stiffness drops with its EI (the ratio `phi` and the shapes stay).
+//! insulated joint). The element assembly asks the element for its bending
+//! stiffness matrix with `EI` times [`RailJoints::bending_factor_at`] its
+//! middle ([`RailElement::bending_stiffness_with_factor`]: each beam theory
+//! decides what a reduced `EI` means; a Timoshenko rail keeps its shear
+//! stiffness `kappa G A`); the joint's dip is a rail-top irregularity
+//! ([`crate::model::excitation`]).
+//!
+//! [`RailElement::bending_stiffness_with_factor`]: crate::model::rail::RailElement::bending_stiffness_with_factor
 
 use crate::scenario::RailJoint;
 

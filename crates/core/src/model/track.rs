@@ -56,10 +56,11 @@ pub fn assemble(
         // the foundation and the joints under the element's middle (eq. 3)
         let middle_m = layout.origin_m() + (e as f64 + 0.5) * l;
         let factor = rail.joints.bending_factor_at(middle_m);
-        let mut kb = kb_rail;
-        if factor != 1.0 {
-            kb.iter_mut().flatten().for_each(|k| *k *= factor);
-        }
+        let kb = if factor == 1.0 {
+            kb_rail
+        } else {
+            element.bending_stiffness_with_factor(factor, l)
+        };
         let (kf, cf) = match support.foundation_at(middle_m) {
             Some(f) => (
                 Some(element.foundation(f.modulus_n_per_m2, l)),

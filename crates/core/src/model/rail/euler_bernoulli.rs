@@ -35,6 +35,13 @@ impl RailElement for EulerBernoulli {
     fn bending_stiffness(&self, l: f64) -> ElementMatrix {
         bending_stiffness(self.ei_n_m2, l)
     }
+    /// `factor` times eq. 5: the matrix is linear in `EI`.
+    #[inline]
+    fn bending_stiffness_with_factor(&self, factor: f64, l: f64) -> ElementMatrix {
+        let mut k = bending_stiffness(self.ei_n_m2, l);
+        k.iter_mut().flatten().for_each(|x| *x *= factor);
+        k
+    }
     /// Eq. 22.
     #[inline]
     fn geometric_stiffness(&self, n: f64, l: f64) -> ElementMatrix {
@@ -146,6 +153,17 @@ mod tests {
             ei_n_m2: ei,
             mass_kg_per_m: m,
         })
+    }
+
+    #[test]
+    fn a_joint_scales_the_bending_stiffness() {
+        let (el, l) = (element(6.4e6, 60.4), 0.1);
+        let k = el.bending_stiffness(l);
+        let reduced = el.bending_stiffness_with_factor(0.25, l);
+        for (a, b) in reduced.iter().flatten().zip(k.iter().flatten()) {
+            assert_eq!(*a, 0.25 * b);
+        }
+        assert_eq!(el.bending_stiffness_with_factor(1.0, l), k);
     }
 
     #[test]

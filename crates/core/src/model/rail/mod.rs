@@ -41,6 +41,12 @@ pub trait RailElement {
     fn mass(&self, l: f64) -> ElementMatrix;
     /// Bending stiffness `K_B` (eq. 5 for Euler-Bernoulli).
     fn bending_stiffness(&self, l: f64) -> ElementMatrix;
+    /// `K_B` of the element with its bending stiffness `EI` reduced to
+    /// `factor` times its own (a rail joint, [`crate::model::joints`]): each
+    /// theory decides what a reduced `EI` does to its matrix
+    /// (Euler-Bernoulli: `factor K_B`; Timoshenko: `EI` reduced inside its
+    /// formula, the shear stiffness `kappa G A` kept).
+    fn bending_stiffness_with_factor(&self, factor: f64, l: f64) -> ElementMatrix;
     /// Geometric stiffness `K_G` of the axial force `n` (eq. 22), **tension
     /// positive**: tension stiffens, compression softens.
     fn geometric_stiffness(&self, n: f64, l: f64) -> ElementMatrix;
@@ -146,6 +152,10 @@ impl RailElement for RailBeam {
     #[inline]
     fn bending_stiffness(&self, l: f64) -> ElementMatrix {
         dispatch!(self, e => e.bending_stiffness(l))
+    }
+    #[inline]
+    fn bending_stiffness_with_factor(&self, factor: f64, l: f64) -> ElementMatrix {
+        dispatch!(self, e => e.bending_stiffness_with_factor(factor, l))
     }
     #[inline]
     fn geometric_stiffness(&self, n: f64, l: f64) -> ElementMatrix {

@@ -172,6 +172,17 @@ impl RailElement for Timoshenko {
         ]
     }
 
+    /// The closed form with `EI` times `factor` and `kappa G A` as it is:
+    /// `phi` drops with `EI`, so the matrix is not `factor K_B` (that would
+    /// scale the shear stiffness too).
+    fn bending_stiffness_with_factor(&self, factor: f64, l: f64) -> ElementMatrix {
+        Self {
+            ei_n_m2: self.ei_n_m2 * factor,
+            ..*self
+        }
+        .bending_stiffness(l)
+    }
+
     /// `n int N_w'^T N_w' dx` (the axial force acts on the slope `dw/dx`).
     fn geometric_stiffness(&self, n: f64, l: f64) -> ElementMatrix {
         integrate(l, &[(n, &|x| self.n_w_x(x, l))])
@@ -244,6 +255,47 @@ mod tests {
                 assert!((a - b).abs() < 1e-12);
             }
         }
+    }
+
+    #[test]
+    fn a_joint_reduces_ei_and_keeps_the_shear_stiffness() {
+        let t = rail(0.4 * 80.77e9 * 76.9e-4);
+        let (f, l) = (0.25, 0.1);
+        let reduced = t.bending_stiffness_with_factor(f, l);
+        // the element built with EI f and the same kappa G A, to the bit
+        let fresh = Timoshenko {
+            ei_n_m2: t.ei_n_m2 * f,
+            ..t
+        };
+        assert_eq!(reduced, fresh.bending_stiffness(l));
+        assert_eq!(fresh.shear_stiffness_n, t.shear_stiffness_n);
+        // scaling the whole matrix is the element with EI f and kappa G A f
+        // (same phi): a different, softer-in-shear joint
+        let mut scaled = t.bending_stiffness(l);
+        scaled.iter_mut().flatten().for_each(|k| *k *= f);
+        let soft_shear = Timoshenko {
+            shear_stiffness_n: t.shear_stiffness_n * f,
+            ..fresh
+        }
+        .bending_stiffness(l);
+        for (a, b) in scaled.iter().flatten().zip(soft_shear.iter().flatten()) {
+            assert!((a - b).abs() <= 1e-12 * a.abs().max(1.0));
+        }
+        // the translational term 12 EI / ((1 + phi) l^3): kept shear makes
+        // the reduced joint stiffer than the scaled one (phi smaller)
+        assert!(reduced[0][0] > scaled[0][0] * (1.0 + 1e-3));
+        // the shear force of the reduced element is its kappa G A times its
+        // (constant) shear strain, as for the element's own EI
+        for (dof, end) in reduced[0].iter().enumerate() {
+            let gamma = fresh.n_w_x(0.3 * l, l)[dof] - fresh.n_theta(0.3 * l, l)[dof];
+            let shear = -end;
+            assert!((gamma * t.shear_stiffness_n - shear).abs() <= 1e-9 * shear.abs().max(1.0));
+        }
+        // no joint: the element's own matrix
+        assert_eq!(
+            t.bending_stiffness_with_factor(1.0, l),
+            t.bending_stiffness(l)
+        );
     }
 
     #[test]
