@@ -15,8 +15,6 @@
 //! assert!(peaks.summary.max_rail_deflection_mm > 0.5);
 //! ```
 
-#![warn(missing_docs)]
-
 pub use railvti_analyze as analyze;
 pub use railvti_core::*;
 pub use railvti_live as live;

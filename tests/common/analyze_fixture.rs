@@ -13,22 +13,22 @@ use railvti::scenario::Irregularity;
 use serde_json::json;
 
 /// The wheels of the half car, and their distances behind the leading wheel.
-pub const WHEELS: [(&str, f64); 4] = [
+pub(crate) const WHEELS: [(&str, f64); 4] = [
     ("car1.wheel1", 0.0),
     ("car1.wheel2", 2.5),
     ("car1.wheel3", 17.5),
     ("car1.wheel4", 20.0),
 ];
 /// Vehicle speed, m/s (160 km/h).
-pub const SPEED_M_S: f64 = 160.0 / 3.6;
+pub(crate) const SPEED_M_S: f64 = 160.0 / 3.6;
 /// Leading wheel at t = 0.
-pub const START_M: f64 = 25.5;
+pub(crate) const START_M: f64 = 25.5;
 /// The probe.
-pub const PROBE: (&str, f64) = ("mid_track", 19.5);
+pub(crate) const PROBE: (&str, f64) = ("mid_track", 19.5);
 
 /// What to write.
 #[derive(Clone, Debug)]
-pub struct FixtureRun {
+pub(crate) struct FixtureRun {
     /// Scenario: support modulus.
     pub modulus_mpa: f64,
     /// Scenario: target axle load.
@@ -79,7 +79,7 @@ impl Default for FixtureRun {
 
 /// The values planted in a fixture.
 #[derive(Clone, Debug)]
-pub struct Planted {
+pub(crate) struct Planted {
     /// Static wheel load, kN.
     pub static_wheel_load_kn: f64,
     /// Step of the maximum contact force and rail deflection (wheel 2).
@@ -100,7 +100,7 @@ pub struct Planted {
 
 impl FixtureRun {
     /// The planted values.
-    pub fn planted(&self) -> Planted {
+    pub(crate) fn planted(&self) -> Planted {
         let w0 = self.axle_load_t * 1000.0 * 9.81 / 2.0;
         Planted {
             static_wheel_load_kn: w0 / 1e3,
@@ -115,17 +115,17 @@ impl FixtureRun {
     }
 
     /// Time of a step.
-    pub fn t(&self, step: usize) -> f64 {
+    pub(crate) fn t(&self, step: usize) -> f64 {
         step as f64 * self.dt_s
     }
 
     /// Position of wheel `k` at a step.
-    pub fn wheel_x(&self, k: usize, step: usize) -> f64 {
+    pub(crate) fn wheel_x(&self, k: usize, step: usize) -> f64 {
         START_M + SPEED_M_S * self.t(step) - WHEELS[k].1
     }
 
     /// The scenario, as the real program flattens it.
-    pub fn scenario(&self) -> Scenario {
+    pub(crate) fn scenario(&self) -> Scenario {
         let mut s = Scenario {
             name: format!(
                 "M{}-L{}-D{}",
@@ -146,7 +146,7 @@ impl FixtureRun {
     }
 
     /// Writes the log.
-    pub fn write(&self) -> Vec<u8> {
+    pub(crate) fn write(&self) -> Vec<u8> {
         let p = self.planted();
         let w0 = p.static_wheel_load_kn * 1e3;
         let peak_w = self.peak_w_mm / 1e3;
@@ -335,7 +335,7 @@ impl FixtureRun {
 
     /// The size of a paper-baseline run: 160 km/h over 9.5 m at dt = 5e-5 s,
     /// a 39 m rail of 0.1 m elements, deflection at 500 Hz, scene at 100 Hz.
-    pub fn paper_baseline_size() -> Self {
+    pub(crate) fn paper_baseline_size() -> Self {
         Self {
             steps: 4275,
             dt_s: 5e-5,
@@ -348,7 +348,7 @@ impl FixtureRun {
     }
 
     /// Messages written (all channels).
-    pub fn message_count(&self) -> usize {
+    pub(crate) fn message_count(&self) -> usize {
         let per_step = if self.with_contact { 4 } else { 3 };
         1 + self.steps * per_step
             + self.steps.div_ceil(self.deflection_every)

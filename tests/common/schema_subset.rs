@@ -24,7 +24,7 @@ const ANNOTATIONS: &[&str] = &[
 ];
 
 /// Checks that `schema` uses only the supported keywords (recursively).
-pub fn check_supported(schema: &Value, at: &str) -> Result<(), String> {
+pub(crate) fn check_supported(schema: &Value, at: &str) -> Result<(), String> {
     let Some(obj) = schema.as_object() else {
         return match schema {
             Value::Bool(_) => Ok(()),
@@ -79,7 +79,7 @@ fn type_matches(name: &str, v: &Value) -> bool {
 }
 
 /// Validates `v` against `schema`; the error names the path of the first mismatch.
-pub fn validate(schema: &Value, v: &Value, at: &str) -> Result<(), String> {
+pub(crate) fn validate(schema: &Value, v: &Value, at: &str) -> Result<(), String> {
     let obj = match schema {
         Value::Bool(true) => return Ok(()),
         Value::Bool(false) => return Err(format!("{at}: no value is allowed here")),

@@ -44,8 +44,6 @@
 //! [`impacts`] (the wheel flats' impact peaks per wheel),
 //! [`report`] (tables on stdout).
 
-#![warn(missing_docs)]
-
 pub mod batch;
 /// Channel, record and field names (defined with the peaks in the log crate).
 pub use railvti_log::peaks::fields;

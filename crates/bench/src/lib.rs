@@ -5,5 +5,3 @@
 //!
 //! Run them from the workspace root: `cargo bench -p railvti-bench --bench solver`
 //! (also `factorization`, `sweep`, `logging`, `analyze`, `json`).
-
-#![warn(missing_docs)]

@@ -23,8 +23,6 @@
 //! assert!(peaks.summary.max_rail_deflection_mm > 0.5);
 //! ```
 
-#![warn(missing_docs)]
-
 pub mod envelope;
 pub mod impact;
 pub mod linalg;

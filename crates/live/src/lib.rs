@@ -37,8 +37,6 @@
 //! server.stop();
 //! ```
 
-#![warn(missing_docs)]
-
 pub mod pacing;
 pub mod server;
 pub mod tap;

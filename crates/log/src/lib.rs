@@ -27,8 +27,6 @@
 //! run has finished, or leaves it by one policy ([`logged_run`]); [`recover()`] rescues a killed run's `.partial`; [`read_info`]
 //! and [`read_messages`] read logs back.
 
-#![warn(missing_docs)]
-
 pub mod bounds;
 pub mod capture;
 pub mod channels;

@@ -18,8 +18,6 @@
 //! println!("{} runs; the report: {}", r.runs, r.report.display());
 //! ```
 
-#![warn(missing_docs)]
-
 pub mod fig5;
 pub mod plot;
 pub mod published;

@@ -34,8 +34,6 @@
 //! println!("{} ok, {} failed", report.ok, report.failed);
 //! ```
 
-#![warn(missing_docs)]
-
 pub mod error;
 pub mod execute;
 pub mod manifest;

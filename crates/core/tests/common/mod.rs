@@ -10,7 +10,7 @@ use railvti_core::{Model, Scenario, simulate};
 
 /// Records every wheel at every step.
 #[derive(Default)]
-pub struct Wheels(pub Vec<Vec<WheelState>>);
+pub(crate) struct Wheels(pub Vec<Vec<WheelState>>);
 
 impl Observer for Wheels {
     fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
@@ -20,7 +20,7 @@ impl Observer for Wheels {
 }
 
 /// Every wheel at every step of a complete run of `model`.
-pub fn wheel_history(model: &Model) -> Vec<Vec<WheelState>> {
+pub(crate) fn wheel_history(model: &Model) -> Vec<Vec<WheelState>> {
     let mut w = Wheels::default();
     let outcome = simulate(model, &mut [&mut w], None).unwrap();
     assert_eq!(outcome.status.label(), "complete");
@@ -28,7 +28,7 @@ pub fn wheel_history(model: &Model) -> Vec<Vec<WheelState>> {
 }
 
 /// Peaks of a complete run: max rail deflection (mm), max contact force (kN).
-pub fn peaks(s: &Scenario) -> (f64, f64) {
+pub(crate) fn peaks(s: &Scenario) -> (f64, f64) {
     let model = Model::build(s).unwrap();
     let mut summary = SummaryObserver::new();
     let out = simulate(&model, &mut [&mut summary], None).unwrap();
@@ -41,7 +41,7 @@ pub fn peaks(s: &Scenario) -> (f64, f64) {
 
 /// The eigenproblem `K x = w^2 M x` of the assembled track as a symmetric
 /// one, `L^-1 K L^-T` with `M = L L^T`: its eigen decomposition and `L^-1`.
-pub fn track_modes(model: &Model) -> (SymmetricEigen<f64, nalgebra::Dyn>, DMatrix<f64>) {
+pub(crate) fn track_modes(model: &Model) -> (SymmetricEigen<f64, nalgebra::Dyn>, DMatrix<f64>) {
     let m = model.track.mass.to_dense();
     let k = model.track.stiffness.to_dense();
     let l_inv = m.cholesky().unwrap().l().try_inverse().unwrap();
@@ -50,7 +50,7 @@ pub fn track_modes(model: &Model) -> (SymmetricEigen<f64, nalgebra::Dyn>, DMatri
 }
 
 /// The `count` lowest natural frequencies of the track (rad/s).
-pub fn lowest_omegas(model: &Model, count: usize) -> Vec<f64> {
+pub(crate) fn lowest_omegas(model: &Model, count: usize) -> Vec<f64> {
     let mut ev: Vec<f64> = track_modes(model)
         .0
         .eigenvalues

@@ -36,7 +36,7 @@ impl Schema {
 /// The JSON Schema (draft 2020-12) of `T` as written, titled `schema_name`:
 /// nested types inline (Foxglove reads no `$ref`), no `format` hints, wrapped
 /// doc lines joined, `null` alternatives for numbers that may be missing.
-pub fn derive<T: JsonSchema>(schema_name: &str) -> String {
+pub(super) fn derive<T: JsonSchema>(schema_name: &str) -> String {
     let generator = SchemaSettings::draft2020_12()
         .for_serialize()
         .with(|s| s.inline_subschemas = true)

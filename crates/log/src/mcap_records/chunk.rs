@@ -65,7 +65,7 @@ pub(crate) struct ChunkOpener {
 
 impl ChunkOpener {
     /// The records of the chunk of `header` whose compressed bytes are `data`.
-    pub fn open<'a>(
+    pub(crate) fn open<'a>(
         &'a mut self,
         header: &ChunkHeader,
         data: &'a [u8],

@@ -25,12 +25,12 @@ pub(crate) struct Head {
 
 impl Head {
     /// Whether the file ends inside its body (a killed run's last record).
-    pub fn is_cut(&self) -> bool {
+    pub(crate) fn is_cut(&self) -> bool {
         self.len > self.left
     }
 
     /// The bytes of its body that the file holds.
-    pub fn present(&self) -> u64 {
+    pub(crate) fn present(&self) -> u64 {
         self.len.min(self.left)
     }
 }
@@ -125,7 +125,7 @@ fn fill(src: &mut impl Read, buf: &mut [u8]) -> io::Result<usize> {
 impl<R: Read> FileRecords<R> {
     /// The records after the magic bytes, or `None` if the file does not
     /// start with them. `hash` hashes what is read, for [`Self::data_crc`].
-    pub fn open(mut src: R, bytes: u64, hash: bool) -> io::Result<Option<Self>> {
+    pub(crate) fn open(mut src: R, bytes: u64, hash: bool) -> io::Result<Option<Self>> {
         let mut magic = [0u8; 8];
         if bytes < 8 || fill(&mut src, &mut magic)? < 8 || magic != *mcap::MAGIC {
             return Ok(None);
@@ -157,7 +157,7 @@ impl<R: Read> FileRecords<R> {
     /// left; `TooLarge` for a length beyond [`MAX_RECORD_BYTES`]. A head
     /// whose body the file does not hold whole ([`Head::is_cut`]) is the last.
     /// The rest of the previous record's body is read past.
-    pub fn next_head(&mut self) -> Result<Option<Head>, RecordError> {
+    pub(crate) fn next_head(&mut self) -> Result<Option<Head>, RecordError> {
         if self.body_left > 0 {
             let mut skip = [0u8; 4096];
             // bounded: each pass reads at least one byte of what is left, or ends
@@ -208,7 +208,7 @@ impl<R: Read> FileRecords<R> {
 
     /// Reads the body of `head` (the record just headed) into `buf`, which
     /// is sized to it only once the file is known to hold it.
-    pub fn read_body(&mut self, head: &Head, buf: &mut Vec<u8>) -> Result<(), RecordError> {
+    pub(crate) fn read_body(&mut self, head: &Head, buf: &mut Vec<u8>) -> Result<(), RecordError> {
         let cut = RecordError::Cut {
             offset: head.offset,
             claimed: head.len,
@@ -231,7 +231,7 @@ impl<R: Read> FileRecords<R> {
 
     /// The CRC of the bytes before the data-end record (what its
     /// `data_section_crc` states), once its head was read with hashing on.
-    pub fn data_crc(&self) -> Option<u32> {
+    pub(crate) fn data_crc(&self) -> Option<u32> {
         self.data_crc
     }
 }
@@ -241,7 +241,7 @@ impl<R: Read + Seek> FileRecords<R> {
     /// not only within the body (a chunk's header is checked against the
     /// record's length after reading it): how many bytes were read. Then
     /// [`Self::skip_body`] (hashing stops).
-    pub fn read_after_head(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+    pub(crate) fn read_after_head(&mut self, buf: &mut [u8]) -> io::Result<usize> {
         self.hasher = None;
         let left = self.bytes.saturating_sub(self.at);
         let n = usize::try_from(left).map_or(buf.len(), |l| l.min(buf.len()));
@@ -253,7 +253,7 @@ impl<R: Read + Seek> FileRecords<R> {
 
     /// Moves past the rest of `head`'s body without reading it (hashing
     /// stops: [`Self::data_crc`] is then `None`).
-    pub fn skip_body(&mut self, head: &Head) -> io::Result<()> {
+    pub(crate) fn skip_body(&mut self, head: &Head) -> io::Result<()> {
         self.hasher = None;
         self.at = head.offset + HEAD_BYTES as u64 + head.len.min(head.left);
         self.body_left = 0;

@@ -15,7 +15,7 @@ const CHUNK_FIXED: usize = 8 + 8 + 8 + 4 + 4;
 
 /// What [`check_framing`] found.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Framing {
+pub(crate) struct Framing {
     /// Bytes of the file that may be handed to a reader: the whole file, or up
     /// to the first record whose lengths cannot be true.
     pub sound_end: u64,
@@ -31,7 +31,7 @@ pub struct Framing {
 /// reader may be given. A file that does not start with the magic bytes, or
 /// ends in the middle of a record, is left to the reader to name. Leaves `src`
 /// at its start.
-pub fn check_framing(src: &mut (impl Read + Seek), bytes: u64) -> io::Result<Framing> {
+pub(crate) fn check_framing(src: &mut (impl Read + Seek), bytes: u64) -> io::Result<Framing> {
     let mut framing = Framing {
         sound_end: bytes,
         violation: None,
@@ -130,7 +130,7 @@ fn chunk_header<R: Read + Seek>(
 /// The `mcap` reader's options for a file whose framing is `framing`: its
 /// `record_length_limit` is the larger of the sound bytes and the largest
 /// chunk, so no record, inside a chunk or not, may claim more.
-pub fn reader_options(framing: &Framing) -> LinearReaderOptions {
+pub(crate) fn reader_options(framing: &Framing) -> LinearReaderOptions {
     let limit = framing
         .sound_end
         .max(framing.largest_chunk)

@@ -37,7 +37,7 @@ impl<R: Read + Seek> LinearRecords<R> {
     /// The records of `src` (a file of `bytes` bytes, read from its start),
     /// with the reader's options from [`framing::reader_options`] turned by
     /// `options`.
-    pub fn open(
+    pub(crate) fn open(
         mut src: R,
         bytes: u64,
         options: impl FnOnce(LinearReaderOptions) -> LinearReaderOptions,
@@ -54,7 +54,7 @@ impl<R: Read + Seek> LinearRecords<R> {
 impl<R: Read> LinearRecords<R> {
     /// The damaged length field where the sound part ends, if any: what a
     /// reader that runs into that end (`UnexpectedEof`) reports instead.
-    pub fn violation(&self) -> Option<&Violation> {
+    pub(crate) fn violation(&self) -> Option<&Violation> {
         self.violation.as_ref()
     }
 
@@ -62,7 +62,7 @@ impl<R: Read> LinearRecords<R> {
     /// it, `Some(Err)` at the first record that cannot be read, `None` when
     /// the reader ends (after the footer, or the data end where the options
     /// say so).
-    pub fn next_with<T>(
+    pub(crate) fn next_with<T>(
         &mut self,
         mut f: impl FnMut(Record<'_>) -> Option<T>,
     ) -> Option<Result<T, LinearStop>> {

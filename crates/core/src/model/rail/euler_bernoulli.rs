@@ -203,7 +203,7 @@ mod tests {
     /// The free functions of `model/beam.rs` before the element became a trait,
     /// verbatim: the trait must reproduce them bit for bit.
     mod before {
-        pub fn shape(x: f64, l: f64) -> [f64; 4] {
+        pub(super) fn shape(x: f64, l: f64) -> [f64; 4] {
             let s = x / l;
             let s2 = s * s;
             let s3 = s2 * s;
@@ -214,7 +214,7 @@ mod tests {
                 l * (s3 - s2),
             ]
         }
-        pub fn shape_slope(x: f64, l: f64) -> [f64; 4] {
+        pub(super) fn shape_slope(x: f64, l: f64) -> [f64; 4] {
             let s = x / l;
             let s2 = s * s;
             [
@@ -224,7 +224,7 @@ mod tests {
                 3.0 * s2 - 2.0 * s,
             ]
         }
-        pub fn shape_curvature(x: f64, l: f64) -> [f64; 4] {
+        pub(super) fn shape_curvature(x: f64, l: f64) -> [f64; 4] {
             let s = x / l;
             [
                 (-6.0 + 12.0 * s) / (l * l),
@@ -233,7 +233,7 @@ mod tests {
                 (6.0 * s - 2.0) / l,
             ]
         }
-        pub fn bending_stiffness(ei: f64, l: f64) -> [[f64; 4]; 4] {
+        pub(super) fn bending_stiffness(ei: f64, l: f64) -> [[f64; 4]; 4] {
             let c = ei / (l * l * l);
             let l2 = l * l;
             [
@@ -243,7 +243,7 @@ mod tests {
                 [6.0 * l * c, 2.0 * l2 * c, -6.0 * l * c, 4.0 * l2 * c],
             ]
         }
-        pub fn consistent(q: f64, l: f64) -> [[f64; 4]; 4] {
+        pub(super) fn consistent(q: f64, l: f64) -> [[f64; 4]; 4] {
             let c = q * l / 420.0;
             let l2 = l * l;
             [
@@ -253,7 +253,7 @@ mod tests {
                 [-13.0 * l * c, -3.0 * l2 * c, -22.0 * l * c, 4.0 * l2 * c],
             ]
         }
-        pub fn geometric_stiffness(n: f64, l: f64) -> [[f64; 4]; 4] {
+        pub(super) fn geometric_stiffness(n: f64, l: f64) -> [[f64; 4]; 4] {
             let c = n / (30.0 * l);
             let l2 = l * l;
             [

@@ -56,9 +56,9 @@ impl ScenarioError {
 }
 
 /// Most chainage bins of the envelopes along the line (memory: about 80 bytes a bin).
-pub const MAX_ENVELOPE_BINS: f64 = 1e7;
+pub(crate) const MAX_ENVELOPE_BINS: f64 = 1e7;
 /// The largest `output.chunk_size_kib`: 1 GiB.
-pub const MAX_CHUNK_SIZE_KIB: u64 = 1 << 20;
+pub(crate) const MAX_CHUNK_SIZE_KIB: u64 = 1 << 20;
 
 fn positive(field: &str, v: f64) -> Result<(), ScenarioError> {
     if v.is_finite() && v > 0.0 {
