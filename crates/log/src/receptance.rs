@@ -108,15 +108,21 @@ pub fn channel(topic: &str) -> Option<&'static ReceptanceChannel> {
 }
 
 /// `v` without its `null` members, at every depth (an absent value is left
-/// out of a railvti message, never `null`).
+/// out of a railvti message, never `null`), its keys in sorted order: the
+/// order the receptance log has always written (serde_json's maps keep the
+/// order of insertion since the derived schemas need it, see
+/// `channels::schema`).
 fn without_nulls(v: Value) -> Value {
     match v {
-        Value::Object(m) => Value::Object(
-            m.into_iter()
+        Value::Object(m) => {
+            let mut members: Vec<(String, Value)> = m
+                .into_iter()
                 .filter(|(_, v)| !v.is_null())
                 .map(|(k, v)| (k, without_nulls(v)))
-                .collect(),
-        ),
+                .collect();
+            members.sort_by(|a, b| a.0.cmp(&b.0));
+            Value::Object(members.into_iter().collect())
+        }
         Value::Array(a) => Value::Array(a.into_iter().map(without_nulls).collect()),
         other => other,
     }
@@ -685,6 +691,12 @@ mod tests {
         let m = row_message(&row).unwrap();
         assert!(m.get("transfer").is_none(), "{m}");
         assert_eq!(m["point"]["magnitude_m_per_n"], 1e-8);
+        // the payload's keys in the sorted order the receptance log has
+        // always written, at every depth
+        assert_eq!(
+            serde_json::to_string(&m).unwrap(),
+            r#"{"frequency_hz":100.0,"point":{"imag_m_per_n":-5e-9,"magnitude_m_per_n":1e-8,"phase_deg":-30.0,"real_m_per_n":8.66e-9}}"#
+        );
         let nan = ReceptanceRow {
             transfer: Some(value(f64::NAN)),
             ..row
