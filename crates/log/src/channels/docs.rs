@@ -7,10 +7,10 @@
 
 use std::fmt::Write;
 
-use super::ordered::Json;
 use super::{CHANNELS, ChannelDef};
 use crate::rates::{Period, Rate};
 use railvti_core::scenario::Scenario;
+use serde_json::Value as Json;
 
 /// Name of the README's generated channel table.
 pub const TABLE: &str = "channels";
@@ -91,7 +91,7 @@ fn type_cell(p: &Json) -> String {
     // a list of types (`["number", "null"]`) reads "number or null"
     let listed: Option<Vec<&str>> = p
         .get("type")
-        .and_then(Json::as_list)
+        .and_then(Json::as_array)
         .map(|l| l.iter().filter_map(Json::as_str).collect());
     if let Some(names) = listed {
         return names.join(" or ");
@@ -110,7 +110,7 @@ fn type_cell(p: &Json) -> String {
             Some(t) => format!("array of {t}"),
             None => "array".into(),
         }
-    } else if let Some(e) = p.get("enum").and_then(Json::as_list) {
+    } else if let Some(e) = p.get("enum").and_then(Json::as_array) {
         let e: Vec<&str> = e.iter().filter_map(Json::as_str).collect();
         format!("{t}: {}", e.join(" / "))
     } else if let Some(c) = p.get("const").and_then(Json::as_str) {
@@ -126,7 +126,7 @@ fn type_cell(p: &Json) -> String {
 fn field_rows(schema: &Json, prefix: &str, out: &mut String) {
     let required: Vec<&str> = schema
         .get("required")
-        .and_then(Json::as_list)
+        .and_then(Json::as_array)
         .map(|r| r.iter().filter_map(Json::as_str).collect())
         .unwrap_or_default();
     let Some(props) = schema.get("properties").and_then(Json::as_object) else {
@@ -161,7 +161,7 @@ fn field_rows(schema: &Json, prefix: &str, out: &mut String) {
 /// The section of one channel: heading, rate, the schema's description and
 /// a table of every field (None for a schema that is not JSON).
 pub fn message_section(c: &ChannelDef) -> Option<String> {
-    let schema = Json::parse(&c.schema_text()).ok()?;
+    let schema: Json = serde_json::from_str(&c.schema_text()).ok()?;
     let mut s = format!(
         "### `{}` — `{}`\n\n{}\n\n",
         c.topic,

@@ -22,7 +22,6 @@ pub mod deflection;
 pub mod docs;
 pub mod envelope;
 pub mod flat_impacts;
-mod ordered;
 pub mod probes;
 pub mod scene;
 mod schema;
