@@ -104,34 +104,12 @@ fn read_retrying(src: &mut impl Read, buf: &mut [u8]) -> io::Result<usize> {
 mod tests {
     use super::*;
     use mcap::records::op;
-    use std::collections::BTreeMap;
     use std::io::Cursor;
 
     /// A file of `n` messages in chunks of ~1 KiB, and where each chunk
     /// starts and its length.
     fn file(n: u64) -> (Vec<u8>, Vec<(usize, usize)>) {
-        let opts = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .chunk_size(Some(1024));
-        let mut out = Cursor::new(Vec::new());
-        let mut w = mcap::Writer::with_options(&mut out, opts).unwrap();
-        let schema = w.add_schema("t", "jsonschema", b"{}").unwrap();
-        let channel = w
-            .add_channel(schema, "/t", "json", &BTreeMap::new())
-            .unwrap();
-        for k in 0..n {
-            let header = mcap::records::MessageHeader {
-                channel_id: channel,
-                sequence: k as u32,
-                log_time: k,
-                publish_time: k,
-            };
-            w.write_to_known_channel(&header, format!("{{\"k\":{k}}}").as_bytes())
-                .unwrap();
-        }
-        w.finish().unwrap();
-        drop(w);
-        let bytes = out.into_inner();
+        let bytes = crate::mcap_records::test_file(Some(mcap::Compression::Zstd), n);
         let mut chunks = Vec::new();
         let mut at = 8;
         while at + 9 <= bytes.len() {

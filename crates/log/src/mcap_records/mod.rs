@@ -27,3 +27,31 @@ pub(crate) mod frames;
 pub(crate) mod framing;
 pub(crate) mod linear;
 pub(crate) mod summary;
+
+/// A file of `n` JSON messages `{"k": n}` on one channel `/t`, in chunks of
+/// about 1 KiB: the readers' tests read it whole, cut or damaged.
+#[cfg(test)]
+pub(crate) fn test_file(compression: Option<mcap::Compression>, n: u64) -> Vec<u8> {
+    let opts = mcap::WriteOptions::new()
+        .compression(compression)
+        .chunk_size(Some(1024));
+    let mut out = std::io::Cursor::new(Vec::new());
+    let mut w = mcap::Writer::with_options(&mut out, opts).unwrap();
+    let schema = w.add_schema("t", "jsonschema", b"{}").unwrap();
+    let channel = w
+        .add_channel(schema, "/t", "json", &std::collections::BTreeMap::new())
+        .unwrap();
+    for k in 0..n {
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: k as u32,
+            log_time: k,
+            publish_time: k,
+        };
+        w.write_to_known_channel(&header, format!("{{\"k\":{k}}}").as_bytes())
+            .unwrap();
+    }
+    w.finish().unwrap();
+    drop(w);
+    out.into_inner()
+}

@@ -132,32 +132,10 @@ fn chunk_records<E>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::collections::BTreeMap;
 
     /// A file of `n` JSON messages on one channel, in chunks of ~1 KiB.
     fn file(compression: Option<mcap::Compression>, n: u64) -> Vec<u8> {
-        let opts = mcap::WriteOptions::new()
-            .compression(compression)
-            .chunk_size(Some(1024));
-        let mut out = std::io::Cursor::new(Vec::new());
-        let mut w = mcap::Writer::with_options(&mut out, opts).unwrap();
-        let schema = w.add_schema("t", "jsonschema", b"{}").unwrap();
-        let channel = w
-            .add_channel(schema, "/t", "json", &BTreeMap::new())
-            .unwrap();
-        for k in 0..n {
-            let header = mcap::records::MessageHeader {
-                channel_id: channel,
-                sequence: k as u32,
-                log_time: k,
-                publish_time: k,
-            };
-            w.write_to_known_channel(&header, format!("{{\"k\":{k}}}").as_bytes())
-                .unwrap();
-        }
-        w.finish().unwrap();
-        drop(w);
-        out.into_inner()
+        crate::mcap_records::test_file(compression, n)
     }
 
     fn messages(data: &[u8]) -> Result<Vec<u64>, Irregular> {
