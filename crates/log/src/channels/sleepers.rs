@@ -12,7 +12,7 @@ use crate::numbers::Numbers;
 use crate::rates::Rate;
 use railvti_core::model::Model;
 use railvti_core::model::layout::TrackLayout;
-use railvti_core::model::support::{SupportForces, SupportPoint, void_closed};
+use railvti_core::model::support::{SupportForces, SupportModel, SupportPoint, void_closed};
 use railvti_core::observer::StepView;
 
 /// Topic of the support's forces along the rail.
@@ -73,6 +73,9 @@ pub(crate) struct SleepersSource {
     /// Line node of the rail's first node in the message's chainages (a
     /// moving window rewrites them when it has moved).
     first_node: usize,
+    /// Per sleeper of the simulated rail: whether it hangs over a void (fixed
+    /// for a sleeper; found again with the chainages when the window moves).
+    hangs: Vec<bool>,
 }
 
 /// Gauss-Legendre points of a bay, as fractions of its length from its
@@ -80,7 +83,15 @@ pub(crate) struct SleepersSource {
 const GAUSS_2: [f64; 2] = [0.211_324_865_405_187_1, 0.788_675_134_594_812_9];
 
 impl SleepersSource {
-    fn place(&mut self, layout: &TrackLayout) {
+    /// The chainages and the hanging sleepers of `layout`, the rail where it is.
+    fn place(&mut self, layout: &TrackLayout, support: &SupportModel) {
+        self.hangs = (0..layout.sleepers.len())
+            .map(|i| {
+                support
+                    .sleeper(layout, i)
+                    .is_some_and(|p| p.void_law().is_some())
+            })
+            .collect();
         let m = &mut self.message;
         for (x, s) in m.x_m.iter_mut().zip(&layout.sleepers) {
             *x = grid_m(s.x_m);
@@ -119,8 +130,9 @@ impl Source for SleepersSource {
                 ..TrackSleepers::default()
             },
             first_node: layout.first_node,
+            hangs: Vec::new(),
         };
-        source.place(layout);
+        source.place(layout, &model.support);
         source
     }
 
@@ -135,7 +147,7 @@ impl Source for SleepersSource {
     fn fill(&mut self, v: &StepView<'_>) -> bool {
         let layout = v.layout;
         if layout.first_node != self.first_node {
-            self.place(layout);
+            self.place(layout, &v.model.support);
         }
         let (support, track) = (&v.model.support, v.track);
         let m = &mut self.message;
@@ -151,14 +163,11 @@ impl Source for SleepersSource {
                     }) => (pad_force_n, ballast_force_n),
                     _ => (0.0, 0.0),
                 };
-            let hangs = support
-                .sleeper(layout, index)
-                .is_some_and(|p| p.void_law().is_some());
             m.pad_force_n[index] = pad;
             m.ballast_force_n[index] = ballast;
             m.displacement_m[index] = track.u[s.dof];
             m.velocity_m_per_s[index] = track.v[s.dof];
-            m.void_open[index] = hangs && !void_closed(ballast);
+            m.void_open[index] = self.hangs[index] && !void_closed(ballast);
             finite &= pad.is_finite() && ballast.is_finite() && track.u[s.dof].is_finite();
         }
         let length_m = layout.element_length_m;
