@@ -101,8 +101,9 @@ fn topics_and_schema_names_are_unique() {
 
 #[test]
 fn every_rate_key_is_an_output_setting_of_the_scenario() {
-    let output = toml::Value::try_from(Scenario::default().output).unwrap();
-    let settings = output.as_table().unwrap();
+    let mut s = Scenario::default();
+    railvti::log::OutputSettings::resolve(&mut s, "<default>").unwrap();
+    let settings = s.output.to_table();
     for c in &CHANNELS {
         let Some(key) = c.rate.key() else { continue };
         let value = settings.get(key).unwrap_or_else(|| {

@@ -20,7 +20,9 @@ use railvti::log::metadata::{RECOVERY, RUN, SCENARIO, SCENARIO_GIVEN, SCENARIO_R
 use railvti::log::scene::SceneUpdate;
 use railvti::log::schedule::Rates;
 use railvti::log::schemas::*;
-use railvti::log::{LogOptions, LogStatus, McapObserver, ScenarioSource, read_info, read_messages};
+use railvti::log::{
+    LogOptions, LogStatus, McapObserver, OutputSettings, ScenarioSource, read_info, read_messages,
+};
 use railvti::observer::ObserverError;
 use railvti::{Model, Observer, Scenario, StepView, simulate};
 
@@ -113,10 +115,14 @@ fn short_scenario() -> Scenario {
         depth_mm: 0.5,
         length_m: 1.0,
     }];
-    sc.output.contact_every_n_steps = 1;
-    sc.output.vehicle_every_n_steps = 2;
-    sc.output.probes_every_n_steps = 3;
-    sc.output.deflection_rate_hz = 1000.0;
+    sc.output = OutputSettings {
+        contact_every_n_steps: 1,
+        vehicle_every_n_steps: 2,
+        probes_every_n_steps: 3,
+        deflection_rate_hz: 1000.0,
+        ..OutputSettings::default()
+    }
+    .to_table();
     sc
 }
 
@@ -129,7 +135,8 @@ fn round_trip_every_channel_matches_the_in_memory_run() {
     let dir = temp_dir("mcap", "roundtrip");
     let path = dir.join("run.mcap");
     let model = Model::build(&short_scenario()).unwrap();
-    let rates = Rates::new(&model.scenario.output, model.dt_s);
+    let output = OutputSettings::of(&model.scenario, "<test>").unwrap();
+    let rates = Rates::new(&output, model.dt_s);
     let mut rec = Recorder {
         deflection_every: rates.deflection,
         ..Recorder::default()
@@ -257,7 +264,9 @@ fn round_trip_every_channel_matches_the_in_memory_run() {
     );
     assert_eq!(scene[0].entities[1].cubes.len(), model.vehicle.bodies.len());
     // the scene moves: the rail line is the exaggerated deflection, the boxes travel
-    let ex = model.scenario.output.scene_exaggeration;
+    let ex = OutputSettings::of(&model.scenario, "<test>")
+        .unwrap()
+        .scene_exaggeration;
     let profiles: BTreeMap<usize, &Vec<f64>> =
         rec.deflection.iter().map(|(s, w)| (*s, w)).collect();
     let mut compared = 0;

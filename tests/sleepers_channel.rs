@@ -12,7 +12,7 @@ use std::path::Path;
 use railvti::log::channels::{deflection, sleepers};
 use railvti::log::messages::{TrackProbes, TrackSleepers, WheelRailContact};
 use railvti::log::schemas::{TRACK_PROBES, WHEEL_RAIL};
-use railvti::log::{LogOptions, McapObserver, ScenarioSource, read_messages};
+use railvti::log::{LogOptions, McapObserver, OutputSettings, ScenarioSource, read_messages};
 use railvti::{Model, Scenario, simulate};
 
 use crate::common::run::temp_dir;
@@ -49,7 +49,9 @@ fn hanging_sleepers() -> Scenario {
     // (34.5-35.7 m); the trailing wheel 17.5 m behind is 15 m from the end
     s.vehicle.start_m = 33.0;
     s.vehicle.end_m = 37.0;
-    s.output.deflection_rate_hz = 2000.0;
+    let mut output = OutputSettings::of(&s, "hanging-sleepers.toml").unwrap();
+    output.deflection_rate_hz = 2000.0;
+    s.output = output.to_table();
     s
 }
 

@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use railvti::Scenario;
+use railvti::log::OutputSettings;
 use railvti::scenario::parse_override;
 
 mod analyze;
@@ -156,6 +157,7 @@ impl ScenarioInput {
             .map_err(Failure::bad_input)?;
         let scenario = Scenario::parse_with_overrides(&text, &source, &overrides)
             .and_then(|s| check(&s).map(|()| s))
+            .and_then(|mut s| OutputSettings::resolve(&mut s, &source).map(|_| s))
             .map_err(|e| Failure::bad_input(format!("invalid scenario: {e}")))?;
         Ok((scenario, text, source))
     }

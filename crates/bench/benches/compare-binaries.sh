@@ -32,15 +32,17 @@ for b in old new; do
     --fit max_rail_deflection_mm:track.support.modulus_mpa > /dev/null
 done
 same() { if cmp -s "$1" "$2"; then echo "same      $3"; else echo "DIFFERENT $3"; diff <(head -c 2000 "$1") <(head -c 2000 "$2") | head -20 || true; fail=1; fi; }
-# The runs tables are compared without their timing columns, and without a
+# The runs tables are compared without their timing columns, without a
 # scenario key added since OLD (NEW_KEYS, comma-separated, e.g.
-# track.rail.beam: a column of NEW's table only) and the logs' sizes it changes.
+# track.rail.beam: a column of NEW's table only), and without the logs' sizes:
+# a log holds its timings as text (`railvti.summary`'s wall_s), so two runs of
+# the same binary can differ in size by a byte or two.
 strip_run_specific_columns() { python3 - "$1" "${NEW_KEYS:-}" <<'PY'
 import csv, sys
 path, new_keys = sys.argv[1], [k for k in sys.argv[2].split(',') if k]
 # timings and start times differ between any two runs; new keys also grow the logs
 timing = ['summary.wall_s', 'summary.loop_wall_s', 'summary.dof_steps_per_s', 'summary.peak_memory_mb', 'run.start_time_utc']
-keys = timing + new_keys + (['bytes'] if new_keys else [])
+keys = timing + new_keys + ['bytes']
 rows = list(csv.reader(open(path, newline='')))
 keep = [i for i, h in enumerate(rows[0]) if h not in keys] if rows else []
 w = csv.writer(open(path, 'w', newline=''), lineterminator='\n')

@@ -62,7 +62,7 @@ fn run(model: &Model, case: Case) {
         }
         Case::Envelope => {
             let mut peaks = SummaryObserver::new();
-            let mut envelope = EnvelopeObserver::new(model);
+            let mut envelope = EnvelopeObserver::new(model, model.scenario.support_step_m());
             simulate(model, &mut [&mut peaks, &mut envelope], None).expect("baseline run");
         }
         Case::LiveOnly => {

@@ -4,7 +4,8 @@
 //! sleeper of the line, kept by an observer at every step at full resolution.
 //!
 //! Bins are centred at `k * step_m` for `k = 0..=round(length_m / step_m)`
-//! (`output.envelope_step_m`, see [`crate::scenario::Scenario::envelope_step_m`]); a value at chainage `x` goes
+//! (the log's `output.envelope_step_m`, by default
+//! [`crate::scenario::Scenario::support_step_m`]); a value at chainage `x` goes
 //! to bin `round(x / step_m)`, clamped to the line. The deflection takes
 //! exactly the values the summary takes (every rail node of the simulated
 //! rail with a `w` DOF, and every wheel's `rail_w_m` at the wheel's `x_m`), and
@@ -113,10 +114,16 @@ pub struct EnvelopeObserver {
 }
 
 impl EnvelopeObserver {
-    /// Empty envelopes over the whole line of `model` (`track.length_m`).
-    pub fn new(model: &Model) -> Self {
+    /// Empty envelopes over the whole line of `model` (`track.length_m`), in
+    /// bins `step_m` apart: a finite step > 0 giving a bounded bin count (the
+    /// log checks `output.envelope_step_m`; [`Scenario::support_step_m`] is the
+    /// natural one).
+    ///
+    /// [`Scenario::support_step_m`]: crate::scenario::Scenario::support_step_m
+    pub fn new(model: &Model, step_m: f64) -> Self {
+        debug_assert!(step_m.is_finite() && step_m > 0.0, "envelope step {step_m}");
         let s = &model.scenario;
-        let step = s.envelope_step_m();
+        let step = step_m;
         let n = bin_count(s.track.length_m, step);
         let l = s.track.element_length_m;
         let line_elements = (s.track.length_m / l).round() as usize;

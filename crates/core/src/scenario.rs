@@ -7,12 +7,17 @@
 
 use serde::{Deserialize, Serialize};
 
+mod foreign_table;
 mod overrides;
 mod validate;
 
+pub use foreign_table::ForeignTable;
 pub use overrides::{apply_override, parse_override};
 pub(crate) use validate::off_the_line;
-pub use validate::{MAX_VOID_MM, ScenarioError, check_spectral_radius, validate, validate_track};
+pub use validate::{
+    MAX_VOID_MM, ScenarioError, check_spectral_radius, non_negative, positive, validate,
+    validate_track,
+};
 
 /// One simulation run.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -32,8 +37,10 @@ pub struct Scenario {
     pub solver: Solver,
     /// Positions along the track where responses are recorded.
     pub probes: Vec<Probe>,
-    /// Logging rates (used by the MCAP log).
-    pub output: Output,
+    /// `[output]`: how the run is logged. The log crate owns its meaning
+    /// (`railvti_log::Output`, which validates it and fills in its defaults).
+    #[serde(skip_serializing_if = "ForeignTable::is_empty")]
+    pub output: ForeignTable,
 }
 
 impl Default for Scenario {
@@ -49,7 +56,7 @@ impl Default for Scenario {
                 name: "mid_track".into(),
                 x_m: 19.5,
             }],
-            output: Output::default(),
+            output: ForeignTable::default(),
         }
     }
 }
@@ -852,65 +859,13 @@ pub struct Probe {
     pub x_m: f64,
 }
 
-/// How often each channel group is logged.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct Output {
-    /// Vehicle state, every n-th step.
-    pub vehicle_every_n_steps: usize,
-    /// Contact, every n-th step.
-    pub contact_every_n_steps: usize,
-    /// Probes, every n-th step.
-    pub probes_every_n_steps: usize,
-    /// Solver diagnostics, every n-th step.
-    pub solver_every_n_steps: usize,
-    /// Rail deflection profile, in Hz of simulated time.
-    pub deflection_rate_hz: f64,
-    /// 3D scene, in Hz of simulated time.
-    pub scene_rate_hz: f64,
-    /// Scene: vertical exaggeration of the rail deflection.
-    pub scene_exaggeration: f64,
-    /// Longest wall time between two flushed MCAP chunks.
-    pub flush_interval_s: f64,
-    /// Uncompressed size at which an MCAP chunk is closed, KiB: a killed run
-    /// loses at most the open chunk, whatever the machine's speed.
-    pub chunk_size_kib: u64,
-    /// Chainage step of the envelopes along the line (`/line/envelope`), m;
-    /// 0: the element length on continuous support, the sleeper spacing on
-    /// discrete support.
-    pub envelope_step_m: f64,
-}
-
-impl Default for Output {
-    fn default() -> Self {
-        Self {
-            vehicle_every_n_steps: 1,
-            contact_every_n_steps: 1,
-            probes_every_n_steps: 1,
-            solver_every_n_steps: 1,
-            deflection_rate_hz: 500.0,
-            scene_rate_hz: 100.0,
-            scene_exaggeration: 500.0,
-            flush_interval_s: 1.0,
-            chunk_size_kib: 1024,
-            envelope_step_m: 0.0,
-        }
-    }
-}
-
 impl Scenario {
-    /// The chainage step of the envelope bins: `output.envelope_step_m` if
-    /// set (> 0), else the element length on continuous support and the
-    /// sleeper spacing on discrete support.
-    pub fn envelope_step_m(&self) -> f64 {
-        let set = self.output.envelope_step_m;
-        if set > 0.0 {
-            set
-        } else {
-            match self.track.support.kind {
-                SupportKind::Continuous => self.track.element_length_m,
-                SupportKind::Discrete => self.track.support.sleeper_spacing_m,
-            }
+    /// The natural chainage step of the track: the element length on
+    /// continuous support, the sleeper spacing on discrete support.
+    pub fn support_step_m(&self) -> f64 {
+        match self.track.support.kind {
+            SupportKind::Continuous => self.track.element_length_m,
+            SupportKind::Discrete => self.track.support.sleeper_spacing_m,
         }
     }
 

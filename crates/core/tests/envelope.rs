@@ -11,7 +11,7 @@ use railvti_core::summary::{Summary, SummaryObserver, to_kn, to_mm};
 fn run(s: &Scenario) -> (Summary, LineEnvelope) {
     let model = Model::build(s).unwrap();
     let mut summary = SummaryObserver::new();
-    let mut envelope = EnvelopeObserver::new(&model);
+    let mut envelope = EnvelopeObserver::new(&model, s.support_step_m());
     let outcome = simulate(&model, &mut [&mut summary, &mut envelope], None).unwrap();
     assert_eq!(outcome.status, RunStatus::Complete);
     (summary.summary, envelope.envelope)

@@ -45,7 +45,7 @@ fn scenario(void_mm: Option<f64>, speed_kmh: f64, ballast_mn_per_m: f64) -> Scen
 
 fn envelope(s: &Scenario) -> LineEnvelope {
     let model = Model::build(s).unwrap();
-    let mut e = EnvelopeObserver::new(&model);
+    let mut e = EnvelopeObserver::new(&model, s.support_step_m());
     let out = simulate(&model, &mut [&mut e], None).unwrap();
     assert_eq!(out.status, RunStatus::Complete);
     e.envelope

@@ -14,6 +14,7 @@ use foxglove::{
     WebSocketServerHandle,
 };
 use railvti_core::model::Model;
+use railvti_log::OutputSettings;
 use railvti_log::channels::{CHANNELS, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use railvti_log::metadata::{self, ScenarioSource};
 use railvti_log::schedule::Schedule;
@@ -45,6 +46,9 @@ pub enum LiveError {
         /// What the SDK said.
         message: String,
     },
+    /// The scenario's `[output]` settings are not valid.
+    #[error("invalid scenario: {0}")]
+    Settings(#[from] railvti_core::scenario::ScenarioError),
 }
 
 /// Each channel's latest message (log time, JSON), for late subscribers.
@@ -111,12 +115,17 @@ impl ServerListener for SendLatest {
 /// (`railvti.scenario.<key>`, as the log's `railvti.scenario` record), the
 /// resolved scenario (`scenario.resolved.toml`, as the log's attachment) and
 /// what the run is (`railvti.run.*`).
-pub fn server_info(model: &Model, source: &ScenarioSource) -> HashMap<String, String> {
-    let mut info: HashMap<String, String> = metadata::scenario_metadata(model)
+pub fn server_info(
+    model: &Model,
+    source: &ScenarioSource,
+) -> Result<HashMap<String, String>, LiveError> {
+    let mut scenario = model.scenario.clone();
+    OutputSettings::resolve(&mut scenario, &source.source)?;
+    let mut info: HashMap<String, String> = metadata::scenario_metadata(&scenario)
         .into_iter()
         .map(|(k, v)| (format!("{}.{k}", metadata::SCENARIO), v))
         .collect();
-    info.insert(metadata::SCENARIO_RESOLVED.into(), model.scenario.to_toml());
+    info.insert(metadata::SCENARIO_RESOLVED.into(), scenario.to_toml());
     let run = |k: &str| format!("{}.{k}", metadata::RUN);
     info.insert(run("program"), "railvti".into());
     info.insert(run("version"), env!("CARGO_PKG_VERSION").into());
@@ -125,7 +134,7 @@ pub fn server_info(model: &Model, source: &ScenarioSource) -> HashMap<String, St
     info.insert(run("dofs"), model.dofs().to_string());
     info.insert(run("steps_planned"), model.steps.to_string());
     info.insert(run("solver.dt_s"), model.dt_s.to_string());
-    info
+    Ok(info)
 }
 
 impl LiveServer {
@@ -137,6 +146,8 @@ impl LiveServer {
         source: &ScenarioSource,
     ) -> Result<Self, LiveError> {
         let serve_err = |message: String| LiveError::Serve { addr, message };
+        let output = OutputSettings::of(&model.scenario, &source.source)?;
+        let info = server_info(model, source)?;
         // One worker thread: the run keeps the other cores.
         let runtime = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(1)
@@ -145,7 +156,7 @@ impl LiveServer {
             .build()
             .map_err(|e| serve_err(e.to_string()))?;
         let context = Context::new();
-        let schedule = Schedule::new(&model.scenario.output, model.dt_s);
+        let schedule = Schedule::new(&output, model.dt_s);
         let channels: Arc<[Arc<RawChannel>]> = CHANNELS
             .iter()
             .zip(&schedule.periods)
@@ -174,7 +185,7 @@ impl LiveServer {
             .name("railvti")
             .bind(addr.ip().to_string(), addr.port())
             .capabilities([foxglove::websocket::Capability::Time])
-            .server_info(server_info(model, source))
+            .server_info(info)
             .message_backlog_size(CLIENT_BACKLOG_MESSAGES)
             .listener(Arc::new(SendLatest {
                 channels: Arc::clone(&channels),

@@ -13,6 +13,7 @@
 
 use crate::channels::{CHANNELS, NotFinite, Recorder};
 use crate::messages::time_ns;
+use crate::output_settings::OutputSettings;
 use crate::peaks::LivePeaks;
 use crate::rates::{Period, Rate};
 use crate::schedule::Schedule;
@@ -45,8 +46,9 @@ pub struct NonFinite {
 }
 
 impl Capture {
-    /// Messages shaped for `model`, written at the rates of `schedule`.
-    pub fn new(model: &Model, schedule: Schedule) -> Self {
+    /// Messages shaped for `model` and `output`, written at the rates of
+    /// `schedule`.
+    pub fn new(model: &Model, output: &OutputSettings, schedule: Schedule) -> Self {
         let mut order: [usize; CHANNELS.len()] = std::array::from_fn(|i| i);
         // stable: each group keeps the registry order
         order.sort_by_key(|&i| matches!(CHANNELS[i].rate, Rate::Hz(_)));
@@ -54,7 +56,10 @@ impl Capture {
             .filter(|&i| schedule.periods[i].watches())
             .collect();
         Self {
-            recorders: CHANNELS.iter().map(|c| (c.recorder)(model)).collect(),
+            recorders: CHANNELS
+                .iter()
+                .map(|c| (c.recorder)(model, output))
+                .collect(),
             schedule,
             sequence: [0; CHANNELS.len()],
             order,

@@ -96,6 +96,9 @@ pub enum LogError {
         /// The step.
         step: usize,
     },
+    /// The scenario's `[output]` settings are not valid.
+    #[error("invalid scenario: {0}")]
+    Settings(#[from] railvti_core::scenario::ScenarioError),
     /// The file is not what a railvti log should be.
     #[error("{}: {message}", .path.display())]
     Invalid {
@@ -147,7 +150,10 @@ impl LogError {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            Self::Exists { .. } | Self::PartialExists { .. } | Self::Invalid { .. }
+            Self::Exists { .. }
+                | Self::PartialExists { .. }
+                | Self::Invalid { .. }
+                | Self::Settings(_)
         )
     }
 }

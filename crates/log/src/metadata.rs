@@ -8,6 +8,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use super::schedule::Schedule;
 use railvti_core::model::Model;
+use railvti_core::scenario::Scenario;
 use railvti_core::summary::Summary;
 
 /// Metadata record holding every resolved scenario parameter (dotted keys).
@@ -39,8 +40,8 @@ pub struct ScenarioSource {
 }
 
 /// `railvti.scenario`: every resolved parameter as `dotted.key_unit = value`.
-pub fn scenario_metadata(model: &Model) -> BTreeMap<String, String> {
-    model.scenario.flatten().into_iter().collect()
+pub fn scenario_metadata(scenario: &Scenario) -> BTreeMap<String, String> {
+    scenario.flatten().into_iter().collect()
 }
 
 /// Wall-clock time now, as (nanoseconds since the Unix epoch, RFC 3339 UTC text).

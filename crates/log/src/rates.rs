@@ -6,7 +6,7 @@
 //! `[output]` key; `crate::schedule` holds the periods of every channel of
 //! the registry for one run.
 
-use railvti_core::scenario::Output;
+use crate::output_settings::OutputSettings;
 
 /// How often a channel is written; step 0 (the static start) always is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,7 +39,7 @@ impl Rate {
 
     /// The period for the settings `output` and time step `dt_s`; None if
     /// `output` has no number under the rate's key.
-    pub fn period(&self, output: &Output, dt_s: f64) -> Option<Period> {
+    pub fn period(&self, output: &OutputSettings, dt_s: f64) -> Option<Period> {
         match *self {
             Self::EveryNSteps(key) => {
                 let n = output_setting(output, key)?.as_integer()?;
@@ -56,10 +56,10 @@ impl Rate {
     }
 }
 
-/// The value of `output.<key>`, found through the settings' serialized form
-/// (so the registry can name a key without a hand-kept match).
-pub fn output_setting(output: &Output, key: &str) -> Option<toml::Value> {
-    toml::Value::try_from(output).ok()?.get(key).cloned()
+/// The value of `output.<key>`, found through the settings' table (so the
+/// registry can name a key without a hand-kept match).
+pub fn output_setting(output: &OutputSettings, key: &str) -> Option<toml::Value> {
+    output.to_table().get(key).cloned()
 }
 
 /// When a channel is due in a run.

@@ -2,7 +2,7 @@
 //! of periods read from the scenario's `[output]` through each channel's
 //! `Rate`, and the built-in periodic channels' periods by name ([`Rates`]).
 
-use railvti_core::scenario::Output;
+use crate::output_settings::OutputSettings;
 
 use crate::channels::CHANNELS;
 use crate::rates::Period;
@@ -17,7 +17,7 @@ pub struct Schedule {
 impl Schedule {
     /// The periods for `output` and time step `dt_s`; a channel whose rate
     /// key `output` lacks is written every step (a test keeps every key present).
-    pub fn new(output: &Output, dt_s: f64) -> Self {
+    pub fn new(output: &OutputSettings, dt_s: f64) -> Self {
         let mut periods = [Period::Every(1); CHANNELS.len()];
         for (p, c) in periods.iter_mut().zip(&CHANNELS) {
             *p = c.rate.period(output, dt_s).unwrap_or(Period::Every(1));
@@ -60,7 +60,7 @@ pub struct Rates {
 
 impl Rates {
     /// The periods for time step `dt_s`.
-    pub fn new(output: &Output, dt_s: f64) -> Self {
+    pub fn new(output: &OutputSettings, dt_s: f64) -> Self {
         use crate::channels::{contact, deflection, probes, scene, solver, vehicle};
         let s = Schedule::new(output, dt_s);
         let every = |topic| s.of(topic).and_then(Period::every_n_steps).unwrap_or(1);
@@ -81,7 +81,7 @@ mod tests {
 
     #[test]
     fn rates_round_to_whole_steps() {
-        let o = Output::default();
+        let o = OutputSettings::default();
         let r = Rates::new(&o, 5e-5);
         assert_eq!(r.deflection, 40); // 500 Hz
         assert_eq!(r.scene, 200); // 100 Hz
@@ -90,7 +90,7 @@ mod tests {
 
     #[test]
     fn every_rate_key_is_an_output_setting() {
-        let o = Output::default();
+        let o = OutputSettings::default();
         for c in &CHANNELS {
             assert!(
                 c.rate.period(&o, 5e-5).is_some(),
@@ -99,10 +99,10 @@ mod tests {
                 c.rate
             );
         }
-        let o = Output {
+        let o = OutputSettings {
             probes_every_n_steps: 3,
             deflection_rate_hz: 1000.0,
-            ..Output::default()
+            ..OutputSettings::default()
         };
         let s = Schedule::new(&o, 5e-5);
         assert_eq!(s.of(crate::channels::probes::TOPIC), Some(Period::Every(3)));

@@ -33,6 +33,7 @@ use super::rates::Period;
 use super::schedule::Schedule;
 use super::worker::Interest;
 use super::worker::{self, BATCH_BYTES, Command, Encoder, MessageBatch, MessageTap, Slot, Worker};
+use crate::output_settings::OutputSettings;
 use crate::peaks::{LivePeaks, record};
 use railvti_core::model::Model;
 use railvti_core::observer::{Observer, ObserverError, StepView};
@@ -262,12 +263,13 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
             let action = action.to_string();
             move |e| LogError::mcap(path, action, e)
         };
-        let flush_interval_s = options
-            .flush_interval_s
-            .unwrap_or(model.scenario.output.flush_interval_s);
+        // The resolved scenario lists every `[output]` setting, defaults included.
+        let mut scenario = model.scenario.clone();
+        let output = OutputSettings::resolve(&mut scenario, &source.source)?;
+        let flush_interval_s = options.flush_interval_s.unwrap_or(output.flush_interval_s);
         let chunk_size_bytes = options
             .chunk_size_bytes
-            .unwrap_or(model.scenario.output.chunk_size_kib * 1024);
+            .unwrap_or(output.chunk_size_kib * 1024);
         let opts = WriteOptions::new()
             .library(library())
             .compression(options.compression.mcap())
@@ -276,7 +278,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
             .chunk_size(Some(chunk_size_bytes));
         let mut writer =
             Writer::with_options(sink, opts).map_err(err("cannot start the MCAP file"))?;
-        let schedule = Schedule::new(&model.scenario.output, model.dt_s);
+        let schedule = Schedule::new(&output, model.dt_s);
         let (start_ns, start_utc) = metadata::now_utc();
         let settings = LogSettings {
             compression: options.compression.label().into(),
@@ -286,7 +288,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         writer
             .write_metadata(&Metadata {
                 name: metadata::SCENARIO.into(),
-                metadata: metadata::scenario_metadata(model),
+                metadata: metadata::scenario_metadata(&scenario),
             })
             .map_err(err("cannot write the scenario metadata"))?;
         writer
@@ -297,7 +299,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
             .map_err(err("cannot write the run metadata"))?;
         for (name, text) in [
             (metadata::SCENARIO_GIVEN, source.text.clone()),
-            (metadata::SCENARIO_RESOLVED, model.scenario.to_toml()),
+            (metadata::SCENARIO_RESOLVED, scenario.to_toml()),
         ] {
             writer
                 .attach(&Attachment {
@@ -328,7 +330,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         writer
             .flush()
             .map_err(err("cannot flush the file header"))?;
-        let capture = Capture::new(model, schedule);
+        let capture = Capture::new(model, &output, schedule);
         let slots = capture
             .templates()
             .into_iter()

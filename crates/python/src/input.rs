@@ -13,7 +13,7 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use railvti_core::Scenario;
 use railvti_core::scenario::{ScenarioError, validate};
 use railvti_core::text_file::{MAX_TOML_FILE_BYTES, read_text};
-use railvti_log::ScenarioSource;
+use railvti_log::{OutputSettings, ScenarioSource};
 
 /// A scenario, read and validated, with where it came from (for the log).
 pub struct ScenarioInput {
@@ -185,9 +185,10 @@ pub fn resolve(
             (t, text, "<dict>".to_string())
         }
     };
-    let scenario = Scenario::parse_table_with_overrides(table, &source, &overrides)
+    let mut scenario = Scenario::parse_table_with_overrides(table, &source, &overrides)
         .and_then(|s| validate(&s).map(|()| s))
         .map_err(invalid)?;
+    OutputSettings::resolve(&mut scenario, &source).map_err(invalid)?;
     let overrides = overrides.iter().map(|(k, v)| format!("{k}={v}")).collect();
     Ok(ScenarioInput {
         scenario,

@@ -9,6 +9,7 @@ use std::str::FromStr;
 use super::error::SweepError;
 use super::study::Study;
 use railvti_core::scenario::Scenario;
+use railvti_log::OutputSettings;
 
 /// Longest run name before it is shortened and given a hash.
 pub const MAX_NAME_LEN: usize = 120;
@@ -119,8 +120,11 @@ pub fn resolve(study: &Study, run: &PlannedRun) -> Result<Scenario, String> {
     let mut overrides = Vec::with_capacity(run.overrides.len() + 1);
     overrides.push(("name".to_string(), toml::Value::String(run.name.clone())));
     overrides.extend(run.overrides.iter().cloned());
-    Scenario::from_toml_with_overrides(&study.base.text, &study.base.source, &overrides)
-        .map_err(|e| e.to_string())
+    let mut scenario =
+        Scenario::from_toml_with_overrides(&study.base.text, &study.base.source, &overrides)
+            .map_err(|e| e.to_string())?;
+    OutputSettings::resolve(&mut scenario, &study.base.source).map_err(|e| e.to_string())?;
+    Ok(scenario)
 }
 
 /// A value as it appears in run names and the manifest: integers and

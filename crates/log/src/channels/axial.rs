@@ -1,6 +1,7 @@
 //! `/rail/axial_force` (`railvti.AxialForce`): the rail's axial force, its
 //! origin and sign convention, written at the start and whenever it changes.
 
+use crate::output_settings::OutputSettings;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -79,7 +80,7 @@ pub(crate) struct AxialSource {
 impl Source for AxialSource {
     type Message = AxialForce;
 
-    fn new(model: &Model) -> Self {
+    fn new(model: &Model, _output: &OutputSettings) -> Self {
         let axial_setting = &model.scenario.track.axial;
         let (origin, temperature_change_c) =
             match (axial_setting.temperature_change_c, axial_setting.force_kn) {

@@ -1,6 +1,7 @@
 //! `/contact/wheel_rail` (`railvti.WheelRailContact`): the wheel-rail contact
 //! of every wheel.
 
+use crate::output_settings::OutputSettings;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -74,7 +75,7 @@ pub(crate) struct ContactSource {
 impl Source for ContactSource {
     type Message = WheelRailContact;
 
-    fn new(model: &Model) -> Self {
+    fn new(model: &Model, _output: &OutputSettings) -> Self {
         let message = WheelRailContact {
             wheels: model
                 .vehicle

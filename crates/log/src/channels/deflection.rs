@@ -1,6 +1,7 @@
 //! `/rail/deflection` (`railvti.RailDeflection`): the deflection and rotation
 //! of every rail node (and the sleepers' displacements) as arrays.
 
+use crate::output_settings::OutputSettings;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -60,7 +61,7 @@ pub(crate) struct DeflectionSource {
 impl Source for DeflectionSource {
     type Message = RailDeflection;
 
-    fn new(model: &Model) -> Self {
+    fn new(model: &Model, _output: &OutputSettings) -> Self {
         let layout = &model.layout;
         let nodes = layout.node_dofs.len();
         let message = RailDeflection {

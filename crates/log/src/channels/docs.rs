@@ -8,6 +8,7 @@
 use std::fmt::Write;
 
 use super::{CHANNELS, ChannelDef};
+use crate::output_settings::OutputSettings;
 use crate::rates::{Period, Rate};
 use railvti_core::scenario::Scenario;
 use serde_json::Value as Json;
@@ -20,12 +21,13 @@ pub const MESSAGES: &str = "messages";
 /// The period of `rate` with the default settings, and the setting's value.
 fn default_period(rate: Rate) -> (Period, Option<String>) {
     let s = Scenario::default();
+    let output = OutputSettings::default();
     let period = rate
-        .period(&s.output, s.solver.dt_s)
+        .period(&output, s.solver.dt_s)
         .unwrap_or(Period::Every(1));
     let value = rate
         .key()
-        .and_then(|k| crate::rates::output_setting(&s.output, k))
+        .and_then(|k| crate::rates::output_setting(&output, k))
         .map(|v| match v {
             toml::Value::Float(x) => x.to_string(),
             other => other.to_string(),

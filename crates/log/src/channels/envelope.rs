@@ -13,6 +13,7 @@
 //! sleeper its pad, ballast, mass, void and whether it is missing, beside the
 //! times its void closed and opened over the run.
 
+use crate::output_settings::OutputSettings;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -285,8 +286,8 @@ impl EnvelopeSource {
 impl Source for EnvelopeSource {
     type Message = LineEnvelope;
 
-    fn new(model: &Model) -> Self {
-        let observer = EnvelopeObserver::new(model);
+    fn new(model: &Model, output: &OutputSettings) -> Self {
+        let observer = EnvelopeObserver::new(model, output.envelope_step_m(&model.scenario));
         let e = &observer.envelope;
         let support = LineSupport::new(model, e.bins(), e.step_m);
         let message = LineEnvelope {

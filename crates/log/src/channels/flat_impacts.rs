@@ -8,6 +8,7 @@
 //! channel); the strike's own time is `strike_t_s`. The windows still open
 //! when the run ends are written then, with `complete` false.
 
+use crate::output_settings::OutputSettings;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -121,7 +122,7 @@ impl FlatImpactSource {
 impl Source for FlatImpactSource {
     type Message = FlatImpact;
 
-    fn new(model: &Model) -> Self {
+    fn new(model: &Model, _output: &OutputSettings) -> Self {
         Self {
             message: FlatImpact::default(),
             windows: ImpactWindows::new(model),

@@ -33,6 +33,7 @@ pub mod vehicle;
 pub use schema::Schema;
 pub(crate) use source::{NotFinite, Recorder, Source, recorder};
 
+use crate::output_settings::OutputSettings;
 use crate::rates::Rate;
 use railvti_core::model::Model;
 
@@ -57,7 +58,7 @@ pub struct ChannelDef {
     /// What it holds, one line for the channel table of the docs.
     pub what: &'static str,
     /// Makes the channel's message for a model, ready to be refilled.
-    pub(crate) recorder: fn(&Model) -> Box<dyn Recorder>,
+    pub(crate) recorder: fn(&Model, &OutputSettings) -> Box<dyn Recorder>,
 }
 
 impl ChannelDef {

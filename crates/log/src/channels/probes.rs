@@ -2,6 +2,7 @@
 //! scenario's named probes and the support force there, from the support's
 //! own force law ([`SupportModel::forces_at`]).
 
+use crate::output_settings::OutputSettings;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -98,7 +99,7 @@ pub(crate) struct ProbesSource {
 impl Source for ProbesSource {
     type Message = TrackProbes;
 
-    fn new(model: &Model) -> Self {
+    fn new(model: &Model, _output: &OutputSettings) -> Self {
         let layout = &model.layout;
         let support: &SupportModel = &model.support;
         let support_at: Vec<Option<SupportPoint>> = model

@@ -18,6 +18,7 @@
 //! the static start plus the car's static sink into the rail, so that the
 //! suspension's static compression (tens of mm) does not throw them off screen.
 
+use crate::output_settings::OutputSettings;
 use serde::{Deserialize, Serialize};
 
 use super::vehicle::car_count;
@@ -491,7 +492,7 @@ impl Source for SceneBuilder {
     type Message = SceneUpdate;
 
     /// The scene template of `model`.
-    fn new(model: &Model) -> Self {
+    fn new(model: &Model, output: &OutputSettings) -> Self {
         let entity = |id: &str| SceneEntity {
             frame_id: FRAME_ID.into(),
             id: id.into(),
@@ -509,7 +510,7 @@ impl Source for SceneBuilder {
         });
         rail.metadata.push(KeyValuePair {
             key: "vertical_exaggeration".into(),
-            value: model.scenario.output.scene_exaggeration.to_string(),
+            value: output.scene_exaggeration.to_string(),
         });
         entities.push(rail);
         let sleepers = (!layout.sleepers.is_empty()).then(|| {
@@ -583,7 +584,7 @@ impl Source for SceneBuilder {
                 deletions: Vec::new(),
                 entities,
             },
-            exaggeration: model.scenario.output.scene_exaggeration,
+            exaggeration: output.scene_exaggeration,
             car_cubes,
             force_wheels,
             reference: None,
@@ -772,7 +773,7 @@ mod tests {
                 },
             ];
         });
-        let b = <SceneBuilder as Source>::new(&m);
+        let b = <SceneBuilder as Source>::new(&m, &OutputSettings::default());
         let cubes = &b.update.entities[b.sleepers.unwrap()].cubes;
         let index = |x: f64| {
             m.layout
@@ -837,7 +838,7 @@ mod tests {
                 },
             ];
         });
-        let b = <SceneBuilder as Source>::new(&m);
+        let b = <SceneBuilder as Source>::new(&m, &OutputSettings::default());
         let strip = b.update.entities.last().unwrap();
         assert_eq!(strip.id, "support");
         let n = strip.cubes.len();
@@ -871,7 +872,7 @@ mod tests {
                 .any(|kv| kv.key == "support_modulus_mpa_max" && kv.value == "100")
         );
         // the paper baseline: one box, the whole rail
-        let base = <SceneBuilder as Source>::new(&model(|_| {}));
+        let base = <SceneBuilder as Source>::new(&model(|_| {}), &OutputSettings::default());
         let strip = base.update.entities.last().unwrap();
         assert_eq!((strip.id.as_str(), strip.cubes.len()), ("support", 1));
     }

@@ -3,6 +3,7 @@
 //! chainage, pad and ballast force, displacement and velocity and whether
 //! its void is open; on continuous support the foundation's force per bay.
 
+use crate::output_settings::OutputSettings;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -106,7 +107,7 @@ impl SleepersSource {
 impl Source for SleepersSource {
     type Message = TrackSleepers;
 
-    fn new(model: &Model) -> Self {
+    fn new(model: &Model, _output: &OutputSettings) -> Self {
         let layout = &model.layout;
         let sleepers = layout.sleepers.len();
         // bays only where a foundation carries the rail somewhere

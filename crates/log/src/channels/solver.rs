@@ -1,5 +1,6 @@
 //! `/solver/step` (`railvti.SolverStep`): diagnostics of each time step.
 
+use crate::output_settings::OutputSettings;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -63,7 +64,7 @@ pub(crate) struct SolverSource {
 impl Source for SolverSource {
     type Message = SolverStep;
 
-    fn new(_model: &Model) -> Self {
+    fn new(_model: &Model, _output: &OutputSettings) -> Self {
         Self {
             message: SolverStep::default(),
         }

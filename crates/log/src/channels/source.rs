@@ -9,6 +9,7 @@ use std::any::Any;
 use serde::Serialize;
 
 use crate::numbers::Numbers;
+use crate::output_settings::OutputSettings;
 use crate::rates::{Period, due};
 use crate::worker::{MessageBatch, Template};
 use railvti_core::model::Model;
@@ -19,8 +20,9 @@ pub(crate) trait Source: Send + 'static {
     /// The message type (the struct of the channel's schema).
     type Message: Numbers + Serialize + Clone + Send + 'static;
 
-    /// The message shaped for `model`, its numbers not yet filled.
-    fn new(model: &Model) -> Self
+    /// The message shaped for `model` and the run's `[output]` settings, its
+    /// numbers not yet filled.
+    fn new(model: &Model, output: &OutputSettings) -> Self
     where
         Self: Sized;
 
@@ -143,6 +145,6 @@ impl<S: Source> Recorder for S {
 }
 
 /// The recorder of source `S` for `model` (the `recorder` of a [`super::ChannelDef`]).
-pub(crate) fn recorder<S: Source>(model: &Model) -> Box<dyn Recorder> {
-    Box::new(S::new(model))
+pub(crate) fn recorder<S: Source>(model: &Model, output: &OutputSettings) -> Box<dyn Recorder> {
+    Box::new(S::new(model, output))
 }

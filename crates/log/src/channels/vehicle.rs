@@ -1,6 +1,7 @@
 //! `/vehicle/state` (`railvti.VehicleState`): displacement, velocity and
 //! acceleration of every vehicle DOF, per car and rigid body.
 
+use crate::output_settings::OutputSettings;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -107,7 +108,7 @@ pub(crate) struct VehicleSource {
 impl Source for VehicleSource {
     type Message = VehicleState;
 
-    fn new(model: &Model) -> Self {
+    fn new(model: &Model, _output: &OutputSettings) -> Self {
         let v = &model.vehicle;
         let cars = car_count(model);
         let mut car_bodies = vec![Vec::new(); cars];

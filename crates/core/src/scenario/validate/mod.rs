@@ -55,12 +55,8 @@ impl ScenarioError {
     }
 }
 
-/// Most chainage bins of the envelopes along the line (memory: about 80 bytes a bin).
-pub(crate) const MAX_ENVELOPE_BINS: f64 = 1e7;
-/// The largest `output.chunk_size_kib`: 1 GiB.
-pub(crate) const MAX_CHUNK_SIZE_KIB: u64 = 1 << 20;
-
-fn positive(field: &str, v: f64) -> Result<(), ScenarioError> {
+/// Refuses `v` at `field` unless it is finite and > 0.
+pub fn positive(field: &str, v: f64) -> Result<(), ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
@@ -68,7 +64,8 @@ fn positive(field: &str, v: f64) -> Result<(), ScenarioError> {
     }
 }
 
-fn non_negative(field: &str, v: f64) -> Result<(), ScenarioError> {
+/// Refuses `v` at `field` unless it is finite and >= 0.
+pub fn non_negative(field: &str, v: f64) -> Result<(), ScenarioError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
@@ -310,7 +307,7 @@ pub fn validate_track(s: &Scenario) -> Result<(), ScenarioError> {
     Ok(())
 }
 
-/// Validates the vehicle, the run and the outputs (given a valid track).
+/// Validates the vehicle and the run (given a valid track).
 fn validate_vehicle_and_run(s: &Scenario) -> Result<(), ScenarioError> {
     let t = &s.track;
     let v = &s.vehicle;
@@ -579,42 +576,6 @@ fn validate_vehicle_and_run(s: &Scenario) -> Result<(), ScenarioError> {
         }
     }
 
-    let o = &s.output;
-    for (f, n) in [
-        ("output.vehicle_every_n_steps", o.vehicle_every_n_steps),
-        ("output.contact_every_n_steps", o.contact_every_n_steps),
-        ("output.probes_every_n_steps", o.probes_every_n_steps),
-        ("output.solver_every_n_steps", o.solver_every_n_steps),
-    ] {
-        if n == 0 {
-            return Err(ScenarioError::invalid(f, n, "an integer >= 1"));
-        }
-    }
-    positive("output.deflection_rate_hz", o.deflection_rate_hz)?;
-    positive("output.scene_rate_hz", o.scene_rate_hz)?;
-    non_negative("output.scene_exaggeration", o.scene_exaggeration)?;
-    positive("output.flush_interval_s", o.flush_interval_s)?;
-    if !(1..=MAX_CHUNK_SIZE_KIB).contains(&o.chunk_size_kib) {
-        return Err(ScenarioError::invalid(
-            "output.chunk_size_kib",
-            o.chunk_size_kib,
-            format!("an integer from 1 to {MAX_CHUNK_SIZE_KIB} (1 GiB)"),
-        ));
-    }
-    if o.envelope_step_m != 0.0 {
-        positive("output.envelope_step_m", o.envelope_step_m)?;
-    }
-    let bins = t.length_m / s.envelope_step_m();
-    if bins > MAX_ENVELOPE_BINS {
-        return Err(ScenarioError::invalid(
-            "output.envelope_step_m",
-            o.envelope_step_m,
-            format!(
-                "a step giving at most {MAX_ENVELOPE_BINS:e} bins over track.length_m = {} m (got {bins:.3e})",
-                t.length_m
-            ),
-        ));
-    }
     Ok(())
 }
 
@@ -652,24 +613,5 @@ mod tests {
         s.track.length_m = 39.0;
         let e = validate(&s).unwrap_err().to_string();
         assert!(e.contains("track.element_length_m"), "{e}");
-    }
-
-    #[test]
-    fn the_envelope_step_is_positive_or_the_default() {
-        let mut s = Scenario::default();
-        assert_eq!(s.envelope_step_m(), s.track.element_length_m);
-        s.track.support.kind = SupportKind::Discrete;
-        assert_eq!(s.envelope_step_m(), s.track.support.sleeper_spacing_m);
-        s.output.envelope_step_m = 0.25;
-        validate(&s).unwrap();
-        assert_eq!(s.envelope_step_m(), 0.25);
-        for bad in [-1.0, f64::NAN, f64::INFINITY, 1e-9] {
-            s.output.envelope_step_m = bad;
-            let e = validate(&s).unwrap_err().to_string();
-            assert!(e.contains("output.envelope_step_m"), "{bad}: {e}");
-            if bad.is_finite() {
-                assert!(e.contains(&bad.to_string()), "{e}");
-            }
-        }
     }
 }
