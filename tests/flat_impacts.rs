@@ -9,12 +9,12 @@ use crate::common::run;
 
 use std::path::Path;
 
-use railvti::impact::ImpactWindows;
+use railvti::ImpactWindows;
 use railvti::log::channels::contact::{TOPIC as CONTACT, WheelRailContact};
 use railvti::log::channels::flat_impacts::{FlatImpact, TOPIC};
 use railvti::log::read_messages;
-use railvti::observer::{Observer, ObserverError, StepView};
 use railvti::{Model, RunOutcome, Scenario, simulate};
+use railvti::{Observer, ObserverError, StepView};
 use run::{railvti, stderr, temp_dir, text};
 
 /// The impacts as the core closes them, in memory.

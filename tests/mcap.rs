@@ -11,6 +11,8 @@ use std::io::BufWriter;
 use std::path::Path;
 use std::process::{Child, Stdio};
 
+use railvti::ObserverError;
+use railvti::log::Rates;
 use railvti::log::channels::envelope::PART_BINS;
 use railvti::log::messages::{
     AxialForce, LineEnvelope, RailDeflection, SolverStep, TrackProbes, VehicleState,
@@ -18,12 +20,10 @@ use railvti::log::messages::{
 };
 use railvti::log::metadata::{RECOVERY, RUN, SCENARIO, SCENARIO_GIVEN, SCENARIO_RESOLVED, SUMMARY};
 use railvti::log::scene::SceneUpdate;
-use railvti::log::schedule::Rates;
 use railvti::log::schemas::*;
 use railvti::log::{
     LogOptions, LogStatus, McapObserver, OutputSettings, ScenarioSource, read_info, read_messages,
 };
-use railvti::observer::ObserverError;
 use railvti::{Model, Observer, Scenario, StepView, simulate};
 
 use crate::common::schema_subset;

@@ -386,8 +386,8 @@ proptest! {
 /// are sparse: they cost no disk.
 #[test]
 fn oversized_study_scenario_and_manifest_files_are_refused() {
+    use railvti::MAX_TOML_FILE_BYTES;
     use railvti::sweep::manifest::MAX_MANIFEST_BYTES;
-    use railvti::text_file::MAX_TOML_FILE_BYTES;
     let dir = temp_dir("sweep", "oversized");
     let sparse = |name: &str, len: u64| {
         let p = dir.join(name);

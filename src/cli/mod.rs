@@ -142,9 +142,9 @@ impl ScenarioInput {
     ) -> Result<(Scenario, String, String), Failure> {
         let (text, source) = match &self.scenario {
             Some(p) => (
-                railvti::text_file::read_text(p, railvti::text_file::MAX_TOML_FILE_BYTES).map_err(
-                    |e| Failure::bad_input(format!("cannot read scenario {}: {e}", p.display())),
-                )?,
+                railvti::read_text(p, railvti::MAX_TOML_FILE_BYTES).map_err(|e| {
+                    Failure::bad_input(format!("cannot read scenario {}: {e}", p.display()))
+                })?,
                 p.display().to_string(),
             ),
             None => (String::new(), "<built-in paper baseline>".to_string()),

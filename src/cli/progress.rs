@@ -17,8 +17,8 @@ use std::io::IsTerminal;
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressFinish, ProgressStyle};
-use railvti::observer::{Observer, ObserverError, StepView};
 use railvti::{Model, RunOutcome};
+use railvti::{Observer, ObserverError, StepView};
 
 /// Wall time after which the bar appears (shorter runs print nothing); the
 /// environment variable [`SHOW_AFTER_VAR`] sets another (seconds, 0: at once).

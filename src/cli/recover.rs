@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use railvti::log::{self, output::PARTIAL_SUFFIX};
+use railvti::log::{self, PARTIAL_SUFFIX};
 
 use super::Failure;
 
@@ -21,7 +21,7 @@ pub struct RecoverArgs {
 
 /// Recovers the log; returns the exit code.
 pub fn run(args: &RecoverArgs) -> Result<u8, Failure> {
-    log::recover::check_input(&args.input)?;
+    log::check_recovery_input(&args.input)?;
     let output = match &args.output {
         Some(o) => o.clone(),
         None => {

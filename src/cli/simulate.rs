@@ -6,11 +6,11 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use railvti::Observer;
 use railvti::live::{LiveServer, LiveTap, Pacer};
 use railvti::log::{
     self, DiscardSink, LogOptions, LogTarget, McapObserver, MessageTap, ScenarioSource,
 };
-use railvti::observer::Observer;
 use railvti::{Model, RunOutcome, RunStatus, Summary, SummaryObserver, simulate};
 
 use super::progress::ProgressObserver;
@@ -307,7 +307,7 @@ fn run_live_only(
 
 /// Runs into the log `path` (with the live view's `tap`, if any): the log
 /// crate's one logged run, which renames the finished `.partial` or leaves it
-/// by its policy (`railvti::log::logged_run`).
+/// by its policy (`railvti::log::run_logged`).
 fn run_logged(
     model: &Model,
     path: &Path,

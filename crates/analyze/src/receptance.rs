@@ -26,7 +26,7 @@ use super::export::{Format, write_table};
 use super::glyphs::WithFont;
 use super::report::significant;
 use super::table::{Cell, FinishFrame, TableBuilder};
-use railvti_log::output::PARTIAL_SUFFIX;
+use railvti_log::PARTIAL_SUFFIX;
 use railvti_log::receptance::{ReceptanceRow, ReceptanceValue, ResonanceSummary};
 use railvti_log::{LogError, OutputFile};
 

@@ -9,9 +9,16 @@
 //! The layers, each depending only on those before it: [`scenario`] (the
 //! TOML model, defaults and validation) -> [`model`] (the system in SI) ->
 //! [`linalg`] and [`solver`] (statics, the coupled Newmark step, the time
-//! loop) -> [`observer`] (the seam to whatever watches a run) and
-//! [`summary`] (the peaks every run reports), [`envelope`] (the extremes
-//! along the line) and [`impact`] (the wheel flats' impact peaks). Nothing here logs or analyzes.
+//! loop) -> the [`Observer`] seam to whatever watches a run (its
+//! [`StepView`] of each step, its [`RunOutcome`]) and the observers every run
+//! can use: the [`SummaryObserver`] (the peaks every run reports), the
+//! [`EnvelopeObserver`] (the extremes along the line) and [`ImpactWindows`]
+//! (the wheel flats' impact peaks). Nothing here logs or analyzes.
+//!
+//! Public modules are the namespaces of the input and of the built system
+//! ([`scenario`], [`model`], [`receptance`]) and the numerical layers a user
+//! or benchmark drives on its own ([`linalg`], [`solver`]); the rest is
+//! private, its types re-exported here.
 //!
 //! ```
 //! use railvti_core::{Model, Scenario, SummaryObserver, simulate};
@@ -23,25 +30,27 @@
 //! assert!(peaks.summary.max_rail_deflection_mm > 0.5);
 //! ```
 
-pub mod envelope;
-pub mod impact;
+mod envelope;
+mod impact;
 pub mod linalg;
 pub mod model;
-pub mod observer;
-pub mod outcome;
+mod observer;
+mod outcome;
 pub mod receptance;
 pub mod scenario;
 pub mod solver;
-pub mod state;
-pub mod summary;
-pub mod text_file;
-pub mod wheel_geometry;
+mod state;
+mod summary;
+mod text_file;
+mod wheel_geometry;
 
-pub use envelope::{EnvelopeObserver, LineEnvelope};
-pub use impact::{Impact, ImpactWindows};
+pub use envelope::{EnvelopeObserver, LineEnvelope, bin_count};
+pub use impact::{Impact, ImpactWindows, WINDOW_PERIODS};
 pub use model::Model;
-pub use observer::{Observer, StepView};
+pub use observer::{Observer, ObserverError, StepView};
 pub use outcome::{RunOutcome, RunStatus};
 pub use scenario::Scenario;
 pub use solver::simulate;
-pub use summary::{Summary, SummaryObserver};
+pub use state::{TrackState, VehicleMotion, WheelState};
+pub use summary::{Summary, SummaryObserver, to_kn, to_mm};
+pub use text_file::{MAX_TOML_FILE_BYTES, TextFileError, read_text};

@@ -68,7 +68,7 @@ pub struct Summary {
     pub flat_strikes: usize,
     /// Largest impact peak of those strikes: the struck wheel's largest
     /// contact force over the quarter revolution after a strike
-    /// ([`crate::impact`]), in kN; 0 without strikes.
+    /// ([`crate::ImpactWindows`]), in kN; 0 without strikes.
     #[serde(default)]
     pub max_impact_force_kn: f64,
     /// Rail axial force, tension positive.

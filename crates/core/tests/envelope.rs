@@ -2,11 +2,11 @@
 //! summary's peaks to the bit, on a whole track and on a moving window, and a
 //! dip shows where it is.
 
-use railvti_core::envelope::{EnvelopeObserver, LineEnvelope, bin_count};
 use railvti_core::model::Model;
 use railvti_core::scenario::{Irregularity, Scenario, SupportKind, Window};
 use railvti_core::solver::{RunStatus, simulate};
-use railvti_core::summary::{Summary, SummaryObserver, to_kn, to_mm};
+use railvti_core::{EnvelopeObserver, LineEnvelope, bin_count};
+use railvti_core::{Summary, SummaryObserver, to_kn, to_mm};
 
 fn run(s: &Scenario) -> (Summary, LineEnvelope) {
     let model = Model::build(s).unwrap();

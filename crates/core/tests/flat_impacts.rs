@@ -5,12 +5,12 @@
 
 use std::f64::consts::PI;
 
-use railvti_core::impact::{Impact, ImpactWindows, WINDOW_PERIODS};
+use railvti_core::WheelState;
 use railvti_core::model::excitation::Strike;
-use railvti_core::observer::{Observer, ObserverError, StepView};
 use railvti_core::scenario::{BeamTheory, FlatProfile, SupportKind, WheelFlat as FlatSpec};
-use railvti_core::state::WheelState;
+use railvti_core::{Impact, ImpactWindows, WINDOW_PERIODS};
 use railvti_core::{Model, Scenario, simulate};
+use railvti_core::{Observer, ObserverError, StepView};
 
 /// Every step's strikes, wheels and time; the impacts as they close.
 #[derive(Default)]

@@ -10,7 +10,7 @@ use railvti_core::scenario::{
     Boundary, IntegratorKind, Irregularity, MovingForce, Scenario, VehicleKind, Window,
 };
 use railvti_core::solver::integrator::Integrator;
-use railvti_core::state::{TrackState, VehicleMotion, WheelState};
+use railvti_core::{TrackState, VehicleMotion, WheelState};
 
 use crate::common;
 use common::{peaks, track_modes};

@@ -13,10 +13,10 @@
 //! force, more for a deeper void and at a higher speed. docs/model.md puts the
 //! numbers beside the published 70 % and explains the difference.
 
-use railvti_core::envelope::{EnvelopeObserver, LineEnvelope};
 use railvti_core::model::Model;
 use railvti_core::scenario::{Scenario, SleeperRange, SupportKind};
 use railvti_core::solver::{RunStatus, simulate};
+use railvti_core::{EnvelopeObserver, LineEnvelope};
 
 /// Chainage of the hanging sleeper (sleepers at 0.3 + 0.6 k m).
 const VOID_X_M: f64 = 35.1;

@@ -15,14 +15,14 @@ use std::path::PathBuf;
 use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 use railvti_core::model::Model;
 use railvti_core::model::support::{SupportForces, SupportPoint};
-use railvti_core::observer::{Observer, ObserverError, StepView};
 use railvti_core::scenario::{
     Boundary, Irregularity, MovingForce, RailJoint, Scenario, SleeperRange, SupportKind,
     SupportRamp, SupportSection, VehicleKind, Window,
 };
 use railvti_core::solver::statics::{StaticState, static_equilibrium};
 use railvti_core::solver::{RunStatus, simulate};
-use railvti_core::summary::{Summary, SummaryObserver};
+use railvti_core::{Observer, ObserverError, StepView};
+use railvti_core::{Summary, SummaryObserver};
 
 // ---------------------------------------------------------------- helpers
 

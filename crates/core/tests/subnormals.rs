@@ -12,7 +12,7 @@ use railvti_core::model::Model;
 use railvti_core::scenario::{Scenario, Window};
 use railvti_core::solver::integrator::Integrator;
 use railvti_core::solver::statics::static_equilibrium;
-use railvti_core::state::{TrackState, VehicleMotion, WheelState};
+use railvti_core::{TrackState, VehicleMotion, WheelState};
 
 /// Time steps of the run (0.1 s, 4.4 m at 160 km/h and 5e-5 s).
 const STEPS: usize = 2000;

@@ -102,7 +102,7 @@ struct UnderLoad {
 }
 
 impl Observer for UnderLoad {
-    fn observe(&mut self, v: &StepView<'_>) -> Result<(), railvti_core::observer::ObserverError> {
+    fn observe(&mut self, v: &StepView<'_>) -> Result<(), railvti_core::ObserverError> {
         if v.t_s >= self.after_s {
             self.samples.push(v.wheels[0].rail_w_m);
         }

@@ -1,14 +1,14 @@
 //! The moving computational window (issue 13, item 1) against the whole track,
 //! the infinite beam and Hetényi's beam on piecewise support.
 
+use railvti_core::SummaryObserver;
 use railvti_core::model::Model;
-use railvti_core::observer::{Observer, ObserverError, StepView};
 use railvti_core::scenario::{
     Irregularity, MovingForce, Scenario, SupportKind, SupportSection, VehicleKind, Window,
 };
 use railvti_core::solver::statics::static_equilibrium;
 use railvti_core::solver::{RunStatus, simulate};
-use railvti_core::summary::SummaryObserver;
+use railvti_core::{Observer, ObserverError, StepView};
 
 /// Each wheel's contact force and the rail deflection under it, every step.
 #[derive(Default)]

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use railvti_core::observer::{Observer, ObserverError, StepView};
+use railvti_core::{Observer, ObserverError, StepView};
 use railvti_log::messages::time_ns;
 
 /// Where a [`Pacer`] reads the time and waits: the wall clock, or a test's.

@@ -15,9 +15,9 @@ use foxglove::{
 };
 use railvti_core::model::Model;
 use railvti_log::OutputSettings;
+use railvti_log::Schedule;
 use railvti_log::channels::{CHANNELS, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use railvti_log::metadata::{self, ScenarioSource};
-use railvti_log::schedule::Schedule;
 
 /// Where `--live` serves when given no address.
 pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";

@@ -7,8 +7,8 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use foxglove::{PartialMetadata, RawChannel, WebSocketServerHandle};
+use railvti_log::Interest;
 use railvti_log::MessageTap;
-use railvti_log::worker::Interest;
 
 use crate::server::{Latest, LiveServer};
 

@@ -25,16 +25,16 @@ use std::fmt;
 
 /// The largest record (outside chunks) read: 1 GiB. A railvti log's records
 /// are chunks of a few MiB, attachments and metadata of a few KiB.
-pub const MAX_RECORD_BYTES: u64 = 1 << 30;
+pub(crate) const MAX_RECORD_BYTES: u64 = 1 << 30;
 /// The largest uncompressed chunk read: 1 GiB (railvti writes chunks of 4 MiB
 /// by default).
-pub const MAX_CHUNK_UNCOMPRESSED: u64 = 1 << 30;
+pub(crate) const MAX_CHUNK_UNCOMPRESSED: u64 = 1 << 30;
 /// The largest compression ratio believed of a chunk: railvti's JSON messages
 /// compress about 10:1 with zstd; 1024:1 leaves room for very repetitive data.
-pub const MAX_COMPRESSION_RATIO: u64 = 1024;
+pub(crate) const MAX_COMPRESSION_RATIO: u64 = 1024;
 /// Uncompressed bytes allowed on top of the ratio (so a tiny chunk may still
 /// claim a few records).
-pub const RATIO_SLACK: u64 = 1 << 20;
+pub(crate) const RATIO_SLACK: u64 = 1 << 20;
 
 /// A length field that cannot be true.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -55,7 +55,7 @@ impl std::error::Error for Violation {}
 
 /// Whether a chunk's claimed sizes can be true: `Err` names what is wrong.
 /// `present` is how many of its compressed bytes the file holds.
-pub fn check_chunk_sizes(
+pub(crate) fn check_chunk_sizes(
     compression: &str,
     compressed: u64,
     present: u64,
@@ -80,6 +80,6 @@ pub fn check_chunk_sizes(
 
 /// How many bytes to hand the reader for a read request of `want` when
 /// `left` bytes are left: never more than is there.
-pub fn capped_request(want: usize, left: u64) -> usize {
+pub(crate) fn capped_request(want: usize, left: u64) -> usize {
     usize::try_from(left).map_or(want, |left| want.min(left))
 }

@@ -18,11 +18,11 @@ use crate::peaks::LivePeaks;
 use crate::rates::{Period, Rate};
 use crate::schedule::Schedule;
 use crate::worker::{Interest, MessageBatch, Template};
+use railvti_core::StepView;
 use railvti_core::model::Model;
-use railvti_core::observer::StepView;
 
 /// The messages of every channel of a run, ready to be refilled.
-pub struct Capture {
+pub(crate) struct Capture {
     /// Per channel of [`CHANNELS`]: its source.
     recorders: Vec<Box<dyn Recorder>>,
     /// Per channel: when it is due.
@@ -40,7 +40,7 @@ pub struct Capture {
 
 /// A message whose values are not all finite.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct NonFinite {
+pub(crate) struct NonFinite {
     /// Its channel's topic.
     pub topic: &'static str,
 }
@@ -48,7 +48,7 @@ pub struct NonFinite {
 impl Capture {
     /// Messages shaped for `model` and `output`, written at the rates of
     /// `schedule`.
-    pub fn new(model: &Model, output: &OutputSettings, schedule: Schedule) -> Self {
+    pub(crate) fn new(model: &Model, output: &OutputSettings, schedule: Schedule) -> Self {
         let mut order: [usize; CHANNELS.len()] = std::array::from_fn(|i| i);
         // stable: each group keeps the registry order
         order.sort_by_key(|&i| matches!(CHANNELS[i].rate, Rate::Hz(_)));
@@ -71,7 +71,7 @@ impl Capture {
     /// After the last step: appends the next message of the channels written
     /// at the end of the run to `batch` (at `log_time_ns`), counts it and
     /// offers it to `live`; false when they have all been written.
-    pub fn end_message(
+    pub(crate) fn end_message(
         &mut self,
         batch: &mut MessageBatch,
         messages: &mut u64,
@@ -95,7 +95,7 @@ impl Capture {
     }
 
     /// The writer's copy of every channel's message, in the order of [`CHANNELS`].
-    pub fn templates(&self) -> Vec<Box<dyn Template>> {
+    pub(crate) fn templates(&self) -> Vec<Box<dyn Template>> {
         self.recorders.iter().map(|r| r.template()).collect()
     }
 
@@ -104,7 +104,7 @@ impl Capture {
     /// message has a value that is not finite. With `only`, the channels
     /// written every n steps that it refuses are skipped at this step: a live
     /// view without a file captures only what a client takes.
-    pub fn capture(
+    pub(crate) fn capture(
         &mut self,
         v: &StepView<'_>,
         batch: &mut MessageBatch,

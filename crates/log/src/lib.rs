@@ -24,40 +24,42 @@
 //! ```
 //!
 //! On disk, [`run_logged`] writes `run.mcap.partial` and renames it when the
-//! run has finished, or leaves it by one policy ([`logged_run`]); [`recover()`] rescues a killed run's `.partial`; [`read_info`]
+//! run has finished, or leaves it by one policy ([`LoggedError`]); [`recover()`] rescues a killed run's `.partial`; [`read_info`]
 //! and [`read_messages`] read logs back.
 
-pub mod bounds;
-pub mod capture;
+mod bounds;
+mod capture;
 pub mod channels;
-pub mod error;
-pub mod logged_run;
+mod error;
+mod logged_run;
 mod mcap_records;
-pub mod message_parts;
+mod message_parts;
 pub mod messages;
 pub mod metadata;
-pub mod numbers;
-pub mod output;
-pub mod output_settings;
-pub mod parse;
+mod numbers;
+mod output;
+mod output_settings;
+mod parse;
 pub mod peaks;
-pub mod rates;
+mod rates;
 pub mod read;
 pub mod receptance;
-pub mod recover;
-pub mod schedule;
+mod recover;
+mod schedule;
 pub mod schemas;
 pub mod tables;
-pub mod worker;
-pub mod writer;
+mod worker;
+mod writer;
 
 pub use channels::scene;
 pub use error::{FileError, LogError};
 pub use logged_run::{LogTarget, LoggedError, LoggedRun, PartialLog, run_logged};
 pub use metadata::ScenarioSource;
-pub use output::{OutputFile, partial_path};
+pub use output::{OutputFile, PARTIAL_SUFFIX, partial_path};
 pub use output_settings::OutputSettings;
+pub use rates::{Period, Rate};
 pub use read::{LogInfo, LogStatus, read_info, read_messages, read_scenario};
-pub use recover::{Recovery, recover};
-pub use worker::MessageTap;
+pub use recover::{Recovery, check_input as check_recovery_input, recover};
+pub use schedule::{Rates, Schedule};
+pub use worker::{Interest, MessageTap};
 pub use writer::{Compression, DiscardSink, LogOptions, McapObserver, channel_metadata};

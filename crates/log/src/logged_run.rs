@@ -25,11 +25,11 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
+use railvti_core::Observer;
+use railvti_core::Summary;
 use railvti_core::model::Model;
-use railvti_core::observer::Observer;
 use railvti_core::solver::RunOutcome;
 use railvti_core::solver::run::{RunError, simulate};
-use railvti_core::summary::Summary;
 
 use crate::error::LogError;
 use crate::metadata::ScenarioSource;
@@ -232,9 +232,9 @@ pub fn run_logged<'o>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use railvti_core::observer::{ObserverError, StepView};
     use railvti_core::scenario::{Scenario, parse_override};
     use railvti_core::solver::RunStatus;
+    use railvti_core::{ObserverError, StepView};
 
     fn temp_dir(name: &str) -> PathBuf {
         let d =

@@ -7,9 +7,9 @@ use std::collections::BTreeMap;
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use super::schedule::Schedule;
+use railvti_core::Summary;
 use railvti_core::model::Model;
 use railvti_core::scenario::Scenario;
-use railvti_core::summary::Summary;
 
 /// Metadata record holding every resolved scenario parameter (dotted keys).
 pub const SCENARIO: &str = "railvti.scenario";

@@ -17,7 +17,7 @@ pub(crate) use railvti_log_derive::Numbers;
 /// A message whose numbers can be read out and written back in a fixed order.
 /// Optional fields take part when present; which ones are present never
 /// changes during a run.
-pub trait Numbers {
+pub(crate) trait Numbers {
     /// Calls `f` on every number, in order.
     fn numbers(&mut self, f: &mut dyn FnMut(&mut f64));
 }

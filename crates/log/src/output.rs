@@ -18,7 +18,7 @@ use super::error::LogError;
 pub const PARTIAL_SUFFIX: &str = ".partial";
 
 /// Suffix of a log being rewritten by `recover` (whose input is the `.partial`).
-pub const RECOVERING_SUFFIX: &str = ".recovering";
+pub(crate) const RECOVERING_SUFFIX: &str = ".recovering";
 
 /// `path` with [`PARTIAL_SUFFIX`] appended.
 pub fn partial_path(path: &Path) -> PathBuf {

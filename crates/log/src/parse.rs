@@ -20,7 +20,7 @@ fn attachment_header_len(body: &[u8]) -> Option<usize> {
 }
 
 /// Parses one record (opcode and body), as [`mcap::parse_record`] does.
-pub fn parse_record(opcode: u8, body: &[u8]) -> Result<Record<'_>, McapError> {
+pub(crate) fn parse_record(opcode: u8, body: &[u8]) -> Result<Record<'_>, McapError> {
     if opcode == op::ATTACHMENT {
         // Its header and CRC, or the least a header with empty texts takes.
         let needed =

@@ -58,7 +58,7 @@ impl Rate {
 
 /// The value of `output.<key>`, found through the settings' table (so the
 /// registry can name a key without a hand-kept match).
-pub fn output_setting(output: &OutputSettings, key: &str) -> Option<toml::Value> {
+pub(crate) fn output_setting(output: &OutputSettings, key: &str) -> Option<toml::Value> {
     output.to_table().get(key).cloned()
 }
 
@@ -104,7 +104,7 @@ impl Period {
 }
 
 /// Whole steps between messages at `rate_hz` (at least 1).
-pub fn steps_for_rate(rate_hz: f64, dt_s: f64) -> usize {
+pub(crate) fn steps_for_rate(rate_hz: f64, dt_s: f64) -> usize {
     let n = (1.0 / (rate_hz * dt_s)).round();
     if n.is_finite() && n >= 1.0 {
         n as usize
@@ -115,7 +115,7 @@ pub fn steps_for_rate(rate_hz: f64, dt_s: f64) -> usize {
 
 /// Whether a channel with period `every` is written at `step`.
 #[inline]
-pub fn due(step: usize, every: usize) -> bool {
+pub(crate) fn due(step: usize, every: usize) -> bool {
     step.is_multiple_of(every)
 }
 

@@ -34,8 +34,8 @@ use super::mcap_records::summary::FOOTER_BYTES;
 use super::mcap_records::summary::summary_bytes;
 use super::metadata;
 use super::parse::parse_record;
+use railvti_core::Summary;
 use railvti_core::scenario::Scenario;
-use railvti_core::summary::Summary;
 
 /// How the run in a log ended, as far as the file tells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -234,7 +234,7 @@ pub fn read_messages<T: DeserializeOwned>(
 }
 
 /// Iterator of [`read_messages`]: the `mcap` reader's records, parsed by the
-/// guarded [`parse_record`] (the crate's own message reader panics on a short
+/// guarded `parse_record` (the crate's own message reader panics on a short
 /// attachment).
 pub struct TopicMessages<T> {
     records: LinearRecords<File>,

@@ -342,7 +342,7 @@ fn record(
 /// `path.partial` and renamed when complete; an existing `path` is refused
 /// unless `force` (and stays untouched until the new log is complete).
 /// Every value is checked before the file is created; a write that fails
-/// leaves the `.partial` as a logged run does ([`crate::logged_run`]).
+/// leaves the `.partial` as a logged run does ([`crate::LoggedError`]).
 /// Returns the number of messages written (the rows and the resonances).
 pub fn write_receptance_log(
     path: &Path,

@@ -22,15 +22,15 @@ use super::numbers::Numbers;
 pub type Interest = dyn Fn(usize) -> bool + Send + Sync;
 
 /// Batches that may wait in the queue before the observer blocks.
-pub const QUEUE_BATCHES: usize = 4;
+pub(crate) const QUEUE_BATCHES: usize = 4;
 /// A batch is sent once it holds this many bytes.
-pub const BATCH_BYTES: usize = 64 * 1024;
+pub(crate) const BATCH_BYTES: usize = 64 * 1024;
 /// Bytes of a message's header inside a batch: channel index u8, sequence u32,
 /// log time u64, number count u32.
 const ENTRY_HEADER: usize = 1 + 4 + 8 + 4;
 
 /// Work for the writer thread.
-pub enum Command {
+pub(crate) enum Command {
     /// Messages as numbers (see [`MessageBatch`]).
     Batch(Vec<u8>),
     /// Close the open chunk and flush the file.
@@ -42,14 +42,20 @@ pub enum Command {
 
 /// Messages back to back: an entry header, then the message's numbers as
 /// little-endian `f64`s.
-pub struct MessageBatch {
+pub(crate) struct MessageBatch {
     /// The bytes.
     pub bytes: Vec<u8>,
 }
 
 impl MessageBatch {
     /// Appends message `msg` of channel `index` (into the writer's channel list).
-    pub fn push<T: Numbers>(&mut self, index: u8, sequence: u32, log_time_ns: u64, msg: &mut T) {
+    pub(crate) fn push<T: Numbers>(
+        &mut self,
+        index: u8,
+        sequence: u32,
+        log_time_ns: u64,
+        msg: &mut T,
+    ) {
         let at = self.bytes.len();
         self.bytes.push(index);
         self.bytes.extend_from_slice(&sequence.to_le_bytes());
@@ -66,7 +72,7 @@ impl MessageBatch {
 }
 
 /// The writer thread's copy of one channel: its id and message template.
-pub struct Slot {
+pub(crate) struct Slot {
     /// MCAP channel id.
     pub channel_id: u16,
     /// Topic, for error messages.
@@ -80,7 +86,7 @@ pub struct Slot {
 }
 
 /// A message the writer thread can refill and encode.
-pub trait Template: Send {
+pub(crate) trait Template: Send {
     /// Takes the numbers back in the order [`Numbers`] visits them.
     fn refill(&mut self, values: &mut dyn Iterator<Item = f64>);
     /// Appends the JSON of the message to `out`.
@@ -107,7 +113,7 @@ pub trait MessageTap: Send {
     /// One message of `channel` (an index into
     /// [`CHANNELS`](crate::channels::CHANNELS)), as written to the file: every
     /// message when a file is written, else those of the channels in
-    /// [`Self::interest`] and the sparse ones ([`Slot::sparse`]).
+    /// [`Self::interest`] and the sparse ones (`Slot::sparse`).
     fn message(&mut self, channel: usize, log_time_ns: u64, json: &[u8]);
     /// After the last message: each channel's last message, for a client that
     /// comes later.
@@ -123,7 +129,7 @@ pub trait MessageTap: Send {
 /// finishes the file. The writer thread owns one ([`spawn`]); a log written
 /// inline (see [`super::LogOptions::writer_thread`]) keeps it on the
 /// simulation's thread.
-pub struct Encoder<W: Write + Seek> {
+pub(crate) struct Encoder<W: Write + Seek> {
     writer: Writer<W>,
     slots: Vec<Slot>,
     json: Vec<u8>,
@@ -139,7 +145,7 @@ pub struct Encoder<W: Write + Seek> {
 
 impl<W: Write + Seek> Encoder<W> {
     /// `slots[i]` is the channel of batch entries with index `i`.
-    pub fn new(writer: Writer<W>, slots: Vec<Slot>, path: PathBuf) -> Self {
+    pub(crate) fn new(writer: Writer<W>, slots: Vec<Slot>, path: PathBuf) -> Self {
         Self {
             writer,
             last_log_time_ns: vec![None; slots.len()],
@@ -154,7 +160,7 @@ impl<W: Write + Seek> Encoder<W> {
 
     /// Hands every encoded message to `tap` too; with `to_file` false the
     /// writer's sink discards everything and only the tap's messages are encoded.
-    pub fn with_tap(mut self, tap: Box<dyn MessageTap>, to_file: bool) -> Self {
+    pub(crate) fn with_tap(mut self, tap: Box<dyn MessageTap>, to_file: bool) -> Self {
         self.interest = Some(tap.interest());
         self.tap = Some(tap);
         self.to_file = to_file;
@@ -162,7 +168,7 @@ impl<W: Write + Seek> Encoder<W> {
     }
 
     /// Refills, encodes and writes every message of a batch.
-    pub fn write_batch(&mut self, mut bytes: &[u8]) -> Result<(), LogError> {
+    pub(crate) fn write_batch(&mut self, mut bytes: &[u8]) -> Result<(), LogError> {
         let Self {
             writer,
             slots,
@@ -246,14 +252,14 @@ impl<W: Write + Seek> Encoder<W> {
     }
 
     /// Closes the open chunk and flushes the file.
-    pub fn flush(&mut self) -> Result<(), LogError> {
+    pub(crate) fn flush(&mut self) -> Result<(), LogError> {
         let path = &self.path;
         (self.writer.flush()).map_err(|e| LogError::mcap(path, "cannot flush a chunk", e))
     }
 
     /// Writes the closing metadata records (`railvti.peaks`, `railvti.summary`)
     /// and the summary section; returns the sink.
-    pub fn finish(mut self, records: Vec<Metadata>) -> Result<W, LogError> {
+    pub(crate) fn finish(mut self, records: Vec<Metadata>) -> Result<W, LogError> {
         if let Some(tap) = self.tap.as_mut() {
             for (i, (slot, t)) in self.slots.iter().zip(&self.last_log_time_ns).enumerate() {
                 let Some(t) = *t else { continue };
@@ -280,7 +286,7 @@ impl<W: Write + Seek> Encoder<W> {
 }
 
 /// Handle of the running writer thread.
-pub struct Worker<W> {
+pub(crate) struct Worker<W> {
     /// Commands to the thread.
     pub tx: SyncSender<Command>,
     /// Used batch buffers coming back.
@@ -290,7 +296,9 @@ pub struct Worker<W> {
 }
 
 /// Starts the thread that owns `encoder`.
-pub fn spawn<W: Write + Seek + Send + 'static>(encoder: Encoder<W>) -> Result<Worker<W>, LogError> {
+pub(crate) fn spawn<W: Write + Seek + Send + 'static>(
+    encoder: Encoder<W>,
+) -> Result<Worker<W>, LogError> {
     let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE_BATCHES);
     let (back_tx, recycled) = std::sync::mpsc::channel();
     let path = encoder.path.clone();

@@ -36,9 +36,9 @@ use super::worker::{self, BATCH_BYTES, Command, Encoder, MessageBatch, MessageTa
 use crate::output_settings::OutputSettings;
 use crate::peaks::{LivePeaks, record};
 use railvti_core::model::Model;
-use railvti_core::observer::{Observer, ObserverError, StepView};
 use railvti_core::solver::RunOutcome;
-use railvti_core::summary::{Summary, SummaryObserver};
+use railvti_core::{Observer, ObserverError, StepView};
+use railvti_core::{Summary, SummaryObserver};
 
 /// Chunk compression.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -209,7 +209,7 @@ impl Seek for DiscardSink {
 }
 
 /// The library string of the MCAP header.
-pub fn library() -> String {
+pub(crate) fn library() -> String {
     format!("railvti {}", env!("CARGO_PKG_VERSION"))
 }
 

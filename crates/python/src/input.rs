@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use railvti_core::Scenario;
 use railvti_core::scenario::{ScenarioError, validate};
-use railvti_core::text_file::{MAX_TOML_FILE_BYTES, read_text};
+use railvti_core::{MAX_TOML_FILE_BYTES, read_text};
 use railvti_log::{OutputSettings, ScenarioSource};
 
 /// A scenario, read and validated, with where it came from (for the log).

@@ -10,9 +10,9 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use railvti_core::{Model, RunStatus, Summary, simulate};
+use railvti_log::Interest;
 use railvti_log::channels::CHANNELS;
 use railvti_log::tables::{ChannelTable, ChannelTables};
-use railvti_log::worker::Interest;
 use railvti_log::{
     Compression, DiscardSink, LogOptions, LogTarget, LoggedError, McapObserver, MessageTap,
     ScenarioSource, run_logged,

@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use railvti_log::error::FileError;
+use railvti_log::FileError;
 
 /// An error of `railvti sweep` that stops the whole sweep.
 #[derive(Debug, thiserror::Error)]

@@ -6,9 +6,9 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
+use railvti_core::Summary;
 use railvti_core::model::Model;
 use railvti_core::scenario::Scenario;
-use railvti_core::summary::Summary;
 use railvti_log::{LogOptions, LogTarget, ScenarioSource, run_logged};
 
 /// Runs `scenario` into `path`, replacing an existing file or stale `.partial`

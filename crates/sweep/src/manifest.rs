@@ -11,8 +11,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::error::SweepError;
-use railvti_core::summary::Summary;
-use railvti_core::text_file::{TextFileError, read_text};
+use railvti_core::Summary;
+use railvti_core::{TextFileError, read_text};
 
 /// File name of a whole study's manifest.
 pub const MANIFEST: &str = "manifest.csv";

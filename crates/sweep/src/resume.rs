@@ -5,8 +5,8 @@
 
 use std::path::Path;
 
+use railvti_core::Summary;
 use railvti_core::scenario::Scenario;
-use railvti_core::summary::Summary;
 use railvti_log::{LogStatus, partial_path, read_info, read_scenario};
 
 /// What is on disk for a planned run.

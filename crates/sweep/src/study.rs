@@ -37,7 +37,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::SweepError;
 use super::range::{Spacing, range};
-use railvti_core::text_file::{MAX_TOML_FILE_BYTES, read_text};
+use railvti_core::{MAX_TOML_FILE_BYTES, read_text};
 
 /// A parsed, checked study with every axis expanded to its list of values.
 #[derive(Clone, Debug, PartialEq)]

@@ -2,11 +2,11 @@
 //! uses some of them).
 
 use nalgebra::{DMatrix, SymmetricEigen};
-use railvti_core::observer::{Observer, ObserverError, StepView};
+use railvti_core::SummaryObserver;
+use railvti_core::WheelState;
 use railvti_core::solver::RunStatus;
-use railvti_core::state::WheelState;
-use railvti_core::summary::SummaryObserver;
 use railvti_core::{Model, Scenario, simulate};
+use railvti_core::{Observer, ObserverError, StepView};
 
 /// Records every wheel at every step.
 #[derive(Default)]

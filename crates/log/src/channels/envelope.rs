@@ -1,5 +1,5 @@
 //! `/line/envelope` (`railvti.LineEnvelope`): the envelopes along the whole
-//! line ([`railvti_core::envelope`]), kept at every step at full resolution
+//! line ([`railvti_core::EnvelopeObserver`]), kept at every step at full resolution
 //! and written once at the end of the run, whatever its status, in parts of
 //! at most [`PART_BINS`] chainage bins and [`PART_BINS`] sleepers each.
 //!
@@ -21,9 +21,9 @@ use super::{ChannelDef, Schema, Source, recorder};
 use crate::message_parts::{Timestamp, grid_m};
 use crate::numbers::Numbers;
 use crate::rates::Rate;
-use railvti_core::envelope::EnvelopeObserver;
+use railvti_core::EnvelopeObserver;
+use railvti_core::StepView;
 use railvti_core::model::Model;
-use railvti_core::observer::StepView;
 
 /// Topic of the envelopes along the line.
 pub const TOPIC: &str = "/line/envelope";

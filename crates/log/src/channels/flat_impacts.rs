@@ -1,5 +1,5 @@
 //! `/vehicle/flat_impacts` (`railvti.FlatImpact`): one message per strike of
-//! a wheel flat, with its impact peak ([`railvti_core::impact`]: the largest
+//! a wheel flat, with its impact peak ([`railvti_core::ImpactWindows`]: the largest
 //! contact force of the struck wheel from the strike over a quarter
 //! revolution, cut short by the wheel's next strike).
 //!
@@ -16,9 +16,9 @@ use super::{ChannelDef, Schema, Source, recorder};
 use crate::message_parts::{Timestamp, time_ns};
 use crate::numbers::Numbers;
 use crate::rates::Rate;
-use railvti_core::impact::{Impact, ImpactWindows};
+use railvti_core::StepView;
 use railvti_core::model::Model;
-use railvti_core::observer::StepView;
+use railvti_core::{Impact, ImpactWindows};
 
 /// Topic of the wheel flats' impacts.
 pub const TOPIC: &str = "/vehicle/flat_impacts";

@@ -10,11 +10,9 @@
 //! checked against it by tests.
 //!
 //! Adding a channel: a file here with its message type (deriving
-//! `JsonSchema` and [`Numbers`]), its `Source` and its `CHANNEL` definition,
+//! `JsonSchema` and `Numbers`), its `Source` and its `CHANNEL` definition,
 //! and its entry in [`CHANNELS`]; then generate its schema file and the
 //! README's tables (`RAILVTI_BLESS=1 cargo test --test tests channels`).
-//!
-//! [`Numbers`]: crate::numbers::Numbers
 
 pub mod axial;
 pub mod contact;
@@ -85,7 +83,7 @@ impl std::fmt::Debug for ChannelDef {
 
 /// Every channel of a railvti log, in the order they are registered (the
 /// order of their MCAP schema and channel ids; within a step, the channels
-/// sampled in Hz are written after the others, see [`crate::capture`]).
+/// sampled in Hz are written after the others, see `crate::capture`).
 pub const CHANNELS: [ChannelDef; 10] = [
     vehicle::CHANNEL,
     contact::CHANNEL,

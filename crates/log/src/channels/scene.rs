@@ -26,10 +26,10 @@ use super::{ChannelDef, Schema, Source, recorder};
 use crate::message_parts::{Timestamp, grid_m, time_ns};
 use crate::numbers::Numbers;
 use crate::rates::Rate;
+use railvti_core::StepView;
 use railvti_core::model::Model;
 use railvti_core::model::layout::TrackLayout;
 use railvti_core::model::support::void_closed;
-use railvti_core::observer::StepView;
 
 /// Topic of the Foxglove 3D scene.
 pub const TOPIC: &str = "/foxglove/scene";

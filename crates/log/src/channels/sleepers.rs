@@ -11,10 +11,10 @@ use super::{ChannelDef, Schema, Source, recorder};
 use crate::message_parts::{Timestamp, grid_m, time_ns};
 use crate::numbers::Numbers;
 use crate::rates::Rate;
+use railvti_core::StepView;
 use railvti_core::model::Model;
 use railvti_core::model::layout::TrackLayout;
 use railvti_core::model::support::{SupportForces, SupportModel, SupportPoint, void_closed};
-use railvti_core::observer::StepView;
 
 /// Topic of the support's forces along the rail.
 pub const TOPIC: &str = "/track/sleepers";

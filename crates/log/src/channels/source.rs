@@ -12,8 +12,8 @@ use crate::numbers::Numbers;
 use crate::output_settings::OutputSettings;
 use crate::rates::{Period, due};
 use crate::worker::{MessageBatch, Template};
+use railvti_core::StepView;
 use railvti_core::model::Model;
-use railvti_core::observer::StepView;
 
 /// The simulation side of one channel: its message, refilled from each due step.
 pub(crate) trait Source: Send + 'static {

@@ -9,8 +9,8 @@ use super::{ChannelDef, Schema, Source, recorder};
 use crate::message_parts::{Timestamp, time_ns};
 use crate::numbers::Numbers;
 use crate::rates::Rate;
+use railvti_core::StepView;
 use railvti_core::model::Model;
-use railvti_core::observer::StepView;
 
 /// Topic of the vehicle state.
 pub const TOPIC: &str = "/vehicle/state";

@@ -9,7 +9,7 @@
 
 use super::extremes::{At, Extremes};
 use super::{Cell, ChannelPeaks, ContactFacts};
-use railvti_core::summary::{to_kn, to_mm};
+use railvti_core::{to_kn, to_mm};
 
 /// The envelope's peaks, offered bin by bin in chainage order.
 #[derive(Clone, Debug, Default)]

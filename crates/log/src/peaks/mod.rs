@@ -22,7 +22,7 @@ pub use labels::{
 pub use live::LivePeaks;
 /// The summary's unit conversions (m to mm, N to kN), for every peak that
 /// must equal the summary's to the bit.
-pub use railvti_core::summary::{to_kn, to_mm};
+pub use railvti_core::{to_kn, to_mm};
 
 use fields::{INDEX_SUFFIX, LOG_TIME_COLUMN, display_unit};
 
