@@ -51,10 +51,14 @@ fn every_schema_file_belongs_to_exactly_one_channel_and_back() {
 }
 
 /// Each schema file is what its channel's message type derives (or, for
-/// Foxglove's scene, the vendored text the log embeds).
+/// Foxglove's scene, the vendored text the log embeds), the receptance log's
+/// too.
 #[test]
 fn the_schema_files_are_derived_from_the_message_types() {
     for c in &CHANNELS {
+        bless_or_check(&format!("schemas/{}", c.schema_file()), &c.schema_text());
+    }
+    for c in &receptance::CHANNELS {
         bless_or_check(&format!("schemas/{}", c.schema_file()), &c.schema_text());
     }
 }
@@ -197,11 +201,6 @@ fn the_receptance_channels_have_their_schema_files_and_names_of_their_own() {
     for c in &receptance::CHANNELS {
         let file = format!("schemas/{}", c.schema_file());
         let text = fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {file}: {e}", c.topic));
-        assert_eq!(
-            c.schema, text,
-            "{}: the embedded schema is not {file}",
-            c.topic
-        );
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
         assert_eq!(v["title"], c.schema_name, "{file}: title");
         assert!(c.topic.starts_with("/receptance"), "{}", c.topic);
@@ -259,7 +258,7 @@ fn the_foxglove_receptance_layout_shows_receptance_fields() {
             panic!("{RECEPTANCE_LAYOUT} shows {p}, whose topic is no receptance channel")
         });
         // every field of a path is a property of the channel's schema
-        let mut schema: serde_json::Value = serde_json::from_str(c.schema).unwrap();
+        let mut schema: serde_json::Value = serde_json::from_str(&c.schema_text()).unwrap();
         for name in field.split('.').filter(|n| !n.is_empty()) {
             schema = schema["properties"][name].clone();
             assert!(

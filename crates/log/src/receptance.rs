@@ -1,11 +1,12 @@
 //! The receptance log: `railvti receptance --out DIR` writes
 //! `DIR/receptance.mcap`, a small MCAP file of its own (not a run log), with
 //! its own registry of channels, [`CHANNELS`]: one definition per channel
-//! (topic, schema name, schema text embedded from `schemas/`, how many
-//! messages, a docs line), from which the writer, the schema check of
-//! `tests/channels.rs` and the receptance section of `schemas/README.md`
-//! ([`readme_section`], regenerated with
-//! `RAILVTI_BLESS=1 cargo test --release --test tests channels`) derive.
+//! (topic, schema name, schema derived from its message type in
+//! [`messages`], how many messages, a docs line), from which the writer, the
+//! schema files `schemas/railvti.Receptance*.json` and the receptance section
+//! of `schemas/README.md` ([`readme_section`]) derive: both written with
+//! `RAILVTI_BLESS=1 cargo test --release --test tests channels` and checked by
+//! `tests/channels.rs`.
 //!
 //! - `/receptance` (`railvti.Receptance`): one message per frequency, the
 //!   fields of [`ReceptanceRow`], in the order of the rows (increasing
@@ -16,10 +17,10 @@
 //! - `/receptance/resonances` (`railvti.ReceptanceResonances`): one message,
 //!   the [`ResonanceSummary`], at `log_time` 0 before the rows.
 //!
-//! The messages are the core's records serialized as they are (the names
-//! every output uses), except that, as in every railvti log, an absent value
-//! (`transfer` without a response point, a resonance not found) is left out,
-//! never `null`. The file also holds `railvti.scenario` (every resolved
+//! The messages are the core's records converted to the log's message
+//! types (the names every output uses, their keys written in sorted order);
+//! as in every railvti log, an absent value (`transfer` without a response
+//! point, a resonance not found) is left out, never `null`. The file also holds `railvti.scenario` (every resolved
 //! parameter, as in a run log), [`RECORD`] (program, request, source) and the
 //! attachment `scenario.resolved.toml`, so that
 //! [`read_scenario`](crate::read_scenario) gives the scenario back.
@@ -35,7 +36,7 @@ use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, WriteOptions, Writer};
 use serde_json::Value;
 
-use crate::channels::{ChannelDef, MESSAGE_ENCODING, SCHEMA_ENCODING, docs};
+use crate::channels::{ChannelDef, MESSAGE_ENCODING, SCHEMA_ENCODING, Schema, docs};
 use crate::error::LogError;
 use crate::logged_run::{Cause, LoggedError, PartialLog};
 use crate::metadata;
@@ -46,6 +47,8 @@ use railvti_core::scenario::Scenario;
 pub use railvti_core::receptance::{
     MeasuredComparison, ReceptanceRow, ReceptanceValue, ResonanceSummary,
 };
+
+mod messages;
 
 /// Topic of the receptance, one message per frequency.
 pub const RECEPTANCE: &str = "/receptance";
@@ -58,15 +61,16 @@ pub const RECORD: &str = "railvti.receptance";
 pub const LOG_FORMAT: &str = "railvti-receptance-mcap/1";
 
 /// The definition of one channel of the receptance log.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy)]
 pub struct ReceptanceChannel {
     /// MCAP topic.
     pub topic: &'static str,
     /// MCAP schema name (`railvti.<Type>`), the `title` of its schema and
     /// the stem of its file in `schemas/`.
     pub schema_name: &'static str,
-    /// JSON Schema text (the file `schemas/<schema_name>.json`).
-    pub schema: &'static str,
+    /// JSON Schema, derived from the message type (the file
+    /// `schemas/<schema_name>.json`).
+    pub schema: Schema,
     /// How many messages and at which log time, for the docs.
     pub messages: &'static str,
     /// What it holds, one line for the channel table of the docs.
@@ -78,13 +82,27 @@ impl ReceptanceChannel {
     pub fn schema_file(&self) -> String {
         format!("{}.json", self.schema_name)
     }
+
+    /// The text of its JSON Schema, as the log embeds it.
+    pub fn schema_text(&self) -> String {
+        self.schema.text(self.schema_name)
+    }
+}
+
+impl std::fmt::Debug for ReceptanceChannel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ReceptanceChannel")
+            .field("topic", &self.topic)
+            .field("schema_name", &self.schema_name)
+            .finish_non_exhaustive()
+    }
 }
 
 /// `/receptance`.
 pub const RECEPTANCE_CHANNEL: ReceptanceChannel = ReceptanceChannel {
     topic: RECEPTANCE,
     schema_name: "railvti.Receptance",
-    schema: include_str!("../../../schemas/railvti.Receptance.json"),
+    schema: Schema::of::<messages::Receptance>(),
     messages: "one per frequency, in increasing frequency; log time = the frequency's index (ns)",
     what: "the point receptance (and the transfer receptance, with `--response-at`) at one frequency: magnitude, phase, real and imaginary parts",
 };
@@ -93,7 +111,7 @@ pub const RECEPTANCE_CHANNEL: ReceptanceChannel = ReceptanceChannel {
 pub const RESONANCES_CHANNEL: ReceptanceChannel = ReceptanceChannel {
     topic: RESONANCES,
     schema_name: "railvti.ReceptanceResonances",
-    schema: include_str!("../../../schemas/railvti.ReceptanceResonances.json"),
+    schema: Schema::of::<messages::ReceptanceResonances>(),
     messages: "one, at log time 0, before the rows",
     what: "the static flexibility, track resonance, pinned-pinned frequency and antiresonance, every peak, and the comparison with a measured receptance",
 };
@@ -107,23 +125,19 @@ pub fn channel(topic: &str) -> Option<&'static ReceptanceChannel> {
     CHANNELS.iter().find(|c| c.topic == topic)
 }
 
-/// `v` without its `null` members, at every depth (an absent value is left
-/// out of a railvti message, never `null`), its keys in sorted order: the
-/// order the receptance log has always written (serde_json's maps keep the
-/// order of insertion since the derived schemas need it, see
-/// `channels::schema`).
-fn without_nulls(v: Value) -> Value {
+/// `v` with its keys in sorted order, at every depth: the order the
+/// receptance log has always written (serde_json's maps keep the order of
+/// insertion, the fields' declared order, which the schemas and the docs
+/// tables show).
+fn sorted_keys(v: Value) -> Value {
     match v {
         Value::Object(m) => {
-            let mut members: Vec<(String, Value)> = m
-                .into_iter()
-                .filter(|(_, v)| !v.is_null())
-                .map(|(k, v)| (k, without_nulls(v)))
-                .collect();
+            let mut members: Vec<(String, Value)> =
+                m.into_iter().map(|(k, v)| (k, sorted_keys(v))).collect();
             members.sort_by(|a, b| a.0.cmp(&b.0));
             Value::Object(members.into_iter().collect())
         }
-        Value::Array(a) => Value::Array(a.into_iter().map(without_nulls).collect()),
+        Value::Array(a) => Value::Array(a.into_iter().map(sorted_keys).collect()),
         other => other,
     }
 }
@@ -237,15 +251,19 @@ pub fn row_message(row: &ReceptanceRow) -> Option<Value> {
     if !row_is_finite(row) {
         return None;
     }
-    serde_json::to_value(row).ok().map(without_nulls)
+    serde_json::to_value(messages::Receptance::from(row))
+        .ok()
+        .map(sorted_keys)
 }
 
-/// The `/receptance/resonances` message of `summary` (None if a value is not finite).
+/// The `/receptance/resonances` message of `summary` (None if a value is not
+/// finite, or its beam or support is a name the schema does not list).
 pub fn resonances_message(summary: &ResonanceSummary) -> Option<Value> {
     if summary_non_finite(summary).is_some() {
         return None;
     }
-    serde_json::to_value(summary).ok().map(without_nulls)
+    let message = messages::ReceptanceResonances::try_from(summary).ok()?;
+    serde_json::to_value(message).ok().map(sorted_keys)
 }
 
 /// The encoded messages: (channel index in [`CHANNELS`], log time, JSON bytes).
@@ -274,12 +292,14 @@ fn encode(
         })
     };
     let mut out = Vec::with_capacity(rows.len() + 1);
-    let resonances = serde_json::to_value(summary).map_err(|source| LogError::Json {
+    let resonances = messages::ReceptanceResonances::try_from(summary)
+        .map_err(|e| LogError::invalid(path, format!("{RESONANCES}: {e}")))?;
+    let resonances = serde_json::to_value(resonances).map_err(|source| LogError::Json {
         path: path.into(),
         topic: RESONANCES.into(),
         source,
     })?;
-    out.push((0, 0, json(RESONANCES, &without_nulls(resonances))?));
+    out.push((0, 0, json(RESONANCES, &sorted_keys(resonances))?));
     for (i, row) in rows.iter().enumerate() {
         let Some(message) = row_message(row) else {
             return Err(LogError::invalid(
@@ -448,7 +468,7 @@ fn start_mcap<W: std::io::Write + std::io::Seek>(
     let mut ids = [0u16; CHANNELS.len()];
     for (id, c) in ids.iter_mut().zip(&CHANNELS) {
         let schema = writer
-            .add_schema(c.schema_name, SCHEMA_ENCODING, c.schema.as_bytes())
+            .add_schema(c.schema_name, SCHEMA_ENCODING, c.schema_text().as_bytes())
             .map_err(err("cannot add a schema"))?;
         *id = writer
             .add_channel(schema, c.topic, MESSAGE_ENCODING, &BTreeMap::new())
@@ -495,7 +515,7 @@ fn message_section(c: &ReceptanceChannel) -> Option<String> {
     let dressed = ChannelDef {
         topic: c.topic,
         schema_name: c.schema_name,
-        schema: crate::channels::Schema::Vendored(c.schema),
+        schema: c.schema,
         rate: Rate::AtEnd,
         what: c.what,
         ..crate::channels::CHANNELS[0]
@@ -723,6 +743,86 @@ mod tests {
     }
 
     #[test]
+    fn every_field_of_a_full_summary_is_written_with_its_keys_sorted() {
+        let full = ResonanceSummary {
+            beam: "timoshenko".into(),
+            response_at_m: Some(19.8),
+            pinned_pinned_span_estimate_hz: Some(1068.25),
+            pinned_pinned_hz: Some(1072.5),
+            pinned_pinned_m_per_n: Some(2e-9),
+            pinned_pinned_mid_span_m: Some(19.8),
+            pinned_pinned_over_sleeper_hz: Some(1122.0),
+            pinned_pinned_over_sleeper_m_per_n: Some(1e-10),
+            pinned_pinned_over_sleeper_m: Some(19.5),
+            measured: Some(MeasuredComparison {
+                file: "m.csv".into(),
+                points: 7,
+                rms_log10_difference: 0.25,
+                rms_difference_db: 5.0,
+            }),
+            notes: vec!["a note".into()],
+            ..summary()
+        };
+        let m = resonances_message(&full).unwrap();
+        assert_eq!(
+            serde_json::to_string(&m).unwrap(),
+            concat!(
+                r#"{"at_m":19.5,"beam":"timoshenko","measured":{"file":"m.csv","points":7,"#,
+                r#""rms_difference_db":5.0,"rms_log10_difference":0.25},"notes":["a note"],"#,
+                r#""peaks_hz":[120.0],"pinned_pinned_hz":1072.5,"pinned_pinned_m_per_n":2e-9,"#,
+                r#""pinned_pinned_mid_span_m":19.8,"pinned_pinned_over_sleeper_hz":1122.0,"#,
+                r#""pinned_pinned_over_sleeper_m":19.5,"pinned_pinned_over_sleeper_m_per_n":1e-10,"#,
+                r#""pinned_pinned_span_estimate_hz":1068.25,"response_at_m":19.8,"#,
+                r#""static_flexibility_m_per_n":1e-8,"support":"discrete","track_resonance_at_m":19.5,"#,
+                r#""track_resonance_hz":120.0,"track_resonance_m_per_n":3e-8}"#
+            )
+        );
+        let row = ReceptanceRow {
+            frequency_hz: 50.0,
+            point: value(1e-8),
+            transfer: Some(value(2e-8)),
+        };
+        assert_eq!(
+            serde_json::to_string(&row_message(&row).unwrap()).unwrap(),
+            concat!(
+                r#"{"frequency_hz":50.0,"point":{"imag_m_per_n":-5e-9,"magnitude_m_per_n":1e-8,"#,
+                r#""phase_deg":-30.0,"real_m_per_n":8.66e-9},"transfer":{"imag_m_per_n":-1e-8,"#,
+                r#""magnitude_m_per_n":2e-8,"phase_deg":-30.0,"real_m_per_n":1.732e-8}}"#
+            )
+        );
+    }
+
+    #[test]
+    fn a_beam_or_support_the_schema_does_not_list_is_refused_by_name() {
+        let path = Path::new("r.mcap");
+        let rows = [ReceptanceRow {
+            frequency_hz: 10.0,
+            point: value(1e-8),
+            transfer: None,
+        }];
+        let beam = ResonanceSummary {
+            beam: "rayleigh".into(),
+            ..summary()
+        };
+        assert!(resonances_message(&beam).is_none());
+        let e = encode(path, &rows, &beam).unwrap_err().to_string();
+        assert!(e.contains("r.mcap"), "{e}");
+        assert!(
+            e.contains("/receptance/resonances: `beam` is `rayleigh`: expected euler_bernoulli or timoshenko"),
+            "{e}"
+        );
+        let support = ResonanceSummary {
+            support: "floating".into(),
+            ..summary()
+        };
+        let e = encode(path, &rows, &support).unwrap_err().to_string();
+        assert!(
+            e.contains("`support` is `floating`: expected continuous or discrete"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn the_schemas_are_titled_and_every_number_states_a_unit() {
         fn walk(name: &str, v: &Value) {
             if let Some(props) = v.get("properties").and_then(Value::as_object) {
@@ -743,7 +843,7 @@ mod tests {
             }
         }
         for c in &CHANNELS {
-            let v: Value = serde_json::from_str(c.schema).unwrap();
+            let v: Value = serde_json::from_str(&c.schema_text()).unwrap();
             assert_eq!(v["title"], c.schema_name);
             assert_eq!(v["type"], "object");
             walk(c.schema_name, &v);

@@ -91,7 +91,7 @@ fn a_computed_receptance_logs_valid_messages_equal_to_its_rows() {
         assert_eq!(schema.name, def.schema_name);
         assert_eq!(schema.encoding, "jsonschema");
         assert_eq!(c.message_encoding, "json");
-        assert_eq!(&schema.data[..], def.schema.as_bytes());
+        assert_eq!(&schema.data[..], def.schema_text().as_bytes());
         let v: Value = serde_json::from_slice(&schema.data).unwrap();
         schema_subset::check_supported(&v, &schema.name).unwrap();
         schemas.insert(c.topic.clone(), v);
