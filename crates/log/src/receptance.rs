@@ -2,11 +2,11 @@
 //! `DIR/receptance.mcap`, a small MCAP file of its own (not a run log), with
 //! its own registry of channels, [`CHANNELS`]: one definition per channel
 //! (topic, schema name, schema derived from its message type in
-//! [`messages`], how many messages, a docs line), from which the writer, the
-//! schema files `schemas/railvti.Receptance*.json` and the receptance section
-//! of `schemas/README.md` ([`readme_section`]) derive: both written with
-//! `RAILVTI_BLESS=1 cargo test --release --test tests channels` and checked by
-//! `tests/channels.rs`.
+//! `receptance/messages.rs`, how many messages, a docs line), from which the
+//! writer, the schema files `schemas/railvti.Receptance*.json` and the
+//! receptance section of `schemas/README.md` ([`readme_section`]) derive:
+//! both written with `RAILVTI_BLESS=1 cargo test --release --test tests
+//! channels` and checked by `tests/channels.rs`.
 //!
 //! - `/receptance` (`railvti.Receptance`): one message per frequency, the
 //!   fields of [`ReceptanceRow`], in the order of the rows (increasing
@@ -17,13 +17,14 @@
 //! - `/receptance/resonances` (`railvti.ReceptanceResonances`): one message,
 //!   the [`ResonanceSummary`], at `log_time` 0 before the rows.
 //!
-//! The messages are the core's records converted to the log's message
-//! types (the names every output uses, their keys written in sorted order);
-//! as in every railvti log, an absent value (`transfer` without a response
-//! point, a resonance not found) is left out, never `null`. The file also holds `railvti.scenario` (every resolved
-//! parameter, as in a run log), [`RECORD`] (program, request, source) and the
-//! attachment `scenario.resolved.toml`, so that
-//! [`read_scenario`](crate::read_scenario) gives the scenario back.
+//! The messages are the core's records converted to the log's message types
+//! (the names every output uses, their keys written in sorted order); as in
+//! every railvti log, an absent value (`transfer` without a response point,
+//! a resonance not found) is left out, never `null`. The file also holds
+//! `railvti.scenario` (every resolved parameter, as in a run log),
+//! [`RECORD`] (program, request, source) and the attachment
+//! `scenario.resolved.toml`, so that [`read_scenario`](crate::read_scenario)
+//! gives the scenario back.
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
