@@ -31,3 +31,4 @@ mod receptance_cli;
 mod sleepers_channel;
 mod slurm;
 mod sweep;
+mod tf_channel;

@@ -6,6 +6,7 @@
 //! the defaults back so that the resolved scenario lists every setting.
 
 use railvti_core::scenario::{ForeignTable, Scenario, ScenarioError, non_negative, positive};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Most chainage bins of the envelopes along the line (memory: about 80 bytes a bin).
@@ -14,31 +15,33 @@ const MAX_ENVELOPE_BINS: f64 = 1e7;
 const MAX_CHUNK_SIZE_KIB: u64 = 1 << 20;
 
 /// The `[output]` settings of a run.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+/// Each field's doc comment is its row of the rates table in
+/// `schemas/README.md` (generated, see `channels::docs`).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct OutputSettings {
-    /// Vehicle state, every n-th step.
+    /// Every n-th step (an integer >= 1).
     pub vehicle_every_n_steps: usize,
-    /// Contact, every n-th step.
+    /// Every n-th step (an integer >= 1).
     pub contact_every_n_steps: usize,
-    /// Probes, every n-th step.
+    /// Every n-th step (an integer >= 1).
     pub probes_every_n_steps: usize,
-    /// Solver diagnostics, every n-th step.
+    /// Every n-th step (an integer >= 1).
     pub solver_every_n_steps: usize,
-    /// Rail deflection profile, in Hz of simulated time.
+    /// Hz of simulated time, rounded to a whole number of steps.
     pub deflection_rate_hz: f64,
-    /// 3D scene, in Hz of simulated time.
+    /// Hz of simulated time, rounded to a whole number of steps.
     pub scene_rate_hz: f64,
-    /// Scene: vertical exaggeration of the rail deflection.
+    /// Vertical exaggeration of the motions in the 3D scene (no unit).
     pub scene_exaggeration: f64,
-    /// Longest wall time between two flushed MCAP chunks.
+    /// Longest wall time between two flushed chunks (s): what a killed run
+    /// can lose.
     pub flush_interval_s: f64,
-    /// Uncompressed size at which an MCAP chunk is closed, KiB: a killed run
-    /// loses at most the open chunk, whatever the machine's speed.
+    /// Uncompressed size at which a chunk is closed, 1 to 1048576 KiB: what a
+    /// killed run can lose, whatever the machine's speed.
     pub chunk_size_kib: u64,
-    /// Chainage step of the envelopes along the line (`/line/envelope`), m;
-    /// 0: the element length on continuous support, the sleeper spacing on
-    /// discrete support.
+    /// Chainage step of the bins of `/line/envelope` (m); 0: the element
+    /// length (continuous support) or the sleeper spacing (discrete support).
     pub envelope_step_m: f64,
 }
 

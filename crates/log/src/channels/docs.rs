@@ -17,6 +17,8 @@ use serde_json::Value as Json;
 pub const TABLE: &str = "channels";
 /// Name of the README's generated message sections.
 pub const MESSAGES: &str = "messages";
+/// Name of the README's generated rates table.
+pub const RATES: &str = "rates";
 
 /// The period of `rate` with the default settings, and the setting's value.
 fn default_period(rate: Rate) -> (Period, Option<String>) {
@@ -83,6 +85,40 @@ pub fn markdown_table() -> String {
             c.schema_name,
             rate_cell(c.rate),
             c.what
+        );
+    }
+    s
+}
+
+/// The rates table: every `[output]` setting, its default, the channels whose
+/// rate it sets and what it means (the setting's doc comment).
+pub fn rates_table() -> String {
+    let schema = serde_json::to_value(schemars::schema_for!(OutputSettings)).unwrap_or_default();
+    let defaults = OutputSettings::default().to_table();
+    let mut s = String::from("| key | default | channels | what |\n|---|---|---|---|\n");
+    let fields = schema["properties"]
+        .as_object()
+        .cloned()
+        .unwrap_or_default();
+    for (key, field) in &fields {
+        let default = match defaults.get(key) {
+            Some(toml::Value::Float(x)) => x.to_string(),
+            Some(other) => other.to_string(),
+            None => String::new(),
+        };
+        let topics: Vec<String> = CHANNELS
+            .iter()
+            .filter(|c| c.rate.key() == Some(key.as_str()))
+            .map(|c| format!("`{}`", c.topic))
+            .collect();
+        let what = field["description"]
+            .as_str()
+            .unwrap_or("")
+            .replace('\n', " ");
+        let _ = writeln!(
+            s,
+            "| `{key}` | {default} | {} | {what} |",
+            topics.join(", ")
         );
     }
     s
@@ -203,6 +239,7 @@ pub fn splice(text: &str, name: &str, generated: &str) -> Option<String> {
 /// `text` with every generated part brought up to date (None: a marker is missing).
 pub fn regenerate(text: &str) -> Option<String> {
     let text = splice(text, TABLE, &markdown_table())?;
+    let text = splice(&text, RATES, &rates_table())?;
     splice(&text, MESSAGES, &message_sections())
 }
 

@@ -26,6 +26,7 @@ mod schema;
 pub mod sleepers;
 pub mod solver;
 mod source;
+pub mod tf;
 pub mod vehicle;
 
 pub use schema::Schema;
@@ -84,7 +85,7 @@ impl std::fmt::Debug for ChannelDef {
 /// Every channel of a railvti log, in the order they are registered (the
 /// order of their MCAP schema and channel ids; within a step, the channels
 /// sampled in Hz are written after the others, see `crate::capture`).
-pub const CHANNELS: [ChannelDef; 10] = [
+pub const CHANNELS: [ChannelDef; 11] = [
     vehicle::CHANNEL,
     contact::CHANNEL,
     axial::CHANNEL,
@@ -95,6 +96,7 @@ pub const CHANNELS: [ChannelDef; 10] = [
     envelope::CHANNEL,
     flat_impacts::CHANNEL,
     sleepers::CHANNEL,
+    tf::CHANNEL,
 ];
 
 /// The channel of `topic`, if it is one of ours.
