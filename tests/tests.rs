@@ -28,6 +28,7 @@ mod no_nonfinite_logged;
 mod nonuniform_log;
 mod python;
 mod receptance_cli;
+mod reproducible_log;
 mod sleepers_channel;
 mod slurm;
 mod sweep;

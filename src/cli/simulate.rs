@@ -45,6 +45,12 @@ pub struct SimulateArgs {
     /// Chunk compression of the log.
     #[arg(long, value_enum, default_value_t = CompressionArg::Zstd, requires = "output")]
     compression: CompressionArg,
+    /// Write a log reproducible to the byte: the same scenario and binary give
+    /// the same file. The start time recorded is `SOURCE_DATE_EPOCH` (seconds
+    /// since 1970-01-01 UTC) if set, else 1970-01-01; chunks close by size
+    /// only; `railvti.summary` leaves out the wall time and speed.
+    #[arg(long, requires = "output")]
+    reproducible: bool,
     /// No progress bar (drawn on stderr only when stderr is a terminal and the
     /// run lasts more than about 2 s; nothing else changes).
     #[arg(short, long)]
@@ -322,10 +328,18 @@ fn run_logged(
         CompressionArg::Lz4 => log::Compression::Lz4,
         CompressionArg::Zstd => log::Compression::Zstd,
     };
+    let reproducible_start_s = if args.reproducible {
+        Some(source_date_epoch()?)
+    } else {
+        None
+    };
     let target = LogTarget {
         path,
         force: args.force,
-        options: LogOptions::with_compression(compression),
+        options: LogOptions {
+            reproducible_start_s,
+            ..LogOptions::with_compression(compression)
+        },
         tap,
     };
     let run = log::run_logged(model, source, target, &mut extra, Some(stop))?;
@@ -401,5 +415,20 @@ fn print_human(s: &Summary) {
     );
     for n in &s.notes {
         println!("  note: {n}");
+    }
+}
+
+/// The start time of a reproducible log: `SOURCE_DATE_EPOCH` (the
+/// reproducible-builds convention: whole seconds since 1970-01-01 UTC), 0 when
+/// it is not set.
+fn source_date_epoch() -> Result<u64, Failure> {
+    match std::env::var("SOURCE_DATE_EPOCH") {
+        Err(std::env::VarError::NotPresent) => Ok(0),
+        Ok(text) => text.trim().parse::<u64>().map_err(|_| {
+            Failure::bad_input(format!(
+                "SOURCE_DATE_EPOCH = `{text}`: expected whole seconds since 1970-01-01 UTC (an integer >= 0)"
+            ))
+        }),
+        Err(e) => Err(Failure::bad_input(format!("SOURCE_DATE_EPOCH: {e}"))),
     }
 }

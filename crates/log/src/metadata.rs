@@ -80,8 +80,9 @@ pub struct LogSettings {
     pub compression: String,
     /// Target uncompressed chunk size.
     pub chunk_size_bytes: u64,
-    /// Longest wall time between flushed chunks.
-    pub flush_interval_s: f64,
+    /// Longest wall time between flushed chunks; None: chunks close by size
+    /// only (a reproducible log).
+    pub flush_interval_s: Option<f64>,
 }
 
 /// `railvti.run`: program, start time, solver settings, size of the run, log settings.
@@ -131,7 +132,10 @@ pub fn run_metadata(
     put("axial_force_n", model.rail.axial_force_n.to_string());
     put("compression", log.compression.clone());
     put("chunk_size_bytes", log.chunk_size_bytes.to_string());
-    put("flush_interval_s", log.flush_interval_s.to_string());
+    match log.flush_interval_s {
+        Some(s) => put("flush_interval_s", s.to_string()),
+        None => put("reproducible", "true".into()),
+    }
     // as in `railvti.summary`: a JSON array of sentences
     put(
         "notes",
@@ -159,9 +163,45 @@ pub fn summary_metadata(summary: &Summary) -> BTreeMap<String, String> {
     m
 }
 
+/// The summary's fields that depend on the machine and its load, left out of
+/// a reproducible log's `railvti.summary`.
+pub const MACHINE_TIMINGS: [&str; 2] = ["wall_s", "dof_steps_per_s"];
+
+/// [`summary_metadata`] without the [`MACHINE_TIMINGS`].
+pub fn reproducible_summary_metadata(summary: &Summary) -> BTreeMap<String, String> {
+    let mut m = summary_metadata(summary);
+    for k in MACHINE_TIMINGS {
+        m.remove(k);
+    }
+    m
+}
+
 /// The [`Summary`] of a `railvti.summary` record: each value is parsed with the
-/// type of the field of that name.
+/// type of the field of that name; a machine timing a reproducible log left
+/// out ([`MACHINE_TIMINGS`]) reads as NaN (not recorded).
 pub fn summary_from_metadata(map: &BTreeMap<String, String>) -> Result<Summary, String> {
+    let missing: Vec<&str> = MACHINE_TIMINGS
+        .into_iter()
+        .filter(|k| !map.contains_key(*k))
+        .collect();
+    if missing.is_empty() {
+        return summary_from_complete_metadata(map);
+    }
+    let mut filled = map.clone();
+    for k in &missing {
+        filled.insert((*k).to_string(), "0".into());
+    }
+    let mut s = summary_from_complete_metadata(&filled)?;
+    for k in missing {
+        match k {
+            "wall_s" => s.wall_s = f64::NAN,
+            _ => s.dof_steps_per_s = f64::NAN,
+        }
+    }
+    Ok(s)
+}
+
+fn summary_from_complete_metadata(map: &BTreeMap<String, String>) -> Result<Summary, String> {
     let template = serde_json::to_value(Summary::default()).map_err(|e| e.to_string())?;
     let serde_json::Value::Object(fields) = template else {
         return Err("the summary is not a JSON object".into());
@@ -191,6 +231,30 @@ mod tests {
         assert_eq!(rfc3339_utc(0), "1970-01-01T00:00:00Z");
         assert_eq!(rfc3339_utc(951_782_400), "2000-02-29T00:00:00Z");
         assert_eq!(rfc3339_utc(1_700_000_000), "2023-11-14T22:13:20Z");
+    }
+
+    #[test]
+    fn a_reproducible_summary_reads_back_without_the_machine_timings() {
+        let s = Summary {
+            name: "r".into(),
+            status: "complete".into(),
+            max_contact_force_kn: 97.5,
+            wall_s: 1.25,
+            dof_steps_per_s: 1.234e7,
+            ..Summary::default()
+        };
+        let m = reproducible_summary_metadata(&s);
+        assert!(!m.contains_key("wall_s") && !m.contains_key("dof_steps_per_s"));
+        let back = summary_from_metadata(&m).unwrap();
+        assert!(back.wall_s.is_nan() && back.dof_steps_per_s.is_nan());
+        assert_eq!(
+            Summary {
+                wall_s: 1.25,
+                dof_steps_per_s: 1.234e7,
+                ..back
+            },
+            s
+        );
     }
 
     #[test]

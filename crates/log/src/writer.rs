@@ -103,6 +103,14 @@ pub struct LogOptions {
     /// thread: a bit slower for one run, but one core per run, which is what a
     /// sweep running one run per core wants.
     pub writer_thread: bool,
+    /// A log reproducible to the byte: Some(the start time to record, in
+    /// seconds since the Unix epoch, e.g. `SOURCE_DATE_EPOCH`). Then the
+    /// metadata and attachments carry that time instead of the clock's,
+    /// chunks close by size only (no wall-clock flush: a killed run can lose
+    /// the open chunk), and `railvti.summary` leaves out the machine's
+    /// timings (`wall_s`, `dof_steps_per_s`); `railvti.run` says
+    /// `reproducible = true`. None (default): the clock's time and timings.
+    pub reproducible_start_s: Option<u64>,
 }
 
 impl Default for LogOptions {
@@ -114,6 +122,7 @@ impl Default for LogOptions {
             flush_interval_s: None,
             compression_threads: 0,
             writer_thread: true,
+            reproducible_start_s: None,
         }
     }
 }
@@ -152,8 +161,12 @@ pub struct McapObserver<W: Write + Seek + Send + 'static> {
     peaks: SummaryObserver,
     /// The analysis peaks of the messages logged, for `railvti.peaks`.
     live: LivePeaks,
-    flush_every: Duration,
+    /// Longest wall time between flushed chunks; None: by size only (a
+    /// reproducible log).
+    flush_every: Option<Duration>,
     last_flush: Instant,
+    /// Whether `railvti.summary` leaves out the machine's timings.
+    reproducible: bool,
     messages: u64,
     /// Log time of the last step, that of the messages written at the end.
     last_log_time_ns: u64,
@@ -279,11 +292,17 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         let mut writer =
             Writer::with_options(sink, opts).map_err(err("cannot start the MCAP file"))?;
         let schedule = Schedule::new(&output, model.dt_s);
-        let (start_ns, start_utc) = metadata::now_utc();
+        let (start_ns, start_utc) = match options.reproducible_start_s {
+            Some(s) => (s.saturating_mul(1_000_000_000), metadata::rfc3339_utc(s)),
+            None => metadata::now_utc(),
+        };
         let settings = LogSettings {
             compression: options.compression.label().into(),
             chunk_size_bytes,
-            flush_interval_s,
+            flush_interval_s: options
+                .reproducible_start_s
+                .is_none()
+                .then_some(flush_interval_s),
         };
         writer
             .write_metadata(&Metadata {
@@ -367,7 +386,11 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
             },
             peaks: SummaryObserver::new(),
             live: LivePeaks::new(),
-            flush_every: Duration::from_secs_f64(flush_interval_s.max(1e-3)),
+            flush_every: options
+                .reproducible_start_s
+                .is_none()
+                .then(|| Duration::from_secs_f64(flush_interval_s.max(1e-3))),
+            reproducible: options.reproducible_start_s.is_some(),
             last_flush: Instant::now(),
             messages: 0,
             last_log_time_ns: 0,
@@ -487,7 +510,10 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         if self.batch.bytes.len() >= BATCH_BYTES {
             self.send_batch()?;
         }
-        if self.last_flush.elapsed() >= self.flush_every {
+        if self
+            .flush_every
+            .is_some_and(|every| self.last_flush.elapsed() >= every)
+        {
             self.flush()?;
         }
         Ok(())
@@ -536,7 +562,11 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         }
         records.push(Metadata {
             name: metadata::SUMMARY.into(),
-            metadata: metadata::summary_metadata(&self.peaks.summary),
+            metadata: if self.reproducible {
+                metadata::reproducible_summary_metadata(&self.peaks.summary)
+            } else {
+                metadata::summary_metadata(&self.peaks.summary)
+            },
         });
         self.finished = Some(match self.backend.take() {
             Some(Backend::Inline(encoder)) => encoder.finish(records)?,
