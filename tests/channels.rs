@@ -63,6 +63,114 @@ fn the_schema_files_are_derived_from_the_message_types() {
     }
 }
 
+/// Every schema of every channel (the run log's and the receptance log's)
+/// is one Foxglove-compatible viewers parse: each field has one JSON `type`
+/// (a missing value is an absent field, never `["number", "null"]`) of the
+/// kinds their JSON-schema parser knows, or a `oneOf` of numeric constants
+/// (an enum), and so do the items of every array.
+#[test]
+fn every_schema_has_one_json_type_per_field() {
+    let schemas = CHANNELS.iter().map(|c| (c.topic, c.schema_text())).chain(
+        receptance::CHANNELS
+            .iter()
+            .map(|c| (c.topic, c.schema_text())),
+    );
+    let mut problems = Vec::new();
+    let mut fields = 0;
+    for (topic, text) in schemas {
+        let schema: serde_json::Value = serde_json::from_str(&text)
+            .unwrap_or_else(|e| panic!("{topic}: the schema is not JSON: {e}"));
+        fields += viewer_problems(&schema, topic, "", &mut problems);
+    }
+    assert!(fields > 100, "only {fields} fields walked");
+    // the walk refuses what the viewers refuse, naming channel and field
+    let union: serde_json::Value = serde_json::from_str(
+        r#"{"type": "object", "properties": {"bins": {"type": "array", "items":
+            {"type": "object", "properties": {"w_m": {"type": ["number", "null"]}}}}}}"#,
+    )
+    .unwrap();
+    let mut refused = Vec::new();
+    viewer_problems(&union, "/t", "", &mut refused);
+    assert_eq!(refused.len(), 1, "{refused:?}");
+    assert!(
+        refused[0].starts_with("/t: bins[].w_m: type"),
+        "{refused:?}"
+    );
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+/// Walks the object schema `s` at `path` of `topic` as the viewers' JSON
+/// schema parser does, adding what it would refuse to `problems`; returns
+/// the fields walked.
+fn viewer_problems(
+    s: &serde_json::Value,
+    topic: &str,
+    path: &str,
+    problems: &mut Vec<String>,
+) -> usize {
+    const SCALARS: [&str; 4] = ["boolean", "string", "number", "integer"];
+    let at = |p: &str| {
+        if p.is_empty() {
+            "(root)".to_string()
+        } else {
+            p.to_string()
+        }
+    };
+    if s["type"] != "object" {
+        problems.push(format!(
+            "{topic}: {}: type {} where an object is expected",
+            at(path),
+            s["type"]
+        ));
+        return 0;
+    }
+    let Some(props) = s.get("properties").and_then(|p| p.as_object()) else {
+        return 0;
+    };
+    let mut fields = 0;
+    for (name, f) in props {
+        fields += 1;
+        let path = if path.is_empty() {
+            name.clone()
+        } else {
+            format!("{path}.{name}")
+        };
+        if let Some(alternatives) = f.get("oneOf").and_then(|o| o.as_array()) {
+            if !alternatives.iter().all(|a| a["const"].is_number()) {
+                problems.push(format!(
+                    "{topic}: {path}: a oneOf of other than numeric constants"
+                ));
+            }
+            continue;
+        }
+        let ty = &f["type"];
+        match ty.as_str() {
+            Some("object") => fields += viewer_problems(f, topic, &path, problems),
+            Some("array") => {
+                let items = &f["items"];
+                match items["type"].as_str() {
+                    Some("object") => {
+                        fields += viewer_problems(items, topic, &format!("{path}[]"), problems)
+                    }
+                    Some(t) if SCALARS.contains(&t) => {}
+                    _ => problems.push(format!(
+                        "{topic}: {path}[]: item type {} (one of {SCALARS:?} or object expected)",
+                        items["type"]
+                    )),
+                }
+            }
+            Some(t) if SCALARS.contains(&t) => {}
+            _ if ty.is_array() => problems.push(format!(
+                "{topic}: {path}: type {ty} is a list: the viewers accept one type per field (make a missing value an absent field)"
+            )),
+            _ => problems.push(format!(
+                "{topic}: {path}: type {ty} (one of {SCALARS:?}, object or array expected)"
+            )),
+        }
+    }
+    fields
+}
+
 /// Passes when the file at `path` is `fresh`; with `RAILVTI_BLESS` set,
 /// writes `fresh` there; otherwise fails naming the first differing line.
 fn bless_or_check(path: &str, fresh: &str) {
@@ -266,6 +374,50 @@ fn the_foxglove_receptance_layout_shows_receptance_fields() {
                 schema.is_object(),
                 "{RECEPTANCE_LAYOUT}: {p}: no field `{name}`"
             );
+        }
+    }
+}
+
+/// Both layouts open in Foxglove and Lichtblick alike: the fields
+/// Lichtblick's importer requires (`configById`, `globalVariables`,
+/// `playbackConfig.speed`; `userNodes` and `layout` objects), the same panel
+/// title under both viewers' keys on every panel, and no Plot whose custom x
+/// axis is on the topic of its y paths (Lichtblick then draws nothing:
+/// "Mismatch in the number of elements in x-axis and y-axis messages").
+#[test]
+fn the_layouts_open_in_foxglove_and_lichtblick() {
+    for file in [LAYOUT, "samples/foxglove-receptance-layout.json"] {
+        let l: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(file).unwrap()).unwrap();
+        for key in ["configById", "globalVariables", "userNodes", "layout"] {
+            assert!(l[key].is_object(), "{file}: `{key}` is not an object");
+        }
+        assert!(
+            l["playbackConfig"]["speed"].is_number(),
+            "{file}: no number `playbackConfig.speed`"
+        );
+        let panels = l["configById"].as_object().unwrap();
+        assert!(panels.len() >= 4, "{file}: {} panels", panels.len());
+        for (id, panel) in panels {
+            let foxglove = panel["foxglovePanelTitle"].as_str().unwrap_or("");
+            assert!(!foxglove.is_empty(), "{file}: {id}: no foxglovePanelTitle");
+            assert_eq!(
+                panel["lichtblickPanelTitle"].as_str(),
+                Some(foxglove),
+                "{file}: {id}: lichtblickPanelTitle differs from foxglovePanelTitle"
+            );
+            let mode = panel["xAxisVal"].as_str().unwrap_or("timestamp");
+            if mode == "custom" {
+                let topic = |v: &str| v[..v.find('.').unwrap_or(v.len())].to_string();
+                let x = topic(panel["xAxisPath"]["value"].as_str().unwrap_or(""));
+                for p in panel["paths"].as_array().into_iter().flatten() {
+                    let y = topic(p["value"].as_str().unwrap_or(""));
+                    assert_ne!(
+                        x, y,
+                        "{file}: {id}: custom x axis on {x}, the topic of a y path"
+                    );
+                }
+            }
         }
     }
 }

@@ -12,8 +12,9 @@
 //!   fields of [`ReceptanceRow`], in the order of the rows (increasing
 //!   frequency). `log_time` = `publish_time` = the row's index in
 //!   nanoseconds (0, 1, 2, ...): a receptance has no time, the index is
-//!   monotonic whatever the frequencies, and Foxglove's Plot panel draws the
-//!   fields against the message path `/receptance.frequency_hz` as its x axis.
+//!   monotonic whatever the frequencies, and the Plot panel draws the fields
+//!   against it (timestamp x axis: log-spaced frequencies, so a log frequency
+//!   axis; an x axis path on the same topic draws nothing in Lichtblick).
 //! - `/receptance/resonances` (`railvti.ReceptanceResonances`): one message,
 //!   the [`ResonanceSummary`], at `log_time` 0 before the rows.
 //!
@@ -545,8 +546,9 @@ pub fn readme_section() -> String {
          `response_at_m`, `notes` (a JSON array, as in the resonances), `compression`, `log_time`) and the attachment \
          `scenario.resolved.toml`. `log_time` = `publish_time` of a `/receptance` message \
          is the index of its frequency in nanoseconds (0, 1, 2, ...): plot its fields against \
-         `/receptance.frequency_hz` (Foxglove's Plot panel, x axis a message path; \
-         `samples/foxglove-receptance-layout.json` does). The messages carry the names of \
+         the log time (the Plot panel's timestamp x axis: the frequencies are log-spaced, so \
+         a log frequency axis; `samples/foxglove-receptance-layout.json` does; an x axis \
+         path on `/receptance` itself draws nothing in Lichtblick). The messages carry the names of \
          the JSON table `receptance.json` (the CSV and Parquet tables join them with `_`: \
          `point_magnitude_m_per_n`); an absent value is left out, never `null`.\n\n\
          | channel | schema | messages | what |\n|---|---|---|---|\n",

@@ -90,14 +90,6 @@ pub fn markdown_table() -> String {
 
 /// The type column of a field.
 fn type_cell(p: &Json) -> String {
-    // a list of types (`["number", "null"]`) reads "number or null"
-    let listed: Option<Vec<&str>> = p
-        .get("type")
-        .and_then(Json::as_array)
-        .map(|l| l.iter().filter_map(Json::as_str).collect());
-    if let Some(names) = listed {
-        return names.join(" or ");
-    }
     let t = p.get("type").and_then(Json::as_str).unwrap_or("");
     if t == "object" {
         let names: Vec<&str> = p

@@ -5,7 +5,9 @@
 //!
 //! Units as in `/contact/wheel_rail`: deflections in m (positive downward),
 //! forces in N (compression positive), times in s; a bin that no step
-//! reached (outside the simulated rail, or no wheel passing) holds `null`.
+//! reached (outside the simulated rail, or no wheel passing) lacks the field
+//! (absent, never `null`: one JSON type per field, which Foxglove-compatible
+//! viewers need to parse the schema).
 //!
 //! Each bin and sleeper also carries the support there, from the model (the
 //! same at every step, so computed once when the run starts, [`LineSupport`]):
@@ -99,27 +101,39 @@ pub struct EnvelopeBin {
     #[schemars(range(min = 0))]
     pub bending_stiffness_factor: f64,
     /// Largest rail deflection in the bin over the run, positive downward, from every rail node of
-    /// the simulated rail and the rail under every wheel at every step (m); null if the simulated
-    /// rail never covered the bin.
+    /// the simulated rail and the rail under every wheel at every step (m); absent if the
+    /// simulated rail never covered the bin.
     #[numbers(nullable)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub max_rail_w_m: Option<f64>,
-    /// Simulation time at which max_rail_w_m first occurred (s); null with it.
+    /// Simulation time at which max_rail_w_m first occurred (s); absent with it.
     #[numbers(nullable)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub max_rail_w_t_s: Option<f64>,
-    /// Smallest rail deflection in the bin over the run, negative upward (m); null if never
+    /// Smallest rail deflection in the bin over the run, negative upward (m); absent if never
     /// covered.
     #[numbers(nullable)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub min_rail_w_m: Option<f64>,
-    /// Largest wheel-rail contact force of any wheel in the bin over the run (N); null if no wheel
+    /// Largest wheel-rail contact force of any wheel in the bin over the run (N); absent if no wheel
     /// passed.
     #[numbers(nullable)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub max_force_n: Option<f64>,
-    /// Simulation time at which max_force_n first occurred (s); null with it.
+    /// Simulation time at which max_force_n first occurred (s); absent with it.
     #[numbers(nullable)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub max_force_t_s: Option<f64>,
     /// Smallest wheel-rail contact force of any wheel in the bin over the run (N), 0 where a wheel
-    /// lost contact; null if no wheel passed.
+    /// lost contact; absent if no wheel passed.
     #[numbers(nullable)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub min_force_n: Option<f64>,
 }
 
@@ -140,21 +154,27 @@ pub struct SleeperEnvelope {
     #[schemars(range(min = 0))]
     pub sleeper_mass_kg: f64,
     /// Depth of the void between sleeper and ballast (m): the sleeper hangs and its ballast carries
-    /// force only once the sleeper has moved down by it, never tension; null where the ballast is
+    /// force only once the sleeper has moved down by it, never tension; absent where the ballast is
     /// bonded to the sleeper.
     #[schemars(range(min = 0))]
     #[numbers(nullable)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub void_m: Option<f64>,
     /// True where no sleeper carries the rail: removed or broken (track.support.sleepers missing),
     /// or on a stretch of the line a continuous foundation carries.
     pub missing: bool,
-    /// Largest rail pad force of the sleeper over the run, compression positive (N); null if the
+    /// Largest rail pad force of the sleeper over the run, compression positive (N); absent if the
     /// simulated rail never covered it.
     #[numbers(nullable)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub max_pad_force_n: Option<f64>,
-    /// Largest ballast force under the sleeper over the run, compression positive (N); null if
+    /// Largest ballast force under the sleeper over the run, compression positive (N); absent if
     /// never covered.
     #[numbers(nullable)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub max_ballast_force_n: Option<f64>,
     /// Times the sleeper's void closed over the run, its ballast going from no force to force
     /// (count); 0 without a void. Their sum over the line is the summary's void_closings.
@@ -432,8 +452,14 @@ mod tests {
         template.numbers(&mut |x| *x = *it.next().unwrap());
         assert_eq!(template, short);
         let json = serde_json::to_string(&filled).unwrap();
-        assert!(json.contains(r#""max_force_n":null"#), "{json}");
-        assert!(json.contains(r#""void_m":null"#), "{json}");
+        // a value not reached is an absent field, never `null`
+        assert!(!json.contains("null"), "{json}");
+        let bin1 = serde_json::to_value(&filled.bins[1]).unwrap();
+        assert!(bin1.get("max_force_n").is_none(), "{bin1}");
+        assert!(json.contains(r#""max_rail_w_m":0.001"#), "{json}");
+        let sleeper1 = serde_json::to_value(&filled.sleepers[1]).unwrap();
+        assert!(sleeper1.get("void_m").is_none(), "{sleeper1}");
+        assert_eq!(serde_json::from_str::<LineEnvelope>(&json).unwrap(), filled);
         assert!(json.contains(r#""missing":true"#), "{json}");
     }
 
