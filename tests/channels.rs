@@ -421,3 +421,21 @@ fn the_layouts_open_in_foxglove_and_lichtblick() {
         }
     }
 }
+
+/// The layout's 3D panel follows the frame the log publishes on `/tf`, so a
+/// long line keeps the car in view.
+#[test]
+fn the_3d_panel_follows_the_car_frame_of_the_log() {
+    let text = fs::read_to_string("samples/foxglove-layout.json").unwrap();
+    let layout: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let panels = layout["configById"].as_object().unwrap();
+    let three_d: Vec<_> = panels
+        .iter()
+        .filter(|(id, _)| id.starts_with("3D!"))
+        .collect();
+    assert_eq!(three_d.len(), 1, "one 3D panel");
+    let config = three_d[0].1;
+    assert_eq!(config["followTf"], railvti::log::channels::tf::CAR_FRAME);
+    assert_eq!(config["followMode"], "follow-position");
+    assert!(channel(railvti::log::channels::tf::TOPIC).is_some());
+}

@@ -303,7 +303,18 @@ fn round_trip_every_channel_matches_the_in_memory_run() {
             let ts = &v["timestamp"];
             let ns = ts["sec"].as_u64().unwrap() * 1_000_000_000 + ts["nsec"].as_u64().unwrap();
             assert_eq!(ns, m.log_time);
-            assert_eq!(ns, (v["t_s"].as_f64().unwrap() * 1e9).round() as u64);
+        }
+        // Foxglove's messages (the scene, /tf) have no field of ours
+        let foxglove = m
+            .channel
+            .schema
+            .as_ref()
+            .is_some_and(|s| s.name.starts_with("foxglove."));
+        if !foxglove {
+            assert_eq!(
+                m.log_time,
+                (v["t_s"].as_f64().unwrap() * 1e9).round() as u64
+            );
         }
     }
     fs::remove_dir_all(&dir).unwrap();
