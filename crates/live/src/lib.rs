@@ -9,7 +9,8 @@
 //! travels in the server info. [`LiveTap`] is the log writer's
 //! [`MessageTap`](railvti_log::MessageTap): it gets the very bytes the file
 //! gets, forwards them to the subscribed clients, keeps each channel's latest
-//! message for a client that subscribes later and broadcasts the simulated
+//! message for a client that subscribes later and moves the live clock (the
+//! simulated time the server broadcasts, only ever forward) at each new log
 //! time. [`Pacer`], an observer, paces the run when asked (`--live-rate`).
 //!
 //! Serving a short run on any free port (a Foxglove client would connect to
@@ -37,6 +38,7 @@
 //! server.stop();
 //! ```
 
+mod clock;
 pub mod pacing;
 pub mod server;
 pub mod tap;

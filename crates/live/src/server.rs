@@ -19,6 +19,8 @@ use railvti_log::Schedule;
 use railvti_log::channels::{CHANNELS, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use railvti_log::metadata::{self, ScenarioSource};
 
+use crate::clock::LiveClock;
+
 /// Where `--live` serves when given no address.
 pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";
 
@@ -63,9 +65,10 @@ struct Subscribers {
 
 /// A running live view.
 pub struct LiveServer {
-    pub(crate) handle: Arc<WebSocketServerHandle>,
+    handle: Arc<WebSocketServerHandle>,
     pub(crate) channels: Arc<[Arc<RawChannel>]>,
     pub(crate) latest: Latest,
+    pub(crate) clock: Arc<LiveClock>,
     subscribers: Arc<Subscribers>,
     addr: SocketAddr,
     /// The channels' context: the server and the channels hold it weakly.
@@ -82,15 +85,23 @@ impl std::fmt::Debug for LiveServer {
     }
 }
 
-/// Sends a channel's latest message to a client as it subscribes, so that a
-/// client connecting late (or after the last step) sees the current state.
+/// Sends a client that connects the clock's time (before the channels'
+/// advertisements, so before anything it subscribes to), and a channel's
+/// latest message as it subscribes, so that a client connecting late (or
+/// after the last step) sees the current state at the current time.
 struct SendLatest {
     channels: Arc<[Arc<RawChannel>]>,
     latest: Latest,
+    clock: Arc<LiveClock>,
     subscribers: Arc<Subscribers>,
 }
 
 impl ServerListener for SendLatest {
+    fn on_client_connect(&self) {
+        // The SDK tells not which client: all get the time, the others again.
+        self.clock.rebroadcast();
+    }
+
     fn on_subscribe(&self, client: Client, channel: ChannelView) {
         if let Ok(mut clients) = self.subscribers.clients.lock()
             && clients.insert(client.id())
@@ -179,6 +190,7 @@ impl LiveServer {
             .collect::<Result<_, _>>()?;
         let latest: Latest = Arc::new(Mutex::new(vec![None; CHANNELS.len()]));
         let subscribers = Arc::new(Subscribers::default());
+        let clock = Arc::new(LiveClock::default());
         let handle = WebSocketServer::new()
             .context(&context)
             .tokio_runtime(runtime.handle())
@@ -190,15 +202,19 @@ impl LiveServer {
             .listener(Arc::new(SendLatest {
                 channels: Arc::clone(&channels),
                 latest: Arc::clone(&latest),
+                clock: Arc::clone(&clock),
                 subscribers: Arc::clone(&subscribers),
             }))
             .start_blocking()
             .map_err(|e| serve_err(e.to_string()))?;
         let bound = SocketAddr::new(addr.ip(), handle.port());
+        let handle = Arc::new(handle);
+        clock.serve(Arc::downgrade(&handle));
         Ok(Self {
-            handle: Arc::new(handle),
+            handle,
             channels,
             latest,
+            clock,
             subscribers,
             addr: bound,
             _context: context,

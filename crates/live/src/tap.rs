@@ -1,27 +1,41 @@
 //! [`LiveTap`]: the log writer's [`MessageTap`] for the live view. It gets
-//! each message as the file gets it, sends it to the clients subscribed to its
-//! channel, keeps it as the channel's latest, and broadcasts the simulated time (the server has
-//! the `time` capability, so the Foxglove app's clock follows the run).
+//! each message as the file gets it, keeps it as the channel's latest, moves
+//! the live clock forward at each new log time and sends the message to the
+//! clients subscribed to its channel.
+//!
+//! The Foxglove app stamps each message with the last time it received (its
+//! clock), so a message must reach a client after the time of its log time.
+//! The SDK's server queues times and messages apart (a control and a data
+//! queue per client) and sends from whichever is ready, so the messages of
+//! one log time are held until the first message of the next: the time of a
+//! step goes out a step before its messages, and one of the next step can at
+//! most pass them (then they are stamped a step late, never early).
 
 use std::sync::Arc;
-use std::time::{Duration, Instant};
 
-use foxglove::{PartialMetadata, RawChannel, WebSocketServerHandle};
+use foxglove::{PartialMetadata, RawChannel};
 use railvti_log::Interest;
 use railvti_log::MessageTap;
 
+use crate::clock::LiveClock;
 use crate::server::{Latest, LiveServer};
 
-/// Shortest wall time between two broadcasts of the simulated time.
-const TIME_BROADCAST_EVERY: Duration = Duration::from_millis(20);
+/// A message held until the time after its own has been broadcast.
+struct Held {
+    channel: usize,
+    log_time_ns: u64,
+    json: Vec<u8>,
+}
 
 /// The live view's end of the log writer.
 pub struct LiveTap {
-    handle: Arc<WebSocketServerHandle>,
     channels: Arc<[Arc<RawChannel>]>,
     latest: Latest,
-    /// Wall time of the last time broadcast, and the time broadcast.
-    last_broadcast: Option<(Instant, u64)>,
+    clock: Arc<LiveClock>,
+    /// The messages of the clock's time, for the subscribed channels.
+    held: Vec<Held>,
+    /// Buffers of messages sent, for reuse.
+    spare: Vec<Vec<u8>>,
 }
 
 impl std::fmt::Debug for LiveTap {
@@ -34,10 +48,11 @@ impl LiveTap {
     /// The tap of `server`.
     pub fn new(server: &LiveServer) -> Self {
         Self {
-            handle: Arc::clone(&server.handle),
             channels: Arc::clone(&server.channels),
             latest: Arc::clone(&server.latest),
-            last_broadcast: None,
+            clock: Arc::clone(&server.clock),
+            held: Vec::new(),
+            spare: Vec::new(),
         }
     }
 
@@ -54,14 +69,13 @@ impl LiveTap {
         }
     }
 
-    fn broadcast_time(&mut self, log_time_ns: u64, force: bool) {
-        let due = match self.last_broadcast {
-            None => true,
-            Some((at, t)) => t != log_time_ns && (force || at.elapsed() >= TIME_BROADCAST_EVERY),
-        };
-        if due {
-            self.handle.broadcast_time(log_time_ns);
-            self.last_broadcast = Some((Instant::now(), log_time_ns));
+    /// Sends the held messages to their subscribers.
+    fn send_held(&mut self) {
+        for held in self.held.drain(..) {
+            if let Some(c) = self.channels.get(held.channel) {
+                c.log_with_meta(&held.json, PartialMetadata::with_log_time(held.log_time_ns));
+            }
+            self.spare.push(held.json);
         }
     }
 }
@@ -69,19 +83,40 @@ impl LiveTap {
 impl MessageTap for LiveTap {
     fn message(&mut self, channel: usize, log_time_ns: u64, json: &[u8]) {
         self.keep_latest(channel, log_time_ns, json);
-        if let Some(c) = self.channels.get(channel) {
-            c.log_with_meta(json, PartialMetadata::with_log_time(log_time_ns));
+        if self.clock.is_before(log_time_ns) {
+            // the held messages' time went out a log time ago; theirs first,
+            // then the new time
+            self.send_held();
+            self.clock.advance(log_time_ns);
         }
-        self.broadcast_time(log_time_ns, false);
+        if self.channels.get(channel).is_some_and(|c| c.has_sinks()) {
+            let mut bytes = self.spare.pop().unwrap_or_default();
+            bytes.clear();
+            bytes.extend_from_slice(json);
+            self.held.push(Held {
+                channel,
+                log_time_ns,
+                json: bytes,
+            });
+        }
     }
 
+    /// Keeps the message for late subscribers; the clock stays where it is
+    /// (the run's last log time), never moved back to the channel's.
     fn latest(&mut self, channel: usize, log_time_ns: u64, json: &[u8]) {
+        self.send_held();
         self.keep_latest(channel, log_time_ns, json);
-        self.broadcast_time(log_time_ns, true);
     }
 
     fn interest(&self) -> Arc<Interest> {
         let channels = Arc::clone(&self.channels);
         Arc::new(move |i| channels.get(i).is_some_and(|c| c.has_sinks()))
+    }
+}
+
+impl Drop for LiveTap {
+    /// A run that ends without `latest` (an error) still sends what it holds.
+    fn drop(&mut self) {
+        self.send_held();
     }
 }
