@@ -5,6 +5,11 @@
 //! schema (ajv, JSON Schema 2020-12) and are, byte for byte, messages of the
 //! same run logged to a file. A second client connecting after the last step
 //! gets the server info (the run's metadata) and each channel's last message.
+//! The server's clock (its `time` broadcasts, with which the Foxglove app
+//! stamps each message) never goes back, over the run and after it, is
+//! broadcast at every log time of a message received (nearly always before
+//! the message), and a client connecting after the run gets the run's last
+//! time first.
 //! The npm packages are installed into a cache folder outside the clone
 //! (`$RAILVTI_NPM_DIR`, default `~/.cache/railvti-npm`). Skipped, with a
 //! message, only where Node.js is missing.
@@ -116,6 +121,24 @@ impl Seen {
             .unwrap()
             .iter()
             .map(|e| e.as_str().unwrap().to_string())
+            .collect()
+    }
+    /// The times broadcast to the client, in order.
+    fn times(&self) -> Vec<u64> {
+        self.value["times"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t.as_str().unwrap().parse().unwrap())
+            .collect()
+    }
+    /// Each message's last time received before it (none before the first).
+    fn times_before(&self) -> Vec<Option<u64>> {
+        self.value["messages"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| m["time_before_ns"].as_str().map(|t| t.parse().unwrap()))
             .collect()
     }
     fn messages(&self) -> Vec<(Message, bool, String)> {
@@ -247,6 +270,7 @@ fn clients_see_the_live_run(with_file: bool) {
     }
 
     let info = read_info(&reference).unwrap();
+    let final_ns = expected.iter().map(|m| m.1).max().unwrap();
     for (name, seen) in [("during the run", &during), ("after the run", &after)] {
         let seen = Seen::read(seen);
         assert!(seen.errors().is_empty(), "{name}: {:?}", seen.errors());
@@ -333,9 +357,16 @@ fn clients_see_the_live_run(with_file: bool) {
                 contact_times > 100,
                 "{name}: contact forces at only {contact_times} instants"
             );
+            // the clock at every log time received, so each step's messages
+            // are stamped apart (not ~70 messages at one time)
+            let times: BTreeSet<u64> = seen.times().into_iter().collect();
+            let log_times: BTreeSet<u64> = messages.iter().map(|m| m.0.1).collect();
+            let missing: Vec<&u64> = log_times.difference(&times).collect();
             assert!(
-                seen.value["times"].as_u64().unwrap() > 10,
-                "{name}: the simulated clock"
+                missing.is_empty(),
+                "{name}: {} log times never broadcast as the time, the first {:?}",
+                missing.len(),
+                &missing[..missing.len().min(5)]
             );
         } else {
             // each channel's last message, once
@@ -349,10 +380,55 @@ fn clients_see_the_live_run(with_file: bool) {
                 assert_eq!(got, [last], "{name}: {topic}");
             }
         }
-        eprintln!(
-            "{name}: {} messages, {contact_times} contact instants, {} time broadcasts",
+        // The clock: forward only, ahead of every message, at the end the
+        // run's last time (the late client's first and only time).
+        let times = seen.times();
+        let back: Vec<(u64, u64)> = times
+            .windows(2)
+            .filter(|w| w[1] < w[0])
+            .map(|w| (w[0], w[1]))
+            .collect();
+        assert!(back.is_empty(), "{name}: the time went back: {back:?}");
+        // Each message after its time. The SDK queues times and messages
+        // apart and sends from either queue when both hold some, so during
+        // the run (messages held a log time behind their time) a message can
+        // pass its time when the server's thread stalls; after the run the
+        // time precedes the channels' advertisements, so it always comes first.
+        let early: Vec<(&Message, Option<u64>)> = messages
+            .iter()
+            .zip(seen.times_before())
+            .filter(|((m, _, _), before)| !before.is_some_and(|t| t >= m.1))
+            .map(|((m, _, _), before)| (m, before))
+            .collect();
+        let allowed = if name == "after the run" {
+            0
+        } else {
+            messages.len() / 100
+        };
+        assert!(
+            early.len() <= allowed,
+            "{name}: {} of {} messages arrived before their time (allowed {allowed}), e.g. {:?}",
+            early.len(),
             messages.len(),
-            seen.value["times"]
+            early
+                .iter()
+                .take(3)
+                .map(|(m, t)| (&m.0, m.1, t))
+                .collect::<Vec<_>>()
+        );
+        assert_eq!(
+            times.last(),
+            Some(&final_ns),
+            "{name}: the clock at the end"
+        );
+        if name == "after the run" {
+            assert_eq!(times.first(), Some(&final_ns), "{name}: the first time");
+        }
+        eprintln!(
+            "{name}: {} messages ({} before their time), {contact_times} contact instants, {} time broadcasts",
+            messages.len(),
+            early.len(),
+            times.len()
         );
     }
     let _ = std::fs::remove_dir_all(&dir);

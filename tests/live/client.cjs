@@ -2,7 +2,9 @@
 // `@foxglove/ws-protocol` client (with `ws` and `ajv`): connects to the URL
 // offering SUBPROTOCOL, subscribes to every advertised channel, validates
 // each message against its channel's advertised JSON schema, and writes what
-// it saw as JSON to OUT when the server closes the connection. With
+// it saw as JSON to OUT when the server closes the connection: every `time`
+// the server broadcast (ns, in order) and, with each message, the last time
+// received before it (`time_before_ns`, the time Lichtblick stamps it with). With
 // NOTIFY_AFTER, it prints `received N` on stdout once it holds N messages,
 // so that the test can act on that event (it waits on no clock).
 //
@@ -15,7 +17,8 @@ const Ajv2020 = require("ajv/dist/2020").default;
 
 const [url, subprotocol, outPath, notifyAfter] = process.argv.slice(2);
 const ajv = new Ajv2020({ strict: false, allErrors: true });
-const out = { serverInfo: null, channels: [], messages: [], times: 0, errors: [], closed: false };
+const out = { serverInfo: null, channels: [], messages: [], times: [], errors: [], closed: false };
+let lastTime = null;
 const byChannel = new Map();
 const bySubscription = new Map();
 let written = false;
@@ -31,7 +34,10 @@ const ws = new WebSocket(url, [subprotocol]);
 const client = new FoxgloveClient({ ws });
 client.on("error", (e) => out.errors.push(String(e && e.message ? e.message : e)));
 client.on("serverInfo", (info) => { out.serverInfo = info; });
-client.on("time", () => { out.times += 1; });
+client.on("time", ({ timestamp }) => {
+  lastTime = timestamp.toString();
+  out.times.push(lastTime);
+});
 client.on("advertise", (channels) => {
   for (const c of channels) {
     out.channels.push(c);
@@ -64,6 +70,7 @@ client.on("message", ({ subscriptionId, timestamp, data }) => {
   out.messages.push({
     topic: entry.channel.topic,
     log_time_ns: timestamp.toString(),
+    time_before_ns: lastTime,
     data: bytes.toString("utf8"),
     valid,
     error,
