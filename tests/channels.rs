@@ -368,7 +368,11 @@ fn the_foxglove_receptance_layout_shows_receptance_fields() {
         });
         // every field of a path is a property of the channel's schema
         let mut schema: serde_json::Value = serde_json::from_str(&c.schema_text()).unwrap();
-        for name in field.split('.').filter(|n| !n.is_empty()) {
+        // a math modifier (`.@log10`) applies to the field before it
+        for name in field
+            .split('.')
+            .filter(|n| !n.is_empty() && !n.starts_with('@'))
+        {
             schema = schema["properties"][name].clone();
             assert!(
                 schema.is_object(),
