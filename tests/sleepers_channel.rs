@@ -5,16 +5,15 @@
 //! force law; a hanging sleeper's void is open exactly while its ballast
 //! carries nothing.
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::Path;
 
 use railvti::log::channels::{deflection, sleepers};
 use railvti::log::messages::{TrackProbes, TrackSleepers, WheelRailContact};
 use railvti::log::schemas::{TRACK_PROBES, WHEEL_RAIL};
-use railvti::log::{LogOptions, McapObserver, OutputSettings, ScenarioSource, read_messages};
-use railvti::{Model, Scenario, simulate};
+use railvti::log::{OutputSettings, read_messages};
+use railvti::{Model, Scenario};
 
+use crate::common::in_process_log::log_run;
 use crate::common::run::temp_dir;
 
 fn messages<T: serde::de::DeserializeOwned>(path: &Path, topic: &str) -> Vec<T> {
@@ -22,24 +21,6 @@ fn messages<T: serde::de::DeserializeOwned>(path: &Path, topic: &str) -> Vec<T> 
         .unwrap()
         .map(|m| m.unwrap().1)
         .collect()
-}
-
-/// Logs `scenario` into `dir/run.mcap`.
-fn log(scenario: &Scenario, dir: &Path) -> std::path::PathBuf {
-    let path = dir.join("run.mcap");
-    let model = Model::build(scenario).unwrap();
-    let sink = BufWriter::new(File::create(&path).unwrap());
-    let mut log = McapObserver::new(
-        sink,
-        &path,
-        &model,
-        &ScenarioSource::default(),
-        &LogOptions::default(),
-    )
-    .unwrap();
-    simulate(&model, &mut [&mut log], None).unwrap();
-    drop(log.into_inner().unwrap().into_inner().unwrap());
-    path
 }
 
 fn hanging_sleepers() -> Scenario {
@@ -74,7 +55,7 @@ fn static_wheel_load_n(path: &Path) -> f64 {
 #[test]
 fn at_rest_the_sleepers_carry_the_wheels_pad_and_ballast_alike() {
     let dir = temp_dir("sleepers", "discrete-static");
-    let path = log(&at_rest(hanging_sleepers()), &dir);
+    let path = log_run(&at_rest(hanging_sleepers()), &dir);
     let m0 = &messages::<TrackSleepers>(&path, sleepers::TOPIC)[0];
     assert_eq!(m0.step, 0);
     let n = m0.x_m.len();
@@ -119,7 +100,7 @@ fn at_rest_the_sleepers_carry_the_wheels_pad_and_ballast_alike() {
 #[test]
 fn a_void_is_open_exactly_while_its_ballast_carries_nothing_and_the_probes_agree() {
     let dir = temp_dir("sleepers", "discrete");
-    let path = log(&hanging_sleepers(), &dir);
+    let path = log_run(&hanging_sleepers(), &dir);
     let all: Vec<TrackSleepers> = messages(&path, sleepers::TOPIC);
     let profiles: Vec<serde_json::Value> = messages(&path, deflection::TOPIC);
     assert_eq!(all.len(), profiles.len(), "at the rail-shape rate");
@@ -175,7 +156,7 @@ fn at_rest_the_foundation_carries_the_wheels_in_the_bays_under_them() {
     s.track.length_m = 60.0;
     s.vehicle.start_m = 40.0;
     let s = at_rest(s);
-    let path = log(&s, &dir);
+    let path = log_run(&s, &dir);
     let model = Model::build(&s).unwrap();
     let m0 = &messages::<TrackSleepers>(&path, sleepers::TOPIC)[0];
     assert!(m0.x_m.is_empty() && m0.pad_force_n.is_empty());

@@ -3,16 +3,15 @@
 //! car is), on the baseline and on a moving window along a 10 km line.
 
 use std::collections::BTreeMap;
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::Path;
 
+use railvti::Scenario;
 use railvti::log::channels::tf::{self, FrameTransform};
 use railvti::log::messages::WheelRailContact;
+use railvti::log::read_messages;
 use railvti::log::schemas::WHEEL_RAIL;
-use railvti::log::{LogOptions, McapObserver, ScenarioSource, read_messages};
-use railvti::{Model, Scenario, simulate};
 
+use crate::common::in_process_log::log_run;
 use crate::common::run::temp_dir;
 
 /// Logs `scenario` into `dir/run.mcap` and returns the `/tf` messages and the
@@ -21,19 +20,7 @@ fn log(
     scenario: &Scenario,
     dir: &Path,
 ) -> (Vec<(u64, FrameTransform)>, BTreeMap<u64, WheelRailContact>) {
-    let path = dir.join("run.mcap");
-    let model = Model::build(scenario).unwrap();
-    let sink = BufWriter::new(File::create(&path).unwrap());
-    let mut log = McapObserver::new(
-        sink,
-        &path,
-        &model,
-        &ScenarioSource::default(),
-        &LogOptions::default(),
-    )
-    .unwrap();
-    simulate(&model, &mut [&mut log], None).unwrap();
-    drop(log.into_inner().unwrap().into_inner().unwrap());
+    let path = log_run(scenario, dir);
     let frames = read_messages::<FrameTransform>(&path, tf::TOPIC)
         .unwrap()
         .map(Result::unwrap)

@@ -19,6 +19,7 @@
 //! suspension's static compression (tens of mm) does not throw them off screen.
 
 use crate::output_settings::OutputSettings;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::vehicle::car_count;
@@ -97,31 +98,37 @@ pub struct KeyValuePair {
     pub value: String,
 }
 
-/// `foxglove.Vector3` / `foxglove.Point3`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// `foxglove.Vector3` / `foxglove.Point3` (also the translation of `/tf`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
+#[serde(deny_unknown_fields)]
+#[schemars(title = "foxglove.Vector3")]
 pub struct Vector3 {
-    /// x (m).
+    /// x coordinate length (m).
     pub x: f64,
-    /// y (m).
+    /// y coordinate length (m).
     pub y: f64,
-    /// z (m).
+    /// z coordinate length (m).
     pub z: f64,
 }
 
-/// `foxglove.Quaternion`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// `foxglove.Quaternion`: a rotation as a unit quaternion (also the rotation
+/// of `/tf`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
+#[serde(deny_unknown_fields)]
+#[schemars(title = "foxglove.Quaternion")]
 pub struct Quaternion {
-    /// x.
+    /// x value (no unit).
     pub x: f64,
-    /// y.
+    /// y value (no unit).
     pub y: f64,
-    /// z.
+    /// z value (no unit).
     pub z: f64,
-    /// w.
+    /// w value (no unit).
     pub w: f64,
 }
 
 impl Default for Quaternion {
+    /// No rotation.
     fn default() -> Self {
         Self {
             x: 0.0,

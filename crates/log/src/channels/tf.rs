@@ -12,6 +12,7 @@ use crate::output_settings::OutputSettings;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::scene::{Quaternion, Vector3};
 use super::{ChannelDef, Schema, Source, recorder};
 use crate::message_parts::{Timestamp, time_ns};
 use crate::numbers::Numbers;
@@ -35,46 +36,6 @@ pub const CHANNEL: ChannelDef = ChannelDef {
     what: "the frame `car` (the centre of the first car) in the scene's frame `track`, for a 3D panel to follow the car",
     recorder: recorder::<TfSource>,
 };
-
-/// A 3D vector (m).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
-#[serde(deny_unknown_fields)]
-#[schemars(title = "foxglove.Vector3")]
-pub struct Vector3 {
-    /// x coordinate length (m).
-    pub x: f64,
-    /// y coordinate length (m).
-    pub y: f64,
-    /// z coordinate length (m).
-    pub z: f64,
-}
-
-/// A rotation as a unit quaternion (no unit).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema, Numbers)]
-#[serde(deny_unknown_fields)]
-#[schemars(title = "foxglove.Quaternion")]
-pub struct Quaternion {
-    /// x value (no unit).
-    pub x: f64,
-    /// y value (no unit).
-    pub y: f64,
-    /// z value (no unit).
-    pub z: f64,
-    /// w value (no unit).
-    pub w: f64,
-}
-
-impl Default for Quaternion {
-    /// No rotation.
-    fn default() -> Self {
-        Self {
-            x: 0.0,
-            y: 0.0,
-            z: 0.0,
-            w: 1.0,
-        }
-    }
-}
 
 /// Foxglove's `foxglove.FrameTransform`: the pose of the child frame in the
 /// parent frame. Channel /tf.
