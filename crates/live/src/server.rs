@@ -13,6 +13,7 @@ use foxglove::{
     ChannelBuilder, Context, PartialMetadata, RawChannel, Schema, WebSocketServer,
     WebSocketServerHandle,
 };
+use railvti_core::Scenario;
 use railvti_core::model::Model;
 use railvti_log::OutputSettings;
 use railvti_log::Schedule;
@@ -125,14 +126,14 @@ impl ServerListener for SendLatest {
 /// The run's metadata as the server info: every resolved parameter
 /// (`railvti.scenario.<key>`, as the log's `railvti.scenario` record), the
 /// resolved scenario (`scenario.resolved.toml`, as the log's attachment) and
-/// what the run is (`railvti.run.*`).
+/// what the run is (`railvti.run.*`). `scenario` is the model's with its
+/// `[output]` resolved ([`OutputSettings::resolve`]).
 pub fn server_info(
     model: &Model,
+    scenario: &Scenario,
     source: &ScenarioSource,
-) -> Result<HashMap<String, String>, LiveError> {
-    let mut scenario = model.scenario.clone();
-    OutputSettings::resolve(&mut scenario, &source.source)?;
-    let mut info: HashMap<String, String> = metadata::scenario_metadata(&scenario)
+) -> HashMap<String, String> {
+    let mut info: HashMap<String, String> = metadata::scenario_metadata(scenario)
         .into_iter()
         .map(|(k, v)| (format!("{}.{k}", metadata::SCENARIO), v))
         .collect();
@@ -145,7 +146,7 @@ pub fn server_info(
     info.insert(run("dofs"), model.dofs().to_string());
     info.insert(run("steps_planned"), model.steps.to_string());
     info.insert(run("solver.dt_s"), model.dt_s.to_string());
-    Ok(info)
+    info
 }
 
 impl LiveServer {
@@ -157,8 +158,9 @@ impl LiveServer {
         source: &ScenarioSource,
     ) -> Result<Self, LiveError> {
         let serve_err = |message: String| LiveError::Serve { addr, message };
-        let output = OutputSettings::of(&model.scenario, &source.source)?;
-        let info = server_info(model, source)?;
+        let mut scenario = model.scenario.clone();
+        let output = OutputSettings::resolve(&mut scenario, &source.source)?;
+        let info = server_info(model, &scenario, source);
         // One worker thread: the run keeps the other cores.
         let runtime = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(1)

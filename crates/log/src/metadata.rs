@@ -195,7 +195,8 @@ pub fn summary_from_metadata(map: &BTreeMap<String, String>) -> Result<Summary, 
     for k in missing {
         match k {
             "wall_s" => s.wall_s = f64::NAN,
-            _ => s.dof_steps_per_s = f64::NAN,
+            "dof_steps_per_s" => s.dof_steps_per_s = f64::NAN,
+            other => return Err(format!("no field {other} to leave unrecorded")),
         }
     }
     Ok(s)

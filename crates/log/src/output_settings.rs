@@ -85,21 +85,15 @@ impl OutputSettings {
         Ok(settings)
     }
 
-    /// The settings as a scenario table.
+    /// The settings as a scenario table (their serialized form: every field,
+    /// under its own name).
     pub fn to_table(&self) -> ForeignTable {
-        let entries = [
-            ("vehicle_every_n_steps", int(self.vehicle_every_n_steps)),
-            ("contact_every_n_steps", int(self.contact_every_n_steps)),
-            ("probes_every_n_steps", int(self.probes_every_n_steps)),
-            ("solver_every_n_steps", int(self.solver_every_n_steps)),
-            ("deflection_rate_hz", self.deflection_rate_hz.into()),
-            ("scene_rate_hz", self.scene_rate_hz.into()),
-            ("scene_exaggeration", self.scene_exaggeration.into()),
-            ("flush_interval_s", self.flush_interval_s.into()),
-            ("chunk_size_kib", int(self.chunk_size_kib)),
-            ("envelope_step_m", self.envelope_step_m.into()),
-        ];
-        ForeignTable::from_entries(entries.map(|(k, v)| (k.to_string(), v)))
+        let table = match toml::Table::try_from(self) {
+            Ok(t) => t,
+            // numbers and no maps: serializing cannot fail
+            Err(_) => toml::Table::new(),
+        };
+        ForeignTable::from_entries(table)
     }
 
     /// The chainage step of the envelope bins: `envelope_step_m` if set
@@ -150,11 +144,6 @@ impl OutputSettings {
         }
         Ok(())
     }
-}
-
-/// An integer setting as TOML (settings are far below `i64::MAX`).
-fn int(n: impl TryInto<i64>) -> toml::Value {
-    toml::Value::Integer(n.try_into().unwrap_or(i64::MAX))
 }
 
 #[cfg(test)]

@@ -161,12 +161,11 @@ pub struct McapObserver<W: Write + Seek + Send + 'static> {
     peaks: SummaryObserver,
     /// The analysis peaks of the messages logged, for `railvti.peaks`.
     live: LivePeaks,
-    /// Longest wall time between flushed chunks; None: by size only (a
-    /// reproducible log).
+    /// Longest wall time between flushed chunks; None: by size only, a
+    /// reproducible log (whose `railvti.summary` leaves out the machine's
+    /// timings).
     flush_every: Option<Duration>,
     last_flush: Instant,
-    /// Whether `railvti.summary` leaves out the machine's timings.
-    reproducible: bool,
     messages: u64,
     /// Log time of the last step, that of the messages written at the end.
     last_log_time_ns: u64,
@@ -390,7 +389,6 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
                 .reproducible_start_s
                 .is_none()
                 .then(|| Duration::from_secs_f64(flush_interval_s.max(1e-3))),
-            reproducible: options.reproducible_start_s.is_some(),
             last_flush: Instant::now(),
             messages: 0,
             last_log_time_ns: 0,
@@ -562,7 +560,7 @@ impl<W: Write + Seek + Send + 'static> McapObserver<W> {
         }
         records.push(Metadata {
             name: metadata::SUMMARY.into(),
-            metadata: if self.reproducible {
+            metadata: if self.flush_every.is_none() {
                 metadata::reproducible_summary_metadata(&self.peaks.summary)
             } else {
                 metadata::summary_metadata(&self.peaks.summary)

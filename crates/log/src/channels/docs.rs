@@ -96,11 +96,10 @@ pub fn rates_table() -> String {
     let schema = serde_json::to_value(schemars::schema_for!(OutputSettings)).unwrap_or_default();
     let defaults = OutputSettings::default().to_table();
     let mut s = String::from("| key | default | channels | what |\n|---|---|---|---|\n");
-    let fields = schema["properties"]
-        .as_object()
-        .cloned()
-        .unwrap_or_default();
-    for (key, field) in &fields {
+    let Some(fields) = schema["properties"].as_object() else {
+        return s;
+    };
+    for (key, field) in fields {
         let default = match defaults.get(key) {
             Some(toml::Value::Float(x)) => x.to_string(),
             Some(other) => other.to_string(),
