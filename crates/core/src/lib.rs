@@ -36,6 +36,7 @@ pub mod linalg;
 pub mod model;
 mod observer;
 mod outcome;
+pub mod random;
 pub mod receptance;
 pub mod scenario;
 pub mod solver;

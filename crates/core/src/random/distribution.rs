@@ -1,0 +1,404 @@
+//! Distributions of one number, drawn by their quantile function `F^-1(u)`
+//! of one uniform `u`, so Latin hypercube and Sobol designs, and Gaussian
+//! fields turned into other marginals (`F^-1(Phi(z))`), use the same code as
+//! plain random draws.
+
+use serde::{Deserialize, Serialize};
+use statrs::distribution::{ContinuousCDF, Gamma, Normal};
+
+/// A distribution of one number (TOML: `distribution = "NAME"` and its
+/// parameters beside it).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "distribution", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Distribution {
+    /// Always `value`.
+    Constant {
+        /// The value.
+        value: f64,
+    },
+    /// Uniform on `low..high`.
+    Uniform {
+        /// Lower end.
+        low: f64,
+        /// Upper end.
+        high: f64,
+    },
+    /// Normal of `mean` and `std`, truncated below `floor` where one is given
+    /// (drawn from the normal conditioned on `x >= floor`).
+    Normal {
+        /// Mean of the untruncated normal.
+        mean: f64,
+        /// Standard deviation of the untruncated normal.
+        std: f64,
+        /// Values below it are never drawn.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        floor: Option<f64>,
+    },
+    /// Log-normal of this mean and coefficient of variation:
+    /// `exp(mu + sigma z)` with `sigma^2 = ln(1 + cov^2)`,
+    /// `mu = ln(mean) - sigma^2 / 2`.
+    Lognormal {
+        /// Mean (> 0).
+        mean: f64,
+        /// Coefficient of variation, std / mean (>= 0).
+        cov: f64,
+    },
+    /// Gamma of this mean and coefficient of variation: shape `1 / cov^2`,
+    /// scale `mean cov^2`.
+    Gamma {
+        /// Mean (> 0).
+        mean: f64,
+        /// Coefficient of variation (> 0).
+        cov: f64,
+    },
+    /// Triangular on `low..high` with its peak at `mode`.
+    Triangular {
+        /// Lower end.
+        low: f64,
+        /// Most likely value.
+        mode: f64,
+        /// Upper end.
+        high: f64,
+    },
+    /// One of `values`, with probabilities proportional to `weights`
+    /// (equal where none are given).
+    Choices {
+        /// The values.
+        values: Vec<f64>,
+        /// Their weights (as many as values, >= 0, not all 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        weights: Option<Vec<f64>>,
+    },
+}
+
+/// The standard normal distribution function `Phi(z)`.
+pub fn standard_normal_cdf(z: f64) -> f64 {
+    unit_normal().cdf(z)
+}
+
+/// The standard normal quantile `Phi^-1(u)`, `0 < u < 1`.
+pub fn standard_normal_quantile(u: f64) -> f64 {
+    unit_normal().inverse_cdf(u)
+}
+
+fn unit_normal() -> Normal {
+    Normal::standard()
+}
+
+impl Distribution {
+    /// Checks the parameters: Err says what was expected, for the caller to
+    /// name the field.
+    pub fn check(&self) -> Result<(), String> {
+        let finite = |xs: &[f64]| xs.iter().all(|x| x.is_finite());
+        let ok = match self {
+            Self::Constant { value } => finite(&[*value]),
+            Self::Uniform { low, high } => finite(&[*low, *high]) && low <= high,
+            Self::Normal { mean, std, floor } => {
+                finite(&[*mean, *std])
+                    && *std >= 0.0
+                    && floor.is_none_or(|f| f.is_finite() && (f - mean) / std.max(1e-300) < 8.0)
+            }
+            Self::Lognormal { mean, cov } => finite(&[*mean, *cov]) && *mean > 0.0 && *cov >= 0.0,
+            Self::Gamma { mean, cov } => {
+                finite(&[*mean, *cov]) && *mean > 0.0 && *cov > 0.0 && *cov <= 10.0
+            }
+            Self::Triangular { low, mode, high } => {
+                finite(&[*low, *mode, *high]) && low <= mode && mode <= high && low < high
+            }
+            Self::Choices { values, weights } => {
+                !values.is_empty()
+                    && values.len() <= 1_000_000
+                    && finite(values)
+                    && weights.as_ref().is_none_or(|w| {
+                        w.len() == values.len()
+                            && finite(w)
+                            && w.iter().all(|&x| x >= 0.0)
+                            && w.iter().sum::<f64>() > 0.0
+                    })
+            }
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(self.rule().to_owned())
+        }
+    }
+
+    /// What valid parameters of this kind are.
+    fn rule(&self) -> &'static str {
+        match self {
+            Self::Constant { .. } => "a finite value",
+            Self::Uniform { .. } => "finite low <= high",
+            Self::Normal { .. } => {
+                "a finite mean, std >= 0 and a floor less than 8 std above the mean"
+            }
+            Self::Lognormal { .. } => "mean > 0 and cov >= 0",
+            Self::Gamma { .. } => "mean > 0 and 0 < cov <= 10",
+            Self::Triangular { .. } => "finite low <= mode <= high with low < high",
+            Self::Choices { .. } => {
+                "1 to 1000000 finite values, and weights (if given) as many, >= 0 and not all 0"
+            }
+        }
+    }
+
+    /// The value at cumulative probability `u` (`0 < u < 1`): `F^-1(u)`.
+    /// The parameters must have passed [`Self::check`].
+    pub fn quantile(&self, u: f64) -> f64 {
+        match self {
+            Self::Constant { value } => *value,
+            Self::Uniform { low, high } => low + u * (high - low),
+            Self::Normal { mean, std, floor } => {
+                let below = floor.map_or(0.0, |f| {
+                    if *std > 0.0 {
+                        standard_normal_cdf((f - mean) / std)
+                    } else {
+                        0.0
+                    }
+                });
+                let x = mean + std * standard_normal_quantile(below + u * (1.0 - below));
+                floor.map_or(x, |f| x.max(f))
+            }
+            Self::Lognormal { mean, cov } => {
+                let sigma2 = cov.mul_add(*cov, 1.0).ln();
+                let mu = mean.ln() - 0.5 * sigma2;
+                (mu + sigma2.sqrt() * standard_normal_quantile(u)).exp()
+            }
+            Self::Gamma { mean, cov } => {
+                let shape = 1.0 / (cov * cov);
+                let rate = shape / mean;
+                Gamma::new(shape, rate).map_or(f64::NAN, |g| g.inverse_cdf(u))
+            }
+            Self::Triangular { low, mode, high } => {
+                let split = (mode - low) / (high - low);
+                if u < split {
+                    low + (u * (high - low) * (mode - low)).sqrt()
+                } else {
+                    high - ((1.0 - u) * (high - low) * (high - mode)).sqrt()
+                }
+            }
+            Self::Choices { values, weights } => {
+                let total: f64 = weights
+                    .as_ref()
+                    .map_or(values.len() as f64, |w| w.iter().sum());
+                let mut left = u * total;
+                for (i, v) in values.iter().enumerate() {
+                    left -= weights.as_ref().map_or(1.0, |w| w[i]);
+                    if left < 0.0 {
+                        return *v;
+                    }
+                }
+                values[values.len() - 1]
+            }
+        }
+    }
+
+    /// The mean (of the truncated normal where a floor is given).
+    pub fn mean(&self) -> f64 {
+        match self {
+            Self::Constant { value } => *value,
+            Self::Uniform { low, high } => 0.5 * (low + high),
+            Self::Normal { mean, std, floor } => match floor {
+                Some(f) if *std > 0.0 => {
+                    let a = (f - mean) / std;
+                    let pdf = (-0.5 * a * a).exp() / (2.0 * std::f64::consts::PI).sqrt();
+                    mean + std * pdf / (1.0 - standard_normal_cdf(a))
+                }
+                _ => mean.max(floor.unwrap_or(f64::NEG_INFINITY)),
+            },
+            Self::Lognormal { mean, .. } | Self::Gamma { mean, .. } => *mean,
+            Self::Triangular { low, mode, high } => (low + mode + high) / 3.0,
+            Self::Choices { values, weights } => match weights {
+                Some(w) => {
+                    values.iter().zip(w).map(|(v, w)| v * w).sum::<f64>() / w.iter().sum::<f64>()
+                }
+                None => values.iter().sum::<f64>() / values.len() as f64,
+            },
+        }
+    }
+
+    /// A short name of the kind, as written in TOML.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Constant { .. } => "constant",
+            Self::Uniform { .. } => "uniform",
+            Self::Normal { .. } => "normal",
+            Self::Lognormal { .. } => "lognormal",
+            Self::Gamma { .. } => "gamma",
+            Self::Triangular { .. } => "triangular",
+            Self::Choices { .. } => "choices",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::random::Uniforms;
+
+    fn moments(d: &Distribution, n: usize, seed: u64) -> (f64, f64) {
+        let mut u = Uniforms::new(seed);
+        let xs: Vec<f64> = (0..n).map(|_| d.quantile(u.next_open01())).collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+        (mean, var.sqrt())
+    }
+
+    #[test]
+    fn draws_have_the_stated_mean_and_std_within_sampling_error() {
+        let n = 40_000;
+        // (distribution, mean, std)
+        let cases = [
+            (
+                Distribution::Uniform {
+                    low: 2.0,
+                    high: 5.0,
+                },
+                3.5,
+                3.0 / 12f64.sqrt(),
+            ),
+            (
+                Distribution::Normal {
+                    mean: 1.0,
+                    std: 0.3,
+                    floor: None,
+                },
+                1.0,
+                0.3,
+            ),
+            (
+                Distribution::Lognormal {
+                    mean: 2.0,
+                    cov: 0.4,
+                },
+                2.0,
+                0.8,
+            ),
+            (
+                Distribution::Gamma {
+                    mean: 3.0,
+                    cov: 0.5,
+                },
+                3.0,
+                1.5,
+            ),
+            (
+                Distribution::Triangular {
+                    low: 0.0,
+                    mode: 1.0,
+                    high: 4.0,
+                },
+                5.0 / 3.0,
+                ((0.0 + 1.0 + 16.0 - 0.0 - 0.0 - 4.0) / 18f64).sqrt(),
+            ),
+            (
+                Distribution::Choices {
+                    values: vec![1.0, 2.0, 3.0],
+                    weights: Some(vec![0.5, 0.3, 0.2]),
+                },
+                1.7,
+                (0.5 * 0.49 + 0.3 * 0.09 + 0.2 * 1.69f64).sqrt(),
+            ),
+        ];
+        for (d, mean, std) in cases {
+            assert!(d.check().is_ok(), "{d:?}");
+            assert!(
+                (d.mean() - mean).abs() < 1e-12,
+                "{d:?}: mean() {}",
+                d.mean()
+            );
+            let (m, s) = moments(&d, n, 3);
+            // the mean's standard error is std / sqrt(n); the std's is about
+            // std / sqrt(2 n) for these tails: 5 standard errors of each
+            let se = std / (n as f64).sqrt();
+            assert!(
+                (m - mean).abs() < 5.0 * se,
+                "{d:?}: mean {m} against {mean}"
+            );
+            assert!(
+                (s - std).abs() < 5.0 * 2.0 * se,
+                "{d:?}: std {s} against {std}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_truncated_normal_never_draws_below_its_floor_and_has_its_mean() {
+        let d = Distribution::Normal {
+            mean: 1.0,
+            std: 1.0,
+            floor: Some(0.5),
+        };
+        let mut u = Uniforms::new(11);
+        let xs: Vec<f64> = (0..40_000).map(|_| d.quantile(u.next_open01())).collect();
+        assert!(xs.iter().all(|&x| x >= 0.5));
+        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+        // truncated at a = -0.5: mean 1 + phi(0.5) / (1 - Phi(-0.5)) = 1.5092
+        assert!((d.mean() - 1.509_160).abs() < 1e-5, "{}", d.mean());
+        assert!((mean - d.mean()).abs() < 5.0 * 0.66 / 200.0, "{mean}");
+    }
+
+    #[test]
+    fn impossible_parameters_are_refused() {
+        let bad = [
+            Distribution::Uniform {
+                low: 2.0,
+                high: 1.0,
+            },
+            Distribution::Normal {
+                mean: 1.0,
+                std: -1.0,
+                floor: None,
+            },
+            Distribution::Lognormal {
+                mean: 0.0,
+                cov: 0.1,
+            },
+            Distribution::Lognormal {
+                mean: 1.0,
+                cov: -0.1,
+            },
+            Distribution::Gamma {
+                mean: 1.0,
+                cov: 0.0,
+            },
+            Distribution::Triangular {
+                low: 0.0,
+                mode: 3.0,
+                high: 2.0,
+            },
+            Distribution::Choices {
+                values: vec![],
+                weights: None,
+            },
+            Distribution::Choices {
+                values: vec![1.0],
+                weights: Some(vec![0.0]),
+            },
+            Distribution::Constant { value: f64::NAN },
+        ];
+        for d in bad {
+            assert!(d.check().is_err(), "{d:?} passed");
+        }
+    }
+
+    #[test]
+    fn the_toml_form_names_the_distribution_beside_its_parameters() {
+        #[derive(Deserialize)]
+        struct Holder {
+            d: Distribution,
+        }
+        let h: Holder =
+            toml::from_str("d = { distribution = \"lognormal\", mean = 2.0, cov = 0.3 }")
+                .expect("parses");
+        assert_eq!(
+            h.d,
+            Distribution::Lognormal {
+                mean: 2.0,
+                cov: 0.3
+            }
+        );
+        let err =
+            toml::from_str::<Holder>("d = { distribution = \"lognormal\", mean = 2.0, sd = 1 }");
+        assert!(err.is_err());
+    }
+}
