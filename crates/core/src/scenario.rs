@@ -9,10 +9,12 @@ use serde::{Deserialize, Serialize};
 
 mod foreign_table;
 mod overrides;
+mod random_field;
 mod validate;
 
 pub use foreign_table::ForeignTable;
 pub use overrides::{apply_override, parse_override};
+pub use random_field::{DEFAULT_NORMAL_FLOOR, FieldMarginal, FieldProperty, RandomField};
 pub(crate) use validate::off_the_line;
 pub use validate::{
     MAX_VOID_MM, ScenarioError, check_spectral_radius, non_negative, positive, validate,
@@ -285,6 +287,11 @@ pub struct Support {
     /// applied after `sleepers`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sleepers_csv: Option<String>,
+    /// Random fields of support properties along the line, each multiplying
+    /// what the values above give (applied in order after them; two fields
+    /// of one property multiply).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub random_fields: Vec<RandomField>,
 }
 
 /// A linear ramp of the continuous support modulus (`track.support.ramps`):
@@ -377,6 +384,7 @@ impl Default for Support {
             modulus_csv: None,
             sleepers: Vec::new(),
             sleepers_csv: None,
+            random_fields: Vec::new(),
         }
     }
 }

@@ -11,6 +11,7 @@ mod flat_impacts;
 mod generalized_alpha;
 mod hanging_sleeper_literature;
 mod nonuniform;
+mod random_fields;
 mod receptance;
 mod seams;
 mod subnormals;

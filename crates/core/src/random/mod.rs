@@ -6,7 +6,9 @@
 //! function ([`Distribution`]), so every draw is `F^-1(u)` of one uniform.
 
 mod distribution;
+mod gaussian_field;
 mod uniforms;
 
 pub use distribution::{Distribution, standard_normal_cdf, standard_normal_quantile};
+pub use gaussian_field::{Correlation, Embedding, gaussian_field};
 pub use uniforms::{Uniforms, stream_seed};

@@ -58,6 +58,11 @@ pub struct FoundationLine {
     pub base: Option<Foundation>,
     /// Pieces in chainage order, not overlapping.
     pub pieces: Vec<FoundationPiece>,
+    /// Random fields' factors of the modulus, one per element of the line
+    /// (element `e` spans `e h..(e + 1) h`); empty: none.
+    pub modulus_factors: Vec<f64>,
+    /// The elements' length `h` the factors are given on (m).
+    pub element_length_m: f64,
 }
 
 impl FoundationLine {
@@ -65,6 +70,16 @@ impl FoundationLine {
     /// carry the rail. A piece holds `from_m <= x < to_m`; found by binary
     /// search.
     pub fn at(&self, x_m: f64) -> Option<Foundation> {
+        let mut f = self.deterministic_at(x_m)?;
+        if let Some(last) = self.modulus_factors.len().checked_sub(1) {
+            let e = ((x_m / self.element_length_m).floor().max(0.0) as usize).min(last);
+            f.modulus_n_per_m2 *= self.modulus_factors[e];
+        }
+        Some(f)
+    }
+
+    /// The foundation at `x_m` before the random fields' factors.
+    fn deterministic_at(&self, x_m: f64) -> Option<Foundation> {
         let after = self.pieces.partition_point(|p| p.from_m <= x_m);
         match after.checked_sub(1).map(|i| &self.pieces[i]) {
             Some(p) if x_m < p.to_m => match p.support {
@@ -87,8 +102,15 @@ impl FoundationLine {
                 .any(|p| p.support == PieceSupport::Sleepers)
     }
 
-    /// The softest foundation modulus anywhere (None: no foundation at all).
+    /// The softest foundation modulus anywhere (None: no foundation at all),
+    /// times the smallest random-field factor (a bound from below).
     pub fn softest_modulus_n_per_m2(&self) -> Option<f64> {
+        let least_factor = self.modulus_factors.iter().copied().fold(1.0, f64::min);
+        self.softest_deterministic_modulus()
+            .map(|k| k * least_factor)
+    }
+
+    fn softest_deterministic_modulus(&self) -> Option<f64> {
         let ends = self.pieces.iter().flat_map(|p| match p.support {
             PieceSupport::Foundation { start, end } => {
                 vec![start.modulus_n_per_m2, end.modulus_n_per_m2]
@@ -172,6 +194,8 @@ mod tests {
                     support: PieceSupport::Sleepers,
                 },
             ],
+            modulus_factors: Vec::new(),
+            element_length_m: 0.1,
         };
         let k = |x: f64| line.at(x).map(|f| f.modulus_n_per_m2);
         assert_eq!(k(0.0), Some(40e6));

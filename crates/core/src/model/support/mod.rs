@@ -18,6 +18,7 @@
 pub mod constraint;
 mod foundation;
 pub mod line_table;
+mod random_field;
 mod sleepers;
 
 pub use constraint::{
@@ -211,6 +212,8 @@ impl SupportModel {
         let foundation = FoundationLine {
             base: (s.kind == SupportKind::Continuous).then_some(track_foundation),
             pieces,
+            modulus_factors: Vec::new(),
+            element_length_m: l,
         };
         let sleepers = foundation.has_sleepers().then(|| {
             let line_elements = (t.length_m / l).round() as usize;
@@ -237,7 +240,6 @@ impl SupportModel {
             notes,
         };
         if let Some(line) = &mut model.sleepers {
-            let nodes: Vec<usize> = line.nodes().collect();
             // each range's sleepers by index: O(ranges + sleepers they cover)
             let (x0, step_m) = (line.first_node as f64 * l, line.step_elements as f64 * l);
             let count = line.props.len();
@@ -282,6 +284,10 @@ impl SupportModel {
             {
                 model.notes.push(note);
             }
+        }
+        random_field::apply(t, &mut model)?;
+        if let Some(line) = &mut model.sleepers {
+            let nodes: Vec<usize> = line.nodes().collect();
             // no sleeper where a foundation carries the rail
             for (props, &node) in line.props.iter_mut().zip(&nodes) {
                 if model.foundation.at(node as f64 * l).is_some() {

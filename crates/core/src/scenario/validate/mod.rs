@@ -2,6 +2,7 @@
 //! expected. Checks that need the built model (the time step against the contact
 //! frequency, measured-profile files) live in [`crate::model`] and use the same error.
 
+mod random_fields;
 mod support;
 
 pub use support::MAX_VOID_MM;

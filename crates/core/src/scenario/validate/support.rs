@@ -228,5 +228,6 @@ pub(super) fn check(t: &Track) -> Result<f64, ScenarioError> {
         positive(&field("dip_length_m"), j.dip_length_m)?;
         previous_end = j.x_m + 0.5 * j.length_m;
     }
+    super::random_fields::check(t, has_sleepers)?;
     Ok(softest)
 }
