@@ -645,3 +645,86 @@ fn choices_made_for_the_user_are_noted_in_the_summary_and_the_log() {
     )]);
     let _ = fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn random_fields_that_cannot_mean_what_they_say_are_refused() {
+    let set = |f: &str| format!("track.support.random_fields=[{{{f}}}]");
+    let cases: Vec<(&str, String, Vec<&str>, Vec<&str>)> = vec![
+        (
+            "a negative CoV",
+            set("property=\"modulus\", cov=-0.1, correlation_length_m=2, seed=1"),
+            vec![],
+            vec!["track.support.random_fields.0.cov = -0.1", "from 0 to 10"],
+        ),
+        (
+            "a correlation length of 0",
+            set("property=\"modulus\", cov=0.1, correlation_length_m=0, seed=1"),
+            vec![],
+            vec![
+                "track.support.random_fields.0.correlation_length_m = 0",
+                "> 0 m",
+            ],
+        ),
+        (
+            "a sleeper property on continuous support",
+            set("property=\"pad_stiffness\", cov=0.1, correlation_length_m=2, seed=1"),
+            vec![],
+            vec![
+                "track.support.random_fields.0.property = pad_stiffness",
+                "no sleepers",
+            ],
+        ),
+        (
+            "the modulus on discrete support",
+            set("property=\"modulus\", cov=0.1, correlation_length_m=2, seed=1"),
+            vec!["--set", "track.support.kind=\"discrete\""],
+            vec![
+                "track.support.random_fields.0.property = modulus",
+                "no continuous foundation",
+            ],
+        ),
+        (
+            "a floor on a log-normal factor",
+            set("property=\"modulus\", cov=0.1, correlation_length_m=2, floor=0.5, seed=1"),
+            vec![],
+            vec![
+                "track.support.random_fields.0.floor = 0.5",
+                "only the normal",
+            ],
+        ),
+        (
+            "a normal factor's floor of 1.5",
+            set(
+                "property=\"modulus\", distribution=\"normal\", cov=0.1, correlation_length_m=2, floor=1.5, seed=1",
+            ),
+            vec![],
+            vec!["track.support.random_fields.0.floor = 1.5", "(0, 1)"],
+        ),
+        (
+            "an unknown property",
+            set("property=\"rail_mass\", cov=0.1, correlation_length_m=2, seed=1"),
+            vec![],
+            vec!["rail_mass", "modulus"],
+        ),
+        (
+            "a gaussian correlation far longer than the line",
+            set(
+                "property=\"modulus\", correlation=\"gaussian\", cov=0.1, correlation_length_m=500, seed=1",
+            ),
+            vec![],
+            vec![
+                "track.support.random_fields.0.correlation_length_m = 500",
+                "embed",
+            ],
+        ),
+    ];
+    let owned: Vec<Case> = cases
+        .into_iter()
+        .map(|(what, field, extra, words)| {
+            let mut args = vec!["simulate", "--set", field.as_str()];
+            args.extend(extra);
+            case(what, &args, 2, &words)
+        })
+        .collect();
+    check(&owned);
+}
