@@ -7,11 +7,10 @@
 //! gets the server info (the run's metadata) and each channel's last message.
 //! The server's clock (its `time` broadcasts, with which the Foxglove app
 //! stamps each message) never goes back, over the run and after it, is
-//! broadcast at every log time of a message received (nearly always before
-//! the message: the SDK sends times and messages from two queues, so a
-//! stalled server lets a few messages pass their time during the run; the
-//! test reports how many), and a client connecting after the run gets the
-//! run's last time first and no message before it.
+//! broadcast at every log time of a message received, before the message
+//! (the SDK sends times and messages from two queues; its patched copy in
+//! `vendor/foxglove` sends the times' queue first), and a client connecting
+//! after the run gets the run's last time first and no message before it.
 //! The npm packages are installed into a cache folder outside the clone
 //! (`$RAILVTI_NPM_DIR`, default `~/.cache/railvti-npm`). Skipped, with a
 //! message, only where Node.js is missing.
@@ -391,32 +390,24 @@ fn clients_see_the_live_run(with_file: bool) {
             .map(|w| (w[0], w[1]))
             .collect();
         assert!(back.is_empty(), "{name}: the time went back: {back:?}");
-        // Each message after its time. The SDK queues times and messages
-        // apart and sends from either queue when both hold some, so during
-        // the run (messages held a log time behind their time) a message can
-        // pass its time when the server's thread stalls; after the run the
-        // time precedes the channels' advertisements, so it always comes first.
+        // Each message after its time, during the run and after it.
         let early: Vec<(&Message, Option<u64>)> = messages
             .iter()
             .zip(seen.times_before())
             .filter(|((m, _, _), before)| !before.is_some_and(|t| t >= m.1))
             .map(|((m, _, _), before)| (m, before))
             .collect();
-        // During the run how many pass their time depends on the machine's
-        // load, so only the count is reported (below); after the run none may.
-        if name == "after the run" {
-            assert!(
-                early.is_empty(),
-                "{name}: {} of {} messages arrived before their time, e.g. {:?}",
-                early.len(),
-                messages.len(),
-                early
-                    .iter()
-                    .take(3)
-                    .map(|(m, t)| (&m.0, m.1, t))
-                    .collect::<Vec<_>>()
-            );
-        }
+        assert!(
+            early.is_empty(),
+            "{name}: {} of {} messages arrived before their time, e.g. {:?}",
+            early.len(),
+            messages.len(),
+            early
+                .iter()
+                .take(3)
+                .map(|(m, t)| (&m.0, m.1, t))
+                .collect::<Vec<_>>()
+        );
         assert_eq!(
             times.last(),
             Some(&final_ns),
