@@ -8,8 +8,9 @@
 //! The server's clock (its `time` broadcasts, with which the Foxglove app
 //! stamps each message) never goes back, over the run and after it, is
 //! broadcast at every log time of a message received, before the message
-//! (the SDK sends times and messages from two queues; its patched copy in
-//! `vendor/foxglove` sends the times' queue first), and a client connecting
+//! (the published SDK sends times and messages from two queues; its patched
+//! copy in `vendor/foxglove` sends the times on the messages' queue), and a
+//! client connecting
 //! after the run gets the run's last time first and no message before it.
 //! The npm packages are installed into a cache folder outside the clone
 //! (`$RAILVTI_NPM_DIR`, default `~/.cache/railvti-npm`). Skipped, with a
