@@ -148,14 +148,24 @@ impl Distribution {
             Self::Constant { value } => *value,
             Self::Uniform { low, high } => low + u * (high - low),
             Self::Normal { mean, std, floor } => {
-                let below = floor.map_or(0.0, |f| {
-                    if *std > 0.0 {
-                        standard_normal_cdf((f - mean) / std)
-                    } else {
-                        0.0
+                // the probabilities below and above the floor, each from its
+                // own tail (so neither rounds to 0 or 1)
+                let (below, above) = match floor {
+                    Some(f) if *std > 0.0 => {
+                        let a = (f - mean) / std;
+                        (standard_normal_cdf(a), standard_normal_cdf(-a))
                     }
-                });
-                let x = mean + std * standard_normal_quantile(below + u * (1.0 - below));
+                    _ => (0.0, 1.0),
+                };
+                // F^-1 at p = below + u above; in the upper half by symmetry
+                // from 1 - p = (1 - u) above, which does not round to 0
+                let p = below + u * above;
+                let z = if p < 0.5 {
+                    standard_normal_quantile(p)
+                } else {
+                    -standard_normal_quantile((1.0 - u) * above)
+                };
+                let x = mean + std * z;
                 floor.map_or(x, |f| x.max(f))
             }
             Self::Lognormal { mean, cov } => {
@@ -335,6 +345,60 @@ mod tests {
         // truncated at a = -0.5: mean 1 + phi(0.5) / (1 - Phi(-0.5)) = 1.5092
         assert!((d.mean() - 1.509_160).abs() < 1e-5, "{}", d.mean());
         assert!((mean - d.mean()).abs() < 5.0 * 0.66 / 200.0, "{mean}");
+    }
+
+    #[test]
+    fn every_kind_draws_finite_values_at_the_extreme_uniforms() {
+        let extremes = [Uniforms::SMALLEST, Uniforms::LARGEST];
+        let kinds = [
+            Distribution::Normal {
+                mean: 2.0,
+                std: 1.0,
+                floor: Some(0.0),
+            },
+            Distribution::Normal {
+                mean: 0.0,
+                std: 1.0,
+                floor: Some(7.9),
+            },
+            Distribution::Normal {
+                mean: 1.0,
+                std: 0.5,
+                floor: None,
+            },
+            Distribution::Lognormal {
+                mean: 2.0,
+                cov: 0.5,
+            },
+            Distribution::Gamma {
+                mean: 3.0,
+                cov: 0.5,
+            },
+            Distribution::Triangular {
+                low: 0.0,
+                mode: 1.0,
+                high: 4.0,
+            },
+        ];
+        for d in kinds {
+            let [lo, hi] = extremes.map(|u| d.quantile(u));
+            assert!(
+                lo.is_finite() && hi.is_finite() && lo < hi,
+                "{d:?}: {lo} {hi}"
+            );
+        }
+        // the standard normal's tails are symmetric
+        let n = Distribution::Normal {
+            mean: 0.0,
+            std: 1.0,
+            floor: None,
+        };
+        assert_eq!(n.quantile(extremes[0]), -n.quantile(extremes[1]));
+        assert!(
+            (n.quantile(extremes[1]) - 8.2095).abs() < 1e-3,
+            "{}",
+            n.quantile(extremes[1])
+        );
     }
 
     #[test]

@@ -4,8 +4,9 @@ use rand_pcg::Pcg64Mcg;
 use rand_pcg::rand_core::{Rng, SeedableRng};
 
 /// Uniform numbers in (0, 1) from one seed: PCG64 (MCG 128/XSL-RR 64,
-/// O'Neill 2014), 53 random bits per number, never exactly 0 or 1, so a
-/// quantile function is finite at every draw.
+/// O'Neill 2014), 52 random bits per number, never exactly 0 or 1 (from
+/// [`Self::SMALLEST`] to [`Self::LARGEST`]), so a quantile function is
+/// finite at every draw.
 #[derive(Clone, Debug)]
 pub struct Uniforms {
     rng: Pcg64Mcg,
@@ -19,9 +20,17 @@ impl Uniforms {
         }
     }
 
-    /// The next number, `(k + 0.5) / 2^53` for a uniform integer `k`.
+    /// The smallest number [`Self::next_open01`] returns, `2^-53`.
+    pub const SMALLEST: f64 = 0.5 / (1u64 << 52) as f64;
+
+    /// The largest number [`Self::next_open01`] returns, `1 - 2^-53`.
+    pub const LARGEST: f64 = 1.0 - 0.5 / (1u64 << 52) as f64;
+
+    /// The next number, `(k + 0.5) / 2^52` for a uniform integer
+    /// `k < 2^52`: each exact (with 53 bits, `k + 0.5` rounds for
+    /// `k >= 2^52`, the largest to 1).
     pub fn next_open01(&mut self) -> f64 {
-        ((self.rng.next_u64() >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
+        ((self.rng.next_u64() >> 12) as f64 + 0.5) * (1.0 / (1u64 << 52) as f64)
     }
 }
 
@@ -56,6 +65,15 @@ mod tests {
         assert_ne!(Uniforms::new(8).next_open01(), a[0]);
         assert_ne!(stream_seed(7, 0), stream_seed(7, 1));
         assert_ne!(stream_seed(7, 0), stream_seed(8, 0));
+    }
+
+    #[test]
+    fn the_extremes_are_exact_and_inside_the_open_interval() {
+        let draw = |k: u64| (k as f64 + 0.5) * (1.0 / (1u64 << 52) as f64);
+        assert_eq!(draw(0), Uniforms::SMALLEST);
+        assert_eq!(draw((1 << 52) - 1), Uniforms::LARGEST);
+        const { assert!(Uniforms::SMALLEST > 0.0 && Uniforms::LARGEST < 1.0) };
+        assert_eq!(1.0 - Uniforms::LARGEST, Uniforms::SMALLEST);
     }
 
     #[test]
