@@ -7,17 +7,21 @@
 
 use serde::{Deserialize, Serialize};
 
+mod defects;
 mod foreign_table;
 mod overrides;
 mod validate;
 
+pub use defects::{
+    AgedPads, Defects, DipShape, DippedWelds, HangingSleepers, Harmonic, OutOfRound, SoftBallast,
+};
 pub use foreign_table::ForeignTable;
 pub use overrides::{apply_override, parse_override};
-pub(crate) use validate::off_the_line;
 pub use validate::{
-    MAX_VOID_MM, ScenarioError, check_spectral_radius, non_negative, positive, validate,
-    validate_track,
+    MAX_DRAWN_DEFECTS, MAX_EXPECTED_DEFECTS, MAX_VOID_MM, ScenarioError, check_spectral_radius,
+    non_negative, positive, validate, validate_track,
 };
+pub(crate) use validate::{off_the_line, wheel_offsets_m};
 
 /// One simulation run.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -84,6 +88,10 @@ pub struct Track {
     /// its dip as an irregularity.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub joints: Vec<RailJoint>,
+    /// Defect populations along the line, drawn from their seeds when the
+    /// model is built.
+    #[serde(skip_serializing_if = "Defects::is_empty")]
+    pub defects: Defects,
 }
 
 /// A rail joint (`track.joints`): over `length_m` centred at `x_m` the rail's
@@ -141,6 +149,7 @@ impl Default for Track {
             damping: RayleighDamping::default(),
             axial: Axial::default(),
             joints: Vec::new(),
+            defects: Defects::default(),
         }
     }
 }
@@ -451,6 +460,9 @@ pub struct Vehicle {
     /// with their wheel and strike once a revolution.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub wheel_flats: Vec<WheelFlat>,
+    /// Out-of-round (polygonal) wheels, their phases drawn from their seeds.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub out_of_round: Vec<OutOfRound>,
 }
 
 /// A flat on one wheel (`vehicle.wheel_flats`): new (a chord of `length_mm`
@@ -513,6 +525,7 @@ impl Default for Vehicle {
             }],
             quarter_car: QuarterCar::default(),
             wheel_flats: Vec::new(),
+            out_of_round: Vec::new(),
         }
     }
 }

@@ -6,6 +6,7 @@
 
 mod common;
 
+mod defects;
 mod envelope;
 mod flat_impacts;
 mod generalized_alpha;

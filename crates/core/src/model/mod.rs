@@ -3,6 +3,7 @@
 //! SI units, built from a [`Scenario`].
 
 pub mod contact;
+pub mod drawn_defects;
 pub mod excitation;
 pub mod joints;
 pub mod layout;
@@ -212,6 +213,13 @@ impl Model {
             solver,
             notes,
         })
+    }
+
+    /// Every defect the scenario's populations drew (`track.defects`,
+    /// `vehicle.out_of_round`): the support's, then the welds', then the
+    /// wheels', each in population order.
+    pub fn defects(&self) -> impl Iterator<Item = &drawn_defects::DrawnDefect> {
+        self.support.defects.iter().chain(self.excitation.defects())
     }
 
     /// Number of DOFs of the coupled system (track + vehicle).

@@ -23,11 +23,14 @@
 //! without them asks nobody ([`strike`] collects them per step).
 
 mod coverage;
+mod dipped_welds;
+pub mod out_of_round;
 pub mod rail_profile;
 pub mod strike;
 pub mod wheel_filter;
 pub mod wheel_flat;
 
+pub use out_of_round::OutOfRoundWheels;
 pub use rail_profile::RailProfile;
 pub use strike::{Strike, StrikeAt, Strikes};
 pub use wheel_filter::FilteredRailProfile;
@@ -36,7 +39,8 @@ pub use wheel_flat::WheelFlat;
 use std::fmt::Debug;
 use std::sync::Arc;
 
-use crate::scenario::{ContactFilter, Scenario, ScenarioError};
+use crate::model::drawn_defects::DrawnDefect;
+use crate::scenario::{ContactFilter, Scenario, ScenarioError, wheel_offsets_m};
 
 /// A vertical offset between a wheel and the rail top.
 pub trait Excitation: Debug + Send + Sync {
@@ -66,6 +70,8 @@ pub struct Excitations {
     striking: Vec<usize>,
     /// The entries of `list` that are `vehicle.wheel_flats`, in its order.
     flats: std::ops::Range<usize>,
+    /// The dipped welds and out-of-round wheels their populations drew.
+    defects: Vec<DrawnDefect>,
 }
 
 impl Excitations {
@@ -73,7 +79,10 @@ impl Excitations {
     /// files; the rail joints' dips are V-dips after the listed ones), sums of
     /// cosines tabulated over `wheels_m` (the chainages the wheels pass,
     /// [`RailProfile::tabulate`]); then one [`WheelFlat`] per
-    /// `vehicle.wheel_flats` entry, in list order. A listed irregularity wholly
+    /// `vehicle.wheel_flats` entry, in list order. The dips of the dipped
+    /// welds (`track.defects.dipped_welds`) follow the joints' in the
+    /// profile, the out-of-round wheels (`vehicle.out_of_round`, those not
+    /// round) the flats. A listed irregularity wholly
     /// off the line is refused; one the wheels reach in part or not at all
     /// gets a note in `notes` (`coverage.rs`).
     pub fn from_scenario(
@@ -92,11 +101,13 @@ impl Excitations {
                 depth_mm: j.dip_mm,
                 length_m: j.dip_length_m,
             });
+        let (weld_dips, weld_defects) = dipped_welds::draw(&scenario.track);
         let irregularities: Vec<_> = scenario
             .irregularity
             .iter()
             .cloned()
             .chain(joint_dips)
+            .chain(weld_dips)
             .collect();
         let mut profile = RailProfile::from_scenario(&irregularities)?;
         let length_m = scenario.track.length_m;
@@ -124,7 +135,22 @@ impl Excitations {
             all.push(Arc::new(WheelFlat::from_scenario(f)));
         }
         all.flats = 1..all.list.len();
+        all.defects = weld_defects;
+        let wheels = wheel_offsets_m(scenario).len();
+        for (i, p) in scenario.vehicle.out_of_round.iter().enumerate() {
+            let (w, drawn) = OutOfRoundWheels::from_scenario(p, i, wheels);
+            if !w.is_round() {
+                all.push(Arc::new(w));
+            }
+            all.defects.extend(drawn);
+        }
         Ok(all)
+    }
+
+    /// The dipped welds and out-of-round wheels drawn for the run, in
+    /// population order.
+    pub fn defects(&self) -> &[DrawnDefect] {
+        &self.defects
     }
 
     /// Adds an excitation after the others.

@@ -102,6 +102,84 @@ impl FoundationLine {
             .reduce(f64::min)
     }
 
+    /// The line with its modulus times `factor` over each stretch
+    /// `(from_m, to_m, factor)` of `stretches` (in chainage order, not
+    /// overlapping): a piece under a stretch is cut at the stretch's ends
+    /// and scaled, the base under one becomes a piece of its own; sleepers
+    /// stay sleepers, the damping stays, and the pieces no stretch touches
+    /// are kept as they are.
+    pub fn scaled(&self, stretches: &[(f64, f64, f64)]) -> Self {
+        let scale = |f: Foundation, factor: f64| Foundation {
+            modulus_n_per_m2: f.modulus_n_per_m2 * factor,
+            ..f
+        };
+        // the stretches overlapping `from..to`
+        let over = |from: f64, to: f64| {
+            let first = stretches.partition_point(|s| s.1 <= from);
+            stretches[first..].iter().take_while(move |s| s.0 < to)
+        };
+        let mut pieces = Vec::with_capacity(self.pieces.len() + 2 * stretches.len());
+        let gap = |from: f64, to: f64, pieces: &mut Vec<FoundationPiece>| {
+            let Some(base) = self.base else { return };
+            for &(a, b, factor) in over(from, to) {
+                let f = scale(base, factor);
+                pieces.push(FoundationPiece {
+                    from_m: a.max(from),
+                    to_m: b.min(to),
+                    support: PieceSupport::Foundation { start: f, end: f },
+                });
+            }
+        };
+        let mut previous_end = f64::NEG_INFINITY;
+        for p in &self.pieces {
+            if p.from_m > previous_end {
+                gap(previous_end, p.from_m, &mut pieces);
+            }
+            previous_end = p.to_m;
+            let PieceSupport::Foundation { start, end } = p.support else {
+                pieces.push(*p);
+                continue;
+            };
+            if over(p.from_m, p.to_m).next().is_none() {
+                pieces.push(*p);
+                continue;
+            }
+            // the piece's own value at x, its end exactly at `to_m`
+            let at = |x: f64| {
+                if x >= p.to_m {
+                    end
+                } else {
+                    start.lerp(end, (x - p.from_m) / (p.to_m - p.from_m))
+                }
+            };
+            let mut cut = |a: f64, b: f64, factor: f64| {
+                if b > a {
+                    pieces.push(FoundationPiece {
+                        from_m: a,
+                        to_m: b,
+                        support: PieceSupport::Foundation {
+                            start: scale(at(a), factor),
+                            end: scale(at(b), factor),
+                        },
+                    });
+                }
+            };
+            let mut x = p.from_m;
+            for &(a, b, factor) in over(p.from_m, p.to_m) {
+                cut(x, a.max(x), 1.0);
+                let to = b.min(p.to_m);
+                cut(a.max(x), to, factor);
+                x = to;
+            }
+            cut(x, p.to_m, 1.0);
+        }
+        gap(previous_end, f64::INFINITY, &mut pieces);
+        Self {
+            base: self.base,
+            pieces,
+        }
+    }
+
     /// Breakpoints of the modulus along `0..length_m` (chainage, modulus,
     /// damping; 0 where sleepers carry), in chainage order: the piecewise
     /// linear function [`Self::at`] is, with both values at a jump.
@@ -189,5 +267,54 @@ mod tests {
         assert_eq!(b.last(), Some(&[100.0, 40e6, 40e3]));
         assert!(b.windows(2).all(|w| w[0][0] <= w[1][0]));
         assert!(b.contains(&[60.0, 0.0, 0.0]));
+    }
+
+    #[test]
+    fn a_scaled_line_multiplies_the_modulus_over_each_stretch_only() {
+        let line = FoundationLine {
+            base: Some(f(40e6)),
+            pieces: vec![
+                FoundationPiece {
+                    from_m: 10.0,
+                    to_m: 30.0,
+                    support: PieceSupport::Foundation {
+                        start: f(40e6),
+                        end: f(240e6),
+                    },
+                },
+                FoundationPiece {
+                    from_m: 50.0,
+                    to_m: 55.0,
+                    support: PieceSupport::Foundation {
+                        start: f(80e6),
+                        end: f(80e6),
+                    },
+                },
+                FoundationPiece {
+                    from_m: 60.0,
+                    to_m: 70.0,
+                    support: PieceSupport::Sleepers,
+                },
+            ],
+        };
+        let s = line.scaled(&[(5.0, 15.0, 0.5), (25.0, 35.0, 0.25), (65.0, 68.0, 0.1)]);
+        let k = |x: f64| s.at(x).map(|f| f.modulus_n_per_m2);
+        let near = |x: f64, want: f64| {
+            let got = k(x).unwrap();
+            assert!((got - want).abs() < 1e-9 * want, "x = {x}: {got} vs {want}");
+        };
+        near(7.0, 20e6);
+        near(12.0, 30e6);
+        near(20.0, 140e6);
+        near(27.0, 52.5e6);
+        near(32.0, 10e6);
+        near(36.0, 40e6);
+        assert_eq!(k(66.0), None);
+        // the damping stays, the untouched piece is the same piece
+        let c = |l: &FoundationLine| l.at(12.0).unwrap().damping_ns_per_m2;
+        assert!((c(&s) - c(&line)).abs() < 1e-9 * c(&line));
+        assert!(s.pieces.contains(&line.pieces[1]));
+        assert!(s.pieces.windows(2).all(|w| w[0].to_m <= w[1].from_m));
+        assert_eq!(s.softest_modulus_n_per_m2(), Some(10e6));
     }
 }

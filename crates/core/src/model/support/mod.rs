@@ -16,6 +16,7 @@
 //! Forces are positive in compression.
 
 pub mod constraint;
+mod defects;
 mod foundation;
 pub mod line_table;
 mod sleepers;
@@ -26,6 +27,7 @@ pub use constraint::{
 pub use foundation::{Foundation, FoundationLine, FoundationPiece, PieceSupport};
 pub use sleepers::{SleeperLine, SleeperProps, void_closed};
 
+use super::drawn_defects::DrawnDefect;
 use super::layout::TrackLayout;
 use crate::linalg::banded::SymBanded;
 use crate::scenario::{ScenarioError, SleeperRange, SupportKind, Track};
@@ -42,6 +44,9 @@ pub struct SupportModel {
     /// each naming the field: a chainage taken to the sleeper within half an
     /// element of it, data beyond the line left unused.
     pub notes: Vec<String>,
+    /// The defects its populations drew (`track.defects`), already applied
+    /// to the sleepers and the foundation above.
+    pub defects: Vec<DrawnDefect>,
 }
 
 /// Where a support force is evaluated.
@@ -235,6 +240,7 @@ impl SupportModel {
             foundation,
             sleepers,
             notes,
+            defects: Vec::new(),
         };
         if let Some(line) = &mut model.sleepers {
             let nodes: Vec<usize> = line.nodes().collect();
@@ -289,6 +295,7 @@ impl SupportModel {
                 }
             }
         }
+        defects::apply(t, &mut model)?;
         Ok(model)
     }
 

@@ -2,8 +2,10 @@
 //! expected. Checks that need the built model (the time step against the contact
 //! frequency, measured-profile files) live in [`crate::model`] and use the same error.
 
+mod defects;
 mod support;
 
+pub use defects::{MAX_DRAWN_DEFECTS, MAX_EXPECTED_DEFECTS};
 pub use support::MAX_VOID_MM;
 
 use super::{FlatProfile, IntegratorKind, Irregularity, Scenario, VehicleKind};
@@ -271,6 +273,7 @@ pub fn validate_track(s: &Scenario) -> Result<(), ScenarioError> {
     non_negative("track.damping.beta_s", t.damping.beta_s)?;
 
     let modulus_pa = support::check(t)?;
+    defects::check_track(t)?;
 
     let ax = &t.axial;
     if ax.temperature_change_c.is_some() && ax.force_kn.is_some() {
@@ -434,6 +437,7 @@ fn validate_vehicle_and_run(s: &Scenario) -> Result<(), ScenarioError> {
     }
 
     check_wheel_flats(s)?;
+    defects::check_wheels(s)?;
 
     positive(
         "contact.hertz_constant_n_per_m1_5",

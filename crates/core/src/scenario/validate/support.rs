@@ -8,16 +8,22 @@ use crate::scenario::{SupportKind, Track};
 /// Largest void under a sleeper (mm): beyond any displacement of a track.
 pub const MAX_VOID_MM: f64 = 1000.0;
 
+/// Whether the line has sleepers anywhere: discrete support, or a discrete
+/// section.
+pub(super) fn has_sleepers(t: &Track) -> bool {
+    t.support.kind == SupportKind::Discrete
+        || t.support
+            .sections
+            .iter()
+            .any(|s| s.kind == Some(SupportKind::Discrete))
+}
+
 /// Checks `t.support` and `t.joints`; returns the softest support modulus
 /// the scenario gives (Pa; sleepers by their pad and ballast in series), for
 /// the buckling check.
 pub(super) fn check(t: &Track) -> Result<f64, ScenarioError> {
     let sp = &t.support;
-    let has_sleepers = sp.kind == SupportKind::Discrete
-        || sp
-            .sections
-            .iter()
-            .any(|s| s.kind == Some(SupportKind::Discrete));
+    let has_sleepers = has_sleepers(t);
     let mut softest = f64::INFINITY;
     if sp.kind == SupportKind::Continuous {
         positive("track.support.modulus_mpa", sp.modulus_mpa)?;
