@@ -3,7 +3,9 @@
 //!
 //! A [`Study`] is a base scenario and axes (dotted scenario keys with lists or
 //! ranges of values); its [`Plan`] is the cartesian product of the axes (zip
-//! groups vary together), each run named after its values. [`run_sweep`] runs
+//! groups vary together), each run named after its values; with `[sample]`
+//! ([`Sample`]) it is also `n` samples drawn from distributions of keys (random,
+//! Latin hypercube or Sobol), each with its own seeds. [`run_sweep`] runs
 //! a [`Shard`] of the plan into a folder and keeps a [`Manifest`] of what
 //! finished; [`merge_dirs`] joins the manifests of the shards.
 //!
@@ -43,6 +45,7 @@ pub mod progress;
 pub mod range;
 pub mod resume;
 pub mod runner;
+pub mod sample;
 pub mod study;
 
 pub use error::SweepError;
@@ -52,4 +55,5 @@ pub use merge::{MergeReport, merge_dirs};
 pub use plan::{Plan, PlannedRun, Shard, shard_indices};
 pub use progress::{ProgressSink, SweepProgress};
 pub use runner::{SweepOptions, SweepReport, run_sweep};
+pub use sample::{Method, Sample};
 pub use study::{Axis, Study};

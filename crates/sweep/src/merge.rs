@@ -98,6 +98,7 @@ pub fn merge_dirs(dirs: &[PathBuf], out: Option<&Path>) -> Result<MergeReport, S
                 None => study = Some((study_path, s)),
                 Some((p, known))
                     if known.axes != s.axes
+                        || known.sample != s.sample
                         || known.base.table != s.base.table
                         || known.name != s.name =>
                 {

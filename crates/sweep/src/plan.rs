@@ -2,11 +2,14 @@
 //! order (the first group varies slowest, like nested loops in file order),
 //! each with a readable file-system-safe name made of its parameter values
 //! (`modulus_mpa=62.3__depth_mm=2`), and the deterministic slices of `--shard`.
+//! A sampling study's runs are its samples (`sample=0042`), at every grid
+//! point of its axes if it has any (`modulus_mpa=10__sample=0042`).
 
 use std::fmt;
 use std::str::FromStr;
 
 use super::error::SweepError;
+use super::sample::SAMPLE_COLUMN;
 use super::study::Study;
 use railvti_core::scenario::Scenario;
 use railvti_log::OutputSettings;
@@ -56,8 +59,43 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The combinations of `study`, named.
+    /// The combinations of `study`, named: the grid of its axes, and each
+    /// grid point once per sample if it samples.
     pub fn new(study: &Study) -> Self {
+        let grid = Self::grid(study);
+        let Some(sample) = &study.sample else {
+            return grid;
+        };
+        let mut parameters = grid.parameters;
+        parameters.extend(sample.columns());
+        let draws = sample.draws();
+        let mut runs = Vec::with_capacity(grid.runs.len() * draws.len());
+        for g in &grid.runs {
+            for (i, draw) in draws.iter().enumerate() {
+                let mut params = g.params.clone();
+                params.push((SAMPLE_COLUMN.into(), toml::Value::Integer(i as i64)));
+                params.extend(draw.iter().cloned());
+                let mut overrides = g.overrides.clone();
+                overrides.extend(draw.iter().cloned());
+                let own = format!("{SAMPLE_COLUMN}={i:04}");
+                let name = if study.axes.is_empty() {
+                    own
+                } else {
+                    format!("{}{NAME_SEPARATOR}{own}", g.name)
+                };
+                runs.push(PlannedRun {
+                    index: runs.len(),
+                    name,
+                    params,
+                    overrides,
+                });
+            }
+        }
+        Self { parameters, runs }
+    }
+
+    /// The cartesian product of the axes' zip groups.
+    fn grid(study: &Study) -> Self {
         let groups = study.groups();
         let sizes: Vec<usize> = groups
             .iter()
@@ -154,8 +192,9 @@ pub fn sanitize(text: &str) -> String {
         .collect()
 }
 
-/// 64-bit FNV-1a: a stable hash (unlike `DefaultHasher`) for run names.
-fn fnv1a(text: &str) -> u64 {
+/// 64-bit FNV-1a: a stable hash (unlike `DefaultHasher`) for run names
+/// and the streams of sample seeds.
+pub(crate) fn fnv1a(text: &str) -> u64 {
     text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
         (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
     })
@@ -359,6 +398,63 @@ mod tests {
         let p = plan(&format!("[[axis]]\nname='l'\nvalues=['{long}']\n"));
         assert!(p.runs[0].name.len() <= MAX_NAME_LEN && p.runs[0].name.contains("__h"));
         assert_eq!(plan("").runs[0].name, BASE_RUN_NAME);
+    }
+
+    #[test]
+    fn a_sampling_study_runs_each_sample_at_each_grid_point_with_the_same_draws() {
+        let p = plan(
+            "[[scenario.irregularity]]\nkind = 'random'\nspectrum = 'german_low'\n\
+             [[axis]]\nkey = 'track.support.modulus_mpa'\nvalues = [10, 62.3]\n\
+             [sample]\nn = 3\nseed = 1\n\
+             [[sample.vary]]\nkey = 'vehicle.speed_kmh'\ndistribution = 'uniform'\nlow = 140\nhigh = 180\n",
+        );
+        let names: Vec<&str> = p.runs.iter().map(|r| r.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "modulus_mpa=10__sample=0000",
+                "modulus_mpa=10__sample=0001",
+                "modulus_mpa=10__sample=0002",
+                "modulus_mpa=62.3__sample=0000",
+                "modulus_mpa=62.3__sample=0001",
+                "modulus_mpa=62.3__sample=0002",
+            ]
+        );
+        assert_eq!(
+            p.parameters,
+            [
+                "modulus_mpa",
+                "sample",
+                "vehicle.speed_kmh",
+                "irregularity.0.seed"
+            ]
+        );
+        for i in 0..3 {
+            let (a, b) = (&p.runs[i], &p.runs[3 + i]);
+            assert_eq!(a.index, i);
+            assert_eq!(
+                a.params[1],
+                ("sample".into(), toml::Value::Integer(i as i64))
+            );
+            assert_eq!(a.overrides[1..], b.overrides[1..], "common random numbers");
+            assert_eq!(a.overrides[1].0, "vehicle.speed_kmh");
+            assert_eq!(a.overrides[2].0, "irregularity.0.seed");
+            assert_eq!(
+                a.params[2..],
+                a.overrides[1..],
+                "the manifest has every value set"
+            );
+        }
+        assert_ne!(
+            p.runs[0].overrides[2], p.runs[1].overrides[2],
+            "seeds differ"
+        );
+        let alone = plan(
+            "[[scenario.irregularity]]\nkind = 'random'\nspectrum = 'german_low'\n[sample]\nn = 2\n",
+        );
+        let names: Vec<&str> = alone.runs.iter().map(|r| r.name.as_str()).collect();
+        assert_eq!(names, ["sample=0000", "sample=0001"]);
+        assert_eq!(alone.parameters, ["sample", "irregularity.0.seed"]);
     }
 
     #[test]

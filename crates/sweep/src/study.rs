@@ -30,6 +30,10 @@
 //! other than the ends are rounded to 12 significant digits (linear) or to the
 //! fewest digits from 6 on that keep them distinct (log), so names stay readable.
 //! An axis is named by `name`, by default the last part of its key.
+//!
+//! A `[sample]` section makes it a sampling study (`crate::sample`): `n`
+//! scenarios drawn from distributions of keys, each with its own seeds, at
+//! every grid point of the axes if there are any.
 
 use std::path::{Path, PathBuf};
 
@@ -37,6 +41,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::SweepError;
 use super::range::{Spacing, range};
+use super::sample::{Sample, SampleFile};
 use railvti_core::{MAX_TOML_FILE_BYTES, read_text};
 
 /// A parsed, checked study with every axis expanded to its list of values.
@@ -52,6 +57,8 @@ pub struct Study {
     pub base: BaseScenario,
     /// The axes in file order.
     pub axes: Vec<Axis>,
+    /// `[sample]`: a sampling study (at every grid point of the axes, if any).
+    pub sample: Option<Sample>,
 }
 
 /// The scenario every combination starts from.
@@ -90,6 +97,8 @@ struct StudyFile {
     scenario: Option<toml::Value>,
     #[serde(default, rename = "axis")]
     axes: Vec<AxisFile>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sample: Option<SampleFile>,
 }
 
 /// One `[[axis]]` as written.
@@ -159,13 +168,29 @@ impl Study {
             axes.push(axis(a, i, path)?);
         }
         check_axes(&axes, path)?;
-        Ok(Self {
+        let mut study = Self {
             path: path.into(),
             name,
             description: file.description.unwrap_or_default(),
             base,
             axes,
-        })
+            sample: None,
+        };
+        if let Some(sample) = file.sample {
+            let grid_runs = study
+                .groups()
+                .iter()
+                .map(|g| study.axes[g[0]].values.len())
+                .fold(1usize, usize::saturating_mul);
+            study.sample = Some(Sample::from_file(
+                sample,
+                &study.base,
+                &study.axes,
+                grid_runs,
+                path,
+            )?);
+        }
+        Ok(study)
     }
 
     /// The zip groups in order of first appearance: indices into `axes`. An
@@ -202,11 +227,12 @@ impl Study {
                     ..AxisFile::default()
                 })
                 .collect(),
+            sample: self.sample.as_ref().map(Sample::to_file),
         };
         let body = toml::to_string(&file)
             .unwrap_or_else(|e| format!("# cannot serialise the study: {e}\n"));
         format!(
-            "# Resolved study written by railvti {} from {} (base scenario: {}).\n# Every axis is its explicit list of values; `railvti sweep` on this file plans the same runs.\n\n{body}",
+            "# Resolved study written by railvti {} from {} (base scenario: {}).\n# Every axis is its explicit list of values, every default of [sample] written out; `railvti sweep` on this file plans the same runs.\n\n{body}",
             env!("CARGO_PKG_VERSION"),
             self.path.display(),
             self.base.source
@@ -275,23 +301,28 @@ fn is_name_char(c: char) -> bool {
     c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.')
 }
 
+/// Whether `key` is a dotted scenario key: parts of letters, digits, `_`
+/// or `-`, joined by `.`.
+pub(crate) fn is_dotted_key(key: &str) -> bool {
+    !key.is_empty()
+        && key.split('.').all(|p| {
+            !p.is_empty()
+                && p.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        })
+}
+
 fn axis(a: AxisFile, i: usize, path: &Path) -> Result<Axis, SweepError> {
     let field = |f: &str| format!("axis[{i}].{f}");
-    if let Some(key) = &a.key {
-        let ok = !key.is_empty()
-            && key.split('.').all(|p| {
-                !p.is_empty()
-                    && p.chars()
-                        .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
-            });
-        if !ok {
-            return Err(SweepError::invalid(
-                path,
-                field("key"),
-                format!("{key:?}"),
-                "a dotted scenario key such as \"track.support.modulus_mpa\" or \"irregularity.0.depth_mm\"",
-            ));
-        }
+    if let Some(key) = &a.key
+        && !is_dotted_key(key)
+    {
+        return Err(SweepError::invalid(
+            path,
+            field("key"),
+            format!("{key:?}"),
+            "a dotted scenario key such as \"track.support.modulus_mpa\" or \"irregularity.0.depth_mm\"",
+        ));
     }
     let name = match (&a.name, &a.key) {
         (Some(n), _) => n.clone(),
@@ -542,5 +573,23 @@ mod tests {
         assert_eq!(back.axes, s.axes);
         assert_eq!(back.base.table, s.base.table);
         assert_eq!(back.name, "x");
+
+        for method in ["random", "lhs", "sobol"] {
+            let s = study(&format!(
+                "[[scenario.irregularity]]\nkind = 'random'\nspectrum = 'german_low'\n\
+                 [[axis]]\nkey = 'track.support.modulus_mpa'\nvalues = [10, 62.3]\n\
+                 [sample]\nn = 4\nmethod = '{method}'\nseed = 5\n\
+                 [[sample.vary]]\nkey = 'vehicle.speed_kmh'\ndistribution = 'triangular'\nlow = 140\nmode = 150\nhigh = 180\n\
+                 [[sample.vary]]\nkey = 'irregularity.0.spectrum'\ndistribution = 'choices'\nvalues = ['german_low', 'fra_class6']\n"
+            ))
+            .unwrap();
+            let text = s.to_resolved_toml();
+            let back = study(&text).unwrap();
+            assert_eq!(back.sample, s.sample, "{text}");
+            assert_eq!(
+                super::super::plan::Plan::new(&back),
+                super::super::plan::Plan::new(&s)
+            );
+        }
     }
 }
