@@ -58,6 +58,9 @@ pub use vary::{Law, Vary};
 /// Largest `n`, and largest number of runs of a study with `[sample]`.
 pub const MAX_SAMPLES: usize = 1_000_000;
 
+/// Largest number of `[[sample.vary]]` (with `sobol`: [`MAX_SOBOL_DIMENSIONS`]).
+pub const MAX_VARY: usize = 1000;
+
 /// The manifest column of the sample's index.
 pub const SAMPLE_COLUMN: &str = "sample";
 
@@ -179,6 +182,14 @@ impl Sample {
                 "sample.scramble",
                 file.scramble.unwrap_or(false),
                 "no `scramble` but with method = \"sobol\"",
+            ));
+        }
+        if file.vary.len() > MAX_VARY {
+            return Err(SweepError::invalid(
+                path,
+                "sample.vary",
+                format!("{} entries", file.vary.len()),
+                format!("at most {MAX_VARY} varied keys"),
             ));
         }
         let mut vary = Vec::with_capacity(file.vary.len());
@@ -632,6 +643,14 @@ mod tests {
             .to_string();
         assert!(
             e.contains("sample.vary = 257 entries: expected at most 256"),
+            "{e}"
+        );
+        let many = many.repeat(4);
+        let e = study(&format!("[sample]\nn = 3\nmethod = 'lhs'\n{many}"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("sample.vary = 1028 entries: expected at most 1000"),
             "{e}"
         );
         // nothing varies: a base without a seed and no vary
