@@ -14,6 +14,7 @@ use railvti::sweep::merge::merge_dirs;
 use railvti::sweep::plan::{Plan, Shard, value_text};
 use railvti::sweep::resume::{self, Existing};
 use railvti::sweep::runner::{SweepOptions, default_jobs, manifest_path, resolve_all, run_sweep};
+use railvti::sweep::sample::Method;
 use railvti::sweep::study::Study;
 
 /// Arguments of `railvti sweep`.
@@ -24,7 +25,8 @@ use railvti::sweep::study::Study;
     railvti sweep --merge runs\n\n\
     Re-running the same command skips runs whose .mcap is complete and matches the planned scenario.")]
 pub struct SweepArgs {
-    /// Study file (TOML): a base scenario and the axes to vary.
+    /// Study file (TOML): a base scenario and the axes to vary, or a
+    /// `[sample]` of keys drawn from distributions.
     #[arg(value_name = "STUDY", required_unless_present = "merge")]
     pub study: Option<PathBuf>,
     /// Output folder: one `<run>.mcap` per combination, `manifest.csv` and
@@ -182,6 +184,30 @@ fn dry_run(study: &Study, shard: Shard, out: Option<&Path>, force: bool) -> Resu
                 .unwrap_or_default()
         );
     }
+    if let Some(s) = &study.sample {
+        println!(
+            "  sample: {} x method {}{}, seed {}{}",
+            s.n,
+            s.method.name(),
+            if s.method == Method::Sobol && !s.scramble {
+                " (not scrambled)"
+            } else {
+                ""
+            },
+            s.seed,
+            if study.axes.is_empty() {
+                String::new()
+            } else {
+                " at every grid point".into()
+            }
+        );
+        for v in &s.vary {
+            println!("  vary {:<40} {}", v.key, v.describe());
+        }
+        for k in &s.seed_keys {
+            println!("  seed {k:<40} its own in each sample");
+        }
+    }
     if let Some(out) = out {
         println!(
             "  output: {} (manifest {})",
@@ -222,7 +248,17 @@ fn dry_run(study: &Study, shard: Shard, out: Option<&Path>, force: bool) -> Resu
                 }
             },
         };
-        println!("{:>6}  {:<width$}  {state}", r.index, r.file_name());
+        if study.sample.is_some() {
+            // what the sample sets: `railvti simulate BASE --set ...` reruns it
+            println!(
+                "{:>6}  {:<width$}  {state}  {}",
+                r.index,
+                r.file_name(),
+                r.override_texts().join(" ")
+            );
+        } else {
+            println!("{:>6}  {:<width$}  {state}", r.index, r.file_name());
+        }
     }
     println!("{todo} to run, {done} complete, {invalid} impossible; nothing was run (--dry-run)");
     Ok(if invalid == 0 {
