@@ -28,6 +28,9 @@
 //!    compared: a resumed sweep rebuilds a skipped run's row from its log's
 //!    summary, whose wall time is a little shorter than the one the run's
 //!    own row had; a local sweep does the same.)
+//! 4. the sampling study `samples/studies/sampling-small.toml` (8 samples)
+//!    as an array of 2: the merged manifest is a local sweep's, every drawn
+//!    value, seed and peak alike.
 //!
 //! A guard cancels every job and stops every daemon the test started, also
 //! when it fails; the test is a child subreaper, so `slurmstepd` and job
@@ -909,6 +912,57 @@ fn slurm_sweep_on_a_single_node_cluster() {
     );
     let phase2_s = t2.elapsed().as_secs_f64();
     say(&format!("kill, resubmit and resume: {phase2_s:.1} s"));
+
+    // 4. A sampling study as an array of 2: the merged manifest is a local sweep's.
+    let t3 = Instant::now();
+    let sampling = format!("{ROOT}/samples/studies/sampling-small.toml");
+    let out3 = dir.join("sampling");
+    let o = cluster.submit(&[], &[&sampling, out3.to_str().unwrap(), "2"]);
+    assert!(o.status.success(), "submission failed:\n{}", run::text(&o));
+    let (array, merge) = job_ids(&o);
+    cluster.wait_idle();
+    for (s, e) in state(&cluster, &array)
+        .into_iter()
+        .chain(state(&cluster, &merge))
+    {
+        assert_eq!(
+            (s.as_str(), e.as_str()),
+            ("COMPLETED", "0:0"),
+            "{}",
+            cluster.logs()
+        );
+    }
+    let merged = read_manifest(&out3.join("manifest.csv"));
+    let local_dir = dir.join("sampling-local");
+    let l = Command::new(BIN)
+        .args([
+            "sweep",
+            &sampling,
+            "--out",
+            local_dir.to_str().unwrap(),
+            "-j",
+            "2",
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert!(l.status.success(), "local sweep:\n{}", run::text(&l));
+    let local = read_manifest(&local_dir.join("manifest.csv"));
+    assert_eq!(local.rows.len(), 8);
+    assert_each_run_once(&merged, &local, "the sampling study's merged manifest");
+    assert_eq!(merged.parameters, local.parameters);
+    for (m, l) in merged.rows.iter().zip(&local.rows) {
+        assert_eq!(
+            (m.status, &m.params, &m.peaks),
+            (RunState::Ok, &l.params, &l.peaks),
+            "run {}: values, seeds and peaks on Slurm and locally",
+            m.run
+        );
+    }
+    let phase3_s = t3.elapsed().as_secs_f64();
+    say(&format!(
+        "sampling study, 2 shards: submitted, run and merged in {phase3_s:.1} s"
+    ));
 
     cluster.passed = true;
     drop(cluster);

@@ -32,4 +32,5 @@ mod reproducible_log;
 mod sleepers_channel;
 mod slurm;
 mod sweep;
+mod sweep_sampling;
 mod tf_channel;
