@@ -327,6 +327,7 @@ fn the_sample_studies_plan_valid_runs() {
         ("paper-temperature.toml", 100),
         ("analyze-bench-100.toml", 100),
         ("sampling-small.toml", 8),
+        ("monte-carlo.toml", 200),
     ] {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("samples/studies")
