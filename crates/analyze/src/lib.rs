@@ -47,6 +47,8 @@
 pub mod batch;
 /// Channel, record and field names (defined with the peaks in the log crate).
 pub use railvti_log::peaks::fields;
+/// The statistics of many runs (`analyze stats`), shared with the Python package.
+pub use railvti_stats as stats;
 pub mod columns;
 pub mod error;
 pub mod export;
