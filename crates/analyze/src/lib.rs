@@ -42,6 +42,8 @@
 //! [`batch`] (many logs in parallel), [`fit`], [`export`], [`plot`],
 //! [`mod@line`] (the envelopes along the line: table, hot spots, plot),
 //! [`impacts`] (the wheel flats' impact peaks per wheel),
+//! [`distribution`] and [`distribution_plot`] (`analyze stats`: the runs as
+//! distributions, computed by [`railvti_stats`]),
 //! [`report`] (tables on stdout).
 
 pub mod batch;
@@ -50,6 +52,8 @@ pub use railvti_log::peaks::fields;
 /// The statistics of many runs (`analyze stats`), shared with the Python package.
 pub use railvti_stats as stats;
 pub mod columns;
+pub mod distribution;
+pub mod distribution_plot;
 pub mod error;
 pub mod export;
 pub mod files;

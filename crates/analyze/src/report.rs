@@ -129,6 +129,16 @@ pub fn render(df: &DataFrame, columns: &[String]) -> String {
     out
 }
 
+/// Every column of `df`, readably.
+pub fn render_all(df: &DataFrame) -> String {
+    let names: Vec<String> = df
+        .get_column_names()
+        .iter()
+        .map(|c| c.to_string())
+        .collect();
+    render(df, &names)
+}
+
 /// Scenario columns whose value differs between runs (or a few key ones for one run).
 fn varying_columns(runs: &DataFrame) -> Vec<String> {
     let mut out = Vec::new();
