@@ -1,6 +1,7 @@
 //! `railvti analyze`: peaks and fits from MCAP logs, `analyze export`,
-//! `analyze line` (the envelopes along the line) and `analyze impacts` (the
-//! wheel flats' impact peaks per wheel).
+//! `analyze line` (the envelopes along the line), `analyze impacts` (the
+//! wheel flats' impact peaks per wheel) and `analyze stats` (the runs as
+//! distributions).
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -40,6 +41,55 @@ enum AnalyzeCommand {
     /// The wheel flats' impacts (`/vehicle/flat_impacts`) per wheel: strikes,
     /// largest and mean impact peak, its ratio to the static load, where.
     Impacts(ImpactsArgs),
+    /// The runs as distributions: per output its statistics, exceedance
+    /// probabilities (--threshold) and their convergence, the sensitivity to
+    /// each varied input, and along the line quantiles and a risk map.
+    Stats(StatsArgs),
+}
+
+/// Arguments of `analyze stats`.
+#[derive(clap::Args, Debug)]
+struct StatsArgs {
+    /// Log files, and folders searched recursively for `*.mcap` (run order:
+    /// as given, a folder's files sorted by path).
+    #[arg(required = true, value_name = "LOG")]
+    paths: Vec<PathBuf>,
+    /// The probability that COLUMN exceeds VALUE, e.g. `max_contact_force_kn=200`:
+    /// over the runs (outputs COLUMN and line.COLUMN) and per chainage bin
+    /// (the envelope's COLUMN) (repeatable).
+    #[arg(long = "threshold", value_name = "COLUMN=VALUE")]
+    threshold: Vec<String>,
+    /// Only these outputs (repeatable or comma-separated; default: every
+    /// peak column, and the line's pad and ballast forces).
+    #[arg(long = "output", value_name = "COLUMN", value_delimiter = ',')]
+    output: Vec<String>,
+    /// Width of the chainage bins along the line (m; default: the envelopes'
+    /// own bins, or the largest step where the runs' steps differ).
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    bin_m: Option<f64>,
+    /// Skip the envelopes along the line (no risk map, no line.* outputs):
+    /// only the logs' summary sections are read.
+    #[arg(long)]
+    no_line: bool,
+    /// Format of the tables in --out (default: parquet).
+    #[arg(long, value_parser = one_of(&Format::ALL, Format::name))]
+    format: Option<Format>,
+    /// Folder for the stats, exceedance, convergence, sensitivity,
+    /// line_quantiles and risk tables.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Folder for the plots (PNG and SVG).
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+    /// Print every table as one JSON object instead of readable tables.
+    #[arg(long)]
+    json: bool,
+    /// Skip files that cannot be analyzed, report them at the end, analyze the rest.
+    #[arg(long)]
+    keep_going: bool,
+    /// Files read in parallel (0: one per core).
+    #[arg(allow_negative_numbers = true, long, short = 'j', default_value_t = 0)]
+    jobs: usize,
 }
 
 /// Arguments of `analyze impacts`.
@@ -147,6 +197,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<u8, Failure> {
         Some(AnalyzeCommand::Export { file, out }) => export(file, out),
         Some(AnalyzeCommand::Line(a)) => line(a),
         Some(AnalyzeCommand::Impacts(a)) => impacts(a),
+        Some(AnalyzeCommand::Stats(a)) => stats(a),
         None => batch(&args.batch),
     }
 }
@@ -501,6 +552,227 @@ fn batch(a: &BatchArgs) -> Result<u8, Failure> {
     }
     report_failed();
     Ok(0)
+}
+
+fn stats(a: &StatsArgs) -> Result<u8, Failure> {
+    use analyze::distribution as d;
+    use analyze::stats::{Options, Threshold};
+    let bad = |e: analyze::stats::BadInput| Failure::bad_input(e.to_string());
+    let thresholds = a
+        .threshold
+        .iter()
+        .map(|t| t.parse::<Threshold>())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(bad)?;
+    let format = match (a.format, &a.out) {
+        (Some(Format::Table), _) => {
+            return Err(Failure::bad_input(
+                "--format table: the readable tables go to stdout without --format; --out takes csv, json or parquet",
+            ));
+        }
+        (Some(f), None) => {
+            return Err(Failure::bad_input(format!(
+                "--format {} needs --out DIR",
+                f.extension()
+            )));
+        }
+        (Some(f), Some(_)) => f,
+        (None, _) => Format::Parquet,
+    };
+    let files = analyze::discover(&a.paths).map_err(fail)?;
+    let options = BatchOptions {
+        required_peaks: Vec::new(),
+        threads: a.jobs,
+        from_channels: false,
+    };
+    let b = analyze::analyze_files(&files, &options, a.keep_going).map_err(fail)?;
+    for f in &b.files {
+        if let Some(dmg) = &f.damage {
+            eprintln!("warning: {}", damage_line(&f.path, dmg));
+        }
+    }
+    let lines = if a.no_line {
+        None
+    } else {
+        let paths: Vec<PathBuf> = b.files.iter().map(|f| f.path.clone()).collect();
+        let (lines, notes) = d::read_lines(&paths);
+        for n in notes {
+            eprintln!("note: {n}");
+        }
+        Some(lines)
+    };
+    let stats_options = Options {
+        thresholds,
+        bin_m: a.bin_m,
+        outputs: a.output.clone(),
+    };
+    let result = d::analyze_batch(&b, lines.as_deref(), &stats_options).map_err(fail)?;
+    for l in &result.sample.left_out {
+        eprintln!("note: {} left out: {}", l.file, l.why);
+    }
+    if let Some(bn) = result.binned.as_ref().filter(|bn| !bn.native) {
+        eprintln!(
+            "note: along the line, bins of {} m (not the envelopes' own: each run's extreme per bin)",
+            bn.bin_m
+        );
+    }
+    let shown: Vec<&str> = if a.output.is_empty() {
+        let mut v: Vec<&str> = d::MAIN_OUTPUTS
+            .iter()
+            .copied()
+            .filter(|n| result.sample.output(n).is_some())
+            .collect();
+        for e in &result.exceedance {
+            if !v.contains(&e.output.as_str()) {
+                v.push(&e.output);
+            }
+        }
+        v
+    } else {
+        a.output.iter().map(String::as_str).collect()
+    };
+    if a.json {
+        let text = serde_json::to_string_pretty(&d::analysis_json(&result))
+            .map_err(|e| Failure::run_failed(format!("cannot write the JSON: {e}")))?;
+        println!("{text}");
+    } else {
+        print_stats(&result, &shown).map_err(fail)?;
+    }
+    let say = |line: String| {
+        if a.json {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
+    };
+    if let Some(out) = &a.out {
+        std::fs::create_dir_all(out)
+            .map_err(|e| Failure::run_failed(format!("cannot create {}: {e}", out.display())))?;
+        for (name, df) in d::frames(&result).map_err(fail)? {
+            let path = out.join(format!("{name}.{}", format.extension()));
+            write_table(&df, &path, format).map_err(fail)?;
+            say(format!(
+                "wrote {} ({} rows, {} columns)",
+                path.display(),
+                df.height(),
+                df.width()
+            ));
+        }
+    }
+    if let Some(dir) = &a.plot {
+        let written = analyze::distribution_plot::plot_stats(&result, &shown, d::MAIN_LINE, dir)
+            .map_err(fail)?;
+        for p in written {
+            say(format!("plotted {}", p.display()));
+        }
+    }
+    if !b.failed.is_empty() {
+        eprintln!("skipped {} of {} files:", b.failed.len(), files.len());
+        for (_, e) in &b.failed {
+            eprintln!("  {e}");
+        }
+    }
+    Ok(0)
+}
+
+/// The readable report of `analyze stats` for the `shown` outputs.
+fn print_stats(r: &analyze::stats::Analysis, shown: &[&str]) -> Result<(), AnalyzeError> {
+    use analyze::distribution as d;
+    let s = &r.sample;
+    let inputs: Vec<&str> = s.inputs.iter().map(|c| c.name.as_str()).collect();
+    let design = if analyze::stats::sensitivity::is_grid(&s.inputs) {
+        "a full-factorial grid"
+    } else {
+        "not a grid: first-order indices from equal-count classes"
+    };
+    println!(
+        "stats: {} runs{}, {} outputs; varied inputs: {} ({design})",
+        s.files.len(),
+        if s.left_out.is_empty() {
+            String::new()
+        } else {
+            format!(" ({} left out)", s.left_out.len())
+        },
+        s.outputs.len(),
+        if inputs.is_empty() {
+            "none".to_string()
+        } else {
+            inputs.join(", ")
+        }
+    );
+    let [stats, exceed, sens] = d::shown_frames(r, shown)?;
+    println!(
+        "\nper output (sd: n - 1; mean_lo95..mean_hi95: Student's t; quantiles: Hyndman-Fan type 7; all {} outputs with --out):",
+        s.outputs.len()
+    );
+    print!("{}", report::render_all(&stats));
+    if exceed.height() > 0 {
+        println!(
+            "\nexceedance (p: share of runs above the threshold; p_lo95..p_hi95: Wilson score interval):"
+        );
+        print!("{}", report::render_all(&exceed));
+    }
+    if sens.height() > 0 {
+        println!(
+            "\nsensitivity (Spearman's rho; sobol_first: Var(E[Y|X]) / Var(Y) from the given runs):"
+        );
+        let cols: Vec<String> = [
+            "output",
+            "input",
+            "n",
+            "spearman",
+            "classes",
+            "sobol_first",
+            "note",
+        ]
+        .iter()
+        .map(|c| c.to_string())
+        .collect();
+        print!("{}", report::render(&sens, &cols));
+    }
+    if let Some(b) = &r.binned {
+        let mut thresholds: Vec<(&str, f64)> = Vec::new();
+        for x in &r.risk {
+            if !thresholds.contains(&(x.quantity.as_str(), x.threshold)) {
+                thresholds.push((&x.quantity, x.threshold));
+            }
+        }
+        println!(
+            "\nalong the line: {} bins of {} m{}",
+            b.chainage_m.len(),
+            report::significant(b.bin_m, 4),
+            if thresholds.is_empty() {
+                " (risk map: --threshold on a line column)"
+            } else {
+                ""
+            }
+        );
+        for (q, t) in thresholds {
+            let bins: Vec<&analyze::stats::risk::BinRisk> = r
+                .risk
+                .iter()
+                .filter(|x| x.quantity == q && x.threshold == t)
+                .collect();
+            let over = bins.iter().filter(|x| x.share.k > 0).count();
+            match bins.iter().max_by(|a, b| a.share.p.total_cmp(&b.share.p)) {
+                Some(top) if top.share.k > 0 => println!(
+                    "  {q} > {t}: exceeded in {over} of the {} bins with a value; highest p = {} [{}, {}] ({} of {} runs) at {} m",
+                    bins.len(),
+                    report::significant(top.share.p, 4),
+                    report::significant(top.share.lo, 4),
+                    report::significant(top.share.hi, 4),
+                    top.share.k,
+                    top.share.n,
+                    report::significant(top.chainage_m, 6)
+                ),
+                _ => println!(
+                    "  {q} > {t}: no run exceeds it in any of the {} bins with a value",
+                    bins.len()
+                ),
+            }
+        }
+    }
+    Ok(())
 }
 
 /// A clap parser for one of `all`, by the names `name` gives them (the
