@@ -372,8 +372,14 @@ mod tests {
             .to_string();
         assert!(e.contains("x = { distribution = \"normal\""), "{e}");
         assert!(e.contains("draws only values in [0, 1000]"), "{e}");
-        assert!(e.contains("(this one draws from -6.2095 to 10.2095)"), "{e}");
-        assert_eq!((short(1e-9), short(0.0), short(2.5)), ("1.000e-9".into(), "0".into(), "2.5".into()));
+        assert!(
+            e.contains("(this one draws from -6.2095 to 10.2095)"),
+            "{e}"
+        );
+        assert_eq!(
+            (short(1e-9), short(0.0), short(2.5)),
+            ("1.000e-9".into(), "0".into(), "2.5".into())
+        );
         let floored = Distribution::Normal {
             mean: 2.0,
             std: 1.0,
