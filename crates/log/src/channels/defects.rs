@@ -87,8 +87,8 @@ pub struct LineDefect {
     /// population in the scenario (no unit).
     #[numbers(skip)]
     pub kind: DefectKind,
-    /// Index of its population in the scenario's list of that kind, track.defects.<kind>.<index>
-    /// or vehicle.out_of_round.<index> (no unit).
+    /// Index of its population in the scenario's list of that kind, `track.defects.KIND.N`
+    /// or `vehicle.out_of_round.N` (no unit).
     pub population: u64,
     /// Where on the line it starts (m): a group's first sleeper, a stretch's start, the aged
     /// pad's sleeper, the start of a weld's dip; absent for a wheel.
