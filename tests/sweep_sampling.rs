@@ -10,7 +10,9 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 
 use railvti::sweep::manifest::PEAKS;
-use railvti::sweep::{Manifest, Plan, RunState, Shard, Study, SweepOptions, merge_dirs, run_sweep};
+use railvti::sweep::{
+    Manifest, Plan, Row, RunState, Shard, Study, SweepOptions, merge_dirs, run_sweep,
+};
 
 use crate::common::run::{self, railvti, s, temp_dir, text};
 
@@ -24,18 +26,13 @@ fn sample_study() -> Study {
 
 /// A manifest's rows without their wall times: what two sweeps of one study
 /// must agree on.
-fn rows(m: &Manifest) -> Vec<(usize, String, String, Vec<String>, RunState, Vec<String>)> {
+fn rows(m: &Manifest) -> Vec<Row> {
     m.rows
         .iter()
-        .map(|r| {
-            (
-                r.index,
-                r.run.clone(),
-                r.file.clone(),
-                r.params.clone(),
-                r.status,
-                r.peaks.clone(),
-            )
+        .cloned()
+        .map(|mut r| {
+            r.wall_s.clear();
+            r
         })
         .collect()
 }
