@@ -24,10 +24,6 @@ fn sample_study() -> Study {
     .unwrap()
 }
 
-/// A manifest row without its wall time: index, run, file, parameters,
-/// status, peaks.
-type Row = (usize, String, String, Vec<String>, RunState, Vec<String>);
-
 /// A manifest's rows without their wall times: what two sweeps of one study
 /// must agree on.
 fn rows(m: &Manifest) -> Vec<Row> {
