@@ -84,9 +84,18 @@ fn the_documented_crate_graph_is_the_manifests_graph() {
 fn the_core_crate_needs_only_the_physics_dependencies() {
     let m = manifests();
     let (_, core) = &m["railvti-core"];
-    let allowed: BTreeSet<String> = ["nalgebra", "rayon", "serde", "thiserror", "toml"]
-        .map(String::from)
-        .into();
+    let allowed: BTreeSet<String> = [
+        "nalgebra",
+        "rand_pcg",
+        "rayon",
+        "rustfft",
+        "serde",
+        "statrs",
+        "thiserror",
+        "toml",
+    ]
+    .map(String::from)
+    .into();
     assert!(
         core.is_subset(&allowed),
         "railvti-core depends on {:?}; only {allowed:?} are allowed (no polars, no mcap)",
