@@ -13,28 +13,8 @@ use super::batch::Batch;
 use super::error::AnalyzeError;
 use super::line::{self, Line, read_line};
 use super::table::{Nullable, Table, Values, frame};
-use railvti_stats::risk::{Extreme, LineQuantity, LineRun, Lines};
+use railvti_stats::risk::{LineQuantity, LineRun, Lines, line_quantities};
 use railvti_stats::{Analysis, Options, RunRow, Sample};
-
-/// The envelope quantities of the risk map: every value column of the
-/// `line` table but the times, with how a bin's values combine, and which
-/// of them give an output of their own (`line.<name>`: the sleepers' pad
-/// and ballast forces, which the peaks take from the probes only; the
-/// line's largest deflection and contact force are already the peaks').
-pub fn line_quantities() -> Vec<LineQuantity> {
-    line::value_columns()
-        .into_iter()
-        .map(|name| LineQuantity {
-            name: name.to_string(),
-            extreme: if name.starts_with("min_") || name == line::SUPPORT_MODULUS {
-                Extreme::Min
-            } else {
-                Extreme::Max
-            },
-            as_output: matches!(name, "max_pad_force_kn" | "max_ballast_force_kn"),
-        })
-        .collect()
-}
 
 /// A log's envelope as the stats take it.
 pub fn line_run(l: &Line, quantities: &[LineQuantity]) -> LineRun {
@@ -247,4 +227,18 @@ pub fn shown_frames(a: &Analysis, shown: &[&str]) -> Result<[DataFrame; 3], Anal
         frame(outputs::exceedance_table(&exceed), "exceedance")?,
         frame(sensitivity::sensitivity_table(&sens), "sensitivity")?,
     ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_stats_know_the_line_tables_columns() {
+        let stats: Vec<&str> = railvti_stats::risk::LINE_COLUMNS
+            .iter()
+            .map(|c| c.0)
+            .collect();
+        assert_eq!(stats, line::value_columns());
+    }
 }

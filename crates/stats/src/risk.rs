@@ -26,6 +26,34 @@ use super::proportion::Proportion;
 use super::sample::Column;
 use super::threshold::{BadInput, Threshold};
 
+/// The envelope columns of the `line` table (`railvti analyze line`), with
+/// how each combines over bins and whether its extreme over the line is an
+/// output of its own (the sleepers' pad and ballast forces, which the peaks
+/// take from the probes only; the line's largest deflection and contact
+/// force are already the peaks'). `railvti-analyze` checks it against its
+/// `line` table.
+pub const LINE_COLUMNS: [(&str, Extreme, bool); 7] = [
+    ("max_rail_deflection_mm", Extreme::Max, false),
+    ("min_rail_deflection_mm", Extreme::Min, false),
+    ("max_contact_force_kn", Extreme::Max, false),
+    ("min_contact_force_kn", Extreme::Min, false),
+    ("max_pad_force_kn", Extreme::Max, true),
+    ("max_ballast_force_kn", Extreme::Max, true),
+    ("support_modulus_mpa", Extreme::Min, false),
+];
+
+/// The quantities of [`LINE_COLUMNS`].
+pub fn line_quantities() -> Vec<LineQuantity> {
+    LINE_COLUMNS
+        .iter()
+        .map(|&(name, extreme, as_output)| LineQuantity {
+            name: name.to_string(),
+            extreme,
+            as_output,
+        })
+        .collect()
+}
+
 /// Whether a quantity's extreme in a bin is its largest or its smallest value.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Extreme {
@@ -112,13 +140,15 @@ pub fn bin(lines: &Lines, bin_m: Option<f64>) -> Result<Binned, BadInput> {
         (None, None) => (1.0, true),
     };
     let q = lines.quantities.len();
-    let mut by_bin: BTreeMap<i64, Vec<Vec<f64>>> = BTreeMap::new();
+    // per bin: the chainage a run gave it first (the runs' own bin centres
+    // when native), and the values
+    let mut by_bin: BTreeMap<i64, (f64, Vec<Vec<f64>>)> = BTreeMap::new();
     for run in lines.runs.iter().flatten() {
         // this run's extreme per bin and quantity
-        let mut mine: BTreeMap<i64, Vec<Option<f64>>> = BTreeMap::new();
+        let mut mine: BTreeMap<i64, (f64, Vec<Option<f64>>)> = BTreeMap::new();
         for (i, &x) in run.chainage_m.iter().enumerate() {
             let j = (x / width).round() as i64;
-            let slot = mine.entry(j).or_insert_with(|| vec![None; q]);
+            let (_, slot) = mine.entry(j).or_insert_with(|| (x, vec![None; q]));
             for (k, quantity) in lines.quantities.iter().enumerate() {
                 let Some(v) = run.values[k]
                     .get(i)
@@ -138,8 +168,8 @@ pub fn bin(lines: &Lines, bin_m: Option<f64>) -> Result<Binned, BadInput> {
                 }
             }
         }
-        for (j, vals) in mine {
-            let all = by_bin.entry(j).or_insert_with(|| vec![Vec::new(); q]);
+        for (j, (x, vals)) in mine {
+            let (_, all) = by_bin.entry(j).or_insert_with(|| (x, vec![Vec::new(); q]));
             for (k, v) in vals.into_iter().enumerate() {
                 if let Some(v) = v {
                     all[k].push(v);
@@ -147,9 +177,12 @@ pub fn bin(lines: &Lines, bin_m: Option<f64>) -> Result<Binned, BadInput> {
             }
         }
     }
-    let chainage_m: Vec<f64> = by_bin.keys().map(|&j| j as f64 * width).collect();
+    let chainage_m: Vec<f64> = by_bin
+        .iter()
+        .map(|(&j, (x, _))| if native { *x } else { j as f64 * width })
+        .collect();
     let mut values = vec![Vec::with_capacity(by_bin.len()); q];
-    for vals in by_bin.into_values() {
+    for (_, vals) in by_bin.into_values() {
         for (k, v) in vals.into_iter().enumerate() {
             values[k].push(v);
         }

@@ -4,7 +4,8 @@
 //! - **Runs**: those whose run finished (`status = complete` and a sound,
 //!   `complete` file); the others (diverged, interrupted, damaged) are left
 //!   out and listed with the reason, since their peaks describe a part of
-//!   the passage only.
+//!   the passage only. (A table without a `status` column, made by hand,
+//!   has every run taken.)
 //! - **Inputs**: the scenario keys of the runs table (not `file`, `bytes`,
 //!   `messages`, `complete`, `status`, `name`, `run.*`, `summary.*`, nor a
 //!   seed: a key `seed` or `*_seed` numbers the random draws, it is not a
@@ -110,9 +111,11 @@ fn left_out_why(run: &[(String, Cell)]) -> Option<String> {
         return Some("damaged file (read up to its last complete chunk)".into());
     }
     match text(run, "status") {
+        // a table without the column (made by hand) says nothing against it
+        None => None,
         Some(Cell::Str(s)) if &*s == "complete" => None,
         Some(Cell::Str(s)) => Some(format!("status {s}")),
-        _ => Some("no run summary (the run did not finish)".into()),
+        Some(_) => Some("no run summary (the run did not finish)".into()),
     }
 }
 
