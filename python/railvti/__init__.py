@@ -24,7 +24,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
 import numpy as np
 
 from . import _railvti
-from ._tables import LOG_TIME_COLUMN, Channel, Elements
+from ._tables import LOG_TIME_COLUMN, Channel, Elements, frame
 
 __all__ = [
     "Channel",
@@ -37,6 +37,7 @@ __all__ = [
     "read_log",
     "scenario",
     "simulate",
+    "stats",
 ]
 
 __version__: str = _railvti.__version__
@@ -139,6 +140,57 @@ def read_log(path: Union[str, "os.PathLike[str]"]) -> "Log":
     JSON.
     """
     return Log(_railvti.read_log(os.fspath(path)))
+
+
+#: The tables :func:`stats` returns, in order.
+STATS_TABLES = ("stats", "exceedance", "convergence", "sensitivity", "line_quantiles", "risk")
+
+
+def stats(
+    runs: Any,
+    peaks: Any,
+    line: Any = None,
+    *,
+    thresholds: Optional[Mapping[str, float]] = None,
+    bin_m: Optional[float] = None,
+    outputs: Optional[Sequence[str]] = None,
+) -> Dict[str, Any]:
+    """The runs as distributions: the tables of ``railvti analyze stats``,
+    computed by the same code, as ``polars.DataFrame`` by name (``stats``,
+    ``exceedance``, ``convergence``, ``sensitivity``, ``line_quantiles``,
+    ``risk``; see docs/analyze.md for their columns and definitions).
+
+    ``runs`` and ``peaks``: the ``runs`` and ``peaks`` tables of ``railvti
+    analyze --out DIR`` (or any tables of that shape: one row per run, the
+    scenario keys in ``runs``, the results in ``peaks``, paired by their
+    ``file`` columns, else by position), as polars frames or dicts of
+    columns. ``line``: the ``line`` table of ``railvti analyze line --out``
+    of the same logs (the same paths), for the risk map and the
+    ``line.*`` outputs. ``thresholds``: ``{column: value}``, as the
+    ``--threshold column=value`` of the command line; ``bin_m`` and
+    ``outputs`` are its ``--bin-m`` and ``--output``.
+
+    Raises ``ValueError`` with the command line's message for bad input
+    (fewer than 2 finished runs, a threshold on a column no table has).
+    """
+    raw = _railvti.stats(
+        _columns(runs, "runs"),
+        _columns(peaks, "peaks"),
+        None if line is None else _columns(line, "line"),
+        thresholds=[(str(k), float(v)) for k, v in (thresholds or {}).items()],
+        bin_m=None if bin_m is None else float(bin_m),
+        outputs=list(outputs or []),
+    )
+    return {name: frame(raw[name]) for name in STATS_TABLES}
+
+
+def _columns(table: Any, what: str) -> List[tuple]:
+    """A polars frame or a dict of columns as ``[(name, [values])]``."""
+    if hasattr(table, "to_dict") and hasattr(table, "columns") and not isinstance(table, Mapping):
+        table = table.to_dict(as_series=False)
+    if not isinstance(table, Mapping):
+        raise TypeError(f"{what}: expected a polars DataFrame or a dict of columns, got {type(table).__name__}")
+    return [(str(k), list(v)) for k, v in table.items()]
 
 
 def _scenario_arg(scenario: ScenarioLike) -> Any:

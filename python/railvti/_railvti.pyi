@@ -41,6 +41,19 @@ def read_log(path: str) -> Dict[str, Any]:
     message count, size, damage (None or (truncated, reason, recovered)),
     summary_json and scenario_json (None where the log has none)."""
 
+def stats(
+    runs: List[Tuple[str, List[Any]]],
+    peaks: List[Tuple[str, List[Any]]],
+    line: Optional[List[Tuple[str, List[Any]]]] = None,
+    *,
+    thresholds: Sequence[Tuple[str, float]] = ...,
+    bin_m: Optional[float] = None,
+    outputs: Sequence[str] = ...,
+) -> Dict[str, Any]:
+    """The tables of ``railvti analyze stats`` from the given tables (each
+    ``[(column, values)]``): {table name: [Column]}, "runs": int,
+    "left_out": [(file, why)]."""
+
 def channel_list() -> List[Tuple[str, str, str]]:
     """Every channel: (topic, schema name, what it holds)."""
 

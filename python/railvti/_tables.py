@@ -60,6 +60,16 @@ def _polars_series(name: str, kind: str, values: Any, valid: Optional[np.ndarray
     raise ValueError(f"unknown column kind {kind!r}")
 
 
+def frame(columns: List[tuple]):
+    """A table's columns ``[(name, kind, values, valid)]`` as the
+    ``polars.DataFrame`` ``railvti analyze`` makes of them (needs polars)."""
+    try:
+        import polars as pl
+    except ImportError as e:  # pragma: no cover - depends on the machine
+        raise ImportError("railvti.stats needs the polars package: pip install polars") from e
+    return pl.DataFrame([_polars_series(*c) for c in columns])
+
+
 class Channel:
     """One channel of a log: its table, column by column.
 

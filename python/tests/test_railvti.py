@@ -411,3 +411,48 @@ def test_the_example_study_runs(tmp_path):
     rd = [float(r.split()[1]) for r in rows]
     assert all(a > b for a, b in zip(rd, rd[1:])), "RD falls as the support stiffens"
     assert "RD = " in out and " M^-" in out, out
+
+
+def test_stats_gives_the_tables_of_analyze_stats(tmp_path):
+    # 6 short runs (3 speeds x 2 dip depths) logged by the command line; the
+    # tables it writes (runs, peaks, line) handed to railvti.stats give the
+    # tables `railvti analyze stats` writes, cell for cell
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    i = 0
+    for speed in (100, 160, 220):
+        for depth in (0.5, 2.0):
+            cli(
+                "simulate", "-q", "-o", str(logs / f"run{i}.mcap"),
+                "--set", "vehicle.end_m=27.5",
+                "--set", f'irregularity=[{{kind="v_dip",x_m=26.5,depth_mm={depth},length_m=1.0}}]',
+                "--set", f"vehicle.speed_kmh={speed}",
+            )
+            i += 1
+    tables, stats_dir = tmp_path / "tables", tmp_path / "stats"
+    cli("analyze", str(logs), "--format", "parquet", "--out", str(tables))
+    cli("analyze", "line", str(logs), "--out", str(tables / "line.parquet"))
+    cli("analyze", "stats", str(logs), "--threshold", "max_contact_force_kn=150",
+        "--format", "parquet", "--out", str(stats_dir))
+    got = railvti.stats(
+        pl.read_parquet(tables / "runs.parquet"),
+        pl.read_parquet(tables / "peaks.parquet"),
+        line=pl.read_parquet(tables / "line.parquet"),
+        thresholds={"max_contact_force_kn": 150},
+    )
+    assert list(got) == list(railvti.STATS_TABLES)
+    for name, df in got.items():
+        want = pl.read_parquet(stats_dir / f"{name}.parquet")
+        assert df.columns == want.columns, name
+        assert df.height == want.height > 0, name
+        # every number to the bit (an all-null column is written as text)
+        assert df.to_dicts() == want.to_dicts(), name
+    ex = got["exceedance"].row(0, named=True)
+    assert ex["n"] == 6 and ex["p"] == ex["exceed"] / 6
+    # bad input: the command line's messages
+    with pytest.raises(ValueError, match="no output or line column `max_force`"):
+        railvti.stats(pl.read_parquet(tables / "runs.parquet"), pl.read_parquet(tables / "peaks.parquet"),
+                      thresholds={"max_force": 1})
+    with pytest.raises(ValueError, match="a distribution needs at least 2"):
+        railvti.stats(pl.read_parquet(tables / "runs.parquet").head(1),
+                      pl.read_parquet(tables / "peaks.parquet").head(1))

@@ -9,6 +9,7 @@
 pub mod convert;
 pub mod input;
 pub mod run;
+pub mod stats;
 
 use std::any::Any;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -181,6 +182,8 @@ fn _panic(py: Python<'_>, message: String) -> PyResult<()> {
 /// The native module.
 #[pymodule]
 mod _railvti {
+    #[pymodule_export]
+    use super::stats::stats;
     #[pymodule_export]
     use super::{_panic, channel_list, read_log, scenario, simulate};
 
