@@ -281,33 +281,24 @@ impl std::str::FromStr for Threshold {
     type Err = AnalyzeError;
 
     fn from_str(s: &str) -> Result<Self, AnalyzeError> {
-        let usage = |message: String| AnalyzeError::Usage {
-            option: format!("--threshold {s}"),
-            message,
-        };
-        let Some((column, value)) = s.split_once('=') else {
-            return Err(usage(
-                "expected COLUMN=VALUE, e.g. max_contact_force_kn=200".into(),
-            ));
-        };
-        let column = column.trim();
-        if !value_columns().contains(&column) {
+        // the syntax is `analyze stats`' (one definition of COLUMN=VALUE)
+        let t: railvti_stats::Threshold =
+            s.parse()
+                .map_err(|e: railvti_stats::BadInput| AnalyzeError::Usage {
+                    option: e.option,
+                    message: e.message,
+                })?;
+        if !value_columns().contains(&t.column.as_str()) {
             return Err(AnalyzeError::UnknownColumn {
                 option: format!("--threshold {s}"),
-                name: column.into(),
+                name: t.column,
                 table: "line".into(),
                 hint: format!(" (valid: {})", value_columns().join(", ")),
             });
         }
-        let value: f64 = value
-            .trim()
-            .parse()
-            .ok()
-            .filter(|v: &f64| v.is_finite())
-            .ok_or_else(|| usage(format!("`{}` is not a finite number", value.trim())))?;
         Ok(Self {
-            column: column.into(),
-            value,
+            column: t.column,
+            value: t.value,
         })
     }
 }
