@@ -15,6 +15,7 @@ use plotters::prelude::*;
 
 use super::error::AnalyzeError;
 use super::glyphs::WithFont;
+use super::plot::{padded, stem};
 use super::report::significant;
 use railvti_stats::Analysis;
 use railvti_stats::convergence::{P_EXCEED, Step};
@@ -57,24 +58,6 @@ fn save(fig: &impl Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, Analy
     Ok(vec![png, svg])
 }
 
-/// A file-name-safe form of a column name.
-fn stem(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
-}
-
-fn padded(lo: f64, hi: f64) -> Range<f64> {
-    let span = if hi > lo { hi - lo } else { lo.abs().max(1.0) };
-    lo - 0.06 * span..hi + 0.06 * span
-}
-
 /// A band between `lo` and `hi` over `x`, as one polygon.
 fn band(points: &[(f64, f64, f64)]) -> Vec<(f64, f64)> {
     let mut p: Vec<(f64, f64)> = points.iter().map(|&(x, lo, _)| (x, lo)).collect();
@@ -110,7 +93,7 @@ impl Figure for Distribution<'_> {
         for &t in &self.thresholds {
             (x0, x1) = (x0.min(t), x1.max(t));
         }
-        let x = padded(x0, x1);
+        let x = padded(x0, x1, false);
         // bins: ceil(sqrt(n)) from 5 to 50, over the values' range
         let bins = ((v.len() as f64).sqrt().ceil() as usize).clamp(5, 50);
         let width = if hi > lo {
@@ -263,7 +246,7 @@ impl Figure for Convergence<'_> {
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
                     (a.min(p.2.min(p.1)), b.max(p.3.max(p.1)))
                 });
-            let y = padded(lo, hi);
+            let y = padded(lo, hi, false);
             if k_max > k_min {
                 let x = (k_min * 0.9..k_max * 1.1).log_scale();
                 panel(area, trace, x, y)?;
@@ -384,7 +367,7 @@ impl Figure for LineMap<'_> {
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(70)
-            .build_cartesian_2d(x.clone(), padded(lo, hi))
+            .build_cartesian_2d(x.clone(), padded(lo, hi, false))
             .map_err(e)?;
         c.configure_mesh()
             .x_desc("chainage (m)")

@@ -27,7 +27,7 @@ const COLOURS: [RGBColor; 8] = [
 ];
 
 /// A file-name-safe form of a column name.
-fn stem(name: &str) -> String {
+pub(crate) fn stem(name: &str) -> String {
     name.chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') {
@@ -52,7 +52,9 @@ fn drawable(model: FitModel, points: &[(f64, f64)]) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn padded(lo: f64, hi: f64, log: bool) -> Range<f64> {
+/// An axis range around `lo..hi`: 6 % more on each side, or for a log axis
+/// 10 % and down to the power of ten below.
+pub(crate) fn padded(lo: f64, hi: f64, log: bool) -> Range<f64> {
     if log {
         let (lo, hi) = if lo == hi {
             (lo / 2.0, hi * 2.0)
