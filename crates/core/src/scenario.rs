@@ -310,6 +310,14 @@ pub struct Support {
     /// of one property multiply).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub random_fields: Vec<RandomField>,
+    /// A CSV file of `chainage_m, void_mm` rows setting sleepers' voids as
+    /// they are now (a survey, or a step of `railvti degrade`), applied after
+    /// every other sleeper data (ranges, `sleepers_csv`, random fields,
+    /// defect populations): a depth replaces the sleeper's void, `none`
+    /// makes its ballast bonded (no void). Paths are relative to the working
+    /// directory.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub voids_csv: Option<String>,
 }
 
 /// A linear ramp of the continuous support modulus (`track.support.ramps`):
@@ -403,6 +411,7 @@ impl Default for Support {
             sleepers: Vec::new(),
             sleepers_csv: None,
             random_fields: Vec::new(),
+            voids_csv: None,
         }
     }
 }

@@ -89,8 +89,7 @@ fn zero_settlement_is_the_initial_track_to_the_bit() {
     assert_eq!(bits(&st.initial_void_m), bits(&initial));
     let to_bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(to_bits(&st.ballast_force_n), to_bits(pre.preload_n()));
-    let data = st.sleeper_data();
-    assert!(data.ranges.is_empty() && data.closed_voids_x_m.is_empty());
+    assert!(!st.voids_changed());
     assert!(st.level_rows_mm().iter().all(|&(_, r)| r == 0.0));
     // empty lists are no settlement too
     assert_eq!(pre.settle(&Settlement::default()).unwrap(), st);
@@ -292,13 +291,13 @@ fn one_settled_sleeper_hangs_and_its_neighbours_take_its_load() {
     assert!((carried / total - 1.0).abs() <= 1e-9);
     assert!((pre.preload_n().iter().sum::<f64>() / total - 1.0).abs() <= 1e-9);
 
-    // as scenario data: one range, read back as the same void
-    let data = st.sleeper_data();
-    assert!(data.closed_voids_x_m.is_empty());
-    assert_eq!(data.ranges.len(), 1);
+    // as scenario data: a voids file, read back as the same void
+    assert!(st.voids_changed());
     let mut s2 = s.clone();
-    s2.track.support.sleepers = data.ranges;
+    let csv = write_voids_csv(&st, "one");
+    s2.track.support.voids_csv = Some(csv.to_string_lossy().into_owned());
     let t2 = WholeTrack::build(&s2).unwrap();
+    std::fs::remove_file(&csv).unwrap();
     for i in 0..t2.layout.sleepers.len() {
         let v = t2.support.sleeper(&t2.layout, i).unwrap().void_m;
         match i == j {
@@ -431,15 +430,42 @@ fn the_active_set_converges_on_a_random_profile_of_1000_sleepers() {
     assert!(e_sleeper <= 1e-6, "{e_sleeper:e}");
     assert!((carried / total - 1.0).abs() <= 1e-9);
     assert!(hanging > 100 && st.rounds > 1);
-    // the scenario data: each new void once, each closed initial void listed
-    let data = st.sleeper_data();
-    assert_eq!(data.closed_voids_x_m.len(), closed_initial);
-    assert!(data.ranges.len() + closed_initial <= 1000 && !data.ranges.is_empty());
+    // as scenario data: the voids file sets every sleeper's void after the
+    // drawn and written ones, closed initial voids bonded again; each depth
+    // back within the rounding of its mm conversion (x 1e3, x 1e-3: 1e-15)
+    assert!(closed_initial > 0);
+    let csv = write_voids_csv(&st, "random");
+    let mut s2 = s.clone();
+    s2.track.support.voids_csv = Some(csv.to_string_lossy().into_owned());
+    let t2 = WholeTrack::build(&s2).unwrap();
+    std::fs::remove_file(&csv).unwrap();
+    for (i, want) in st.void_m.iter().enumerate() {
+        let got = t2.support.sleeper(&t2.layout, i).unwrap().void_m;
+        match (got, want) {
+            (Some(a), Some(b)) => assert!((a - b).abs() <= 1e-15 * b, "{i}: {a:e} {b:e}"),
+            (a, b) => assert_eq!(a, *b, "{i}"),
+        }
+    }
+}
+
+/// `st`'s voids as a `track.support.voids_csv` file in the temporary folder.
+fn write_voids_csv(st: &SettledTrack, name: &str) -> std::path::PathBuf {
+    let path =
+        std::env::temp_dir().join(format!("railvti-voids-{name}-{}.csv", std::process::id()));
+    let mut text = String::from("chainage_m,void_mm\n");
+    for (x, v) in st.void_rows_mm() {
+        match v {
+            Some(v) => text.push_str(&format!("{x:?},{v:?}\n")),
+            None => text.push_str(&format!("{x:?},none\n")),
+        }
+    }
+    std::fs::write(&path, text).unwrap();
+    path
 }
 
 #[test]
 fn the_settled_track_as_scenario_data_is_the_next_passage() {
-    // one Table 1 sleeper settled 1 mm; its void as a range, the level as a
+    // one Table 1 sleeper settled 1 mm; its void as a voids file, the level as a
     // measured irregularity's CSV, read back by the model of the next passage
     let mut s = track(39.0, SupportKind::Discrete, Boundary::Pinned);
     s.solver.window = Window::Off;
@@ -456,13 +482,15 @@ fn the_settled_track_as_scenario_data_is_the_next_passage() {
         text.push_str(&format!("{x:?},{r:?}\n"));
     }
     std::fs::write(&csv, text).unwrap();
-    s.track.support.sleepers = st.sleeper_data().ranges;
+    let voids = write_voids_csv(&st, "passage");
+    s.track.support.voids_csv = Some(voids.to_string_lossy().into_owned());
     s.irregularity = vec![Irregularity::Measured {
         path: csv.to_string_lossy().into_owned(),
         offset_m: 0.0,
     }];
     let model = Model::build(&s).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
+    std::fs::remove_file(&voids).unwrap();
     let worst = st
         .node_x_m
         .iter()

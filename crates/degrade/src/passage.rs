@@ -1,12 +1,12 @@
 //! One dynamic passage of one vehicle of the traffic over the settled
-//! track: the scenario it runs (the settled sleepers' voids as sleeper
-//! ranges, the settled level as a measured irregularity), and the load
-//! cycles it gives every sleeper.
+//! track: the scenario it runs (the settled sleepers' voids as a
+//! `track.support.voids_csv`, the settled level as a measured
+//! irregularity), and the load cycles it gives every sleeper.
 
 use std::fs;
 use std::path::Path;
 
-use railvti_core::scenario::{Irregularity, Scenario, SleeperRange};
+use railvti_core::scenario::{Irregularity, Scenario};
 use railvti_core::solver::{GRAVITY_M_PER_S2, RunStatus, SettledTrack, simulate};
 use railvti_core::{CycleAmplitudeObserver, Model, SummaryObserver};
 
@@ -33,10 +33,10 @@ pub struct Passage {
 const PASSED_MARGIN_M: f64 = 2.5;
 
 /// The settled track as the scenario data every passage of a step adds:
-/// the changed sleepers' voids, and the level's file (written once per
-/// step, into the step's folder, when the level is not flat).
+/// the sleepers' voids and the level, each a file written once per step
+/// into the step's folder, when it differs from the initial track's.
 pub(crate) struct StepTrack {
-    ranges: Vec<SleeperRange>,
+    voids: Option<String>,
     level: Option<String>,
 }
 
@@ -53,10 +53,20 @@ impl StepTrack {
             fs::write(&path, csv).map_err(|e| DegradeError::io(&path, e))?;
             level = Some(path.to_string_lossy().into_owned());
         }
-        Ok(Self {
-            ranges: settled.sleeper_data().ranges,
-            level,
-        })
+        let mut voids = None;
+        if settled.voids_changed() {
+            let path = dir.join("voids.csv");
+            let mut csv = String::from("chainage_m,void_mm\n");
+            for (x, v) in settled.void_rows_mm() {
+                match v {
+                    Some(v) => csv.push_str(&format!("{x},{v}\n")),
+                    None => csv.push_str(&format!("{x},none\n")),
+                }
+            }
+            fs::write(&path, csv).map_err(|e| DegradeError::io(&path, e))?;
+            voids = Some(path.to_string_lossy().into_owned());
+        }
+        Ok(Self { voids, level })
     }
 
     /// The scenario `traffic` runs on this track, written to `path`.
@@ -66,7 +76,9 @@ impl StepTrack {
         path: &Path,
     ) -> Result<Scenario, DegradeError> {
         let mut s = traffic.clone();
-        s.track.support.sleepers.extend(self.ranges.iter().cloned());
+        if let Some(voids) = &self.voids {
+            s.track.support.voids_csv = Some(voids.clone());
+        }
         if let Some(level) = &self.level {
             s.irregularity.push(Irregularity::Measured {
                 path: level.clone(),

@@ -8,7 +8,7 @@ use railvti_core::model::WholeTrack;
 use railvti_core::scenario::{Scenario, ScenarioError, traffic_scenario};
 use railvti_core::settlement::{SleeperHistory, TrafficCycles, advance, step_axle_passes};
 use railvti_core::solver::{PreloadedTrack, Settlement};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::passage::{self, Passage, StepTrack};
 
@@ -52,7 +52,7 @@ impl DegradeError {
 }
 
 /// One step of the loop, as `degradation.jsonl` holds it.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct LoopStep {
     /// Step number (0: the initial track).
     pub step: usize,
@@ -74,6 +74,10 @@ pub struct LoopStep {
     pub largest_cycle_kn: Vec<f64>,
     /// Each vehicle's peak contact force in this step's passage (kN).
     pub max_contact_force_kn: Vec<f64>,
+    /// Per vehicle of the traffic, per sleeper, the cycles of one pass (kN,
+    /// one per axle; empty where not every wheel passed the sleeper): what
+    /// the law advanced by, so that a resumed loop replays it exactly.
+    pub cycles_kn: Vec<Vec<Vec<f64>>>,
 }
 
 /// Runs the loop of `base`'s `[degradation]`, writing into `out_dir`; calls
@@ -184,6 +188,7 @@ pub fn degrade(
                 })
                 .collect(),
             max_contact_force_kn: passages.iter().map(|p| p.max_contact_force_kn).collect(),
+            cycles_kn: passages.iter().map(|p| p.cycles_kn.clone()).collect(),
         };
         let line = serde_json::to_string(&record).expect("a step record serializes");
         writeln!(log, "{line}").map_err(|e| DegradeError::io(&log_path, e))?;

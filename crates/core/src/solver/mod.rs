@@ -19,6 +19,5 @@ mod window_follow;
 pub use crate::outcome::{RunOutcome, RunStatus};
 pub use run::{RunError, simulate};
 pub use settled_track::{
-    GRAVITY_M_PER_S2, PreloadedTrack, SettleError, SettledSleepers, SettledTrack, Settlement,
-    settled_track,
+    GRAVITY_M_PER_S2, PreloadedTrack, SettleError, SettledTrack, Settlement, settled_track,
 };

@@ -47,7 +47,6 @@ use std::collections::HashSet;
 use crate::linalg::banded::{BandedCholesky, SymBanded};
 use crate::model::WholeTrack;
 use crate::model::rail::RailElement;
-use crate::scenario::SleeperRange;
 
 /// The acceleration of gravity the track's own weight is computed with (m/s^2).
 pub const GRAVITY_M_PER_S2: f64 = 9.81;
@@ -237,18 +236,6 @@ pub struct SettledTrack {
     pub ballast_force_n: Vec<f64>,
     /// Active-set rounds used (1: the initial state held).
     pub rounds: usize,
-}
-
-/// The settled sleepers as `[[track.support.sleepers]]` data.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct SettledSleepers {
-    /// One range per sleeper whose void changed to a (new) void, at its
-    /// chainage, with only `void_mm` set.
-    pub ranges: Vec<SleeperRange>,
-    /// Chainages (m) of the sleepers whose initial void is now closed (their
-    /// ballast compressed): a range can set a void but not remove one, so
-    /// these are not in `ranges`.
-    pub closed_voids_x_m: Vec<f64>,
 }
 
 impl PreloadedTrack {
@@ -465,30 +452,23 @@ impl PreloadedTrack {
 }
 
 impl SettledTrack {
-    /// The sleepers whose void changed, as scenario data: a range per new
-    /// void, and the initial voids now closed (which a range cannot write).
-    pub fn sleeper_data(&self) -> SettledSleepers {
-        let mut out = SettledSleepers::default();
-        for ((&x, now), was) in self
-            .sleeper_x_m
+    /// Whether any sleeper's void differs from the initial track's.
+    pub fn voids_changed(&self) -> bool {
+        self.void_m
+            .iter()
+            .zip(&self.initial_void_m)
+            .any(|(now, was)| now.map(f64::to_bits) != was.map(f64::to_bits))
+    }
+
+    /// Every line sleeper's void as the rows `(chainage_m, void_mm)` of a
+    /// `track.support.voids_csv` (None: its ballast is bonded), which sets
+    /// them after all other sleeper data.
+    pub fn void_rows_mm(&self) -> Vec<(f64, Option<f64>)> {
+        self.sleeper_x_m
             .iter()
             .zip(&self.void_m)
-            .zip(&self.initial_void_m)
-        {
-            if now.map(f64::to_bits) == was.map(f64::to_bits) {
-                continue;
-            }
-            match now {
-                Some(v) => out.ranges.push(SleeperRange {
-                    from_m: x,
-                    to_m: x,
-                    void_mm: Some(v * 1e3),
-                    ..SleeperRange::default()
-                }),
-                None => out.closed_voids_x_m.push(x),
-            }
-        }
-        out
+            .map(|(&x, v)| (x, v.map(|v| v * 1e3)))
+            .collect()
     }
 
     /// The settled level as the rows `(x_m, r_mm)` of a `measured`

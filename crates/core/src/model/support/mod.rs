@@ -302,6 +302,11 @@ impl SupportModel {
             }
         }
         defects::apply(t, &mut model)?;
+        if let (Some(path), Some(line)) = (&s.voids_csv, &mut model.sleepers)
+            && let Some(note) = apply_voids_csv(path, line, l)?
+        {
+            model.notes.push(note);
+        }
         Ok(model)
     }
 
@@ -683,6 +688,61 @@ fn apply_sleeper_csv(
             moved.len(),
             line.x_m(i, l)
         )
+    }))
+}
+
+/// Applies `track.support.voids_csv` to `line`: each row's sleeper (the
+/// nearest, within half an element) gets the row's void, `none` bonds it.
+/// Returns a note if a row is off its sleeper's chainage.
+fn apply_voids_csv(
+    path: &str,
+    line: &mut SleeperLine,
+    l: f64,
+) -> Result<Option<String>, ScenarioError> {
+    let field = "track.support.voids_csv";
+    let t = line_table::read(path, field, &["chainage_m", "void_mm"], false, 2, 1, true)?;
+    let Some(col) = t.column("void_mm") else {
+        return Err(ScenarioError::invalid(
+            field,
+            path,
+            "a header naming chainage_m and void_mm",
+        ));
+    };
+    let mut off_rows = 0usize;
+    for (n, row) in t.rows.iter().enumerate() {
+        let x = row[0];
+        let Some((i, off)) = line.nearest(x, l).filter(|(_, off)| *off <= 0.5 * l + 1e-9) else {
+            return Err(ScenarioError::invalid(
+                field,
+                path,
+                format!(
+                    "chainages of sleepers, within half an element ({} m) (row {} has chainage_m = {x}: {})",
+                    0.5 * l,
+                    n + 1,
+                    nearest_sleepers(line, x, l)
+                ),
+            ));
+        };
+        let v = row[col];
+        line.props[i].void_m = if v.is_nan() {
+            None
+        } else if (0.0..=crate::scenario::MAX_VOID_MM).contains(&v) {
+            Some(v * 1e-3)
+        } else {
+            return Err(ScenarioError::invalid(
+                field,
+                path,
+                format!(
+                    "void_mm in [0, {}] mm, or none for a bonded sleeper (row {} has {v})",
+                    crate::scenario::MAX_VOID_MM,
+                    n + 1
+                ),
+            ));
+        };
+        off_rows += usize::from(off > 1e-9);
+    }
+    Ok((off_rows > 0).then(|| {
+        format!("{field} ({path}): {off_rows} of its rows are off a sleeper's chainage and apply to the nearest sleeper")
     }))
 }
 

@@ -123,11 +123,13 @@ pub(super) fn check(t: &Track) -> Result<f64, ScenarioError> {
         let kp = sp.pad_stiffness_mn_per_m;
         let kb = sp.ballast_stiffness_mn_per_m;
         softest = softest.min(kp * kb / (kp + kb) / sp.sleeper_spacing_m * 1e6);
-    } else if !sp.sleepers.is_empty() || sp.sleepers_csv.is_some() {
-        let field = if sp.sleepers.is_empty() {
+    } else if !sp.sleepers.is_empty() || sp.sleepers_csv.is_some() || sp.voids_csv.is_some() {
+        let field = if !sp.sleepers.is_empty() {
+            "track.support.sleepers"
+        } else if sp.sleepers_csv.is_some() {
             "track.support.sleepers_csv"
         } else {
-            "track.support.sleepers"
+            "track.support.voids_csv"
         };
         return Err(ScenarioError::invalid(
             field,
