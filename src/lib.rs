@@ -2,8 +2,8 @@
 //!
 //! The facade over railvti's crates, for the command line, the top-level
 //! tests and the benchmarks: the physics ([`railvti_core`], re-exported at
-//! the top), [`log`] (MCAP), [`analyze`] (polars), [`sweep`] and
-//! [`reproduce`]. See docs/architecture.md ("Design") for what each crate owns.
+//! the top), [`log`] (MCAP), [`analyze`] (polars), [`sweep`],
+//! [`degrade`] (the degradation loop) and [`reproduce`]. See docs/architecture.md ("Design") for what each crate owns.
 //!
 //! ```
 //! use railvti::{Model, Scenario, SummaryObserver, simulate};
@@ -17,6 +17,7 @@
 
 pub use railvti_analyze as analyze;
 pub use railvti_core::*;
+pub use railvti_degrade as degrade;
 pub use railvti_live as live;
 pub use railvti_log as log;
 pub use railvti_reproduce as reproduce;

@@ -1,21 +1,45 @@
-//! `railvti degrade`: track degradation. Today its one subcommand, `law`,
-//! the settlement laws' calculator (a constant amplitude, for checking a
-//! calibration). The loop, `railvti degrade SCENARIO --out DIR`, goes
-//! beside it: `args_conflicts_with_subcommands` is set so that an optional
-//! positional scenario and the subcommand exclude each other (make `action`
-//! an `Option` then).
+//! `railvti degrade`: track degradation. `railvti degrade SCENARIO --out
+//! DIR` runs the loop of the scenario's `[degradation]` (the
+//! `railvti-degrade` crate); its subcommand `law` is the settlement laws'
+//! calculator (a constant amplitude, for checking a calibration).
+//! `args_conflicts_with_subcommands` makes the positional scenario and the
+//! subcommand exclude each other.
 
+use std::path::PathBuf;
+
+use railvti::degrade::{DegradeOptions, LoggedSteps, LoopStep, degrade};
+use railvti::log::ScenarioSource;
 use railvti::scenario::{apply_override, parse_override};
 use railvti::settlement::{SettlementLaw, SleeperHistory};
 
-use super::Failure;
+use super::{Failure, ScenarioInput};
 
 /// Arguments of `degrade`.
 #[derive(clap::Args, Debug)]
 #[command(args_conflicts_with_subcommands = true)]
 pub struct DegradeArgs {
     #[command(subcommand)]
-    action: DegradeAction,
+    action: Option<DegradeAction>,
+    #[command(flatten)]
+    input: ScenarioInput,
+    /// The loop's folder: its record `degradation.jsonl`, the log
+    /// `degradation.mcap`, and per step `steps/NNNN/` (the passages'
+    /// scenarios, the settled level and voids). A folder holding an
+    /// interrupted loop of the same scenario is resumed.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// The steps whose passages are logged in full as
+    /// `steps/NNNN/TRAFFIC.mcap`: step numbers and `last`, comma-separated,
+    /// or `none`.
+    #[arg(long = "log-steps", value_name = "LIST", default_value = "0,last")]
+    log_steps: String,
+    /// No line per step on stderr.
+    #[arg(long, short)]
+    quiet: bool,
+    /// Print one JSON object at the end: the loop's steps, axle passes, MGT,
+    /// largest settlement, hanging sleepers and peak forces.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(clap::Subcommand, Debug)]
@@ -51,8 +75,125 @@ pub struct LawArgs {
 /// Runs `degrade`; returns the exit code.
 pub fn run(args: &DegradeArgs) -> Result<u8, Failure> {
     match &args.action {
-        DegradeAction::Law(a) => law(a),
+        Some(DegradeAction::Law(a)) => law(a),
+        None => run_loop(args),
     }
+}
+
+/// `degrade SCENARIO --out DIR`.
+fn run_loop(args: &DegradeArgs) -> Result<u8, Failure> {
+    let Some(out) = &args.out else {
+        return Err(Failure::bad_input(
+            "degrade: --out DIR is required (the loop's folder), e.g. `railvti degrade samples/degradation-weld.toml --out runs/weld`",
+        ));
+    };
+    let logged_steps = parse_log_steps(&args.log_steps)?;
+    let (scenario, text, source) = args.input.load()?;
+    if scenario.degradation.is_none() {
+        return Err(Failure::bad_input(format!(
+            "{source}: no [degradation] table: the loop needs its settlement law and traffic (docs/degradation.md)"
+        )));
+    }
+    let options = DegradeOptions {
+        logged_steps,
+        source: ScenarioSource {
+            text,
+            source,
+            overrides: args.input.set.clone(),
+        },
+    };
+    let quiet = args.quiet;
+    let mut on_step = |r: &LoopStep| {
+        if !quiet {
+            eprintln!("{}", step_line(r));
+        }
+    };
+    let result = degrade(&scenario, out, &options, &mut on_step).map_err(|e| {
+        let message = format!("degrade: {e}");
+        if e.is_bad_input() {
+            Failure::bad_input(message)
+        } else {
+            Failure::run_failed(message)
+        }
+    })?;
+    if result.resumed_steps > 0 && !quiet {
+        eprintln!(
+            "resumed {}: {} steps were already done",
+            out.display(),
+            result.resumed_steps
+        );
+    }
+    let last = result
+        .steps
+        .last()
+        .ok_or_else(|| Failure::run_failed("degrade: the loop ran no step"))?;
+    let first = &result.steps[0];
+    let (max_mm, at_m) = last.settlement_mm.iter().zip(&last.sleeper_x_m).fold(
+        (0.0, f64::NAN),
+        |(m, x), (&s, &xs)| if s > m { (s, xs) } else { (m, x) },
+    );
+    let hanging = last.void_mm.iter().filter(|v| v.is_some()).count();
+    let peak = |r: &LoopStep| r.max_contact_force_kn.iter().copied().fold(0.0, f64::max);
+    if args.json {
+        let out = serde_json::json!({
+            "steps": result.steps.len(),
+            "resumed_steps": result.resumed_steps,
+            "axle_passes": last.axle_passes_before,
+            "mgt": last.mgt_before,
+            "max_settlement_mm": max_mm,
+            "max_settlement_at_m": at_m,
+            "hanging_sleepers": hanging,
+            "first_max_contact_force_kn": peak(first),
+            "last_max_contact_force_kn": peak(last),
+            "out": out,
+            "logs": result.logs,
+        });
+        println!("{out}");
+    } else {
+        println!(
+            "{} steps, {} axle passes ({:.4} MGT): largest settlement {max_mm:.3} mm at {at_m} m, {hanging} sleepers hanging; peak contact force {:.2} kN -> {:.2} kN",
+            result.steps.len(),
+            last.axle_passes_before,
+            last.mgt_before,
+            peak(first),
+            peak(last)
+        );
+        println!("the loop: {}", out.join("degradation.jsonl").display());
+        for l in &result.logs {
+            println!("passage log: {}", l.display());
+        }
+    }
+    Ok(super::EXIT_OK)
+}
+
+/// One step as a line for stderr.
+fn step_line(r: &LoopStep) -> String {
+    let largest = r.settlement_mm.iter().copied().fold(0.0, f64::max);
+    let hanging = r.void_mm.iter().filter(|v| v.is_some()).count();
+    let peak = r.max_contact_force_kn.iter().copied().fold(0.0, f64::max);
+    format!(
+        "step {:>4}: {:>12} axle passes ({:.4} MGT), largest settlement {largest:.3} mm, {hanging} hanging, peak contact force {peak:.2} kN; next {} axle passes",
+        r.step, r.axle_passes_before, r.mgt_before, r.axle_passes
+    )
+}
+
+/// `--log-steps`: step numbers and `last`, or `none`.
+fn parse_log_steps(list: &str) -> Result<LoggedSteps, Failure> {
+    let mut out = LoggedSteps::default();
+    if list.trim() == "none" {
+        return Ok(out);
+    }
+    for item in list.split(',').map(str::trim) {
+        match item {
+            "last" => out.last = true,
+            n => out.steps.push(n.parse::<usize>().map_err(|_| {
+                Failure::bad_input(format!(
+                    "--log-steps {list}: `{n}` is not a step number: expected step numbers and `last`, comma-separated, or `none`"
+                ))
+            })?),
+        }
+    }
+    Ok(out)
 }
 
 /// The largest count accepted (whole numbers are exact in f64 below 2^53).

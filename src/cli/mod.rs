@@ -54,7 +54,7 @@ enum Command {
     Receptance(receptance::ReceptanceArgs),
     /// Regenerate the paper's figures and tables: sweeps, analysis, plots and REPORT.md.
     Reproduce(reproduce::ReproduceArgs),
-    /// Track degradation: the settlement laws' calculator (`degrade law`).
+    /// Track degradation: the loop (`degrade SCENARIO --out DIR`) and the settlement laws' calculator (`degrade law`).
     Degrade(degrade::DegradeArgs),
     /// Work with scenario files.
     Scenario {

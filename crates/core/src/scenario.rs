@@ -18,7 +18,8 @@ pub use defects::{
     AgedPads, Defects, DipShape, DippedWelds, HangingSleepers, Harmonic, OutOfRound, SoftBallast,
 };
 pub use degradation::{
-    DEFAULT_MAX_INCREMENT_MM, DEFAULT_MAX_STEPS, Degradation, Traffic, traffic_scenario,
+    DEFAULT_MAX_INCREMENT_MM, DEFAULT_MAX_STEPS, Degradation, SettlementZone, Traffic,
+    traffic_scenario,
 };
 pub use foreign_table::ForeignTable;
 pub use overrides::{apply_override, parse_override};

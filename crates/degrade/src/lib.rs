@@ -18,7 +18,8 @@
 //! JSON object per line ([`LoopStep`]).
 
 mod passage;
+mod resume;
 mod run;
 
 pub use passage::Passage;
-pub use run::{DegradeError, LoopStep, degrade};
+pub use run::{DegradeError, DegradeOptions, Degraded, LoggedSteps, LoopStep, degrade};

@@ -10,19 +10,17 @@ use railvti_core::scenario::{Irregularity, Scenario};
 use railvti_core::solver::{GRAVITY_M_PER_S2, RunStatus, SettledTrack, simulate};
 use railvti_core::{CycleAmplitudeObserver, Model, SummaryObserver};
 
+use railvti_log::{LogOptions, LogTarget, ScenarioSource, run_logged};
+
 use crate::run::DegradeError;
 
 /// What a passage gave.
 #[derive(Clone, Debug)]
 pub struct Passage {
     /// Per line sleeper, the cycles of one pass (kN, one per axle, the front
-    /// axle first); empty for a sleeper not every wheel passed.
+    /// axle first); a sleeper outside the stretch every wheel passed has the
+    /// cycles of the nearest one inside it.
     pub cycles_kn: Vec<Vec<f64>>,
-    /// Axles of the vehicle.
-    pub axles: usize,
-    /// The vehicle's gross weight (t): its wheels' static loads on this rail,
-    /// twice (both rails), over g.
-    pub gross_t: f64,
     /// The passage's peak contact force (kN).
     pub max_contact_force_kn: f64,
 }
@@ -90,13 +88,66 @@ impl StepTrack {
     }
 }
 
-/// Runs `s` and takes its cycles.
-pub(crate) fn run(s: &Scenario) -> Result<Passage, DegradeError> {
+/// A traffic vehicle's axles and weight.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct VehicleLoad {
+    /// Axles of the vehicle.
+    pub axles: usize,
+    /// The vehicle's gross weight (t): its wheels' static loads on this
+    /// rail, twice (both rails), over g.
+    pub gross_t: f64,
+}
+
+/// The axles and weight of `s`'s vehicle.
+pub(crate) fn vehicle_load(s: &Scenario) -> Result<VehicleLoad, DegradeError> {
+    let model = Model::build(s).map_err(DegradeError::Scenario)?;
+    let wheels = &model.vehicle.wheels;
+    Ok(VehicleLoad {
+        axles: wheels.len(),
+        gross_t: wheels.iter().map(|w| 2.0 * w.static_load_n).sum::<f64>() / GRAVITY_M_PER_S2 / 1e3,
+    })
+}
+
+/// Runs `s` and takes its cycles; with `log`, the passage is also logged
+/// there in full (a run log, replacing an earlier one).
+pub(crate) fn run(
+    s: &Scenario,
+    log: Option<&Path>,
+    source: &ScenarioSource,
+) -> Result<Passage, DegradeError> {
     let model = Model::build(s).map_err(DegradeError::Scenario)?;
     let mut cycles = CycleAmplitudeObserver::new(&model);
     let mut summary = SummaryObserver::new();
-    let outcome = simulate(&model, &mut [&mut cycles, &mut summary], None)
-        .map_err(|e| DegradeError::Run(e.to_string()))?;
+    let outcome = match log {
+        None => simulate(&model, &mut [&mut cycles, &mut summary], None)
+            .map_err(|e| DegradeError::Run(e.to_string()))?,
+        Some(path) => {
+            let source = ScenarioSource {
+                text: s.to_toml(),
+                source: format!(
+                    "{} (a degradation step of {})",
+                    path.display(),
+                    source.source
+                ),
+                overrides: source.overrides.clone(),
+            };
+            let target = LogTarget {
+                path,
+                force: true,
+                options: LogOptions::default(),
+                tap: None,
+            };
+            run_logged(
+                &model,
+                &source,
+                target,
+                &mut [&mut cycles, &mut summary],
+                None,
+            )
+            .map_err(|e| DegradeError::Run(e.to_string()))?
+            .outcome
+        }
+    };
     if outcome.status != RunStatus::Complete {
         return Err(DegradeError::Run(format!(
             "the passage ended {:?}",
@@ -110,24 +161,24 @@ pub(crate) fn run(s: &Scenario) -> Result<Passage, DegradeError> {
         s.vehicle.end_m - last_offset_m - PASSED_MARGIN_M,
     );
     let a = cycles.into_amplitudes();
-    let cycles_kn = a
-        .force_n
-        .iter()
-        .zip(&a.x_m)
-        .map(|(f, x)| {
-            if (from_m..=to_m).contains(x) {
-                f.iter().map(|n| n / 1e3).collect()
-            } else {
-                Vec::new()
-            }
+    let passed: Vec<usize> = (0..a.x_m.len())
+        .filter(|&i| (from_m..=to_m).contains(&a.x_m[i]))
+        .collect();
+    if passed.is_empty() {
+        return Err(DegradeError::Unsupported(format!(
+            "no sleeper lies between {from_m} and {to_m} m, where every wheel of the passage has run on for {PASSED_MARGIN_M} m before and after it: lengthen the vehicle's run (vehicle.start_m, vehicle.end_m)"
+        )));
+    }
+    // a sleeper outside the stretch every wheel passed takes the cycles of
+    // the nearest one inside it: the line beyond carries the same traffic
+    let cycles_kn = (0..a.x_m.len())
+        .map(|i| {
+            let j = i.clamp(passed[0], passed[passed.len() - 1]);
+            a.force_n[j].iter().map(|n| n / 1e3).collect()
         })
         .collect();
-    let gross_t =
-        wheels.iter().map(|w| 2.0 * w.static_load_n).sum::<f64>() / GRAVITY_M_PER_S2 / 1e3;
     Ok(Passage {
         cycles_kn,
-        axles: wheels.len(),
-        gross_t,
         max_contact_force_kn: summary.summary.max_contact_force_kn,
     })
 }

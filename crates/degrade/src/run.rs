@@ -5,12 +5,15 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use railvti_core::model::WholeTrack;
-use railvti_core::scenario::{Scenario, ScenarioError, traffic_scenario};
+use railvti_core::scenario::{Scenario, ScenarioError, Traffic, traffic_scenario};
 use railvti_core::settlement::{SleeperHistory, TrafficCycles, advance, step_axle_passes};
 use railvti_core::solver::{PreloadedTrack, Settlement};
 use serde::{Deserialize, Serialize};
 
+use railvti_log::ScenarioSource;
+
 use crate::passage::{self, Passage, StepTrack};
+use crate::resume;
 
 /// Why the loop stopped short.
 #[derive(Debug, thiserror::Error)]
@@ -27,6 +30,9 @@ pub enum DegradeError {
     /// The settled track has no equilibrium.
     #[error("the settled track: {0}")]
     Settle(String),
+    /// The output folder holds a loop this one cannot resume.
+    #[error("{0}")]
+    Resume(String),
     /// A file of the output folder could not be written.
     #[error("{path}: {source}")]
     Io {
@@ -47,7 +53,10 @@ impl DegradeError {
 
     /// Whether the input was at fault (exit code 2) rather than the run.
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, Self::Scenario(_) | Self::Unsupported(_))
+        matches!(
+            self,
+            Self::Scenario(_) | Self::Unsupported(_) | Self::Resume(_)
+        )
     }
 }
 
@@ -69,24 +78,72 @@ pub struct LoopStep {
     /// Each sleeper's void on the track this step's passages ran on (mm;
     /// null: its ballast is in contact).
     pub void_mm: Vec<Option<f64>>,
-    /// Each sleeper's largest cycle in this step's passages (kN; 0 where no
-    /// vehicle passed it whole).
+    /// Each sleeper's largest cycle in this step's passages (kN; a sleeper
+    /// outside the stretch every wheel passed has the nearest one's inside).
     pub largest_cycle_kn: Vec<f64>,
     /// Each vehicle's peak contact force in this step's passage (kN).
     pub max_contact_force_kn: Vec<f64>,
     /// Per vehicle of the traffic, per sleeper, the cycles of one pass (kN,
-    /// one per axle; empty where not every wheel passed the sleeper): what
+    /// one per axle, as `largest_cycle_kn` takes them): what
     /// the law advanced by, so that a resumed loop replays it exactly.
     pub cycles_kn: Vec<Vec<Vec<f64>>>,
 }
 
+/// How a loop is run, beside its scenario.
+#[derive(Clone, Debug, Default)]
+pub struct DegradeOptions {
+    /// The steps whose passages are logged in full, each as
+    /// `DIR/steps/NNNN/TRAFFIC.mcap` (a run log like `railvti simulate -o`).
+    pub logged_steps: LoggedSteps,
+    /// Where the scenario came from, for the logs' metadata.
+    pub source: ScenarioSource,
+}
+
+/// Which steps' passages are logged.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LoggedSteps {
+    /// These step numbers.
+    pub steps: Vec<usize>,
+    /// And the last step (the final track).
+    pub last: bool,
+}
+
+impl LoggedSteps {
+    fn contains(&self, step: usize, last: bool) -> bool {
+        (last && self.last) || self.steps.contains(&step)
+    }
+}
+
+/// What a loop gave.
+#[derive(Clone, Debug)]
+pub struct Degraded {
+    /// Every step, from the first (a resumed loop's earlier steps as read
+    /// back from `degradation.jsonl`).
+    pub steps: Vec<LoopStep>,
+    /// Steps read back from an earlier, interrupted run into `DIR` (0: a
+    /// new loop).
+    pub resumed_steps: usize,
+    /// The passages' logs written (`DIR/steps/NNNN/TRAFFIC.mcap`).
+    pub logs: Vec<PathBuf>,
+}
+
+/// The largest `degradation.jsonl` read back to resume (bytes): far above
+/// a loop of 500 steps over a few thousand sleepers, and a bound on what a
+/// damaged file makes the reader allocate.
+pub(crate) const MAX_RECORD_FILE_BYTES: u64 = 1 << 30;
+
 /// Runs the loop of `base`'s `[degradation]`, writing into `out_dir`; calls
-/// `on_step` after each step. Returns the steps.
+/// `on_step` after each step it runs. If `out_dir` holds an earlier,
+/// interrupted loop of the same scenario (its `scenario.toml` and
+/// `degradation.jsonl`), the loop resumes after its last complete step,
+/// replaying the laws with the cycles recorded, so the result is the
+/// uninterrupted loop's to the bit.
 pub fn degrade(
     base: &Scenario,
     out_dir: &Path,
+    options: &DegradeOptions,
     on_step: &mut dyn FnMut(&LoopStep),
-) -> Result<Vec<LoopStep>, DegradeError> {
+) -> Result<Degraded, DegradeError> {
     railvti_core::scenario::validate(base).map_err(DegradeError::Scenario)?;
     let Some(d) = &base.degradation else {
         return Err(DegradeError::Unsupported(
@@ -109,8 +166,33 @@ pub fn degrade(
         .map(|(i, t)| traffic_scenario(base, i, t))
         .collect::<Result<_, _>>()
         .map_err(DegradeError::Scenario)?;
-    let mut histories: Vec<SleeperHistory> = (0..sleepers)
-        .map(|_| SleeperHistory::new(&d.settlement))
+    let loads: Vec<passage::VehicleLoad> = scenarios
+        .iter()
+        .map(passage::vehicle_load)
+        .collect::<Result<_, _>>()?;
+    let mgt_per_axle_pass = traffic
+        .iter()
+        .zip(&loads)
+        .map(|(t, l)| t.share * l.gross_t / l.axles as f64)
+        .sum::<f64>()
+        / 1e6;
+    let total = d
+        .axle_passes
+        .or(d.mgt.map(|m| (m / mgt_per_axle_pass).round()))
+        .unwrap_or(0.0);
+    let sleeper_x_m: Vec<f64> = whole.layout.sleepers.iter().map(|s| s.x_m).collect();
+    for (i, z) in d.zones.iter().enumerate() {
+        if !sleeper_x_m.iter().any(|x| (z.from_m..=z.to_m).contains(x)) {
+            return Err(DegradeError::Scenario(ScenarioError::invalid(
+                format!("degradation.zones.{i}"),
+                format!("from {} m to {} m", z.from_m, z.to_m),
+                "a zone holding a sleeper's chainage",
+            )));
+        }
+    }
+    let mut histories: Vec<SleeperHistory> = sleeper_x_m
+        .iter()
+        .map(|&x| SleeperHistory::new(d.law_at(x)))
         .collect::<Result<_, _>>()
         .map_err(|b| {
             DegradeError::Scenario(ScenarioError::invalid(
@@ -119,57 +201,90 @@ pub fn degrade(
                 b.expected,
             ))
         })?;
+    fs::create_dir_all(out_dir).map_err(|e| DegradeError::io(out_dir, e))?;
+    // absolute, so that the steps' scenarios run from any folder
+    let out_dir = &fs::canonicalize(out_dir).map_err(|e| DegradeError::io(out_dir, e))?;
     let steps_dir = out_dir.join("steps");
     fs::create_dir_all(&steps_dir).map_err(|e| DegradeError::io(&steps_dir, e))?;
+    let scenario_path = out_dir.join("scenario.toml");
     let log_path = out_dir.join("degradation.jsonl");
-    let mut log = fs::File::create(&log_path).map_err(|e| DegradeError::io(&log_path, e))?;
-    let mut records = Vec::new();
-    let (mut done, mut total) = (0.0, d.axle_passes);
-    let mut mgt_per_axle_pass = 0.0;
-    for step in 0..=d.max_steps {
+    let scenario_toml = base.to_toml();
+    let mut records = resume::read(&scenario_path, &scenario_toml, &log_path, sleepers)?;
+    let resumed_steps = records.len();
+    if records.is_empty() {
+        fs::write(&scenario_path, &scenario_toml)
+            .map_err(|e| DegradeError::io(&scenario_path, e))?;
+    }
+    // replay the recorded steps: the laws advanced exactly as they were
+    let mut done = 0.0;
+    for (n, r) in records.iter().enumerate() {
+        let expected: Vec<u64> = settlement
+            .sleeper_m
+            .iter()
+            .map(|s| (s * 1e3).to_bits())
+            .collect();
+        let recorded: Vec<u64> = r.settlement_mm.iter().map(|s| s.to_bits()).collect();
+        if r.axle_passes_before.to_bits() != f64::to_bits(done)
+            || recorded != expected
+            || r.cycles_kn.len() != traffic.len()
+        {
+            return Err(DegradeError::Resume(format!(
+                "{}: step {n} does not follow from the steps before it under this scenario: move the folder away or use another --out",
+                log_path.display()
+            )));
+        }
+        if r.axle_passes > 0.0 {
+            let cycles = traffic_cycles(&traffic, &loads, &r.cycles_kn);
+            advance_settlement(&mut histories, &mut settlement, &cycles, r.axle_passes);
+            done += r.axle_passes;
+        }
+    }
+    let mut logs = Vec::new();
+    if records.last().is_some_and(|r| r.axle_passes == 0.0) {
+        return Ok(Degraded {
+            steps: records,
+            resumed_steps,
+            logs,
+        });
+    }
+    let mut log = fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&log_path)
+        .map_err(|e| DegradeError::io(&log_path, e))?;
+    for step in resumed_steps..=d.max_steps {
         let settled = preloaded
             .settle(&settlement)
             .map_err(|e| DegradeError::Settle(e.to_string()))?;
         let dir = steps_dir.join(format!("{step:04}"));
         fs::create_dir_all(&dir).map_err(|e| DegradeError::io(&dir, e))?;
         let track = StepTrack::write(&settled, &dir)?;
+        let remaining = (total - done).max(0.0);
+        let last = step == d.max_steps || remaining <= 0.0;
+        let logged = options.logged_steps.contains(step, last);
         let passages: Vec<Passage> = scenarios
             .iter()
             .zip(&traffic)
             .map(|(s, t)| {
-                let path = dir.join(format!("{}.toml", file_name(&t.name)));
-                passage::run(&track.scenario_for(s, &path)?)
+                let stem = file_name(&t.name);
+                let scenario = track.scenario_for(s, &dir.join(format!("{stem}.toml")))?;
+                let log = logged.then(|| dir.join(format!("{stem}.mcap")));
+                let p = passage::run(&scenario, log.as_deref(), &options.source)?;
+                logs.extend(log);
+                Ok(p)
             })
-            .collect::<Result<_, _>>()?;
+            .collect::<Result<_, DegradeError>>()?;
         if passages.iter().any(|p| p.cycles_kn.len() != sleepers) {
             return Err(DegradeError::Unsupported(format!(
                 "the passages' sleepers differ from the line's {sleepers}"
             )));
         }
-        if step == 0 {
-            mgt_per_axle_pass = traffic
-                .iter()
-                .zip(&passages)
-                .map(|(t, p)| t.share * p.gross_t / p.axles as f64)
-                .sum::<f64>()
-                / 1e6;
-            total = total.or(d.mgt.map(|m| (m / mgt_per_axle_pass).round()));
-        }
-        let total = total.unwrap_or(0.0);
-        let cycles: Vec<TrafficCycles<'_>> = traffic
-            .iter()
-            .zip(&passages)
-            .map(|(t, p)| TrafficCycles {
-                share: t.share,
-                axles: p.axles,
-                cycles_kn: &p.cycles_kn,
-            })
-            .collect();
-        let remaining = (total - done).max(0.0);
-        let passes = if step < d.max_steps {
-            step_axle_passes(&histories, &cycles, d.max_increment_mm, remaining)
-        } else {
+        let cycles_kn: Vec<Vec<Vec<f64>>> = passages.iter().map(|p| p.cycles_kn.clone()).collect();
+        let cycles = traffic_cycles(&traffic, &loads, &cycles_kn);
+        let passes = if last {
             0.0
+        } else {
+            step_axle_passes(&histories, &cycles, d.max_increment_mm, remaining)
         };
         let record = LoopStep {
             step,
@@ -181,29 +296,65 @@ pub fn degrade(
             void_mm: settled.void_m.iter().map(|v| v.map(|v| v * 1e3)).collect(),
             largest_cycle_kn: (0..sleepers)
                 .map(|i| {
-                    passages
+                    cycles_kn
                         .iter()
-                        .flat_map(|p| p.cycles_kn[i].iter().copied())
+                        .flat_map(|c| c[i].iter().copied())
                         .fold(0.0, f64::max)
                 })
                 .collect(),
             max_contact_force_kn: passages.iter().map(|p| p.max_contact_force_kn).collect(),
-            cycles_kn: passages.iter().map(|p| p.cycles_kn.clone()).collect(),
+            cycles_kn: cycles_kn.clone(),
         };
         let line = serde_json::to_string(&record).expect("a step record serializes");
-        writeln!(log, "{line}").map_err(|e| DegradeError::io(&log_path, e))?;
+        writeln!(log, "{line}")
+            .and_then(|()| log.flush())
+            .map_err(|e| DegradeError::io(&log_path, e))?;
         on_step(&record);
+        if passes > 0.0 {
+            advance_settlement(&mut histories, &mut settlement, &cycles, passes);
+            done += passes;
+        }
         records.push(record);
         if passes <= 0.0 {
             break;
         }
-        let increments_mm = advance(&mut histories, &cycles, passes);
-        for (s, inc) in settlement.sleeper_m.iter_mut().zip(increments_mm) {
-            *s += inc / 1e3;
-        }
-        done += passes;
     }
-    Ok(records)
+    Ok(Degraded {
+        steps: records,
+        resumed_steps,
+        logs,
+    })
+}
+
+/// The traffic's cycles of one step, as the laws take them.
+fn traffic_cycles<'a>(
+    traffic: &[Traffic],
+    loads: &[passage::VehicleLoad],
+    cycles_kn: &'a [Vec<Vec<f64>>],
+) -> Vec<TrafficCycles<'a>> {
+    traffic
+        .iter()
+        .zip(loads)
+        .zip(cycles_kn)
+        .map(|((t, l), c)| TrafficCycles {
+            share: t.share,
+            axles: l.axles,
+            cycles_kn: c,
+        })
+        .collect()
+}
+
+/// Advances every sleeper's law by `passes` axle passes of `cycles`.
+fn advance_settlement(
+    histories: &mut [SleeperHistory],
+    settlement: &mut Settlement,
+    cycles: &[TrafficCycles<'_>],
+    passes: f64,
+) {
+    let increments_mm = advance(histories, cycles, passes);
+    for (s, inc) in settlement.sleeper_m.iter_mut().zip(increments_mm) {
+        *s += inc / 1e3;
+    }
 }
 
 /// A traffic name as a file name: letters, digits and `._-`, others `_`.
@@ -254,7 +405,9 @@ mod tests {
     fn the_first_passage_is_the_initial_track_to_the_bit() {
         let s = line(1e5, 1);
         let dir = out("initial");
-        let steps = degrade(&s, &dir, &mut |_| {}).unwrap();
+        let steps = degrade(&s, &dir, &DegradeOptions::default(), &mut |_| {})
+            .unwrap()
+            .steps;
         let model = Model::build(&s).unwrap();
         let mut summary = SummaryObserver::new();
         railvti_core::simulate(&model, &mut [&mut summary], None).unwrap();
@@ -274,7 +427,9 @@ mod tests {
     fn uniform_traffic_settles_a_uniform_track_uniformly_without_voids_inside() {
         let s = line(2e5, 4);
         let dir = out("uniform");
-        let steps = degrade(&s, &dir, &mut |_| {}).unwrap();
+        let steps = degrade(&s, &dir, &DegradeOptions::default(), &mut |_| {})
+            .unwrap()
+            .steps;
         let last = steps.last().unwrap();
         let inside: Vec<usize> = (0..last.sleeper_x_m.len())
             .filter(|&i| (30.0..48.0).contains(&last.sleeper_x_m[i]))
@@ -312,7 +467,9 @@ mod tests {
             length_m: 1.0,
         });
         let dir = out("dip");
-        let steps = degrade(&s, &dir, &mut |_| {}).unwrap();
+        let steps = degrade(&s, &dir, &DegradeOptions::default(), &mut |_| {})
+            .unwrap()
+            .steps;
         let last = steps.last().unwrap();
         let at = |from: f64, to: f64| {
             let v: Vec<f64> = (0..last.sleeper_x_m.len())

@@ -43,6 +43,11 @@ pub struct Degradation {
     /// (twice the static wheel load of the one-rail model, over g).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mgt: Option<f64>,
+    /// Stretches whose ground settles by a law of their own (a bridge deck's
+    /// ballast on concrete, another subgrade soil), by chainage, each
+    /// sleeper taking the last zone that holds it; elsewhere `settlement`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub zones: Vec<SettlementZone>,
     /// The vehicles, each with its share of the axle passes; none: the
     /// scenario's own vehicle, share 1.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -64,6 +69,19 @@ fn default_max_steps() -> usize {
     DEFAULT_MAX_STEPS
 }
 
+/// `[[degradation.zones]]`: the sleepers `from_m <= x <= to_m` settle by
+/// `settlement` instead of the loop's law.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SettlementZone {
+    /// First chainage (m).
+    pub from_m: f64,
+    /// Last chainage (m, inclusive).
+    pub to_m: f64,
+    /// The zone's law and its parameters.
+    pub settlement: SettlementLaw,
+}
+
 /// One vehicle of the traffic: the scenario with `set` applied.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -80,6 +98,16 @@ pub struct Traffic {
 }
 
 impl Degradation {
+    /// The law of the sleeper at `x_m`: the last zone holding it, else the
+    /// loop's.
+    pub fn law_at(&self, x_m: f64) -> &SettlementLaw {
+        self.zones
+            .iter()
+            .rev()
+            .find(|z| (z.from_m..=z.to_m).contains(&x_m))
+            .map_or(&self.settlement, |z| &z.settlement)
+    }
+
     /// The traffic as the loop runs it: the given vehicles, or the
     /// scenario's own with share 1.
     pub fn traffic_or_own(&self) -> Vec<Traffic> {

@@ -15,6 +15,30 @@ pub(super) fn check(s: &Scenario, d: &Degradation) -> Result<(), ScenarioError> 
             b.expected,
         )
     })?;
+    for (i, z) in d.zones.iter().enumerate() {
+        let field = |name: &str| format!("degradation.zones.{i}.{name}");
+        if !(z.from_m.is_finite() && z.from_m >= 0.0) {
+            return Err(ScenarioError::invalid(
+                field("from_m"),
+                z.from_m,
+                "a chainage >= 0 (m)",
+            ));
+        }
+        if !(z.to_m.is_finite() && z.to_m >= z.from_m) {
+            return Err(ScenarioError::invalid(
+                field("to_m"),
+                z.to_m,
+                format!("a chainage >= from_m = {} (m)", z.from_m),
+            ));
+        }
+        z.settlement.check().map_err(|b| {
+            ScenarioError::invalid(
+                field(&format!("settlement.{}", b.parameter)),
+                b.value,
+                b.expected,
+            )
+        })?;
+    }
     match (d.axle_passes, d.mgt) {
         (Some(n), None) => {
             if !(n.is_finite() && n > 0.0 && n <= MAX_AXLE_PASSES) {
