@@ -19,6 +19,7 @@ mod crash_sweep;
 mod damaged_logs;
 mod defects;
 mod degrade_law;
+mod degrade_loop;
 mod docs_commands;
 mod flat_impacts;
 mod k8s_job;
