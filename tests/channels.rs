@@ -10,7 +10,7 @@ use std::fs;
 
 use railvti::log::channels::{CHANNELS, channel, docs};
 use railvti::log::peaks::fields::PEAK_TOPICS;
-use railvti::log::receptance;
+use railvti::log::{degradation, receptance};
 use railvti::scenario::Scenario;
 
 const README: &str = "schemas/README.md";
@@ -30,6 +30,7 @@ fn every_schema_file_belongs_to_exactly_one_channel_and_back() {
             .chain(
                 receptance::CHANNELS
                     .iter()
+                    .chain(&degradation::CHANNELS)
                     .map(|c| (c.topic, c.schema_file())),
             )
             .filter(|(_, file)| file == f)
@@ -38,7 +39,7 @@ fn every_schema_file_belongs_to_exactly_one_channel_and_back() {
         assert_eq!(
             owners.len(),
             1,
-            "schemas/{f} belongs to {owners:?}: every schema file needs exactly one channel in railvti_log::channels::CHANNELS or railvti_log::receptance::CHANNELS"
+            "schemas/{f} belongs to {owners:?}: every schema file needs exactly one channel in railvti_log::channels::CHANNELS, railvti_log::receptance::CHANNELS or railvti_log::degradation::CHANNELS"
         );
     }
     for c in &CHANNELS {
@@ -58,7 +59,7 @@ fn the_schema_files_are_derived_from_the_message_types() {
     for c in &CHANNELS {
         bless_or_check(&format!("schemas/{}", c.schema_file()), &c.schema_text());
     }
-    for c in &receptance::CHANNELS {
+    for c in receptance::CHANNELS.iter().chain(&degradation::CHANNELS) {
         bless_or_check(&format!("schemas/{}", c.schema_file()), &c.schema_text());
     }
 }
@@ -73,6 +74,7 @@ fn every_schema_has_one_json_type_per_field() {
     let schemas = CHANNELS.iter().map(|c| (c.topic, c.schema_text())).chain(
         receptance::CHANNELS
             .iter()
+            .chain(&degradation::CHANNELS)
             .map(|c| (c.topic, c.schema_text())),
     );
     let mut problems = Vec::new();
@@ -294,7 +296,9 @@ fn the_peaks_read_registered_topics() {
 #[test]
 fn the_readme_tables_are_generated_from_the_registry() {
     let text = fs::read_to_string(README).unwrap();
-    let fresh = docs::regenerate(&text).map(|t| receptance::regenerate_readme(&t));
+    let fresh = docs::regenerate(&text)
+        .map(|t| receptance::regenerate_readme(&t))
+        .map(|t| degradation::regenerate_readme(&t));
     let fresh = fresh.unwrap_or_else(|| {
         panic!(
             "{README} lacks the markers <!-- generated:{0} --> / <!-- end:{0} --> or <!-- generated:{1} --> / <!-- end:{1} -->",
@@ -306,18 +310,29 @@ fn the_readme_tables_are_generated_from_the_registry() {
 }
 
 #[test]
-fn the_receptance_channels_have_their_schema_files_and_names_of_their_own() {
-    for c in &receptance::CHANNELS {
+fn the_receptance_and_degradation_channels_have_their_schema_files_and_names_of_their_own() {
+    let own = |c: &railvti::log::FileChannel| {
+        if c.topic.starts_with("/receptance") {
+            (
+                c.schema_name.starts_with("railvti.Receptance"),
+                receptance::channel(c.topic).map(|d| d.schema_name),
+            )
+        } else {
+            (
+                c.topic.starts_with("/degradation/")
+                    && c.schema_name.starts_with("railvti.Degradation"),
+                degradation::channel(c.topic).map(|d| d.schema_name),
+            )
+        }
+    };
+    for c in receptance::CHANNELS.iter().chain(&degradation::CHANNELS) {
         let file = format!("schemas/{}", c.schema_file());
         let text = fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {file}: {e}", c.topic));
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
         assert_eq!(v["title"], c.schema_name, "{file}: title");
-        assert!(c.topic.starts_with("/receptance"), "{}", c.topic);
-        assert!(
-            c.schema_name.starts_with("railvti.Receptance"),
-            "{}",
-            c.schema_name
-        );
+        let (named, registered) = own(c);
+        assert!(named, "{} {}", c.topic, c.schema_name);
+        assert_eq!(registered, Some(c.schema_name));
         assert!(
             channel(c.topic).is_none(),
             "{} is also a run channel",
@@ -328,15 +343,18 @@ fn the_receptance_channels_have_their_schema_files_and_names_of_their_own() {
             "{} is also a run channel's schema",
             c.schema_name
         );
-        assert_eq!(
-            receptance::channel(c.topic).map(|d| d.schema_name),
-            Some(c.schema_name)
-        );
     }
-    let names: BTreeSet<&str> = receptance::CHANNELS.iter().map(|c| c.schema_name).collect();
-    assert_eq!(names.len(), receptance::CHANNELS.len());
+    let names: BTreeSet<&str> = receptance::CHANNELS
+        .iter()
+        .chain(&degradation::CHANNELS)
+        .map(|c| c.schema_name)
+        .collect();
+    assert_eq!(
+        names.len(),
+        receptance::CHANNELS.len() + degradation::CHANNELS.len()
+    );
     let readme = fs::read_to_string(README).unwrap();
-    for c in &receptance::CHANNELS {
+    for c in receptance::CHANNELS.iter().chain(&degradation::CHANNELS) {
         assert!(
             readme.contains(&format!("| `{}` | `{}` |", c.topic, c.schema_name)),
             "{README} lacks the channel table row of {}",
@@ -347,9 +365,27 @@ fn the_receptance_channels_have_their_schema_files_and_names_of_their_own() {
 
 #[test]
 fn the_foxglove_receptance_layout_shows_receptance_fields() {
-    const RECEPTANCE_LAYOUT: &str = "samples/foxglove-receptance-layout.json";
+    layout_shows_fields_of(
+        "samples/foxglove-receptance-layout.json",
+        receptance::channel,
+    );
+}
+
+#[test]
+fn the_foxglove_degradation_layout_shows_degradation_fields() {
+    layout_shows_fields_of(
+        "samples/foxglove-degradation-layout.json",
+        degradation::channel,
+    );
+}
+
+/// Every path of the layout `file` is a field of a channel `channel` finds.
+fn layout_shows_fields_of(
+    file: &str,
+    channel: fn(&str) -> Option<&'static railvti::log::FileChannel>,
+) {
     let layout: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(RECEPTANCE_LAYOUT).unwrap()).unwrap();
+        serde_json::from_str(&fs::read_to_string(file).unwrap()).unwrap();
     let mut paths = Vec::new();
     for panel in layout["configById"].as_object().unwrap().values() {
         let listed = panel.get("paths").and_then(|p| p.as_array());
@@ -363,9 +399,8 @@ fn the_foxglove_receptance_layout_shows_receptance_fields() {
     for p in &paths {
         let p = p.as_str().unwrap();
         let (topic, field) = p.split_once('.').unwrap_or((p, ""));
-        let c = receptance::channel(topic).unwrap_or_else(|| {
-            panic!("{RECEPTANCE_LAYOUT} shows {p}, whose topic is no receptance channel")
-        });
+        let c = channel(topic)
+            .unwrap_or_else(|| panic!("{file} shows {p}, whose topic is no channel of its log"));
         // every field of a path is a property of the channel's schema
         let mut schema: serde_json::Value = serde_json::from_str(&c.schema_text()).unwrap();
         // a math modifier (`.@log10`) applies to the field before it
@@ -373,11 +408,10 @@ fn the_foxglove_receptance_layout_shows_receptance_fields() {
             .split('.')
             .filter(|n| !n.is_empty() && !n.starts_with('@'))
         {
+            // an array's slice (`[:]`) or element (`[3]`) is of the array field
+            let name = name.split('[').next().unwrap_or(name);
             schema = schema["properties"][name].clone();
-            assert!(
-                schema.is_object(),
-                "{RECEPTANCE_LAYOUT}: {p}: no field `{name}`"
-            );
+            assert!(schema.is_object(), "{file}: {p}: no field `{name}`");
         }
     }
 }
@@ -390,7 +424,11 @@ fn the_foxglove_receptance_layout_shows_receptance_fields() {
 /// "Mismatch in the number of elements in x-axis and y-axis messages").
 #[test]
 fn the_layouts_open_in_foxglove_and_lichtblick() {
-    for file in [LAYOUT, "samples/foxglove-receptance-layout.json"] {
+    for file in [
+        LAYOUT,
+        "samples/foxglove-receptance-layout.json",
+        "samples/foxglove-degradation-layout.json",
+    ] {
         let l: serde_json::Value =
             serde_json::from_str(&fs::read_to_string(file).unwrap()).unwrap();
         for key in ["configById", "globalVariables", "userNodes", "layout"] {

@@ -35,6 +35,11 @@ fn a_killed_loop_resumes_to_the_uninterrupted_loop_to_the_bit() {
         assert!(info.finished_file && info.messages > 0);
     }
     let record = fs::read_to_string(whole.join("degradation.jsonl")).unwrap();
+    // the loop's log: a step message and a sleepers message per step
+    assert_eq!(summary["log"], s(&whole.join("degradation.mcap")));
+    let info = railvti::log::read_info(&whole.join("degradation.mcap")).unwrap();
+    assert!(info.finished_file);
+    assert_eq!(info.messages, 2 * steps);
 
     // killed once its second step is recorded (an event: the record's
     // second line), then run again into the same folder

@@ -146,6 +146,7 @@ fn run_loop(args: &DegradeArgs) -> Result<u8, Failure> {
             "first_max_contact_force_kn": peak(first),
             "last_max_contact_force_kn": peak(last),
             "out": out,
+            "log": result.log,
             "logs": result.logs,
         });
         println!("{out}");
@@ -158,7 +159,11 @@ fn run_loop(args: &DegradeArgs) -> Result<u8, Failure> {
             peak(first),
             peak(last)
         );
-        println!("the loop: {}", out.join("degradation.jsonl").display());
+        println!(
+            "the loop: {} (its record: {})",
+            result.log.display(),
+            out.join("degradation.jsonl").display()
+        );
         for l in &result.logs {
             println!("passage log: {}", l.display());
         }

@@ -11,6 +11,7 @@ use railvti_core::solver::{PreloadedTrack, Settlement};
 use serde::{Deserialize, Serialize};
 
 use railvti_log::ScenarioSource;
+use railvti_log::degradation::{LoopState, write_degradation_log};
 
 use crate::passage::{self, Passage, StepTrack};
 use crate::resume;
@@ -125,6 +126,8 @@ pub struct Degraded {
     pub resumed_steps: usize,
     /// The passages' logs written (`DIR/steps/NNNN/TRAFFIC.mcap`).
     pub logs: Vec<PathBuf>,
+    /// The loop's log, `DIR/degradation.mcap`.
+    pub log: PathBuf,
 }
 
 /// The largest `degradation.jsonl` read back to resume (bytes): far above
@@ -240,11 +243,16 @@ pub fn degrade(
         }
     }
     let mut logs = Vec::new();
+    let mcap = out_dir.join("degradation.mcap");
     if records.last().is_some_and(|r| r.axle_passes == 0.0) {
+        if !mcap.exists() {
+            write_log(&mcap, base, &options.source, &records)?;
+        }
         return Ok(Degraded {
             steps: records,
             resumed_steps,
             logs,
+            log: mcap,
         });
     }
     let mut log = fs::OpenOptions::new()
@@ -319,11 +327,39 @@ pub fn degrade(
             break;
         }
     }
+    write_log(&mcap, base, &options.source, &records)?;
     Ok(Degraded {
         steps: records,
         resumed_steps,
         logs,
+        log: mcap,
     })
+}
+
+/// Writes the loop's log `path` from its records.
+fn write_log(
+    path: &Path,
+    base: &Scenario,
+    source: &ScenarioSource,
+    records: &[LoopStep],
+) -> Result<(), DegradeError> {
+    let states: Vec<LoopState<'_>> = records
+        .iter()
+        .map(|r| LoopState {
+            step: r.step,
+            axle_passes_before: r.axle_passes_before,
+            axle_passes: r.axle_passes,
+            mgt_before: r.mgt_before,
+            sleeper_x_m: &r.sleeper_x_m,
+            settlement_mm: &r.settlement_mm,
+            void_mm: &r.void_mm,
+            largest_cycle_kn: &r.largest_cycle_kn,
+            max_contact_force_kn: &r.max_contact_force_kn,
+        })
+        .collect();
+    write_degradation_log(path, base, &source.source, &states)
+        .map(|_| ())
+        .map_err(|e| DegradeError::Run(e.to_string()))
 }
 
 /// The traffic's cycles of one step, as the laws take them.

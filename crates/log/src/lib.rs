@@ -30,7 +30,9 @@
 mod bounds;
 mod capture;
 pub mod channels;
+pub mod degradation;
 mod error;
+mod file_channel;
 mod logged_run;
 mod mcap_records;
 mod message_parts;
@@ -53,6 +55,7 @@ mod writer;
 
 pub use channels::scene;
 pub use error::{FileError, LogError};
+pub use file_channel::FileChannel;
 pub use logged_run::{LogTarget, LoggedError, LoggedRun, PartialLog, run_logged};
 pub use metadata::ScenarioSource;
 pub use output::{OutputFile, PARTIAL_SUFFIX, partial_path};

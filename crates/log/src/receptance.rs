@@ -38,11 +38,11 @@ use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, WriteOptions, Writer};
 use serde_json::Value;
 
-use crate::channels::{ChannelDef, MESSAGE_ENCODING, SCHEMA_ENCODING, Schema, docs};
+use crate::channels::{MESSAGE_ENCODING, SCHEMA_ENCODING, Schema, docs};
 use crate::error::LogError;
+use crate::file_channel::FileChannel;
 use crate::logged_run::{Cause, LoggedError, PartialLog};
 use crate::metadata;
-use crate::rates::Rate;
 use crate::writer::{Compression, library};
 use railvti_core::scenario::Scenario;
 
@@ -62,46 +62,8 @@ pub const RECORD: &str = "railvti.receptance";
 /// Version of the receptance log's layout (channels, schemas, metadata), for readers.
 pub const LOG_FORMAT: &str = "railvti-receptance-mcap/1";
 
-/// The definition of one channel of the receptance log.
-#[derive(Clone, Copy)]
-pub struct ReceptanceChannel {
-    /// MCAP topic.
-    pub topic: &'static str,
-    /// MCAP schema name (`railvti.<Type>`), the `title` of its schema and
-    /// the stem of its file in `schemas/`.
-    pub schema_name: &'static str,
-    /// JSON Schema, derived from the message type (the file
-    /// `schemas/<schema_name>.json`).
-    pub schema: Schema,
-    /// How many messages and at which log time, for the docs.
-    pub messages: &'static str,
-    /// What it holds, one line for the channel table of the docs.
-    pub what: &'static str,
-}
-
-impl ReceptanceChannel {
-    /// The schema's file name in `schemas/`.
-    pub fn schema_file(&self) -> String {
-        format!("{}.json", self.schema_name)
-    }
-
-    /// The text of its JSON Schema, as the log embeds it.
-    pub fn schema_text(&self) -> String {
-        self.schema.text(self.schema_name)
-    }
-}
-
-impl std::fmt::Debug for ReceptanceChannel {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("ReceptanceChannel")
-            .field("topic", &self.topic)
-            .field("schema_name", &self.schema_name)
-            .finish_non_exhaustive()
-    }
-}
-
 /// `/receptance`.
-pub const RECEPTANCE_CHANNEL: ReceptanceChannel = ReceptanceChannel {
+pub const RECEPTANCE_CHANNEL: FileChannel = FileChannel {
     topic: RECEPTANCE,
     schema_name: "railvti.Receptance",
     schema: Schema::of::<messages::Receptance>(),
@@ -110,7 +72,7 @@ pub const RECEPTANCE_CHANNEL: ReceptanceChannel = ReceptanceChannel {
 };
 
 /// `/receptance/resonances`.
-pub const RESONANCES_CHANNEL: ReceptanceChannel = ReceptanceChannel {
+pub const RESONANCES_CHANNEL: FileChannel = FileChannel {
     topic: RESONANCES,
     schema_name: "railvti.ReceptanceResonances",
     schema: Schema::of::<messages::ReceptanceResonances>(),
@@ -120,10 +82,10 @@ pub const RESONANCES_CHANNEL: ReceptanceChannel = ReceptanceChannel {
 
 /// Every channel of the receptance log, in the order they are registered
 /// (the order of their MCAP schema and channel ids).
-pub const CHANNELS: [ReceptanceChannel; 2] = [RESONANCES_CHANNEL, RECEPTANCE_CHANNEL];
+pub const CHANNELS: [FileChannel; 2] = [RESONANCES_CHANNEL, RECEPTANCE_CHANNEL];
 
 /// The channel of `topic`, if it is one of the receptance log's.
-pub fn channel(topic: &str) -> Option<&'static ReceptanceChannel> {
+pub fn channel(topic: &str) -> Option<&'static FileChannel> {
     CHANNELS.iter().find(|c| c.topic == topic)
 }
 
@@ -509,30 +471,6 @@ fn write_messages<W: std::io::Write + std::io::Seek>(
 /// Name of the README's generated receptance section.
 pub const README_SECTION: &str = "receptance";
 
-/// The field table of `c`, rendered by the main registry's docs
-/// ([`docs::message_section`]), with its rate line replaced by the count of
-/// messages: the channel is only dressed as a [`ChannelDef`] for that (its
-/// recorder is borrowed and never called).
-fn message_section(c: &ReceptanceChannel) -> Option<String> {
-    let dressed = ChannelDef {
-        topic: c.topic,
-        schema_name: c.schema_name,
-        schema: c.schema,
-        rate: Rate::AtEnd,
-        what: c.what,
-        ..crate::channels::CHANNELS[0]
-    };
-    let s = docs::message_section(&dressed)?;
-    let start = s.find("\n\nRate: ")? + 2;
-    let end = start + s[start..].find("\n\n")?;
-    Some(format!(
-        "{}Messages: {}.{}",
-        &s[..start],
-        c.messages,
-        &s[end..]
-    ))
-}
-
 /// The README's receptance section: what the file holds, the channel table
 /// and the field tables of every receptance channel, from [`CHANNELS`].
 pub fn readme_section() -> String {
@@ -561,7 +499,7 @@ pub fn readme_section() -> String {
         );
     }
     for c in &CHANNELS {
-        if let Some(section) = message_section(c) {
+        if let Some(section) = c.message_section() {
             let _ = write!(s, "\n{section}");
         }
     }
