@@ -16,6 +16,7 @@
 //! points and wheels, both in chainage order.
 
 use crate::model::Model;
+use crate::model::rail::RailElement;
 use crate::model::support::{SupportForces, SupportPoint};
 use crate::observer::{Observer, ObserverError, StepView};
 
@@ -42,8 +43,10 @@ impl CycleAmplitudes {
 enum Points {
     /// Line sleeper nodes, ascending.
     Sleepers(Vec<usize>),
-    /// Every line element.
-    Elements,
+    /// Every line element, with its foundation's modulus and damping at its
+    /// middle (N/m^2, N s/m^2; None where sleepers carry the rail), looked
+    /// up once rather than every step.
+    Elements(Vec<Option<(f64, f64)>>),
 }
 
 /// Keeps the [`CycleAmplitudes`] of a run.
@@ -69,8 +72,17 @@ impl CycleAmplitudeObserver {
             let x = nodes.iter().map(|&n| n as f64 * l).collect();
             (Points::Sleepers(nodes), x)
         } else {
-            let x = (0..line_elements).map(|e| (e as f64 + 0.5) * l).collect();
-            (Points::Elements, x)
+            let x: Vec<f64> = (0..line_elements).map(|e| (e as f64 + 0.5) * l).collect();
+            let foundation = x
+                .iter()
+                .map(|&x| {
+                    model
+                        .support
+                        .foundation_at(x)
+                        .map(|f| (f.modulus_n_per_m2, f.damping_ns_per_m2))
+                })
+                .collect();
+            (Points::Elements(foundation), x)
         };
         Self {
             amplitudes: CycleAmplitudes {
@@ -135,21 +147,30 @@ impl CycleAmplitudeObserver {
                     }
                 }
             }
-            Points::Elements => {
+            Points::Elements(foundation) => {
+                // the pressure at each element's middle, `k w + c dw/dt`,
+                // with the element's shape functions there (eq. 2)
                 let l = self.element_length_m;
+                let shape = layout.element.shape(0.5 * l, l);
+                let (u, rate) = (&v.track.u, &v.track.v);
                 let last = self.amplitudes.x_m.len();
                 for e in 0..layout.elements {
                     let point = layout.first_node + e;
                     if point >= last {
                         break;
                     }
-                    let x_m = self.amplitudes.x_m[point];
-                    let at = SupportPoint::Foundation { x_m };
-                    if let Some(SupportForces::Foundation { pressure_n_per_m }) =
-                        support.forces_at(layout, v.track, at)
-                    {
-                        take(x_m, point, pressure_n_per_m * l, &self.by_x);
+                    let Some((k, c)) = foundation[point] else {
+                        continue;
+                    };
+                    let (mut w, mut wv) = (0.0, 0.0);
+                    for (d, n) in layout.element_dofs(e).iter().zip(shape) {
+                        if let Some(i) = d {
+                            w += u[*i] * n;
+                            wv += rate[*i] * n;
+                        }
                     }
+                    let x_m = self.amplitudes.x_m[point];
+                    take(x_m, point, (k * w + c * wv) * l, &self.by_x);
                 }
             }
         }

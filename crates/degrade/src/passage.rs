@@ -170,11 +170,18 @@ pub(crate) fn run(
         )));
     }
     // a sleeper outside the stretch every wheel passed takes the cycles of
-    // the nearest one inside it: the line beyond carries the same traffic
+    // the nearest one inside it: the line beyond carries the same traffic.
+    // On continuous support an element's force is taken over a bay of one
+    // sleeper spacing, the force a law's rail seat carries (its F0)
+    let to_kn = if model.support.is_discrete() {
+        1e-3
+    } else {
+        1e-3 * s.track.support.sleeper_spacing_m / s.track.element_length_m
+    };
     let cycles_kn = (0..a.x_m.len())
         .map(|i| {
             let j = i.clamp(passed[0], passed[passed.len() - 1]);
-            a.force_n[j].iter().map(|n| n / 1e3).collect()
+            a.force_n[j].iter().map(|n| n * to_kn).collect()
         })
         .collect();
     Ok(Passage {

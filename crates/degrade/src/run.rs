@@ -72,7 +72,9 @@ pub struct LoopStep {
     pub axle_passes: f64,
     /// Million gross tonnes before this step.
     pub mgt_before: f64,
-    /// Chainage of each line sleeper (m).
+    /// Chainage of each line sleeper (m); on continuous support, of each
+    /// line element's middle: what settles is then the ground under each
+    /// element, and every per-sleeper list below is per element.
     pub sleeper_x_m: Vec<f64>,
     /// Each sleeper's settlement before this step (mm).
     pub settlement_mm: Vec<f64>,
@@ -154,14 +156,27 @@ pub fn degrade(
         ));
     };
     let whole = WholeTrack::build(base).map_err(DegradeError::Scenario)?;
-    if !whole.support.is_discrete() {
+    let l = base.track.element_length_m;
+    let on_elements = !whole.support.is_discrete();
+    if !on_elements
+        && (0..whole.layout.elements)
+            .any(|e| whole.support.foundation_at((e as f64 + 0.5) * l).is_some())
+    {
         return Err(DegradeError::Unsupported(
-            "track.support.kind = continuous: the loop settles sleepers' ballast so far; a continuous foundation's settlement is not built yet".into(),
+            "track.support: a line with both sleepers and a continuous foundation; the loop settles either the sleepers' ballast (discrete support) or the foundation's ground (continuous support), not both".into(),
         ));
     }
     let preloaded = PreloadedTrack::new(&whole).map_err(|e| DegradeError::Settle(e.to_string()))?;
     let mut settlement = Settlement::zero(&whole);
-    let sleepers = settlement.sleeper_m.len();
+    // what settles: each sleeper's ballast, or the ground under each element
+    let points_x_m: Vec<f64> = if on_elements {
+        (0..whole.layout.elements)
+            .map(|e| (e as f64 + 0.5) * l)
+            .collect()
+    } else {
+        whole.layout.sleepers.iter().map(|s| s.x_m).collect()
+    };
+    let sleepers = points_x_m.len();
     let traffic = d.traffic_or_own();
     let scenarios: Vec<Scenario> = traffic
         .iter()
@@ -183,17 +198,20 @@ pub fn degrade(
         .axle_passes
         .or(d.mgt.map(|m| (m / mgt_per_axle_pass).round()))
         .unwrap_or(0.0);
-    let sleeper_x_m: Vec<f64> = whole.layout.sleepers.iter().map(|s| s.x_m).collect();
     for (i, z) in d.zones.iter().enumerate() {
-        if !sleeper_x_m.iter().any(|x| (z.from_m..=z.to_m).contains(x)) {
+        if !points_x_m.iter().any(|x| (z.from_m..=z.to_m).contains(x)) {
             return Err(DegradeError::Scenario(ScenarioError::invalid(
                 format!("degradation.zones.{i}"),
                 format!("from {} m to {} m", z.from_m, z.to_m),
-                "a zone holding a sleeper's chainage",
+                if on_elements {
+                    "a zone holding an element's middle"
+                } else {
+                    "a zone holding a sleeper's chainage"
+                },
             )));
         }
     }
-    let mut histories: Vec<SleeperHistory> = sleeper_x_m
+    let mut histories: Vec<SleeperHistory> = points_x_m
         .iter()
         .map(|&x| SleeperHistory::new(d.law_at(x)))
         .collect::<Result<_, _>>()
@@ -238,7 +256,12 @@ pub fn degrade(
         }
         if r.axle_passes > 0.0 {
             let cycles = traffic_cycles(&traffic, &loads, &r.cycles_kn);
-            advance_settlement(&mut histories, &mut settlement, &cycles, r.axle_passes);
+            advance_settlement(
+                &mut histories,
+                settled_points(&mut settlement, on_elements),
+                &cycles,
+                r.axle_passes,
+            );
             done += r.axle_passes;
         }
     }
@@ -299,9 +322,16 @@ pub fn degrade(
             axle_passes_before: done,
             axle_passes: passes,
             mgt_before: done * mgt_per_axle_pass,
-            sleeper_x_m: settled.sleeper_x_m.clone(),
-            settlement_mm: settlement.sleeper_m.iter().map(|s| s * 1e3).collect(),
-            void_mm: settled.void_m.iter().map(|v| v.map(|v| v * 1e3)).collect(),
+            sleeper_x_m: points_x_m.clone(),
+            settlement_mm: settled_points(&mut settlement, on_elements)
+                .iter()
+                .map(|s| s * 1e3)
+                .collect(),
+            void_mm: if on_elements {
+                vec![None; sleepers]
+            } else {
+                settled.void_m.iter().map(|v| v.map(|v| v * 1e3)).collect()
+            },
             largest_cycle_kn: (0..sleepers)
                 .map(|i| {
                     cycles_kn
@@ -319,7 +349,12 @@ pub fn degrade(
             .map_err(|e| DegradeError::io(&log_path, e))?;
         on_step(&record);
         if passes > 0.0 {
-            advance_settlement(&mut histories, &mut settlement, &cycles, passes);
+            advance_settlement(
+                &mut histories,
+                settled_points(&mut settlement, on_elements),
+                &cycles,
+                passes,
+            );
             done += passes;
         }
         records.push(record);
@@ -380,15 +415,24 @@ fn traffic_cycles<'a>(
         .collect()
 }
 
-/// Advances every sleeper's law by `passes` axle passes of `cycles`.
+/// The settlement of what settles: the sleepers', or the elements'.
+fn settled_points(settlement: &mut Settlement, on_elements: bool) -> &mut Vec<f64> {
+    if on_elements {
+        &mut settlement.element_m
+    } else {
+        &mut settlement.sleeper_m
+    }
+}
+
+/// Advances every point's law by `passes` axle passes of `cycles`.
 fn advance_settlement(
     histories: &mut [SleeperHistory],
-    settlement: &mut Settlement,
+    settlement_m: &mut [f64],
     cycles: &[TrafficCycles<'_>],
     passes: f64,
 ) {
     let increments_mm = advance(histories, cycles, passes);
-    for (s, inc) in settlement.sleeper_m.iter_mut().zip(increments_mm) {
+    for (s, inc) in settlement_m.iter_mut().zip(increments_mm) {
         *s += inc / 1e3;
     }
 }
@@ -409,7 +453,7 @@ fn file_name(name: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use railvti_core::scenario::{Degradation, Irregularity, SupportKind};
+    use railvti_core::scenario::{Boundary, Degradation, Irregularity, SupportKind};
     use railvti_core::{Model, SummaryObserver};
 
     /// Table 1 discrete track, 80 m, the car (21.5 m from its first to its
@@ -418,6 +462,7 @@ mod tests {
     fn line(axle_passes: f64, max_steps: usize) -> Scenario {
         let mut s = Scenario::default();
         s.track.length_m = 80.0;
+        s.track.boundary = Boundary::Free;
         s.track.support.kind = SupportKind::Discrete;
         s.vehicle.start_m = 24.0;
         s.vehicle.end_m = 75.0;
@@ -460,27 +505,28 @@ mod tests {
     }
 
     #[test]
-    fn uniform_traffic_settles_a_uniform_track_uniformly_without_voids_inside() {
+    fn uniform_traffic_settles_a_uniform_track_uniformly_without_voids() {
         let s = line(2e5, 4);
         let dir = out("uniform");
         let steps = degrade(&s, &dir, &DegradeOptions::default(), &mut |_| {})
             .unwrap()
             .steps;
         let last = steps.last().unwrap();
-        let inside: Vec<usize> = (0..last.sleeper_x_m.len())
-            .filter(|&i| (30.0..48.0).contains(&last.sleeper_x_m[i]))
-            .collect();
-        let settled: Vec<f64> = inside.iter().map(|&i| last.settlement_mm[i]).collect();
+        // every sleeper of the line: those the car passes whole, and those
+        // beyond, which take the nearest one's cycles
+        let settled = &last.settlement_mm;
         let mean = settled.iter().sum::<f64>() / settled.len() as f64;
         let spread = settled.iter().map(|s| (s - mean).abs()).fold(0.0, f64::max) / mean;
         eprintln!(
-            "uniform track: {} steps, {} axle passes, mean settlement {mean:.3} mm, spread {spread:.2e}",
+            "uniform track: {} steps, {} axle passes, {} sleepers, mean settlement {mean:.3} mm, spread {spread:.2e}, {} voids",
             steps.len(),
-            last.axle_passes_before
+            last.axle_passes_before,
+            settled.len(),
+            last.void_mm.iter().filter(|v| v.is_some()).count()
         );
         assert!(mean > 0.5, "{mean}");
         assert!(spread < 0.02, "{spread}");
-        assert!(inside.iter().all(|&i| last.void_mm[i].is_none()));
+        assert!(last.void_mm.iter().all(Option::is_none));
         // the adaptive step: no step settled any sleeper more than the bound
         for w in steps.windows(2) {
             let most = w[1]

@@ -136,6 +136,68 @@ fn a_transition_settles_most_on_the_soft_side_next_to_the_junction() {
 }
 
 #[test]
+fn a_continuous_transition_settles_most_on_the_soft_side_and_lowers_the_rail_there() {
+    // 40 MPa before 50 m, 250 MPa after it (a tenth of the law)
+    let mut s = line(
+        100.0,
+        "[[track.support.sections]]\nfrom_m = 50.0\nto_m = 100.0\nmodulus_mpa = 250.0",
+        "axle_passes = 2e5\nmax_increment_mm = 0.4\n[[degradation.zones]]\nfrom_m = 50.0\nto_m = 100.0\nsettlement = { law = \"varandas\", gamma_mm = 1.0 }",
+    );
+    s.track.support.kind = railvti_core::scenario::SupportKind::Continuous;
+    s.track.support.modulus_mpa = 40.0;
+    let dir = out("continuous");
+    let steps = degrade(&s, &dir, &DegradeOptions::default(), &mut |_| {})
+        .unwrap()
+        .steps;
+    let last = steps.last().unwrap();
+    // one point per element, no voids on a bilateral foundation
+    assert_eq!(last.sleeper_x_m.len(), 1000);
+    assert!(last.void_mm.iter().all(Option::is_none));
+    let (soft_peak, at) = largest(last, 30.0, 50.0);
+    // the deck's first metre carries the rail bent over the junction
+    let (edge_peak, edge_at) = largest(last, 50.0, 51.0);
+    let (stiff_peak, _) = largest(last, 51.0, 80.0);
+    let mean = |from: f64, to: f64| {
+        let v: Vec<f64> = last
+            .sleeper_x_m
+            .iter()
+            .zip(&last.settlement_mm)
+            .filter(|(x, _)| (from..to).contains(*x))
+            .map(|(_, s)| *s)
+            .collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let far_mean = mean(30.0, 40.0);
+    // the settled level the last passage ran on: the rail follows the ground
+    let level = fs::read_to_string(dir.join(format!("steps/{:04}/level.csv", last.step))).unwrap();
+    let rail_at = |x: f64| -> f64 {
+        level
+            .lines()
+            .skip(1)
+            .map(|l| l.split_once(',').unwrap())
+            .map(|(a, b)| (a.parse::<f64>().unwrap(), b.parse::<f64>().unwrap()))
+            .min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()))
+            .unwrap()
+            .1
+    };
+    let force = |r: &LoopStep| r.max_contact_force_kn[0];
+    eprintln!(
+        "continuous transition: soft side peak {soft_peak:.3} mm at {at} m, {far_mean:.3} mm 10-20 m before, stiff side peak {stiff_peak:.3} mm beyond its first metre ({edge_peak:.3} mm at {edge_at} m); rail lowered {:.3} mm at 35 m, {:.3} mm at {at} m; peak force {:.2} -> {:.2} kN",
+        rail_at(35.0),
+        rail_at(at),
+        force(&steps[0]),
+        force(last)
+    );
+    assert!((44.0..50.0).contains(&at), "{at}");
+    assert!(soft_peak > 1.05 * far_mean, "{soft_peak} {far_mean}");
+    assert!(stiff_peak < 0.5 * far_mean);
+    // over the embankment the rail lies on its settled ground, within 2 %
+    assert!((rail_at(35.0) / mean(34.5, 35.5) - 1.0).abs() < 0.02);
+    assert!(force(last) > force(&steps[0]));
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn a_loop_cut_after_two_steps_resumes_to_the_uninterrupted_loop_to_the_bit() {
     let s = line(80.0, WELD, "axle_passes = 1e5\nmax_increment_mm = 0.5");
     let (whole, record) = run(&s, "whole");
