@@ -117,11 +117,18 @@ fn run_loop(args: &DegradeArgs) -> Result<u8, Failure> {
         }
     })?;
     if result.resumed_steps > 0 && !quiet {
-        eprintln!(
-            "resumed {}: {} steps were already done",
-            out.display(),
-            result.resumed_steps
-        );
+        if result.resumed_steps == result.steps.len() {
+            eprintln!(
+                "{} holds this loop, finished: nothing to run",
+                out.display()
+            );
+        } else {
+            eprintln!(
+                "resumed {}: {} steps were already done",
+                out.display(),
+                result.resumed_steps
+            );
+        }
     }
     let last = result
         .steps
