@@ -26,7 +26,7 @@ const RED: RGBColor = RGBColor(214, 39, 40);
 const GREY: RGBColor = RGBColor(110, 110, 110);
 
 /// One figure, drawn on any backend.
-trait Figure {
+pub(crate) trait Figure {
     /// Its size in pixels.
     fn size(&self) -> (u32, u32);
     /// Draws it.

@@ -60,6 +60,15 @@ pub enum AnalyzeError {
         /// Close matches, formatted (may be empty).
         hint: String,
     },
+    /// An input file other than a log (a degradation loop's records or
+    /// level) is missing, too large or malformed.
+    #[error("{path}: {message}")]
+    BadFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, where (line), and what was expected.
+        message: String,
+    },
     /// A command-line value is malformed.
     #[error("{option}: {message}")]
     Usage {

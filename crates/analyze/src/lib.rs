@@ -42,6 +42,8 @@
 //! [`batch`] (many logs in parallel), [`fit`], [`export`], [`plot`],
 //! [`mod@line`] (the envelopes along the line: table, hot spots, plot),
 //! [`impacts`] (the wheel flats' impact peaks per wheel),
+//! [`degradation`] (`analyze degradation`: a degradation loop's records and
+//! levels as tables and plots),
 //! [`distribution`] and [`distribution_plot`] (`analyze stats`: the runs as
 //! distributions, computed by [`railvti_stats`]),
 //! [`report`] (tables on stdout).
@@ -52,6 +54,7 @@ pub use railvti_log::peaks::fields;
 /// The statistics of many runs (`analyze stats`), shared with the Python package.
 pub use railvti_stats as stats;
 pub mod columns;
+pub mod degradation;
 pub mod distribution;
 pub mod distribution_plot;
 pub mod error;

@@ -15,7 +15,7 @@ use super::fit::{FitModel, FitResult};
 use super::glyphs::WithFont;
 use super::report::significant;
 
-const COLOURS: [RGBColor; 8] = [
+pub(crate) const COLOURS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
