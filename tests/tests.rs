@@ -7,6 +7,7 @@
 mod common;
 
 mod analyze;
+mod analyze_degradation;
 mod analyze_stats;
 mod architecture;
 mod bad_input;

@@ -1,7 +1,7 @@
 //! `railvti analyze`: peaks and fits from MCAP logs, `analyze export`,
 //! `analyze line` (the envelopes along the line), `analyze impacts` (the
-//! wheel flats' impact peaks per wheel) and `analyze stats` (the runs as
-//! distributions).
+//! wheel flats' impact peaks per wheel), `analyze stats` (the runs as
+//! distributions) and `analyze degradation` (a degradation loop's folder).
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -45,6 +45,51 @@ enum AnalyzeCommand {
     /// probabilities (--threshold) and their convergence, the sensitivity to
     /// each varied input, and along the line quantiles and a risk map.
     Stats(StatsArgs),
+    /// A degradation loop's folder (`railvti degrade SCENARIO --out DIR`):
+    /// the settlement along the line at chosen tonnages, its growth, the
+    /// settled level's standard deviation per window, plots.
+    Degradation(DegradationArgs),
+}
+
+/// Arguments of `analyze degradation`.
+#[derive(clap::Args, Debug)]
+struct DegradationArgs {
+    /// The loop's folder (holding degradation.jsonl and steps/).
+    #[arg(value_name = "DIR")]
+    dir: PathBuf,
+    /// Tonnages of the settlement profile (MGT, comma-separated or
+    /// repeated; between two records interpolated linearly in MGT; default:
+    /// 5 evenly spaced from 0 to the loop's last record).
+    #[arg(
+        long,
+        value_name = "MGT",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    at_mgt: Vec<f64>,
+    /// Window of the settled level's standard deviation (m).
+    #[arg(
+        long,
+        value_name = "M",
+        allow_negative_numbers = true,
+        default_value_t = analyze::degradation::DEFAULT_WINDOW_M
+    )]
+    window_m: f64,
+    /// Format of the tables in --out (default: parquet).
+    #[arg(long, value_parser = one_of(&Format::ALL, Format::name))]
+    format: Option<Format>,
+    /// Folder for the settlement_profile, growth, steps and level_std tables.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Plot the settlement along the line at the tonnages into FILE.png or FILE.svg.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// Plot the growth (settlement and peak contact force against MGT) into FILE.png or FILE.svg.
+    #[arg(long, value_name = "FILE")]
+    plot_growth: Option<PathBuf>,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Arguments of `analyze stats`.
@@ -198,6 +243,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<u8, Failure> {
         Some(AnalyzeCommand::Line(a)) => line(a),
         Some(AnalyzeCommand::Impacts(a)) => impacts(a),
         Some(AnalyzeCommand::Stats(a)) => stats(a),
+        Some(AnalyzeCommand::Degradation(a)) => degradation(a),
         None => batch(&args.batch),
     }
 }
@@ -671,6 +717,121 @@ fn stats(a: &StatsArgs) -> Result<u8, Failure> {
         for (_, e) in &b.failed {
             eprintln!("  {e}");
         }
+    }
+    Ok(0)
+}
+
+/// Refuses a plot file that is not `.png` or `.svg`, naming `option`.
+fn check_plot_file(option: &str, path: Option<&PathBuf>) -> Result<(), Failure> {
+    match path {
+        Some(p)
+            if !p
+                .extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| matches!(e, "png" | "svg")) =>
+        {
+            Err(Failure::bad_input(format!(
+                "{option} {}: expected a file ending in .png or .svg",
+                p.display()
+            )))
+        }
+        _ => Ok(()),
+    }
+}
+
+fn degradation(a: &DegradationArgs) -> Result<u8, Failure> {
+    use analyze::degradation as d;
+    let format = match (a.format, &a.out) {
+        (Some(Format::Table), _) => {
+            return Err(Failure::bad_input(
+                "--format table: the summary goes to stdout without --format; --out takes csv, json or parquet",
+            ));
+        }
+        (Some(f), None) => {
+            return Err(Failure::bad_input(format!(
+                "--format {} needs --out DIR",
+                f.extension()
+            )));
+        }
+        (Some(f), Some(_)) => f,
+        (None, _) => Format::Parquet,
+    };
+    check_plot_file("--plot", a.plot.as_ref())?;
+    check_plot_file("--plot-growth", a.plot_growth.as_ref())?;
+    if !(a.window_m.is_finite() && a.window_m > 0.0) {
+        return Err(Failure::bad_input(format!(
+            "--window-m {}: expected a finite length > 0 (m)",
+            a.window_m
+        )));
+    }
+    let l = d::read_loop(&a.dir).map_err(fail)?;
+    for n in &l.notes {
+        eprintln!("note: {n}");
+    }
+    if !l.finished() {
+        eprintln!(
+            "note: the last record (step {}) is not the final track's: the loop stopped before its end; the tables end at {} MGT",
+            l.last().step,
+            l.last_mgt()
+        );
+    }
+    let mgts = if a.at_mgt.is_empty() {
+        d::default_mgts(&l)
+    } else {
+        a.at_mgt.clone()
+    };
+    let profiles = mgts
+        .iter()
+        .map(|&m| d::profile_at(&l, m))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(fail)?;
+    let level = d::level_std(&l, a.window_m).map_err(fail)?;
+    for n in &level.notes {
+        eprintln!("note: {n}");
+    }
+    let summary = d::summary(&l, &level, a.window_m);
+    if a.json {
+        println!("{}", summary.to_json());
+    } else {
+        for line in summary.lines() {
+            println!("{line}");
+        }
+    }
+    let say = |line: String| {
+        if a.json {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
+    };
+    if let Some(out) = &a.out {
+        std::fs::create_dir_all(out)
+            .map_err(|e| Failure::run_failed(format!("cannot create {}: {e}", out.display())))?;
+        let tables = [
+            ("settlement_profile", d::profile_table(&l, &profiles)),
+            ("growth", d::growth_table(&l)),
+            ("steps", d::steps_table(&l)),
+            ("level_std", Ok(level.table.clone())),
+        ];
+        for (name, df) in tables {
+            let df = df.map_err(fail)?;
+            let path = out.join(format!("{name}.{}", format.extension()));
+            write_table(&df, &path, format).map_err(fail)?;
+            say(format!(
+                "wrote {} ({} rows, {} columns)",
+                path.display(),
+                df.height(),
+                df.width()
+            ));
+        }
+    }
+    if let Some(path) = &a.plot {
+        d::plot_profiles(&l, &profiles, path).map_err(fail)?;
+        say(format!("plotted {}", path.display()));
+    }
+    if let Some(path) = &a.plot_growth {
+        d::plot_growth(&l, path).map_err(fail)?;
+        say(format!("plotted {}", path.display()));
     }
     Ok(0)
 }
