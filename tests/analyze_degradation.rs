@@ -34,7 +34,10 @@ fn real_loop() -> (PathBuf, Vec<LoopStep>) {
             .unwrap(),
     );
     let dir = temp_dir("analyze_degradation", "loop");
-    let steps = railvti_degrade::degrade(&sc, &dir, &mut |_| {}).unwrap();
+    let options = railvti_degrade::DegradeOptions::default();
+    let steps = railvti_degrade::degrade(&sc, &dir, &options, &mut |_| {})
+        .unwrap()
+        .steps;
     (dir, steps)
 }
 

@@ -1,11 +1,12 @@
 //! A degradation loop's records (`DIR/degradation.jsonl`, one
-//! [`LoopStep`] per line), read line by line with bounds: the file at most
-//! [`MAX_RECORDS_BYTES`], a line at most [`MAX_RECORD_LINE_BYTES`]. A killed
-//! loop's last line may be cut: a last line without its newline that is not
-//! a record is skipped with a note; any other line that is not a record is
-//! refused naming its number. Each record's per-vehicle cycles
-//! (`cycles_kn`, the bulk of a record) are dropped once read: the analysis
-//! does not use them.
+//! [`LoopStep`] per line, line `n` holding step `n - 1`), read line by line
+//! with bounds: the file at most [`MAX_RECORDS_BYTES`], a line at most
+//! [`MAX_RECORD_LINE_BYTES`]. A kill cuts at most the last line: as the
+//! loop's resume does, what follows the last newline is not a complete step
+//! and is skipped, with a note; any other line that is not a record, or
+//! does not fit the records before it, is refused naming its number. Each
+//! record's per-vehicle cycles (`cycles_kn`, the bulk of a record) are
+//! dropped once read: the analysis does not use them.
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
@@ -17,8 +18,9 @@ use crate::error::AnalyzeError;
 
 /// The records' file in a loop's folder.
 pub const RECORDS_FILE: &str = "degradation.jsonl";
-/// The largest records file read (bytes).
-pub const MAX_RECORDS_BYTES: u64 = 4 << 30;
+/// The largest records file read (bytes): the bound the loop reads its own
+/// records back with to resume.
+pub const MAX_RECORDS_BYTES: u64 = 1 << 30;
 /// The longest record line read (bytes).
 pub const MAX_RECORD_LINE_BYTES: u64 = 256 << 20;
 
@@ -109,27 +111,22 @@ pub fn parse_records(
         if got == 0 {
             break;
         }
-        let complete = line.ends_with(b"\n");
-        if !complete && got as u64 > MAX_RECORD_LINE_BYTES {
-            return Err(bad(format!(
-                "line {number}: longer than {MAX_RECORD_LINE_BYTES} bytes"
-            )));
-        }
-        let record = match serde_json::from_slice::<LoopStep>(&line) {
-            Ok(r) => r,
+        if !line.ends_with(b"\n") {
+            if got as u64 > MAX_RECORD_LINE_BYTES {
+                return Err(bad(format!(
+                    "line {number}: longer than {MAX_RECORD_LINE_BYTES} bytes"
+                )));
+            }
             // without its newline, the line was the file's last: cut by a kill
-            Err(e) if !complete => {
-                notes.push(format!(
-                    "{}: line {number} is cut ({} bytes without a newline: {e}): skipped, the loop was stopped while writing it",
-                    path.display(),
-                    line.len()
-                ));
-                break;
-            }
-            Err(e) => {
-                return Err(bad(format!("line {number}: not a loop record ({e})")));
-            }
-        };
+            notes.push(format!(
+                "{}: line {number} is cut ({} bytes without a newline): skipped, the loop was stopped while writing it",
+                path.display(),
+                line.len()
+            ));
+            break;
+        }
+        let record = serde_json::from_slice::<LoopStep>(&line)
+            .map_err(|e| bad(format!("line {number}: not a loop record ({e})")))?;
         check(&record, records.first(), records.last())
             .map_err(|m| bad(format!("line {number} (step {}): {m}", record.step)))?;
         records.push(LoopStep {
@@ -170,6 +167,15 @@ fn check(
     if !(r.mgt_before.is_finite() && r.mgt_before >= 0.0) {
         return Err(format!("mgt_before = {}: expected >= 0", r.mgt_before));
     }
+    if !(r.axle_passes.is_finite() && r.axle_passes >= 0.0) {
+        return Err(format!("axle_passes = {}: expected >= 0", r.axle_passes));
+    }
+    let expected = previous.map_or(0, |p| p.step + 1);
+    if r.step != expected {
+        return Err(format!(
+            "expected step {expected}: the records are the steps from 0, one per line"
+        ));
+    }
     if let Some(f) = first {
         if n != f.sleeper_x_m.len() {
             return Err(format!(
@@ -188,10 +194,10 @@ fn check(
         }
     }
     if let Some(p) = previous {
-        if r.step <= p.step {
+        if p.axle_passes == 0.0 {
             return Err(format!(
-                "step {} after step {}: expected the steps in increasing order",
-                r.step, p.step
+                "a record after step {}, the final track's (axle_passes = 0)",
+                p.step
             ));
         }
         if r.mgt_before < p.mgt_before {
@@ -265,9 +271,9 @@ pub(crate) mod tests {
         let (got, notes) = parse(cut).unwrap();
         assert_eq!(got.len(), 1);
         assert!(notes[0].contains("line 2 is cut"), "{notes:?}");
-        // a complete last record without its newline is a record
+        // a last record without its newline is cut too (as the loop's resume has it)
         let (got, notes) = parse(&text[..text.len() - 1]).unwrap();
-        assert_eq!((got.len(), notes.len()), (2, 0));
+        assert_eq!((got.len(), notes.len()), (1, 1));
         // the cut line followed by more: corrupt in the middle
         let resumed = format!("{cut}\n{}", jsonl(&rs[1..]));
         let e = parse(&resumed).unwrap_err().to_string();
@@ -302,10 +308,23 @@ pub(crate) mod tests {
         r.void_mm.pop();
         let e = parse(&jsonl(&[r])).unwrap_err().to_string();
         assert!(e.contains("1 values of void_mm for 2 sleepers"), "{e}");
-        let e = parse(&jsonl(&[record(1, 0.5, &[0.0]), record(1, 0.6, &[0.0])]))
+        let e = parse(&jsonl(&[record(1, 0.5, &[0.0])]))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("step 1 after step 1"), "{e}");
+        assert!(e.contains("line 1 (step 1): expected step 0"), "{e}");
+        let e = parse(&jsonl(&[record(0, 0.5, &[0.0]), record(2, 0.6, &[0.0])]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 2 (step 2): expected step 1"), "{e}");
+        let mut last = record(0, 0.0, &[0.0]);
+        last.axle_passes = 0.0;
+        let e = parse(&jsonl(&[last, record(1, 0.5, &[0.0])]))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("a record after step 0, the final track's"),
+            "{e}"
+        );
         let e = parse(&jsonl(&[record(0, 0.5, &[0.0]), record(1, 0.4, &[0.0])]))
             .unwrap_err()
             .to_string();
