@@ -1,9 +1,9 @@
 //! `railvti analyze degradation DIR`: on a real loop's folder (made once
-//! here with `railvti_degrade::degrade`, a dip on an 80 m discrete track,
-//! about 10 s) the tables are the loop's records; on hand-made folders the
-//! interpolation in MGT and the level's standard deviation are checked
-//! against hand-computed values; bad input exits 2 naming the file, the
-//! line or the option.
+//! here with `railvti degrade`, a dip on an 80 m discrete track, about
+//! 10 s) the tables are the loop's records and the summary the loop's own;
+//! on hand-made folders the interpolation in MGT and the level's standard
+//! deviation are checked against hand-computed values; bad input exits 2
+//! naming the file, the line or the option.
 
 use std::path::{Path, PathBuf};
 
@@ -14,8 +14,9 @@ use railvti_degrade::LoopStep;
 
 use crate::common::run::{railvti, s, stderr, temp_dir, text};
 
-/// A real loop: its folder and its records.
-fn real_loop() -> (PathBuf, Vec<LoopStep>) {
+/// A real loop, run by `railvti degrade --json`: its folder, its records
+/// (read back from its `degradation.jsonl`) and the command's summary.
+fn real_loop() -> (PathBuf, Vec<LoopStep>, serde_json::Value) {
     // as crates/degrade/src/run.rs's tests: the car from 24 to 75 m passes
     // the sleepers from 26.5 to 51 m whole; a dip at 38 m
     let mut sc = Scenario::default();
@@ -34,11 +35,18 @@ fn real_loop() -> (PathBuf, Vec<LoopStep>) {
             .unwrap(),
     );
     let dir = temp_dir("analyze_degradation", "loop");
-    let options = railvti_degrade::DegradeOptions::default();
-    let steps = railvti_degrade::degrade(&sc, &dir, &options, &mut |_| {})
+    let scenario = dir.join("loop.toml");
+    std::fs::write(&scenario, sc.to_toml()).unwrap();
+    let out = dir.join("loop");
+    let o = railvti(&["degrade", s(&scenario), "--out", s(&out), "--json", "-q"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let steps = std::fs::read_to_string(out.join("degradation.jsonl"))
         .unwrap()
-        .steps;
-    (dir, steps)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    (dir, steps, summary)
 }
 
 fn parquet(path: &Path) -> DataFrame {
@@ -73,14 +81,15 @@ fn names(df: &DataFrame) -> Vec<String> {
 
 #[test]
 fn a_real_loop_gives_its_records_as_tables_a_summary_and_plots() {
-    let (dir, steps) = &real_loop();
-    tables_of_a_real_loop(dir, steps);
-    plots_and_summary_of_a_real_loop(dir, steps);
+    let (dir, steps, degraded) = &real_loop();
+    let out = dir.join("loop");
+    tables_of_a_real_loop(&out, steps, degraded);
+    plots_and_summary_of_a_real_loop(&out, steps);
     std::fs::remove_dir_all(dir).unwrap();
 }
 
-/// The tables are the loop's records.
-fn tables_of_a_real_loop(dir: &Path, steps: &[LoopStep]) {
+/// The tables are the loop's records, the summary `railvti degrade`'s.
+fn tables_of_a_real_loop(dir: &Path, steps: &[LoopStep], degraded: &serde_json::Value) {
     assert!(steps.len() >= 3, "{} steps", steps.len());
     let out = temp_dir("analyze_degradation", "real_out");
     let (a, b) = (&steps[1], &steps[2]);
@@ -100,21 +109,33 @@ fn tables_of_a_real_loop(dir: &Path, steps: &[LoopStep]) {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in [
+        "steps",
+        "axle_passes",
+        "mgt",
+        "max_settlement_mm",
+        "max_settlement_at_m",
+        "hanging_sleepers",
+        "first_max_contact_force_kn",
+        "last_max_contact_force_kn",
+    ] {
+        assert_eq!(summary[key], degraded[key], "{key}");
+    }
     let last = steps.last().unwrap();
     let max = last.settlement_mm.iter().copied().fold(0.0, f64::max);
     let at_max = last.settlement_mm.iter().position(|v| *v == max).unwrap();
     assert_eq!(summary["steps"], steps.len());
     assert_eq!(summary["finished"], true);
-    assert_eq!(summary["final_mgt"], last.mgt_before);
+    assert_eq!(summary["mgt"], last.mgt_before);
     assert_eq!(summary["axle_passes"], last.axle_passes_before);
     assert_eq!(summary["max_settlement_mm"], max);
-    assert_eq!(summary["max_settlement_x_m"], last.sleeper_x_m[at_max]);
+    assert_eq!(summary["max_settlement_at_m"], last.sleeper_x_m[at_max]);
     assert_eq!(
-        summary["peak_contact_force_kn_first"],
+        summary["first_max_contact_force_kn"],
         steps[0].max_contact_force_kn[0]
     );
     assert_eq!(
-        summary["peak_contact_force_kn_last"],
+        summary["last_max_contact_force_kn"],
         last.max_contact_force_kn[0]
     );
     // the dip settles most near it
@@ -389,7 +410,7 @@ fn a_cut_last_line_is_skipped_with_a_note() {
         (summary["steps"].as_u64(), summary["finished"].as_bool()),
         (Some(2), Some(false))
     );
-    assert_eq!(summary["final_mgt"], 0.5);
+    assert_eq!(summary["mgt"], 0.5);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -1,5 +1,6 @@
 //! What a degradation loop came to, in a few numbers: the stdout summary of
-//! `analyze degradation` and its `--json` object.
+//! `analyze degradation` and its `--json` object, whose keys are those of
+//! `railvti degrade --json` where they say the same.
 
 use super::growth::{hanging_sleepers, max_settlement, mean_settlement, peak_force_kn};
 use super::level::LevelStd;
@@ -14,23 +15,23 @@ pub struct Summary {
     /// Whether the last record is the final track's (the loop finished).
     pub finished: bool,
     /// The tonnage applied (MGT): the last record's.
-    pub final_mgt: f64,
+    pub mgt: f64,
     /// The axle passes applied: the last record's.
     pub axle_passes: f64,
     /// The largest settlement of the last record (mm).
     pub max_settlement_mm: f64,
     /// Where it is (m).
-    pub max_settlement_x_m: f64,
+    pub max_settlement_at_m: f64,
     /// The mean settlement of the last record (mm).
     pub mean_settlement_mm: f64,
     /// Hanging sleepers (with a void) of the first record.
-    pub hanging_sleepers_first: usize,
+    pub first_hanging_sleepers: usize,
     /// Hanging sleepers of the last record.
     pub hanging_sleepers: usize,
     /// The traffic's peak contact force in the first record's passages (kN).
-    pub peak_contact_force_kn_first: f64,
+    pub first_max_contact_force_kn: f64,
     /// And in the last record's.
-    pub peak_contact_force_kn_last: f64,
+    pub last_max_contact_force_kn: f64,
     /// The window of the level's standard deviation (m).
     pub window_m: f64,
     /// The last record's level: its largest standard deviation of a window
@@ -45,15 +46,15 @@ pub fn summary(l: &DegradationLoop, level: &LevelStd, window_m: f64) -> Summary 
     Summary {
         steps: l.records.len(),
         finished: l.finished(),
-        final_mgt: last.mgt_before,
+        mgt: last.mgt_before,
         axle_passes: last.axle_passes_before,
         max_settlement_mm: max,
-        max_settlement_x_m: last.sleeper_x_m[at],
+        max_settlement_at_m: last.sleeper_x_m[at],
         mean_settlement_mm: mean_settlement(last),
-        hanging_sleepers_first: hanging_sleepers(first),
+        first_hanging_sleepers: hanging_sleepers(first),
         hanging_sleepers: hanging_sleepers(last),
-        peak_contact_force_kn_first: peak_force_kn(first),
-        peak_contact_force_kn_last: peak_force_kn(last),
+        first_max_contact_force_kn: peak_force_kn(first),
+        last_max_contact_force_kn: peak_force_kn(last),
         window_m,
         max_level_std_mm: level.last_max_mm,
     }
@@ -65,15 +66,15 @@ impl Summary {
         serde_json::json!({
             "steps": self.steps,
             "finished": self.finished,
-            "final_mgt": self.final_mgt,
+            "mgt": self.mgt,
             "axle_passes": self.axle_passes,
             "max_settlement_mm": self.max_settlement_mm,
-            "max_settlement_x_m": self.max_settlement_x_m,
+            "max_settlement_at_m": self.max_settlement_at_m,
             "mean_settlement_mm": self.mean_settlement_mm,
-            "hanging_sleepers_first": self.hanging_sleepers_first,
+            "first_hanging_sleepers": self.first_hanging_sleepers,
             "hanging_sleepers": self.hanging_sleepers,
-            "peak_contact_force_kn_first": self.peak_contact_force_kn_first,
-            "peak_contact_force_kn_last": self.peak_contact_force_kn_last,
+            "first_max_contact_force_kn": self.first_max_contact_force_kn,
+            "last_max_contact_force_kn": self.last_max_contact_force_kn,
             "window_m": self.window_m,
             "max_level_std_mm": self.max_level_std_mm,
         })
@@ -91,23 +92,23 @@ impl Summary {
                 } else {
                     " (stopped before the final track)"
                 },
-                g(self.final_mgt),
+                g(self.mgt),
                 g(self.axle_passes)
             ),
             format!(
                 "  settlement: max {} mm at {} m, mean {} mm",
                 g(self.max_settlement_mm),
-                g(self.max_settlement_x_m),
+                g(self.max_settlement_at_m),
                 g(self.mean_settlement_mm)
             ),
             format!(
                 "  hanging sleepers: {} -> {}",
-                self.hanging_sleepers_first, self.hanging_sleepers
+                self.first_hanging_sleepers, self.hanging_sleepers
             ),
             format!(
                 "  peak contact force (the traffic's largest): {} -> {} kN",
-                g(self.peak_contact_force_kn_first),
-                g(self.peak_contact_force_kn_last)
+                g(self.first_max_contact_force_kn),
+                g(self.last_max_contact_force_kn)
             ),
             format!(
                 "  settled level (last step): largest standard deviation in a {} m window: {}",
@@ -141,16 +142,16 @@ mod tests {
         };
         let s = summary(&l, &level, 200.0);
         assert_eq!(
-            (s.steps, s.finished, s.final_mgt, s.axle_passes),
+            (s.steps, s.finished, s.mgt, s.axle_passes),
             (2, true, 1.5, 1.5e5)
         );
-        assert_eq!((s.max_settlement_mm, s.max_settlement_x_m), (2.5, 10.6));
-        assert_eq!((s.hanging_sleepers_first, s.hanging_sleepers), (0, 1));
+        assert_eq!((s.max_settlement_mm, s.max_settlement_at_m), (2.5, 10.6));
+        assert_eq!((s.first_hanging_sleepers, s.hanging_sleepers), (0, 1));
         assert_eq!(
-            (s.peak_contact_force_kn_first, s.peak_contact_force_kn_last),
+            (s.first_max_contact_force_kn, s.last_max_contact_force_kn),
             (100.0, 103.0)
         );
-        assert_eq!(s.to_json()["max_settlement_x_m"], 10.6);
+        assert_eq!(s.to_json()["max_settlement_at_m"], 10.6);
         assert_eq!(s.to_json()["max_level_std_mm"], 0.25);
         assert_eq!(
             s.lines()[0],
