@@ -63,14 +63,27 @@ fn extent(series: &[Series]) -> ((f64, f64), (f64, f64)) {
         })
 }
 
-/// One chart of `series` on `area` (its y axis from 0 if `from_zero`, the
-/// records as dots if `markers`).
+/// How a chart is drawn.
+struct Style<'a> {
+    /// The x axis' title.
+    x_desc: &'a str,
+    /// The y axis' title.
+    y_desc: &'a str,
+    /// The y axis from 0.
+    from_zero: bool,
+    /// Room above the values for the legend (a share of their span).
+    headroom: f64,
+    /// The records as dots.
+    markers: bool,
+    /// Where the legend goes.
+    legend: SeriesLabelPosition,
+}
+
+/// One chart of `series` on `area`.
 fn chart<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     series: &[Series],
-    (x_desc, y_desc): (&str, &str),
-    from_zero: bool,
-    markers: bool,
+    style: Style<'_>,
 ) -> Result<(), String>
 where
     DB::ErrorType: 'static,
@@ -86,15 +99,15 @@ where
         .margin(14)
         .x_label_area_size(44)
         .y_label_area_size(70)
-        .build_cartesian_2d(
-            x,
-            padded(if from_zero { y0.min(0.0) } else { y0 }, y1, false),
-        )
+        .build_cartesian_2d(x, {
+            let y0 = if style.from_zero { y0.min(0.0) } else { y0 };
+            padded(y0, y1 + style.headroom * (y1 - y0), false)
+        })
         .map_err(e)?;
     let label = |v: &f64| significant(*v, 4);
     c.configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
+        .x_desc(style.x_desc)
+        .y_desc(style.y_desc)
         .x_labels(10)
         .y_labels(8)
         .x_label_formatter(&label)
@@ -112,13 +125,13 @@ where
         .map_err(e)?
         .label(s.label.clone())
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
-        if markers {
+        if style.markers {
             c.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, colour.filled())))
                 .map_err(e)?;
         }
     }
     c.configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
+        .position(style.legend)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 14))
@@ -149,9 +162,14 @@ impl Figure for Profiles {
         chart(
             &root,
             &self.series,
-            ("sleeper chainage (m)", "settlement (mm)"),
-            true,
-            false,
+            Style {
+                x_desc: "sleeper chainage (m)",
+                y_desc: "settlement (mm)",
+                from_zero: true,
+                headroom: 0.08 * self.series.len() as f64,
+                markers: false,
+                legend: SeriesLabelPosition::UpperRight,
+            },
         )
     }
 }
@@ -206,19 +224,20 @@ impl Figure for Growth {
             .map_err(|e| e.to_string())?;
         let areas = root.split_evenly((2, 1));
         let mgt = "million gross tonnes (MGT)";
-        chart(
-            &areas[0],
-            &self.settlement,
-            (mgt, "settlement (mm)"),
-            true,
-            true,
-        )?;
+        // growth is concave: the lower right is free for the legend
+        let style = |y_desc, from_zero| Style {
+            x_desc: mgt,
+            y_desc,
+            from_zero,
+            headroom: 0.0,
+            markers: true,
+            legend: SeriesLabelPosition::LowerRight,
+        };
+        chart(&areas[0], &self.settlement, style("settlement (mm)", true))?;
         chart(
             &areas[1],
             &self.force,
-            (mgt, "peak contact force (kN)"),
-            false,
-            true,
+            style("peak contact force (kN)", false),
         )
     }
 }
