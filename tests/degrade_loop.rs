@@ -93,7 +93,7 @@ fn a_killed_loop_resumes_to_the_uninterrupted_loop_to_the_bit() {
     let o = railvti(&["degrade", s(&scenario), "--out", s(&cut)]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(
-        text(&o).contains("degradation.jsonl line 2"),
+        text(&o).contains("degradation.jsonl: line 2"),
         "{}",
         text(&o)
     );
@@ -166,9 +166,9 @@ fn bad_input_exits_2_naming_the_key() {
                 "--out",
                 o,
                 "--set",
-                "track.support.kind=\"continuous\"",
+                "track.support.sections=[{from_m=60.0,to_m=70.0,modulus_mpa=60.0}]",
             ],
-            "continuous",
+            "both sleepers and a continuous foundation",
         ),
         (
             vec!["degrade", sc, "--out", o, "--log-steps", "first"],

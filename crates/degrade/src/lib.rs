@@ -15,11 +15,16 @@
 //! Every step's passage scenario is written as `DIR/steps/NNNN/TRAFFIC.toml`
 //! (with its level as `level.csv` beside it), so `railvti simulate` reruns
 //! any passage alone; the steps' records go to `DIR/degradation.jsonl`, one
-//! JSON object per line ([`LoopStep`]).
+//! JSON object per line ([`LoopStep`]), read back by [`read_records`].
 
 mod passage;
+mod records;
 mod resume;
 mod run;
 
 pub use passage::Passage;
+pub use records::{
+    MAX_RECORD_LINE_BYTES, MAX_RECORDS_BYTES, RECORDS_FILE, Records, RecordsError, parse_records,
+    read_records,
+};
 pub use run::{DegradeError, DegradeOptions, Degraded, LoggedSteps, LoopStep, degrade};

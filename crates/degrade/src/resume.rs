@@ -3,9 +3,9 @@
 //! (a last line cut by a kill is dropped, and cut from the file).
 
 use std::fs;
-use std::io::Read;
 use std::path::Path;
 
+use crate::records::read_records;
 use crate::run::{DegradeError, LoopStep};
 
 /// The complete steps recorded in `log` (none if there is no loop in the
@@ -19,7 +19,7 @@ pub(crate) fn read(
     if !log.exists() {
         return Ok(Vec::new());
     }
-    let recorded = fs::read_to_string(scenario).map_err(|e| {
+    let recorded = railvti_core::read_text(scenario, railvti_core::MAX_TOML_FILE_BYTES).map_err(|e| {
         DegradeError::Resume(format!(
             "{} holds a loop without its scenario ({}: {e}): move the folder away or use another --out",
             log.display(),
@@ -32,72 +32,26 @@ pub(crate) fn read(
             scenario.display()
         )));
     }
-    let size = fs::metadata(log)
-        .map_err(|e| DegradeError::io(log, e))?
-        .len();
-    if size > super::run::MAX_RECORD_FILE_BYTES {
-        return Err(DegradeError::Resume(format!(
-            "{}: {size} bytes, more than the {} a loop's record is read back with",
-            log.display(),
-            super::run::MAX_RECORD_FILE_BYTES
-        )));
-    }
-    let mut text = String::new();
-    fs::File::open(log)
-        .and_then(|f| {
-            f.take(super::run::MAX_RECORD_FILE_BYTES)
-                .read_to_string(&mut text)
-        })
-        .map_err(|e| DegradeError::Resume(format!("{}: {e}", log.display())))?;
-    // a kill cuts at most the last line: what follows the last newline
-    let complete = text.rfind('\n').map_or(0, |i| i + 1);
-    let mut steps = Vec::new();
-    for (n, line) in text[..complete].lines().enumerate() {
-        let step: LoopStep = serde_json::from_str(line).map_err(|e| {
-            DegradeError::Resume(format!(
-                "{} line {}: not a loop step ({e})",
-                log.display(),
-                n + 1
-            ))
-        })?;
-        let lengths = [
-            step.sleeper_x_m.len(),
-            step.settlement_mm.len(),
-            step.void_mm.len(),
-            step.largest_cycle_kn.len(),
-        ];
-        if step.step != n
-            || lengths.iter().any(|&l| l != sleepers)
-            || step.cycles_kn.iter().any(|c| c.len() != sleepers)
-            || !(step.axle_passes.is_finite() && step.axle_passes >= 0.0)
+    let records = read_records(log, true).map_err(|e| DegradeError::Resume(e.to_string()))?;
+    for (n, step) in records.steps.iter().enumerate() {
+        if step.sleeper_x_m.len() != sleepers || step.cycles_kn.iter().any(|c| c.len() != sleepers)
         {
             return Err(DegradeError::Resume(format!(
-                "{} line {}: step {} with {} sleepers, expected step {n} of the line's {sleepers} sleepers",
+                "{} line {}: step {} with {} points, expected the line's {sleepers}",
                 log.display(),
                 n + 1,
                 step.step,
                 step.sleeper_x_m.len()
             )));
         }
-        if steps
-            .last()
-            .is_some_and(|l: &LoopStep| l.axle_passes == 0.0)
-        {
-            return Err(DegradeError::Resume(format!(
-                "{} line {}: a step after the loop's last",
-                log.display(),
-                n + 1
-            )));
-        }
-        steps.push(step);
     }
-    if complete < text.len() {
+    if records.cut.is_some() {
         let f = fs::OpenOptions::new()
             .write(true)
             .open(log)
             .map_err(|e| DegradeError::io(log, e))?;
-        f.set_len(complete as u64)
+        f.set_len(records.complete_bytes)
             .map_err(|e| DegradeError::io(log, e))?;
     }
-    Ok(steps)
+    Ok(records.steps)
 }

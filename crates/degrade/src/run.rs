@@ -132,11 +132,6 @@ pub struct Degraded {
     pub log: PathBuf,
 }
 
-/// The largest `degradation.jsonl` read back to resume (bytes): far above
-/// a loop of 500 steps over a few thousand sleepers, and a bound on what a
-/// damaged file makes the reader allocate.
-pub(crate) const MAX_RECORD_FILE_BYTES: u64 = 1 << 30;
-
 /// Runs the loop of `base`'s `[degradation]`, writing into `out_dir`; calls
 /// `on_step` after each step it runs. If `out_dir` holds an earlier,
 /// interrupted loop of the same scenario (its `scenario.toml` and
@@ -228,7 +223,7 @@ pub fn degrade(
     let steps_dir = out_dir.join("steps");
     fs::create_dir_all(&steps_dir).map_err(|e| DegradeError::io(&steps_dir, e))?;
     let scenario_path = out_dir.join("scenario.toml");
-    let log_path = out_dir.join("degradation.jsonl");
+    let log_path = out_dir.join(crate::records::RECORDS_FILE);
     let scenario_toml = base.to_toml();
     let mut records = resume::read(&scenario_path, &scenario_toml, &log_path, sleepers)?;
     let resumed_steps = records.len();

@@ -28,7 +28,6 @@ pub use level::{
 pub use plot::{GROWTH_SLEEPERS, most_settled, plot_growth, plot_profiles};
 pub use profile::{DEFAULT_PROFILES, Profile, default_mgts, profile_at, profile_table};
 pub use records::{
-    DegradationLoop, MAX_RECORD_LINE_BYTES, MAX_RECORDS_BYTES, RECORDS_FILE, parse_records,
-    read_loop,
+    DegradationLoop, MAX_RECORD_LINE_BYTES, MAX_RECORDS_BYTES, RECORDS_FILE, read_loop,
 };
 pub use summary::{Summary, summary};
