@@ -20,15 +20,14 @@
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::path::Path;
 
-use mcap::records::{MessageHeader, Metadata};
+use mcap::records::Metadata;
 use mcap::{Attachment, WriteOptions, Writer};
 
-use crate::channels::{MESSAGE_ENCODING, SCHEMA_ENCODING, Schema, docs};
+use crate::channels::Schema;
 use crate::error::LogError;
-use crate::file_channel::FileChannel;
+use crate::file_channel::{self, FileChannel, add_channels, channel_tables, regenerate_section};
 use crate::logged_run::{Cause, LoggedError, PartialLog};
 use crate::metadata;
 use crate::writer::library;
@@ -198,31 +197,9 @@ pub fn write_degradation_log(
                 data: Cow::Owned(scenario.to_toml().into_bytes()),
             })
             .map_err(err("cannot attach the scenario"))?;
-        let mut ids = [0u16; CHANNELS.len()];
-        for (id, c) in ids.iter_mut().zip(&CHANNELS) {
-            let schema = writer
-                .add_schema(c.schema_name, SCHEMA_ENCODING, c.schema_text().as_bytes())
-                .map_err(err("cannot add a schema"))?;
-            *id = writer
-                .add_channel(schema, c.topic, MESSAGE_ENCODING, &BTreeMap::new())
-                .map_err(err("cannot add a channel"))?;
-        }
-        let mut sequence = [0u32; CHANNELS.len()];
-        for (c, log_time, data) in &messages {
-            let header = MessageHeader {
-                channel_id: ids[*c],
-                sequence: sequence[*c],
-                log_time: *log_time,
-                publish_time: *log_time,
-            };
-            sequence[*c] += 1;
-            writer
-                .write_to_known_channel(&header, data)
-                .map_err(err("cannot write a message"))?;
-        }
-        writer
-            .finish()
-            .map_err(err("cannot finish the MCAP file"))?;
+        let ids = add_channels(&mut writer, &CHANNELS).map_err(|(action, e)| err(action)(e))?;
+        file_channel::write_messages(&mut writer, &ids, &messages)
+            .map_err(|(action, e)| err(action)(e))?;
         Ok(())
     })();
     match result {
@@ -252,21 +229,9 @@ pub fn readme_section() -> String {
          `scenario_name`, `scenario_source`, `steps`, `log_time`) and the attachment \
          `scenario.resolved.toml`. `log_time` = `publish_time` is the MGT before the step \
          in nanoseconds: the Plot panel's time axis reads MGT in seconds. The passages of \
-         chosen steps are run logs of their own (`DIR/steps/NNNN/TRAFFIC.mcap`).\n\n\
-         | channel | schema | messages | what |\n|---|---|---|---|\n",
+         chosen steps are run logs of their own (`DIR/steps/NNNN/TRAFFIC.mcap`).\n\n",
     );
-    for c in &CHANNELS {
-        let _ = writeln!(
-            s,
-            "| `{}` | `{}` | {} | {} |",
-            c.topic, c.schema_name, c.messages, c.what
-        );
-    }
-    for c in &CHANNELS {
-        if let Some(section) = c.message_section() {
-            let _ = write!(s, "\n{section}");
-        }
-    }
+    s.push_str(&channel_tables(&CHANNELS));
     s
 }
 
@@ -274,12 +239,5 @@ pub fn readme_section() -> String {
 /// where it has none yet, the section is added at the end, between its
 /// markers.
 pub fn regenerate_readme(text: &str) -> String {
-    let section = readme_section();
-    if let Some(fresh) = docs::splice(text, README_SECTION, &section) {
-        return fresh;
-    }
-    let text = text.trim_end();
-    format!(
-        "{text}\n\n<!-- generated:{README_SECTION} -->\n\n{section}\n<!-- end:{README_SECTION} -->\n"
-    )
+    regenerate_section(text, README_SECTION, &readme_section())
 }

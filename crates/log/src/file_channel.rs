@@ -67,3 +67,87 @@ impl std::fmt::Debug for FileChannel {
             .finish_non_exhaustive()
     }
 }
+
+/// Registers `channels` with `writer` (a schema and a channel each, in
+/// order); their MCAP channel ids.
+pub(crate) fn add_channels<W: std::io::Write + std::io::Seek>(
+    writer: &mut mcap::Writer<W>,
+    channels: &[FileChannel],
+) -> Result<Vec<u16>, (&'static str, mcap::McapError)> {
+    let mut ids = Vec::with_capacity(channels.len());
+    for c in channels {
+        let schema = writer
+            .add_schema(
+                c.schema_name,
+                crate::channels::SCHEMA_ENCODING,
+                c.schema_text().as_bytes(),
+            )
+            .map_err(|e| ("cannot add a schema", e))?;
+        let id = writer
+            .add_channel(
+                schema,
+                c.topic,
+                crate::channels::MESSAGE_ENCODING,
+                &std::collections::BTreeMap::new(),
+            )
+            .map_err(|e| ("cannot add a channel", e))?;
+        ids.push(id);
+    }
+    Ok(ids)
+}
+
+/// Writes `messages` (index into `ids`, log time, JSON bytes), each
+/// channel's sequence counted from 0, and finishes the file.
+pub(crate) fn write_messages<W: std::io::Write + std::io::Seek>(
+    writer: &mut mcap::Writer<W>,
+    ids: &[u16],
+    messages: &[(usize, u64, Vec<u8>)],
+) -> Result<(), (&'static str, mcap::McapError)> {
+    let mut sequence = vec![0u32; ids.len()];
+    for (c, log_time, data) in messages {
+        let header = mcap::records::MessageHeader {
+            channel_id: ids[*c],
+            sequence: sequence[*c],
+            log_time: *log_time,
+            publish_time: *log_time,
+        };
+        sequence[*c] += 1;
+        writer
+            .write_to_known_channel(&header, data)
+            .map_err(|e| ("cannot write a message", e))?;
+    }
+    writer
+        .finish()
+        .map(|_| ())
+        .map_err(|e| ("cannot finish the MCAP file", e))
+}
+
+/// The channel table and the field tables of `channels`, for a README
+/// section after its introduction.
+pub(crate) fn channel_tables(channels: &[FileChannel]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::from("| channel | schema | messages | what |\n|---|---|---|---|\n");
+    for c in channels {
+        let _ = writeln!(
+            s,
+            "| `{}` | `{}` | {} | {} |",
+            c.topic, c.schema_name, c.messages, c.what
+        );
+    }
+    for c in channels {
+        if let Some(section) = c.message_section() {
+            let _ = write!(s, "\n{section}");
+        }
+    }
+    s
+}
+
+/// `text` (a README) with its section `name` replaced by `section`; where it
+/// has none yet, the section is added at the end, between its markers.
+pub(crate) fn regenerate_section(text: &str, name: &str, section: &str) -> String {
+    if let Some(fresh) = docs::splice(text, name, section) {
+        return fresh;
+    }
+    let text = text.trim_end();
+    format!("{text}\n\n<!-- generated:{name} -->\n\n{section}\n<!-- end:{name} -->\n")
+}

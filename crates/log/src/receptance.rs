@@ -29,18 +29,17 @@
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use mcap::records::{MessageHeader, Metadata};
+use mcap::records::Metadata;
 use mcap::{Attachment, WriteOptions, Writer};
 use serde_json::Value;
 
-use crate::channels::{MESSAGE_ENCODING, SCHEMA_ENCODING, Schema, docs};
+use crate::channels::Schema;
 use crate::error::LogError;
-use crate::file_channel::FileChannel;
+use crate::file_channel::{self, FileChannel, add_channels, channel_tables, regenerate_section};
 use crate::logged_run::{Cause, LoggedError, PartialLog};
 use crate::metadata;
 use crate::writer::{Compression, library};
@@ -393,7 +392,7 @@ fn start_mcap<W: std::io::Write + std::io::Seek>(
     path: &Path,
     sink: W,
     content: &Content<'_>,
-) -> Result<(Writer<W>, [u16; CHANNELS.len()]), LogError> {
+) -> Result<(Writer<W>, Vec<u16>), LogError> {
     let err = |action: &'static str| move |e| LogError::mcap(path, action, e);
     let opts = WriteOptions::new()
         .library(library())
@@ -429,15 +428,7 @@ fn start_mcap<W: std::io::Write + std::io::Seek>(
             data: Cow::Borrowed(content.scenario_toml.as_bytes()),
         })
         .map_err(err("cannot attach the scenario"))?;
-    let mut ids = [0u16; CHANNELS.len()];
-    for (id, c) in ids.iter_mut().zip(&CHANNELS) {
-        let schema = writer
-            .add_schema(c.schema_name, SCHEMA_ENCODING, c.schema_text().as_bytes())
-            .map_err(err("cannot add a schema"))?;
-        *id = writer
-            .add_channel(schema, c.topic, MESSAGE_ENCODING, &BTreeMap::new())
-            .map_err(err("cannot add a channel"))?;
-    }
+    let ids = add_channels(&mut writer, &CHANNELS).map_err(|(action, e)| err(action)(e))?;
     Ok((writer, ids))
 }
 
@@ -445,26 +436,11 @@ fn start_mcap<W: std::io::Write + std::io::Seek>(
 fn write_messages<W: std::io::Write + std::io::Seek>(
     path: &Path,
     mut writer: Writer<W>,
-    ids: &[u16; CHANNELS.len()],
+    ids: &[u16],
     messages: &[(usize, u64, Vec<u8>)],
 ) -> Result<W, LogError> {
-    let err = |action: &'static str| move |e| LogError::mcap(path, action, e);
-    let mut sequence = [0u32; CHANNELS.len()];
-    for (c, log_time, data) in messages {
-        let header = MessageHeader {
-            channel_id: ids[*c],
-            sequence: sequence[*c],
-            log_time: *log_time,
-            publish_time: *log_time,
-        };
-        sequence[*c] += 1;
-        writer
-            .write_to_known_channel(&header, data)
-            .map_err(err("cannot write a message"))?;
-    }
-    writer
-        .finish()
-        .map_err(err("cannot finish the MCAP file"))?;
+    file_channel::write_messages(&mut writer, ids, messages)
+        .map_err(|(action, e)| LogError::mcap(path, action, e))?;
     Ok(writer.into_inner())
 }
 
@@ -488,21 +464,9 @@ pub fn readme_section() -> String {
          a log frequency axis; `samples/foxglove-receptance-layout.json` does; an x axis \
          path on `/receptance` itself draws nothing in Lichtblick). The messages carry the names of \
          the JSON table `receptance.json` (the CSV and Parquet tables join them with `_`: \
-         `point_magnitude_m_per_n`); an absent value is left out, never `null`.\n\n\
-         | channel | schema | messages | what |\n|---|---|---|---|\n",
+         `point_magnitude_m_per_n`); an absent value is left out, never `null`.\n\n",
     );
-    for c in &CHANNELS {
-        let _ = writeln!(
-            s,
-            "| `{}` | `{}` | {} | {} |",
-            c.topic, c.schema_name, c.messages, c.what
-        );
-    }
-    for c in &CHANNELS {
-        if let Some(section) = c.message_section() {
-            let _ = write!(s, "\n{section}");
-        }
-    }
+    s.push_str(&channel_tables(&CHANNELS));
     s
 }
 
@@ -510,14 +474,7 @@ pub fn readme_section() -> String {
 /// where it has none yet, the section is added at the end, between its
 /// markers.
 pub fn regenerate_readme(text: &str) -> String {
-    let section = readme_section();
-    if let Some(fresh) = docs::splice(text, README_SECTION, &section) {
-        return fresh;
-    }
-    let text = text.trim_end();
-    format!(
-        "{text}\n\n<!-- generated:{README_SECTION} -->\n\n{section}\n<!-- end:{README_SECTION} -->\n"
-    )
+    regenerate_section(text, README_SECTION, &readme_section())
 }
 
 #[cfg(test)]

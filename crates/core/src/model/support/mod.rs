@@ -622,20 +622,7 @@ fn apply_sleeper_csv(
     let mut moved = Vec::new();
     for (n, row) in t.rows.iter().enumerate() {
         let x = row[0];
-        // a sleeper's chainage, within half an element (the rule of the
-        // [[track.support.sleepers]] ranges too)
-        let Some((i, off)) = line.nearest(x, l).filter(|(_, off)| *off <= 0.5 * l + 1e-9) else {
-            return Err(ScenarioError::invalid(
-                field,
-                path,
-                format!(
-                    "chainages of sleepers, within half an element ({} m) (row {} has chainage_m = {x}: {})",
-                    0.5 * l,
-                    n + 1,
-                    nearest_sleepers(line, x, l)
-                ),
-            ));
-        };
+        let (i, off) = row_sleeper(line, x, l, field, path, n)?;
         let mut range = SleeperRange::default();
         // `none`: that column is not given for this sleeper
         for (col, &v) in t
@@ -691,6 +678,34 @@ fn apply_sleeper_csv(
     }))
 }
 
+/// The sleeper of row `n` (from 0) of the line-data file `path` (scenario
+/// field `field`) at chainage `x_m`, and its distance from it: the nearest
+/// one, within half an element (the rule of the `[[track.support.sleepers]]`
+/// ranges too); Err names the row.
+fn row_sleeper(
+    line: &SleeperLine,
+    x_m: f64,
+    l: f64,
+    field: &str,
+    path: &str,
+    n: usize,
+) -> Result<(usize, f64), ScenarioError> {
+    line.nearest(x_m, l)
+        .filter(|(_, off)| *off <= 0.5 * l + 1e-9)
+        .ok_or_else(|| {
+            ScenarioError::invalid(
+                field,
+                path,
+                format!(
+                    "chainages of sleepers, within half an element ({} m) (row {} has chainage_m = {x_m}: {})",
+                    0.5 * l,
+                    n + 1,
+                    nearest_sleepers(line, x_m, l)
+                ),
+            )
+        })
+}
+
 /// Applies `track.support.voids_csv` to `line`: each row's sleeper (the
 /// nearest, within half an element) gets the row's void, `none` bonds it.
 /// Returns a note if a row is off its sleeper's chainage.
@@ -710,19 +725,7 @@ fn apply_voids_csv(
     };
     let mut off_rows = 0usize;
     for (n, row) in t.rows.iter().enumerate() {
-        let x = row[0];
-        let Some((i, off)) = line.nearest(x, l).filter(|(_, off)| *off <= 0.5 * l + 1e-9) else {
-            return Err(ScenarioError::invalid(
-                field,
-                path,
-                format!(
-                    "chainages of sleepers, within half an element ({} m) (row {} has chainage_m = {x}: {})",
-                    0.5 * l,
-                    n + 1,
-                    nearest_sleepers(line, x, l)
-                ),
-            ));
-        };
+        let (i, off) = row_sleeper(line, row[0], l, field, path, n)?;
         let v = row[col];
         line.props[i].void_m = if v.is_nan() {
             None
