@@ -1,0 +1,222 @@
+//! Bounded Levenberg-Marquardt (Marquardt 1963; the bounds by projection,
+//! as in Kanzow, Yamashita & Fukushima 2004) on the unknowns scaled by
+//! their starting magnitude: each iteration takes the Jacobian
+//! ([`crate::jacobian`]), chooses a field's smoothness weight by GCV
+//! ([`crate::smoothness`]), and solves `(A + lambda diag A) d = -g` with `A
+//! = J^T J + alpha L^T L`, `g = J^T r + alpha L^T r_l`, projecting `z + d`
+//! onto the bounds; a step that lowers the cost is taken (lambda / 5), one
+//! that does not, or whose run fails or is refused, is retried with lambda
+//! x 10. Converged when no unknown moves by more than 1e-4 of its scale or
+//! the cost falls by less than 1e-12 of itself.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::jacobian::{Column, jacobian};
+use crate::smoothness;
+
+/// Step below which the fit has converged (scaled units).
+const STEP_TOLERANCE: f64 = 1e-4;
+/// Relative cost decrease below which the fit has converged.
+const COST_TOLERANCE: f64 = 1e-12;
+/// Damping increases tried per iteration before giving up.
+const MAX_TRIES: usize = 12;
+
+/// The problem in scaled unknowns `z = p / scale`.
+pub(crate) struct Problem<'a, F> {
+    /// Scales (the starting magnitudes).
+    pub scale: Vec<f64>,
+    /// Bounds in `z`.
+    pub lower_z: Vec<f64>,
+    /// Upper bounds in `z`.
+    pub upper_z: Vec<f64>,
+    /// Each unknown's reach in the data.
+    pub columns: Vec<Column>,
+    /// The field's unknowns in chainage order (regularised), if any.
+    pub field: Option<Vec<usize>>,
+    /// Data residuals at a point of values.
+    pub eval: &'a F,
+    /// Most iterations.
+    pub max_iterations: usize,
+}
+
+/// Where the fit ended.
+#[derive(Clone, Debug)]
+pub(crate) struct Solution {
+    /// Scaled unknowns.
+    pub z: Vec<f64>,
+    /// Data residuals there.
+    pub r: Vec<f64>,
+    /// The last Jacobian (`n x m`).
+    pub jac: DMatrix<f64>,
+    /// The smoothness weight (0 without a field).
+    pub alpha: f64,
+    /// Iterations (Jacobians) taken.
+    pub iterations: usize,
+    /// Forward runs made.
+    pub runs: usize,
+    /// Whether a tolerance was met (else the iteration limit or no step
+    /// lowering the cost ended it).
+    pub converged: bool,
+    /// Why it stopped.
+    pub stop: String,
+}
+
+/// The fit's error: the first run at the starting point failed, or a
+/// finite-difference run did.
+#[derive(Debug)]
+pub(crate) enum FitError<E> {
+    /// The starting point's run.
+    Start(E),
+    /// A Jacobian's run.
+    Jacobian(E),
+}
+
+fn values(z: &[f64], scale: &[f64]) -> Vec<f64> {
+    z.iter().zip(scale).map(|(z, s)| z * s).collect()
+}
+
+fn penalty(z: &[f64], scale: &[f64], field: &Option<Vec<usize>>, alpha: f64) -> f64 {
+    match field {
+        Some(f) if alpha > 0.0 => alpha * smoothness::rows(z, scale, f).0.norm_squared(),
+        _ => 0.0,
+    }
+}
+
+/// Runs the fit from `z0`.
+pub(crate) fn fit<E, F>(problem: &Problem<'_, F>, z0: Vec<f64>) -> Result<Solution, FitError<E>>
+where
+    F: Fn(&[f64]) -> Result<Vec<f64>, E> + Sync,
+    E: Send,
+{
+    let p = problem;
+    let m = z0.len();
+    let groups = crate::jacobian::colour(&p.columns);
+    let mut z = z0;
+    let mut r = (p.eval)(&values(&z, &p.scale)).map_err(FitError::Start)?;
+    let n = r.len();
+    let mut runs = 1;
+    let mut lambda = 1e-3;
+    let mut alpha = 0.0;
+    let mut jac_last = DMatrix::zeros(n, m);
+    let (mut converged, mut stop) = (false, String::from("the iteration limit"));
+    let mut iterations = 0;
+    while iterations < p.max_iterations {
+        iterations += 1;
+        let (jac, k) = jacobian(&z, &p.scale, &p.upper_z, &r, &p.columns, &groups, p.eval)
+            .map_err(FitError::Jacobian)?;
+        runs += k;
+        let jm = DMatrix::from_row_slice(n, m, &jac);
+        let rv = DVector::from_column_slice(&r);
+        let jtj = jm.transpose() * &jm;
+        let jtr = jm.transpose() * &rv;
+        let mut a = jtj.clone();
+        let mut g = jtr.clone();
+        if let Some(f) = &p.field {
+            let (rl, l) = smoothness::rows(&z, &p.scale, f);
+            alpha = smoothness::gcv_weight(&jtj, &jtr, rv.norm_squared(), n, &rl, &l);
+            a += l.transpose() * &l * alpha;
+            g += l.transpose() * &rl * alpha;
+        }
+        jac_last = jm;
+        let cost = rv.norm_squared() + penalty(&z, &p.scale, &p.field, alpha);
+        let max_diag = (0..m).map(|j| a[(j, j)]).fold(0.0, f64::max);
+        let mut accepted = None;
+        for _ in 0..MAX_TRIES {
+            let mut damped = a.clone();
+            for j in 0..m {
+                damped[(j, j)] += lambda * a[(j, j)].max(1e-12 * max_diag).max(f64::MIN_POSITIVE);
+            }
+            let Some(chol) = damped.cholesky() else {
+                lambda *= 10.0;
+                continue;
+            };
+            let d = -chol.solve(&g);
+            let z_new: Vec<f64> = (0..m)
+                .map(|j| (z[j] + d[j]).clamp(p.lower_z[j], p.upper_z[j]))
+                .collect();
+            runs += 1;
+            match (p.eval)(&values(&z_new, &p.scale)) {
+                Ok(r_new) => {
+                    let c = r_new.iter().map(|x| x * x).sum::<f64>()
+                        + penalty(&z_new, &p.scale, &p.field, alpha);
+                    if c < cost {
+                        accepted = Some((z_new, r_new, c));
+                        lambda = (lambda / 5.0).max(1e-12);
+                        break;
+                    }
+                    lambda *= 10.0;
+                }
+                Err(_) => lambda *= 10.0,
+            }
+        }
+        let Some((z_new, r_new, c)) = accepted else {
+            converged = true;
+            stop = "no step lowers the cost (a minimum within the runs' precision)".into();
+            break;
+        };
+        let moved = (0..m).map(|j| (z_new[j] - z[j]).abs()).fold(0.0, f64::max);
+        z = z_new;
+        r = r_new;
+        if moved < STEP_TOLERANCE {
+            converged = true;
+            stop = format!("the step ({moved:.1e} of the scale) is below {STEP_TOLERANCE:e}");
+            break;
+        }
+        if cost - c < COST_TOLERANCE * cost {
+            converged = true;
+            stop = format!("the cost fell by less than {COST_TOLERANCE:e} of itself");
+            break;
+        }
+    }
+    Ok(Solution {
+        z,
+        r,
+        jac: jac_last,
+        alpha,
+        iterations,
+        runs,
+        converged,
+        stop,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Exponential decay y = a exp(-b t) + noise-free data: recovered exactly,
+    /// a bound that excludes the truth is met at the bound.
+    #[test]
+    fn recovers_a_nonlinear_model_and_respects_bounds() {
+        let t: Vec<f64> = (0..20).map(|i| i as f64 * 0.25).collect();
+        let data: Vec<f64> = t.iter().map(|t| 2.5 * (-1.3 * t).exp()).collect();
+        let eval = |p: &[f64]| -> Result<Vec<f64>, ()> {
+            Ok(t.iter()
+                .zip(&data)
+                .map(|(t, d)| p[0] * (-p[1] * t).exp() - d)
+                .collect())
+        };
+        let problem = Problem {
+            scale: vec![1.0, 1.0],
+            lower_z: vec![0.0, 0.0],
+            upper_z: vec![10.0, 10.0],
+            columns: vec![Column { rows: None }, Column { rows: None }],
+            field: None,
+            eval: &eval,
+            max_iterations: 100,
+        };
+        let s = fit(&problem, vec![1.0, 0.5]).unwrap();
+        assert!(s.converged, "{}", s.stop);
+        assert!(
+            (s.z[0] - 2.5).abs() < 1e-4 && (s.z[1] - 1.3).abs() < 1e-4,
+            "{:?}",
+            s.z
+        );
+        let bounded = Problem {
+            upper_z: vec![2.0, 10.0],
+            ..problem
+        };
+        let s = fit(&bounded, vec![1.0, 0.5]).unwrap();
+        assert_eq!(s.z[0], 2.0);
+    }
+}

@@ -1,0 +1,3 @@
+//! The calibration's checks: one binary, a module per check.
+
+mod checks;
