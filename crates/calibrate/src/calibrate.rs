@@ -8,7 +8,7 @@ use railvti_core::scenario::{validate, validate_track};
 use crate::error::CalibrationError;
 use crate::forward::{Forward, ForwardError};
 use crate::jacobian::Column;
-use crate::levenberg_marquardt::{FitError, Problem, fit};
+use crate::levenberg_marquardt::{JacobianFailed, Problem, fit};
 use crate::measured::{Measurement, Quantity};
 use crate::result::{Calibration, FittedParameter, Series};
 use crate::smoothness;
@@ -21,6 +21,13 @@ pub const DEFAULT_SENSOR_OFFSET_M: f64 = 1.22;
 
 /// The default iteration limit.
 pub const DEFAULT_MAX_ITERATIONS: usize = 30;
+
+/// Most iterations a request may ask for.
+pub const MAX_ITERATIONS: usize = 1000;
+
+/// Most Jacobian entries (data times unknowns, 8 bytes each: 400 MB): a
+/// bound on what a request can make the fit allocate.
+pub const MAX_JACOBIAN_ENTRIES: usize = 50_000_000;
 
 /// How far a section's support moves the data ahead of the leading wheel
 /// beyond the sensor, and behind the last wheel (m): a deflection bowl's
@@ -136,6 +143,21 @@ pub fn calibrate(
             parameters.len()
         )));
     }
+    if data.len().saturating_mul(parameters.len()) > MAX_JACOBIAN_ENTRIES {
+        return Err(CalibrationError::Mismatch(format!(
+            "{}: {} data for {} unknowns is more than the {MAX_JACOBIAN_ENTRIES} Jacobian entries a fit holds: sample the measurement more coarsely or fit a shorter stretch",
+            m.path,
+            data.len(),
+            parameters.len()
+        )));
+    }
+    if !(1..=MAX_ITERATIONS).contains(&request.max_iterations) {
+        return Err(CalibrationError::unknown(
+            "--max-iterations",
+            &request.max_iterations.to_string(),
+            format!("1 to {MAX_ITERATIONS}"),
+        ));
+    }
     // each section's reach in the data rows
     let vehicle_length_m = railvti_core::Model::build(&scenario)
         .map(|model| {
@@ -199,11 +221,8 @@ pub fn calibrate(
     };
     let r_start =
         eval(&parameters.iter().map(|p| p.initial).collect::<Vec<_>>()).map_err(start_error)?;
-    let solution = fit(&problem, z0).map_err(|e| match e {
-        FitError::Start(e) => start_error(e),
-        FitError::Jacobian(e) => {
-            CalibrationError::Run(format!("a finite-difference run failed: {}", describe(e)))
-        }
+    let solution = fit(&problem, z0, r_start.clone()).map_err(|JacobianFailed(e)| {
+        CalibrationError::Run(format!("a finite-difference run failed: {}", describe(e)))
     })?;
     let z = &solution.z;
     let jtj = solution.jac.transpose() * &solution.jac;

@@ -6,10 +6,11 @@
 //! = J^T J + alpha L^T L`, `g = J^T r + alpha L^T r_l`, projecting `z + d`
 //! onto the bounds; a step that lowers the cost is taken (lambda / 5), one
 //! that does not, or whose run fails or is refused, is retried with lambda
-//! x 10. Converged when no unknown moves by more than 1e-4 of its scale or
+//! x 10; with two cores the trials at lambda and 10 lambda run side by side. Converged when no unknown moves by more than 1e-4 of its scale or
 //! the cost falls by less than 1e-12 of itself.
 
 use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
 
 use crate::jacobian::{Column, jacobian};
 use crate::smoothness;
@@ -61,15 +62,9 @@ pub(crate) struct Solution {
     pub stop: String,
 }
 
-/// The fit's error: the first run at the starting point failed, or a
-/// finite-difference run did.
+/// The fit's error: a finite-difference run failed.
 #[derive(Debug)]
-pub(crate) enum FitError<E> {
-    /// The starting point's run.
-    Start(E),
-    /// A Jacobian's run.
-    Jacobian(E),
-}
+pub(crate) struct JacobianFailed<E>(pub E);
 
 fn values(z: &[f64], scale: &[f64]) -> Vec<f64> {
     z.iter().zip(scale).map(|(z, s)| z * s).collect()
@@ -82,8 +77,12 @@ fn penalty(z: &[f64], scale: &[f64], field: &Option<Vec<usize>>, alpha: f64) -> 
     }
 }
 
-/// Runs the fit from `z0`.
-pub(crate) fn fit<E, F>(problem: &Problem<'_, F>, z0: Vec<f64>) -> Result<Solution, FitError<E>>
+/// Runs the fit from `z0`, whose residuals are `r0`.
+pub(crate) fn fit<E, F>(
+    problem: &Problem<'_, F>,
+    z0: Vec<f64>,
+    r0: Vec<f64>,
+) -> Result<Solution, JacobianFailed<E>>
 where
     F: Fn(&[f64]) -> Result<Vec<f64>, E> + Sync,
     E: Send,
@@ -92,9 +91,11 @@ where
     let m = z0.len();
     let groups = crate::jacobian::colour(&p.columns);
     let mut z = z0;
-    let mut r = (p.eval)(&values(&z, &p.scale)).map_err(FitError::Start)?;
+    let mut r = r0;
     let n = r.len();
-    let mut runs = 1;
+    let mut runs = 0;
+    // trial steps run side by side, one per core (at most 2: lambda, 10 lambda)
+    let side_by_side = rayon::current_num_threads().clamp(1, 2);
     let mut lambda = 1e-3;
     let mut alpha = 0.0;
     let mut jac_last = DMatrix::zeros(n, m);
@@ -103,7 +104,7 @@ where
     while iterations < p.max_iterations {
         iterations += 1;
         let (jac, k) = jacobian(&z, &p.scale, &p.upper_z, &r, &p.columns, &groups, p.eval)
-            .map_err(FitError::Jacobian)?;
+            .map_err(JacobianFailed)?;
         runs += k;
         let jm = DMatrix::from_row_slice(n, m, &jac);
         let rv = DVector::from_column_slice(&r);
@@ -121,32 +122,49 @@ where
         let cost = rv.norm_squared() + penalty(&z, &p.scale, &p.field, alpha);
         let max_diag = (0..m).map(|j| a[(j, j)]).fold(0.0, f64::max);
         let mut accepted = None;
-        for _ in 0..MAX_TRIES {
-            let mut damped = a.clone();
-            for j in 0..m {
-                damped[(j, j)] += lambda * a[(j, j)].max(1e-12 * max_diag).max(f64::MIN_POSITIVE);
-            }
-            let Some(chol) = damped.cholesky() else {
-                lambda *= 10.0;
-                continue;
-            };
-            let d = -chol.solve(&g);
-            let z_new: Vec<f64> = (0..m)
-                .map(|j| (z[j] + d[j]).clamp(p.lower_z[j], p.upper_z[j]))
+        let mut tries = 0;
+        while accepted.is_none() && tries < MAX_TRIES {
+            let lambdas: Vec<f64> = (0..side_by_side)
+                .map(|i| lambda * 10f64.powi(i as i32))
                 .collect();
-            runs += 1;
-            match (p.eval)(&values(&z_new, &p.scale)) {
-                Ok(r_new) => {
+            tries += lambdas.len();
+            let steps: Vec<Option<Vec<f64>>> = lambdas
+                .iter()
+                .map(|l| {
+                    let mut damped = a.clone();
+                    for j in 0..m {
+                        damped[(j, j)] +=
+                            l * a[(j, j)].max(1e-12 * max_diag).max(f64::MIN_POSITIVE);
+                    }
+                    let d = -damped.cholesky()?.solve(&g);
+                    Some(
+                        (0..m)
+                            .map(|j| (z[j] + d[j]).clamp(p.lower_z[j], p.upper_z[j]))
+                            .collect(),
+                    )
+                })
+                .collect();
+            runs += steps.iter().flatten().count();
+            let tried: Vec<Option<(Vec<f64>, Vec<f64>, f64)>> = steps
+                .into_par_iter()
+                .map(|z_new| {
+                    let z_new = z_new?;
+                    let r_new = (p.eval)(&values(&z_new, &p.scale)).ok()?;
                     let c = r_new.iter().map(|x| x * x).sum::<f64>()
                         + penalty(&z_new, &p.scale, &p.field, alpha);
-                    if c < cost {
-                        accepted = Some((z_new, r_new, c));
-                        lambda = (lambda / 5.0).max(1e-12);
-                        break;
-                    }
-                    lambda *= 10.0;
+                    (c < cost).then_some((z_new, r_new, c))
+                })
+                .collect();
+            match tried
+                .into_iter()
+                .enumerate()
+                .find_map(|(i, t)| t.map(|t| (i, t)))
+            {
+                Some((i, t)) => {
+                    accepted = Some(t);
+                    lambda = (lambdas[i] / 5.0).max(1e-12);
                 }
-                Err(_) => lambda *= 10.0,
+                None => lambda = lambdas[lambdas.len() - 1] * 10.0,
             }
         }
         let Some((z_new, r_new, c)) = accepted else {
@@ -205,7 +223,7 @@ mod tests {
             eval: &eval,
             max_iterations: 100,
         };
-        let s = fit(&problem, vec![1.0, 0.5]).unwrap();
+        let s = fit(&problem, vec![1.0, 0.5], eval(&[1.0, 0.5]).unwrap()).unwrap();
         assert!(s.converged, "{}", s.stop);
         assert!(
             (s.z[0] - 2.5).abs() < 1e-4 && (s.z[1] - 1.3).abs() < 1e-4,
@@ -216,7 +234,7 @@ mod tests {
             upper_z: vec![2.0, 10.0],
             ..problem
         };
-        let s = fit(&bounded, vec![1.0, 0.5]).unwrap();
+        let s = fit(&bounded, vec![1.0, 0.5], eval(&[1.0, 0.5]).unwrap()).unwrap();
         assert_eq!(s.z[0], 2.0);
     }
 }

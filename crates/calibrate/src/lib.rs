@@ -34,10 +34,11 @@ mod uncertainty;
 mod unknowns;
 
 pub use calibrate::{
-    CalibrationRequest, DEFAULT_MAX_ITERATIONS, DEFAULT_SENSOR_OFFSET_M, REACH_M, calibrate,
+    CalibrationRequest, DEFAULT_MAX_ITERATIONS, DEFAULT_SENSOR_OFFSET_M, MAX_ITERATIONS,
+    MAX_JACOBIAN_ENTRIES, REACH_M, calibrate,
 };
 pub use error::CalibrationError;
 pub use measured::{Measurement, Quantity};
 pub use result::{Calibration, FittedParameter, Series};
-pub use synthetic::{Synthetic, synthesize};
+pub use synthetic::{Synthetic, modulus_profile, synthesize};
 pub use unknowns::{FIELD_KEYS, FieldRequest, FitKey, MAX_UNKNOWNS};

@@ -84,6 +84,21 @@ impl Quantity {
         }
     }
 
+    /// The quantity whose value column is `name` (`relative_deflection_mm`,
+    /// `rail_deflection_mm`, `receptance_m_per_n`,
+    /// `axle_box_acceleration_m_s2`).
+    pub fn from_value_column(name: &str) -> Option<Self> {
+        Self::HEADERS
+            .iter()
+            .find(|(_, c)| c[1] == name)
+            .map(|(q, _)| *q)
+    }
+
+    /// The value columns, for messages.
+    pub fn value_columns() -> Vec<&'static str> {
+        Self::HEADERS.iter().map(|(_, c)| c[1]).collect()
+    }
+
     /// Every header accepted, for messages.
     fn accepted() -> String {
         Self::HEADERS
@@ -205,7 +220,11 @@ impl Measurement {
         };
         out.push('\n');
         for i in 0..self.len() {
-            out.push_str(&format!("{},{}", self.abscissa[i], self.value[i]));
+            if self.quantity == Quantity::Receptance {
+                out.push_str(&format!("{},{:e}", self.abscissa[i], self.value[i]));
+            } else {
+                out.push_str(&format!("{},{}", self.abscissa[i], self.value[i]));
+            }
             if let Some(p) = &self.phase_deg {
                 out.push_str(&format!(",{}", p[i]));
             }

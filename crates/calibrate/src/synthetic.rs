@@ -92,3 +92,24 @@ pub fn synthesize(
         phase_deg,
     })
 }
+
+/// The continuous support modulus of `scenario` (MPa) at every element's
+/// middle, as `(chainage_m, modulus_mpa)`: the truth a fitted field is
+/// compared with (`synthesize --modulus-out`).
+pub fn modulus_profile(scenario: &Scenario) -> Result<Vec<(f64, f64)>, CalibrationError> {
+    let model =
+        railvti_core::model::WholeTrack::build(scenario).map_err(CalibrationError::Scenario)?;
+    let layout = &model.layout;
+    let step = layout.element_length_m;
+    let mut out = Vec::with_capacity(layout.elements);
+    for e in 0..layout.elements {
+        let x = (e as f64 + 0.5) * step;
+        let Some(f) = model.support.foundation_at(x) else {
+            return Err(CalibrationError::Mismatch(format!(
+                "--modulus-out: the track has sleepers at {x} m, not a continuous modulus"
+            )));
+        };
+        out.push((x, f.modulus_n_per_m2 / 1e6));
+    }
+    Ok(out)
+}

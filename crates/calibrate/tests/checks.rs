@@ -422,3 +422,112 @@ fn pad_and_ballast_stiffness_are_recovered_from_a_receptance() {
     );
     assert!(hits.iter().all(|h| *h >= 17), "{hits:?}");
 }
+
+#[test]
+fn a_field_of_sections_is_fitted_back() {
+    // truth: 12 sections of 25 m, log-uniform between 20 and 150 MPa
+    let moduli = [
+        35.0, 80.0, 60.0, 150.0, 110.0, 25.0, 40.0, 70.0, 130.0, 90.0, 20.0, 55.0,
+    ];
+    let mut text = String::from(
+        "name = \"field\"\n[track]\nlength_m = 360.0\nelement_length_m = 0.5\n[track.support]\nkind = \"continuous\"\nmodulus_mpa = 60.0\n",
+    );
+    for (j, e) in moduli.iter().enumerate() {
+        text.push_str(&format!(
+            "[[track.support.sections]]\nfrom_m = {}\nto_m = {}\nmodulus_mpa = {e}\n",
+            25.0 + 25.0 * j as f64,
+            50.0 + 25.0 * j as f64
+        ));
+    }
+    let forces = FORCES.replace("end_m = 96.0", "end_m = 326.0");
+    let truth = scenario(&table(&[&text, &forces]));
+    let m = synth(
+        &truth,
+        Quantity::RelativeDeflection,
+        grid(25.0, 323.0, 0.25),
+        0.05,
+        7,
+    );
+    let start = table(&[
+        "name = \"field\"\n[track]\nlength_m = 360.0\nelement_length_m = 0.5\n[track.support]\nkind = \"continuous\"\nmodulus_mpa = 60.0\n",
+        &forces,
+    ]);
+    let mut r = CalibrationRequest::new(m);
+    r.field = Some(
+        railvti_calibrate::FieldRequest::parse("track.support.modulus_mpa=5..500", 25.0).unwrap(),
+    );
+    let c = calibrate(&start, "field", &r).unwrap();
+    eprintln!(
+        "field: {} iterations, {} runs, weight {:?}, {}",
+        c.iterations, c.runs, c.smoothness_weight, c.stop
+    );
+    assert!(c.converged, "{}", c.stop);
+    let fitted: Vec<_> = c.field().collect();
+    assert_eq!(fitted.len(), moduli.len());
+    let mut inside = 0;
+    for (p, truth) in fitted.iter().zip(moduli) {
+        let (lo, hi) = p.ci95.unwrap();
+        let se = p.std_error.unwrap();
+        eprintln!(
+            "  {:?}: {:.2} MPa [{lo:.2}, {hi:.2}], truth {truth}",
+            p.section_m, p.value
+        );
+        inside += usize::from(lo <= truth && truth <= hi);
+        assert!(
+            (p.value - truth).abs() < 4.0 * se,
+            "{:?}: {} against {truth}",
+            p.section_m,
+            p.value
+        );
+    }
+    // 95 % intervals: 10 of 12 or more hold the truth unless the method is off
+    // (the binomial probability of fewer is 2 %)
+    assert!(inside >= 10, "{inside} of 12");
+    eprintln!("field: {inside} of 12 intervals hold the truth");
+}
+
+#[test]
+fn a_dip_is_recovered_from_the_axle_box_acceleration() {
+    // the Table 1 car at 160 km/h over a 1 m V-dip of 0.8 mm at 30 m
+    let text = r#"
+name = "axle-box"
+[track]
+length_m = 50.0
+element_length_m = 0.25
+[track.support]
+kind = "continuous"
+modulus_mpa = 62.3
+[vehicle]
+speed_kmh = 160.0
+start_m = 25.0
+end_m = 36.0
+[solver]
+dt_s = 2.5e-4
+[[irregularity]]
+kind = "v_dip"
+x_m = 30.0
+depth_mm = 0.8
+length_m = 1.0
+"#;
+    let truth_t: toml::Table = text.parse().unwrap();
+    let truth = scenario(&truth_t);
+    let t_end: f64 = 11.0 / (160.0 / 3.6);
+    let times = grid(0.0, (t_end * 1e3).floor() / 1e3, 5e-4);
+    let mut start = truth_t.clone();
+    set(&mut start, "irregularity.0.depth_mm", 0.5);
+    let fit = ["irregularity.0.depth_mm=0.01..5"];
+    let exact = synth(&truth, Quantity::AxleBoxAcceleration, times.clone(), 0.0, 0);
+    let c = calibrate(&start, "axle-box", &request(exact, &fit)).unwrap();
+    let depth = c.parameters[0].value;
+    eprintln!("axle box: 0.8 mm recovered as {depth} mm, {} runs", c.runs);
+    assert!((depth / 0.8 - 1.0).abs() < 0.01, "{depth}");
+    // noise of 2 m/s^2 (the dip's peak is tens of m/s^2): the truth within the interval
+    let noisy = synth(&truth, Quantity::AxleBoxAcceleration, times, 2.0, 11);
+    let c = calibrate(&start, "axle-box", &request(noisy, &fit)).unwrap();
+    let (lo, hi) = c.parameters[0].ci95.unwrap();
+    eprintln!(
+        "axle box, noise 2 m/s^2: {} mm [{lo}, {hi}]",
+        c.parameters[0].value
+    );
+    assert!(lo <= 0.8 && 0.8 <= hi);
+}
