@@ -66,6 +66,9 @@ pub(crate) struct Solution {
 #[derive(Debug)]
 pub(crate) struct JacobianFailed<E>(pub E);
 
+/// A trial step that lowered the cost: its point, residuals and cost.
+type Trial = (Vec<f64>, Vec<f64>, f64);
+
 fn values(z: &[f64], scale: &[f64]) -> Vec<f64> {
     z.iter().zip(scale).map(|(z, s)| z * s).collect()
 }
@@ -145,7 +148,7 @@ where
                 })
                 .collect();
             runs += steps.iter().flatten().count();
-            let tried: Vec<Option<(Vec<f64>, Vec<f64>, f64)>> = steps
+            let tried: Vec<Option<Trial>> = steps
                 .into_par_iter()
                 .map(|z_new| {
                     let z_new = z_new?;

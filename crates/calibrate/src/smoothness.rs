@@ -1,5 +1,5 @@
-//! The smoothness regularisation of a field: rows `sqrt(alpha) (ln p_{j+1}
-//! - ln p_j)` over neighbouring sections (a penalty on jumps of the log
+//! The smoothness regularisation of a field: rows
+//! `sqrt(alpha) (ln p_{j+1} - ln p_j)` over neighbouring sections (a penalty on jumps of the log
 //! modulus, so a factor costs the same at 20 and 200 MPa), and the rule
 //! choosing the weight `alpha`: generalized cross-validation (Golub, Heath &
 //! Wahba 1979) of the problem linearised at each Gauss-Newton iterate

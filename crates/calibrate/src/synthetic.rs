@@ -44,7 +44,12 @@ pub fn synthesize(
             "a standard deviation >= 0",
         ));
     }
-    if what.abscissa.windows(2).any(|w| !(w[1] > w[0])) || what.abscissa.is_empty() {
+    if what
+        .abscissa
+        .windows(2)
+        .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        || what.abscissa.is_empty()
+    {
         return Err(CalibrationError::Mismatch(
             "synthesize: abscissae must increase (--from < --to, --points >= 2)".into(),
         ));

@@ -285,7 +285,8 @@ fn winkler_w(x: f64, loads: &[(f64, f64)], k: f64, ei: f64) -> f64 {
 #[test]
 fn a_modulus_is_recovered_from_closed_form_relative_deflection_within_one_percent() {
     // the Table 1 car at 36 km/h (quasi-static: (v / c_cr)^2 ~ 2e-4) on
-    // uniform 40 MPa track, Euler-Bernoulli, no axial force
+    // uniform 40 MPa track, Euler-Bernoulli, no axial force, undamped as the
+    // closed form is (the default Rayleigh damping drags the bowl by 0.3 %)
     let text = r#"
 name = "winkler"
 [track]
@@ -294,6 +295,9 @@ element_length_m = 0.25
 [track.support]
 kind = "continuous"
 modulus_mpa = 80.0
+[track.damping]
+alpha_per_s = 0.0
+beta_s = 0.0
 [vehicle]
 speed_kmh = 36.0
 start_m = 32.0

@@ -40,6 +40,16 @@ fn run(s: &Scenario, name: &str) -> (Vec<LoopStep>, String) {
     (steps, record)
 }
 
+/// The weld's loop at `max_increment_mm = 0.4` (2e5 axle passes), run once
+/// for the two tests that read it (the convergence and the weld's checks).
+fn coarse_weld() -> &'static (Vec<LoopStep>, String) {
+    static LOOP: std::sync::OnceLock<(Vec<LoopStep>, String)> = std::sync::OnceLock::new();
+    LOOP.get_or_init(|| run(&line(80.0, WELD, COARSE_WELD), "coarse-weld"))
+}
+
+/// The `[degradation]` of [`coarse_weld`].
+const COARSE_WELD: &str = "axle_passes = 2e5\nmax_increment_mm = 0.4";
+
 /// The largest settlement (mm) of the sleepers in `from..to` m.
 fn largest(step: &LoopStep, from: f64, to: f64) -> (f64, f64) {
     step.sleeper_x_m
@@ -54,10 +64,9 @@ fn largest(step: &LoopStep, from: f64, to: f64) -> (f64, f64) {
 
 #[test]
 fn halving_the_largest_increment_changes_the_final_profile_by_less_than_2_percent() {
-    let coarse = line(80.0, WELD, "axle_passes = 2e5\nmax_increment_mm = 0.4");
-    let mut fine = coarse.clone();
+    let mut fine = line(80.0, WELD, COARSE_WELD);
     fine.degradation.as_mut().unwrap().max_increment_mm = 0.2;
-    let (c, _) = run(&coarse, "coarse");
+    let (c, _) = coarse_weld();
     let (f, _) = run(&fine, "fine");
     let (lc, lf) = (c.last().unwrap(), f.last().unwrap());
     assert_eq!(lc.axle_passes_before, 2e5);
@@ -82,8 +91,7 @@ fn halving_the_largest_increment_changes_the_final_profile_by_less_than_2_percen
 
 #[test]
 fn a_dipped_weld_deepens_and_the_settlement_concentrates_around_it() {
-    let s = line(80.0, WELD, "axle_passes = 2e5\nmax_increment_mm = 0.4");
-    let (steps, _) = run(&s, "weld");
+    let (steps, _) = coarse_weld();
     let (first, last) = (&steps[0], steps.last().unwrap());
     let (near, at) = largest(last, 38.0, 42.0);
     let away: Vec<f64> = last
