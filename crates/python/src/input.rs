@@ -1,9 +1,10 @@
 //! The scenario as Python gives it: `None` (the built-in paper baseline), a
 //! path, a TOML string or a dict in the scenario file's shape, and overrides
 //! as a dict of the dotted keys of `--set`. Everything is resolved as the
-//! command line resolves it (the same parse, overrides and validation in
-//! [`Scenario::parse_table_with_overrides`]), so an invalid input gets the
-//! command line's message.
+//! command line resolves it (the same overrides, `apply_override`, the same
+//! parse and validation, [`Scenario::parse_table_with_overrides`]), so an
+//! invalid input gets the command line's message. [`table`] stops before
+//! the parse (the table `railvti.calibrate` fits), [`resolve`] goes on.
 
 use std::path::PathBuf;
 
@@ -11,7 +12,7 @@ use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use railvti_core::Scenario;
-use railvti_core::scenario::{ScenarioError, validate};
+use railvti_core::scenario::{ScenarioError, apply_override, validate};
 use railvti_core::{MAX_TOML_FILE_BYTES, read_text};
 use railvti_log::{OutputSettings, ScenarioSource};
 
@@ -155,13 +156,23 @@ fn invalid(e: ScenarioError) -> PyErr {
     PyValueError::new_err(format!("invalid scenario: {e}").trim_end().to_string())
 }
 
-/// Reads, overrides and validates the scenario, as the command line does.
-pub fn resolve(
+/// The scenario table as given, the overrides applied, before it is parsed
+/// (what `railvti calibrate` fits: its table, `--set` applied).
+pub struct ScenarioTable {
+    /// The table, the overrides applied.
+    pub table: toml::Table,
+    /// The text, source and overrides as the log records them.
+    pub source: ScenarioSource,
+}
+
+/// Reads the scenario and applies the overrides, as the command line does
+/// (the same keys, the same messages), without parsing or validating it.
+pub fn table(
     scenario: Option<&Bound<'_, PyAny>>,
     overrides_dict: Option<&Bound<'_, PyDict>>,
-) -> PyResult<ScenarioInput> {
+) -> PyResult<ScenarioTable> {
     let overrides = overrides(overrides_dict)?;
-    let (table, text, source) = match given(scenario)? {
+    let (mut table, text, source) = match given(scenario)? {
         Given::Baseline => (
             toml::Table::new(),
             String::new(),
@@ -185,19 +196,36 @@ pub fn resolve(
             (t, text, "<dict>".to_string())
         }
     };
-    let mut scenario = Scenario::parse_table_with_overrides(table, &source, &overrides)
-        .and_then(|s| validate(&s).map(|()| s))
-        .map_err(invalid)?;
-    OutputSettings::resolve(&mut scenario, &source).map_err(invalid)?;
+    for (key, value) in &overrides {
+        apply_override(&mut table, key, value.clone()).map_err(|message| {
+            invalid(ScenarioError::Override {
+                key: key.clone(),
+                message,
+            })
+        })?;
+    }
     let overrides = overrides.iter().map(|(k, v)| format!("{k}={v}")).collect();
-    Ok(ScenarioInput {
-        scenario,
+    Ok(ScenarioTable {
+        table,
         source: ScenarioSource {
             text,
             source,
             overrides,
         },
     })
+}
+
+/// Reads, overrides and validates the scenario, as the command line does.
+pub fn resolve(
+    scenario: Option<&Bound<'_, PyAny>>,
+    overrides_dict: Option<&Bound<'_, PyDict>>,
+) -> PyResult<ScenarioInput> {
+    let ScenarioTable { table, source } = table(scenario, overrides_dict)?;
+    let mut scenario = Scenario::parse_table_with_overrides(table, &source.source, &[])
+        .and_then(|s| validate(&s).map(|()| s))
+        .map_err(invalid)?;
+    OutputSettings::resolve(&mut scenario, &source.source).map_err(invalid)?;
+    Ok(ScenarioInput { scenario, source })
 }
 
 fn parse(text: &str, source: &str) -> PyResult<toml::Table> {
