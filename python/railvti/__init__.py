@@ -1,5 +1,6 @@
-"""railvti from Python: run scenarios and read railvti's MCAP logs, at the
-Rust core's speed, with NumPy arrays (and polars frames) out.
+"""railvti from Python: run scenarios, read railvti's MCAP logs and fit a
+scenario to a measurement (:func:`calibrate`), at the Rust core's speed,
+with NumPy arrays (and polars frames) out.
 
 >>> import railvti
 >>> r = railvti.simulate(overrides={"vehicle.end_m": 26.5})
@@ -33,6 +34,7 @@ __all__ = [
     "Result",
     "DEFAULT_CHANNELS",
     "LOG_TIME_COLUMN",
+    "calibrate",
     "channels",
     "read_log",
     "scenario",
@@ -182,6 +184,65 @@ def stats(
         outputs=list(outputs or []),
     )
     return {name: frame(raw[name]) for name in STATS_TABLES}
+
+
+def calibrate(
+    scenario: ScenarioLike = None,
+    *,
+    measured: Union[str, "os.PathLike[str]"],
+    fit: Union[str, Sequence[str]] = (),
+    fit_field: Optional[str] = None,
+    section_m: Optional[float] = None,
+    sensor_offset_m: float = 1.22,
+    at_m: Optional[float] = None,
+    max_iterations: int = 30,
+    overrides: Optional[Mapping[str, Any]] = None,
+) -> Dict[str, Any]:
+    """The track model that explains a measurement: ``railvti calibrate``,
+    run in Rust with the GIL released.
+
+    ``scenario`` and ``overrides``: the starting scenario, as for
+    :func:`scenario`. ``measured``: a CSV file whose header says what it
+    holds (``chainage_m,relative_deflection_mm``,
+    ``chainage_m,rail_deflection_mm``,
+    ``frequency_hz,receptance_m_per_n[,phase_deg]`` or
+    ``t_s,axle_box_acceleration_m_s2``). ``fit``: the unknowns, each a
+    numeric scenario key with optional bounds, ``"KEY"`` or
+    ``"KEY=LO..HI"`` (``--fit``; a string is one key); ``fit_field="KEY[=LO..HI]"`` with
+    ``section_m``: a modulus field by chainage, one unknown per section
+    (``--fit-field``, ``--section-m``). ``sensor_offset_m``: a relative
+    deflection's sensor ahead of the leading wheel; ``at_m``: a
+    receptance's chainage (default: the track's middle);
+    ``max_iterations``: ``--max-iterations``.
+
+    Returns the dict ``railvti calibrate --json`` prints:
+    ``parameters[KEY]`` with ``value``, ``initial``, ``std_error``,
+    ``ci95`` (``[lo, hi]``), ``identified``, ``at_bound``, ``lower``,
+    ``upper``; ``keys``, ``correlation``, ``rms_residual``,
+    ``residual_unit``, ``iterations``, ``runs``, ``converged``, ``stop``
+    ...; and ``calibrated_toml``, the scenario with the fitted values (TOML
+    text).
+
+    Raises ``ValueError`` for bad input with the command line's message
+    (naming the file, the key or the bounds), ``OSError`` if the scenario
+    file cannot be read, ``RuntimeError`` if a run of the model fails.
+    """
+    if isinstance(fit, str):
+        fit = [fit]
+    result_json, calibrated_toml = _railvti.calibrate(
+        _scenario_arg(scenario),
+        measured=os.fspath(measured),
+        fit=[str(f) for f in fit],
+        fit_field=fit_field,
+        section_m=None if section_m is None else float(section_m),
+        sensor_offset_m=float(sensor_offset_m),
+        at_m=None if at_m is None else float(at_m),
+        max_iterations=max_iterations,
+        overrides=_dict_arg(overrides),
+    )
+    result: Dict[str, Any] = json.loads(result_json)
+    result["calibrated_toml"] = calibrated_toml
+    return result
 
 
 def _columns(table: Any, what: str) -> List[tuple]:

@@ -54,6 +54,22 @@ def stats(
     ``[(column, values)]``): {table name: [Column]}, "runs": int,
     "left_out": [(file, why)]."""
 
+def calibrate(
+    scenario: Union[None, str, os.PathLike, Mapping[str, Any]] = None,
+    *,
+    measured: str,
+    fit: Sequence[str] = ...,
+    fit_field: Optional[str] = None,
+    section_m: Optional[float] = None,
+    sensor_offset_m: float = 1.22,
+    at_m: Optional[float] = None,
+    max_iterations: int = 30,
+    overrides: Optional[Mapping[str, Any]] = None,
+) -> Tuple[str, str]:
+    """Fits the unknowns to the measurement with the GIL released:
+    (the JSON text of ``railvti calibrate --json``, the calibrated scenario
+    as TOML text)."""
+
 def channel_list() -> List[Tuple[str, str, str]]:
     """Every channel: (topic, schema name, what it holds)."""
 

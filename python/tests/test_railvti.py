@@ -456,3 +456,95 @@ def test_stats_gives_the_tables_of_analyze_stats(tmp_path):
     with pytest.raises(ValueError, match="a distribution needs at least 2"):
         railvti.stats(pl.read_parquet(tables / "runs.parquet").head(1),
                       pl.read_parquet(tables / "peaks.parquet").head(1))
+
+
+#: One bogie's two moving forces on a short uniform continuous track: a twin
+#: whose run takes milliseconds, so that a calibration (a few tens of runs)
+#: stays a second.
+TWIN_TOML = """
+name = "twin-calibrate"
+[track]
+length_m = 40.0
+element_length_m = 0.5
+[track.support]
+kind = "continuous"
+modulus_mpa = 40.0
+[vehicle]
+kind = "moving_forces"
+speed_kmh = 160.0
+start_m = 12.0
+end_m = 24.0
+forces = [
+    { offset_m = 0.0, force_kn = 97.86 },
+    { offset_m = 2.5, force_kn = 97.86 },
+]
+[solver]
+dt_s = 2e-3
+"""
+
+MODULUS = "track.support.modulus_mpa"
+
+
+@pytest.fixture(scope="module")
+def twin(tmp_path_factory):
+    """The twin's scenario (40 MPa) and its measured rail deflection under
+    the leading force from a railvti run (every 4th step), with 0.01 mm of
+    seeded noise."""
+    d = tmp_path_factory.mktemp("twin")
+    scenario = d / "twin.toml"
+    scenario.write_text(TWIN_TOML)
+    w = railvti.simulate(scenario, channels=["/contact/wheel_rail"]).wheels
+    lead = int(np.argmax(w["x_m"][0]))  # the leading force is the one farthest ahead
+    x, mm = w["x_m"][1::4, lead], w["rail_w_m"][1::4, lead] * 1e3
+    mm = mm + np.random.default_rng(0).normal(0.0, 0.01, mm.shape)
+    measured = d / "rail.csv"
+    measured.write_text(
+        "chainage_m,rail_deflection_mm\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(x, mm))
+    )
+    return scenario, measured
+
+
+def test_calibrate_recovers_the_twins_modulus_with_an_interval(twin):
+    scenario, measured = twin
+    # the start (80 MPa) is an override of the scenario's 40 MPa truth
+    r = railvti.calibrate(
+        scenario, measured=measured, fit=[f"{MODULUS}=5..500"], overrides={MODULUS: 80.0}
+    )
+    p = r["parameters"][MODULUS]
+    assert p["initial"] == 80.0 and r["keys"] == [MODULUS]
+    # 0.01 mm of noise on the 1.3 mm deflection, 34 rows: a standard error of
+    # about 0.15 %, so within 1 %; the 95 % interval holds the value and, for
+    # this seed (noise whose mean is 0.8 of its standard error), the truth
+    assert abs(p["value"] / 40.0 - 1.0) < 0.01, p
+    lo, hi = p["ci95"]
+    assert lo < p["value"] < hi and lo < 40.0 < hi, p
+    assert p["identified"] and not p["at_bound"] and (p["lower"], p["upper"]) == (5.0, 500.0)
+    assert r["converged"], r["stop"]
+    assert r["measured"] == {"file": str(measured), "quantity": "rail_deflection", "rows": r["measured"]["rows"]}
+    assert r["measured"]["rows"] == 34
+    for k in ("runs", "iterations"):
+        assert type(r[k]) is int and r[k] > 0, (k, r[k])
+    assert 0.005 < r["rms_residual"] < 0.02 and r["residual_unit"] == "mm"
+    import tomllib  # the machine's Python is 3.11
+
+    calibrated = tomllib.loads(r["calibrated_toml"])
+    assert calibrated["track"]["support"]["modulus_mpa"] == p["value"]
+    assert calibrated["vehicle"]["kind"] == "moving_forces", "the rest of the scenario is kept"
+
+
+def test_calibrate_names_the_bad_key_bounds_or_file(twin, tmp_path):
+    scenario, measured = twin
+    nonsense = tmp_path / "nonsense.csv"
+    nonsense.write_text("chainage_m,nonsense\n12.0,1.0\n13.0,1.1\n")
+    cases = [
+        (dict(measured=measured, fit=["track.support.nothing=5..500"]), r"--fit track\.support\.nothing: not a key"),
+        (dict(measured=measured, fit=[f"{MODULUS}=10..5"]), rf"--fit {MODULUS}=10\.\.5: bounds 10\.\.5: LO must be below HI"),
+        (dict(measured=tmp_path / "missing.csv", fit=[MODULUS]), r"missing\.csv"),
+        (dict(measured=nonsense, fit=[MODULUS]), r"nonsense\.csv: header `chainage_m,nonsense`"),
+        (dict(measured=measured, fit_field="track.rail.ei_n_m2", section_m=5.0), r"--fit-field track\.rail\.ei_n_m2: a field can be fitted for"),
+        (dict(measured=measured, fit_field=MODULUS), r"needs section_m"),
+        (dict(measured=measured), r"nothing to fit"),
+    ]
+    for kwargs, message in cases:
+        with pytest.raises(ValueError, match=message):
+            railvti.calibrate(scenario, **kwargs)

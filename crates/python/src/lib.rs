@@ -6,6 +6,7 @@
 //! Nothing panics across the boundary: the Rust work runs inside
 //! [`std::panic::catch_unwind`], and a panic becomes a `RuntimeError`.
 
+pub mod calibrate;
 pub mod convert;
 pub mod input;
 pub mod run;
@@ -182,6 +183,8 @@ fn _panic(py: Python<'_>, message: String) -> PyResult<()> {
 /// The native module.
 #[pymodule]
 mod _railvti {
+    #[pymodule_export]
+    use super::calibrate::calibrate;
     #[pymodule_export]
     use super::stats::stats;
     #[pymodule_export]
