@@ -357,9 +357,6 @@ pub fn plot_line(lines: &[crate::line::Line], path: &Path) -> Result<(), Analyze
     if !x_range.0.is_finite() || drawn.iter().all(|d| d.is_empty()) {
         return Err(err("no envelope value to plot".into()));
     }
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| err(e.to_string()))?;
-    }
     let title = match lines {
         [one] => format!(
             "envelopes along the line: {}",
@@ -367,21 +364,76 @@ pub fn plot_line(lines: &[crate::line::Line], path: &Path) -> Result<(), Analyze
         ),
         _ => format!("envelopes along the line: {} runs", lines.len()),
     };
-    let size = (1200, 800);
+    let plot = LinePlot {
+        title: &title,
+        x: x_range.0..x_range.1.max(x_range.0 + 1e-9),
+        panels: &panels,
+        drawn: &drawn,
+        support: &support,
+    };
+    write_figure(path, (1200, 800), &plot)
+}
+
+/// A plot that draws itself on any backend.
+pub(crate) trait Figure {
+    /// Draws on `root`; the error is the drawing's, as text.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Draws `figure` into `path` at `size` (pixels): an SVG if the extension
+/// is `svg`, otherwise a bitmap in the format of the extension (PNG), text
+/// in the embedded font. Creates the parent folder.
+pub(crate) fn write_figure(
+    path: &Path,
+    size: (u32, u32),
+    figure: &impl Figure,
+) -> Result<(), AnalyzeError> {
+    let err = |message: String| AnalyzeError::Write {
+        path: path.to_path_buf(),
+        message,
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| err(e.to_string()))?;
+    }
     let svg = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
-    let x = x_range.0..x_range.1.max(x_range.0 + 1e-9);
     if svg {
         let root = WithFont::new(SVGBackend::new(path, size), false).into_drawing_area();
-        draw_line(&root, &title, x, &panels, &drawn, &support).map_err(err)?;
-        root.present().map_err(|e| err(e.to_string()))?;
+        figure.draw(&root).map_err(err)?;
+        root.present().map_err(|e| err(e.to_string()))
     } else {
         let root = WithFont::new(BitMapBackend::new(path, size), true).into_drawing_area();
-        draw_line(&root, &title, x, &panels, &drawn, &support).map_err(err)?;
-        root.present().map_err(|e| err(e.to_string()))?;
+        figure.draw(&root).map_err(err)?;
+        root.present().map_err(|e| err(e.to_string()))
     }
-    Ok(())
+}
+
+/// The envelopes' plot, as [`plot_line`] draws it.
+struct LinePlot<'a> {
+    title: &'a str,
+    x: Range<f64>,
+    panels: &'a [(&'a str, &'a [(&'a str, bool)]); 2],
+    drawn: &'a [Vec<Envelope>],
+    support: &'a [Envelope],
+}
+
+impl Figure for LinePlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw_line(
+            root,
+            self.title,
+            self.x.clone(),
+            self.panels,
+            self.drawn,
+            self.support,
+        )
+    }
 }
 
 /// Draws a series' runs on `chart` with its `$draw` method (`draw_series`
