@@ -46,9 +46,12 @@
 //! levels as tables and plots),
 //! [`distribution`] and [`distribution_plot`] (`analyze stats`: the runs as
 //! distributions, computed by [`railvti_stats`]),
+//! [`calibration`] (the plots of `railvti calibrate`: the fit to the
+//! measurement and a fitted modulus field),
 //! [`report`] (tables on stdout).
 
 pub mod batch;
+pub mod calibration;
 /// Channel, record and field names (defined with the peaks in the log crate).
 pub use railvti_log::peaks::fields;
 /// The statistics of many runs (`analyze stats`), shared with the Python package.

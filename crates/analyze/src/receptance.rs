@@ -274,7 +274,7 @@ const CURVE_POINTS: usize = 4000;
 
 /// The indices of the points of a curve of `n` that are drawn (all, or the
 /// extremes of each bucket).
-fn drawn_indices(magnitude: &[f64]) -> Vec<usize> {
+pub(crate) fn drawn_indices(magnitude: &[f64]) -> Vec<usize> {
     let n = magnitude.len();
     if n <= CURVE_POINTS {
         return (0..n).collect();
@@ -297,7 +297,10 @@ fn drawn_indices(magnitude: &[f64]) -> Vec<usize> {
 /// The runs of drawable points: a point that the axes cannot show (not
 /// finite, or not positive on a log axis) ends a run, and so does a phase
 /// jump of more than 180 degrees (a wrap through +-180).
-fn runs(points: impl Iterator<Item = Option<(f64, f64)>>, phase: bool) -> Vec<Vec<(f64, f64)>> {
+pub(crate) fn runs(
+    points: impl Iterator<Item = Option<(f64, f64)>>,
+    phase: bool,
+) -> Vec<Vec<(f64, f64)>> {
     let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
     let mut open = false;
     for p in points {
