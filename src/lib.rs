@@ -3,7 +3,7 @@
 //! The facade over railvti's crates, for the command line, the top-level
 //! tests and the benchmarks: the physics ([`railvti_core`], re-exported at
 //! the top), [`log`] (MCAP), [`analyze`] (polars), [`sweep`],
-//! [`degrade`] (the degradation loop) and [`reproduce`]. See docs/architecture.md ("Design") for what each crate owns.
+//! [`degrade`] (the degradation loop), [`calibrate`] (fitting the track to a measurement) and [`reproduce`]. See docs/architecture.md ("Design") for what each crate owns.
 //!
 //! ```
 //! use railvti::{Model, Scenario, SummaryObserver, simulate};
@@ -16,6 +16,7 @@
 //! ```
 
 pub use railvti_analyze as analyze;
+pub use railvti_calibrate as calibrate;
 pub use railvti_core::*;
 pub use railvti_degrade as degrade;
 pub use railvti_live as live;

@@ -11,6 +11,7 @@ mod analyze_degradation;
 mod analyze_stats;
 mod architecture;
 mod bad_input;
+mod calibrate_cli;
 mod channels;
 mod cli;
 mod crash_disk_full;

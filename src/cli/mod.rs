@@ -1,5 +1,5 @@
 //! The command line: `simulate`, `recover`, `sweep`, `analyze`, `reproduce`,
-//! `receptance`, `degrade` and `scenario show`. Thin: parse,
+//! `receptance`, `degrade`, `calibrate` and `scenario show`. Thin: parse,
 //! call the library, map errors to exit codes (0 ok, 1 run failed, 2 bad input,
 //! 130 interrupted).
 
@@ -13,6 +13,7 @@ use railvti::log::OutputSettings;
 use railvti::scenario::parse_override;
 
 mod analyze;
+mod calibrate;
 mod degrade;
 mod progress;
 mod receptance;
@@ -56,6 +57,8 @@ enum Command {
     Reproduce(reproduce::ReproduceArgs),
     /// Track degradation: the loop (`degrade SCENARIO --out DIR`) and the settlement laws' calculator (`degrade law`).
     Degrade(degrade::DegradeArgs),
+    /// Fit the track to a measurement (`calibrate SCENARIO --measured FILE.csv --fit KEY[=LO..HI]`) and make synthetic measurements (`calibrate synthesize`).
+    Calibrate(calibrate::CalibrateArgs),
     /// Work with scenario files.
     Scenario {
         #[command(subcommand)]
@@ -191,6 +194,7 @@ pub fn main() -> ExitCode {
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Receptance(args) => receptance::run(&args),
         Command::Degrade(args) => degrade::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
         Command::Scenario {
             action: ScenarioAction::Show(input),
         } => input.load().map(|(s, _, _)| {
