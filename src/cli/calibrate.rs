@@ -198,13 +198,12 @@ fn run_calibrate(args: &CalibrateArgs) -> Result<u8, Failure> {
     };
     if let Some(dir) = &args.out
         && !args.force
+        && let Some(f) = OUTPUTS.iter().map(|f| dir.join(f)).find(|p| p.exists())
     {
-        if let Some(f) = OUTPUTS.iter().map(|f| dir.join(f)).find(|p| p.exists()) {
-            return Err(Failure::bad_input(format!(
-                "calibrate: {} exists (--force replaces the outputs)",
-                f.display()
-            )));
-        }
+        return Err(Failure::bad_input(format!(
+            "calibrate: {} exists (--force replaces the outputs)",
+            f.display()
+        )));
     }
     let (table, source) = scenario_table(&args.input)?;
     let mut request = CalibrationRequest::new(
