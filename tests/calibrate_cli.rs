@@ -99,6 +99,12 @@ fn a_twin_is_fitted_back_and_its_calibrated_scenario_runs() {
     ];
     let o = railvti(&args);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    // a line per iteration on stderr, the JSON alone on stdout
+    assert!(
+        stderr(&o).contains("calibrate: iteration 1: rms residual"),
+        "{}",
+        text(&o)
+    );
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     for (key, truth) in [
         ("track.support.modulus_mpa", 50.0),

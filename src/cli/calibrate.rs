@@ -12,8 +12,8 @@ use std::path::{Path, PathBuf};
 
 use railvti::calibrate::{
     Calibration, CalibrationError, CalibrationRequest, DEFAULT_MAX_ITERATIONS,
-    DEFAULT_SENSOR_OFFSET_M, FieldRequest, FitKey, Measurement, Quantity, Synthetic, calibrate,
-    modulus_profile, synthesize,
+    DEFAULT_SENSOR_OFFSET_M, FieldRequest, FitKey, Measurement, Progress, Quantity, Synthetic,
+    calibrate_with_progress, modulus_profile, synthesize,
 };
 use railvti::receptance::log_spaced;
 use railvti::scenario::{apply_override, parse_override};
@@ -75,6 +75,9 @@ pub struct CalibrateArgs {
     /// Replace existing outputs in `--out`.
     #[arg(long, requires = "out")]
     force: bool,
+    /// No line per iteration on stderr.
+    #[arg(long, short)]
+    quiet: bool,
     /// Print the result as one JSON object (`parameters.KEY.value`,
     /// `.std_error`, `.ci95`, `rms_residual`, `iterations`, `runs`, ...).
     #[arg(long)]
@@ -227,7 +230,18 @@ fn run_calibrate(args: &CalibrateArgs) -> Result<u8, Failure> {
         .map(|p| railvti::analyze::calibration::read_profile(p))
         .transpose()
         .map_err(|e| Failure::bad_input(format!("calibrate: --truth: {e}")))?;
-    let result = calibrate(&table, &source, &request).map_err(failure)?;
+    let unit = request.measured.quantity.residual_unit();
+    let quiet = args.quiet;
+    let mut on_step = |p: &Progress| {
+        if !quiet {
+            eprintln!(
+                "calibrate: iteration {}: rms residual {:.4e} {unit}, {} runs",
+                p.iteration, p.rms_residual, p.runs
+            );
+        }
+    };
+    let result =
+        calibrate_with_progress(&table, &source, &request, &mut on_step).map_err(failure)?;
     if let Some(dir) = &args.out {
         write_outputs(dir, &result, truth.as_deref())?;
     }

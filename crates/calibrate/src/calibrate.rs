@@ -72,12 +72,33 @@ fn parse(table: &toml::Table, source: &str) -> Result<Scenario, ScenarioParseErr
 
 struct ScenarioParseError(railvti_core::scenario::ScenarioError);
 
+/// Where a fit is, after each step it takes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    /// Iterations (Jacobians) so far.
+    pub iteration: usize,
+    /// Forward runs so far.
+    pub runs: usize,
+    /// RMS of the data residuals now, in the quantity's residual unit.
+    pub rms_residual: f64,
+}
+
 /// Fits `request`'s unknowns of the scenario `table` (as written, `--set`
 /// applied; `source` names it) to its measurement.
 pub fn calibrate(
     table: &toml::Table,
     source: &str,
     request: &CalibrationRequest,
+) -> Result<Calibration, CalibrationError> {
+    calibrate_with_progress(table, source, request, &mut |_| {})
+}
+
+/// [`calibrate`], telling `progress` after each step the fit takes.
+pub fn calibrate_with_progress(
+    table: &toml::Table,
+    source: &str,
+    request: &CalibrationRequest,
+    progress: &mut dyn FnMut(&Progress),
 ) -> Result<Calibration, CalibrationError> {
     let m = &request.measured;
     let quantity = m.quantity;
@@ -221,9 +242,18 @@ pub fn calibrate(
     };
     let r_start =
         eval(&parameters.iter().map(|p| p.initial).collect::<Vec<_>>()).map_err(start_error)?;
-    let solution = fit(&problem, z0, r_start.clone()).map_err(|JacobianFailed(e)| {
-        CalibrationError::Run(format!("a finite-difference run failed: {}", describe(e)))
-    })?;
+    let n_data = r_start.len().max(1) as f64;
+    let mut report = |iteration: usize, runs: usize, rss: f64| {
+        progress(&Progress {
+            iteration,
+            runs: runs + 1,
+            rms_residual: (rss / n_data).sqrt(),
+        })
+    };
+    let solution =
+        fit(&problem, z0, r_start.clone(), &mut report).map_err(|JacobianFailed(e)| {
+            CalibrationError::Run(format!("a finite-difference run failed: {}", describe(e)))
+        })?;
     let z = &solution.z;
     let jtj = solution.jac.transpose() * &solution.jac;
     let mut a = jtj.clone();

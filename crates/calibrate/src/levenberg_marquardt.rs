@@ -81,10 +81,13 @@ fn penalty(z: &[f64], scale: &[f64], field: &Option<Vec<usize>>, alpha: f64) -> 
 }
 
 /// Runs the fit from `z0`, whose residuals are `r0`.
+/// After each taken step `progress` gets the iterations so far, the runs so
+/// far and the data's residual sum of squares.
 pub(crate) fn fit<E, F>(
     problem: &Problem<'_, F>,
     z0: Vec<f64>,
     r0: Vec<f64>,
+    progress: &mut dyn FnMut(usize, usize, f64),
 ) -> Result<Solution, JacobianFailed<E>>
 where
     F: Fn(&[f64]) -> Result<Vec<f64>, E> + Sync,
@@ -178,6 +181,7 @@ where
         let moved = (0..m).map(|j| (z_new[j] - z[j]).abs()).fold(0.0, f64::max);
         z = z_new;
         r = r_new;
+        progress(iterations, runs, r.iter().map(|x| x * x).sum());
         if moved < STEP_TOLERANCE {
             converged = true;
             stop = format!("the step ({moved:.1e} of the scale) is below {STEP_TOLERANCE:e}");
@@ -226,7 +230,13 @@ mod tests {
             eval: &eval,
             max_iterations: 100,
         };
-        let s = fit(&problem, vec![1.0, 0.5], eval(&[1.0, 0.5]).unwrap()).unwrap();
+        let s = fit(
+            &problem,
+            vec![1.0, 0.5],
+            eval(&[1.0, 0.5]).unwrap(),
+            &mut |_, _, _| {},
+        )
+        .unwrap();
         assert!(s.converged, "{}", s.stop);
         assert!(
             (s.z[0] - 2.5).abs() < 1e-4 && (s.z[1] - 1.3).abs() < 1e-4,
@@ -237,7 +247,13 @@ mod tests {
             upper_z: vec![2.0, 10.0],
             ..problem
         };
-        let s = fit(&bounded, vec![1.0, 0.5], eval(&[1.0, 0.5]).unwrap()).unwrap();
+        let s = fit(
+            &bounded,
+            vec![1.0, 0.5],
+            eval(&[1.0, 0.5]).unwrap(),
+            &mut |_, _, _| {},
+        )
+        .unwrap();
         assert_eq!(s.z[0], 2.0);
     }
 }

@@ -35,7 +35,7 @@ mod unknowns;
 
 pub use calibrate::{
     CalibrationRequest, DEFAULT_MAX_ITERATIONS, DEFAULT_SENSOR_OFFSET_M, MAX_ITERATIONS,
-    MAX_JACOBIAN_ENTRIES, REACH_M, calibrate,
+    MAX_JACOBIAN_ENTRIES, Progress, REACH_M, calibrate, calibrate_with_progress,
 };
 pub use error::CalibrationError;
 pub use measured::{Measurement, Quantity};
