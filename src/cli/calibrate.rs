@@ -16,7 +16,6 @@ use railvti::calibrate::{
     calibrate_with_progress, modulus_profile, synthesize,
 };
 use railvti::receptance::log_spaced;
-use railvti::scenario::{apply_override, parse_override};
 
 use super::{Failure, ScenarioInput};
 
@@ -168,21 +167,6 @@ pub fn run(args: &CalibrateArgs) -> Result<u8, Failure> {
     }
 }
 
-/// The scenario's table as written with `--set` applied, and its name.
-fn scenario_table(input: &ScenarioInput) -> Result<(toml::Table, String), Failure> {
-    // validated as every command validates it (an invalid scenario exits 2 here)
-    let (_, text, source) = input.load_track()?;
-    let mut table: toml::Table = text
-        .parse()
-        .map_err(|e| Failure::bad_input(format!("{source}: {e}")))?;
-    for s in &input.set {
-        let (key, value) = parse_override(s).map_err(Failure::bad_input)?;
-        apply_override(&mut table, &key, value)
-            .map_err(|m| Failure::bad_input(format!("--set {key}: {m}")))?;
-    }
-    Ok((table, source))
-}
-
 /// The files `--out` gets.
 const OUTPUTS: [&str; 6] = [
     "calibrated.toml",
@@ -208,7 +192,8 @@ fn run_calibrate(args: &CalibrateArgs) -> Result<u8, Failure> {
             f.display()
         )));
     }
-    let (table, source) = scenario_table(&args.input)?;
+    // validated as every command validates it (an invalid scenario exits 2 here)
+    let (_, table, source) = args.input.load_track_table()?;
     let mut request = CalibrationRequest::new(
         Measurement::read(&measured.display().to_string()).map_err(failure)?,
     );
@@ -273,22 +258,7 @@ fn write_outputs(dir: &Path, c: &Calibration, truth: Option<&[(f64, f64)]>) -> R
         |e: railvti::analyze::AnalyzeError| Failure::run_failed(format!("calibrate: {e}"));
     railvti::analyze::calibration::plot_fit(c, &dir.join("fit.png")).map_err(plot_err)?;
     if c.field().next().is_some() {
-        let mut csv = String::from(
-            "from_m,to_m,modulus_mpa,std_error_mpa,ci95_low_mpa,ci95_high_mpa,identified\n",
-        );
-        for p in c.field() {
-            let (a, b) = p.section_m.unwrap_or_default();
-            let cell = |v: Option<f64>| v.map_or_else(String::new, |v| v.to_string());
-            csv.push_str(&format!(
-                "{a},{b},{},{},{},{},{}\n",
-                p.value,
-                cell(p.std_error),
-                cell(p.ci95.map(|c| c.0)),
-                cell(p.ci95.map(|c| c.1)),
-                p.identified
-            ));
-        }
-        write_file(&dir.join("field.csv"), &csv)?;
+        write_file(&dir.join("field.csv"), &c.field_csv())?;
         railvti::analyze::calibration::plot_field(c, truth, &dir.join("field.png"))
             .map_err(plot_err)?;
     }

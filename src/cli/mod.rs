@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand};
 
 use railvti::Scenario;
 use railvti::log::OutputSettings;
-use railvti::scenario::parse_override;
+use railvti::scenario::{ScenarioError, apply_overrides, parse_override};
 
 mod analyze;
 mod calibrate;
@@ -142,10 +142,26 @@ impl ScenarioInput {
         self.load_checked(railvti::scenario::validate_track)
     }
 
+    /// Like [`Self::load_track`], with the table the scenario was parsed
+    /// from (as written, `--set` applied: what `calibrate` fits) and its name.
+    pub fn load_track_table(&self) -> Result<(Scenario, toml::Table, String), Failure> {
+        let (scenario, table, _, source) = self.load_parts(railvti::scenario::validate_track)?;
+        Ok((scenario, table, source))
+    }
+
     fn load_checked(
         &self,
         check: fn(&Scenario) -> Result<(), railvti::scenario::ScenarioError>,
     ) -> Result<(Scenario, String, String), Failure> {
+        let (scenario, _, text, source) = self.load_parts(check)?;
+        Ok((scenario, text, source))
+    }
+
+    /// The scenario, its table (`--set` applied), its text as given and its name.
+    fn load_parts(
+        &self,
+        check: fn(&Scenario) -> Result<(), railvti::scenario::ScenarioError>,
+    ) -> Result<(Scenario, toml::Table, String, String), Failure> {
         let (text, source) = match &self.scenario {
             Some(p) => (
                 railvti::read_text(p, railvti::MAX_TOML_FILE_BYTES).map_err(|e| {
@@ -161,11 +177,19 @@ impl ScenarioInput {
             .map(|s| parse_override(s))
             .collect::<Result<Vec<_>, _>>()
             .map_err(Failure::bad_input)?;
-        let scenario = Scenario::parse_with_overrides(&text, &source, &overrides)
+        let invalid = |e: ScenarioError| Failure::bad_input(format!("invalid scenario: {e}"));
+        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            invalid(ScenarioError::Parse {
+                source_name: source.clone(),
+                message: e.to_string(),
+            })
+        })?;
+        apply_overrides(&mut table, &overrides).map_err(invalid)?;
+        let scenario = Scenario::parse_table_with_overrides(table.clone(), &source, &[])
             .and_then(|s| check(&s).map(|()| s))
             .and_then(|mut s| OutputSettings::resolve(&mut s, &source).map(|_| s))
-            .map_err(|e| Failure::bad_input(format!("invalid scenario: {e}")))?;
-        Ok((scenario, text, source))
+            .map_err(invalid)?;
+        Ok((scenario, table, text, source))
     }
 }
 

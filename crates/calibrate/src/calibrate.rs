@@ -3,7 +3,7 @@
 //! the uncertainty at the solution.
 
 use railvti_core::Scenario;
-use railvti_core::scenario::{validate, validate_track};
+use railvti_core::scenario::{ScenarioError, validate, validate_track};
 
 use crate::error::CalibrationError;
 use crate::forward::{Forward, ForwardError};
@@ -66,11 +66,9 @@ impl CalibrationRequest {
     }
 }
 
-fn parse(table: &toml::Table, source: &str) -> Result<Scenario, ScenarioParseError> {
-    Scenario::parse_table_with_overrides(table.clone(), source, &[]).map_err(ScenarioParseError)
+fn parse(table: &toml::Table, source: &str) -> Result<Scenario, ScenarioError> {
+    Scenario::parse_table_with_overrides(table.clone(), source, &[])
 }
-
-struct ScenarioParseError(railvti_core::scenario::ScenarioError);
 
 /// Where a fit is, after each step it takes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,7 +100,7 @@ pub fn calibrate_with_progress(
 ) -> Result<Calibration, CalibrationError> {
     let m = &request.measured;
     let quantity = m.quantity;
-    let scenario = parse(table, source).map_err(|e| CalibrationError::Scenario(e.0))?;
+    let scenario = parse(table, source).map_err(CalibrationError::Scenario)?;
     match quantity {
         Quantity::Receptance => validate_track(&scenario),
         _ => validate(&scenario),
@@ -204,13 +202,13 @@ pub fn calibrate_with_progress(
         .collect();
     let eval = |values: &[f64]| -> Result<Vec<f64>, ForwardError> {
         let t = apply(&table, &parameters, values).map_err(|e| {
-            ForwardError::Invalid(railvti_core::scenario::ScenarioError::invalid(
+            ForwardError::Invalid(ScenarioError::invalid(
                 "--fit",
                 e,
                 "a key the scenario can take",
             ))
         })?;
-        let s = parse(&t, source).map_err(|e| ForwardError::Invalid(e.0))?;
+        let s = parse(&t, source).map_err(ForwardError::Invalid)?;
         let model = forward.predict(&s)?;
         Ok(forward.residuals(&model, &data))
     };

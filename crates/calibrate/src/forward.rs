@@ -7,7 +7,7 @@
 //! and imaginary parts of `ln H`, so both residuals are relative).
 
 use railvti_core::receptance::TrackReceptance;
-use railvti_core::scenario::{ScenarioError, validate, validate_track};
+use railvti_core::scenario::{ScenarioError, validate_track};
 use railvti_core::{Model, Observer, ObserverError, RunStatus, Scenario, StepView, simulate};
 
 use crate::measured::{Measurement, Quantity};
@@ -99,7 +99,7 @@ impl Forward {
     }
 
     fn run(&self, scenario: &Scenario, quantity: Quantity) -> Result<Vec<f64>, ForwardError> {
-        validate(scenario).map_err(ForwardError::Invalid)?;
+        // the build validates the scenario
         let model = Model::build(scenario).map_err(ForwardError::Invalid)?;
         let lead = model
             .vehicle

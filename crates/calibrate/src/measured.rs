@@ -150,10 +150,7 @@ impl Measurement {
                     "a header line and rows (the file is empty)".into(),
                 )
             })?;
-        let cells: Vec<&str> = header
-            .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
-            .filter(|c| !c.is_empty())
-            .collect();
+        let cells = line_table::cells(header);
         let quantity = Quantity::HEADERS
             .iter()
             .find(|(_, cols)| {
@@ -169,7 +166,7 @@ impl Measurement {
                     ),
                 )
             })?;
-        let table = line_table::read(path, FIELD, quantity.columns(), false, 2, 1, false)
+        let table = line_table::parse(&text, path, FIELD, quantity.columns(), false, 2, 1, false)
             .map_err(CalibrationError::Measured)?;
         let col = |name: &str| {
             table

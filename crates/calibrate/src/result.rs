@@ -155,6 +155,28 @@ impl Calibration {
         })
     }
 
+    /// The fitted field as CSV
+    /// (`from_m,to_m,modulus_mpa,std_error_mpa,ci95_low_mpa,ci95_high_mpa,identified`,
+    /// a missing standard error an empty cell).
+    pub fn field_csv(&self) -> String {
+        let mut out = String::from(
+            "from_m,to_m,modulus_mpa,std_error_mpa,ci95_low_mpa,ci95_high_mpa,identified\n",
+        );
+        let cell = |v: Option<f64>| v.map_or_else(String::new, |v| v.to_string());
+        for p in self.field() {
+            let (a, b) = p.section_m.unwrap_or_default();
+            out.push_str(&format!(
+                "{a},{b},{},{},{},{},{}\n",
+                p.value,
+                cell(p.std_error),
+                cell(p.ci95.map(|c| c.0)),
+                cell(p.ci95.map(|c| c.1)),
+                p.identified
+            ));
+        }
+        out
+    }
+
     /// The measured and modelled data as CSV (`ABSCISSA,measured,initial,fitted`).
     pub fn series_csv(&self) -> String {
         let s = &self.series;

@@ -5,7 +5,7 @@
 //! applied to the scenario table for every run.
 
 use railvti_core::Scenario;
-use railvti_core::scenario::apply_override;
+use railvti_core::scenario::{apply_override, dotted_value};
 
 use crate::error::CalibrationError;
 
@@ -151,24 +151,14 @@ pub(crate) struct Parameter {
 }
 
 /// The scenario's value at dotted `key` (defaults filled in), a float.
-fn numeric_value(resolved: &toml::Value, key: &str) -> Result<f64, String> {
-    let mut v = resolved;
-    for part in key.split('.') {
-        v = match v {
-            toml::Value::Table(t) => t.get(part),
-            toml::Value::Array(a) => part.parse::<usize>().ok().and_then(|i| a.get(i)),
-            _ => None,
-        }
-        .ok_or_else(|| {
-            "not a key of the scenario (`railvti scenario show` lists them)".to_string()
-        })?;
-    }
-    match v {
-        toml::Value::Float(f) => Ok(*f),
-        toml::Value::Integer(_) => {
+fn numeric_value(resolved: &toml::Table, key: &str) -> Result<f64, String> {
+    match dotted_value(resolved, key) {
+        None => Err("not a key of the scenario (`railvti scenario show` lists them)".into()),
+        Some(toml::Value::Float(f)) => Ok(*f),
+        Some(toml::Value::Integer(_)) => {
             Err("a whole number (a count), not a quantity a fit can vary".into())
         }
-        other => Err(format!("not numeric (it is {})", other.type_str())),
+        Some(other) => Err(format!("not numeric (it is {})", other.type_str())),
     }
 }
 
@@ -182,7 +172,7 @@ pub(crate) fn resolve(
     field: Option<&FieldRequest>,
     data_m: (f64, f64),
 ) -> Result<Vec<Parameter>, CalibrationError> {
-    let resolved = toml::Value::try_from(scenario)
+    let resolved = toml::Table::try_from(scenario)
         .map_err(|e| CalibrationError::Mismatch(format!("cannot read the scenario's keys: {e}")))?;
     let mut out = Vec::new();
     for f in fits {
@@ -316,7 +306,7 @@ mod tests {
     #[test]
     fn keys_must_be_numeric_quantities() {
         let s = Scenario::default();
-        let v = toml::Value::try_from(&s).unwrap();
+        let v = toml::Table::try_from(&s).unwrap();
         assert!(numeric_value(&v, "track.support.modulus_mpa").is_ok());
         assert!(
             numeric_value(&v, "track.support.kind")

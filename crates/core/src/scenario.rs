@@ -22,7 +22,7 @@ pub use degradation::{
     traffic_scenario,
 };
 pub use foreign_table::ForeignTable;
-pub use overrides::{apply_override, parse_override};
+pub use overrides::{apply_override, apply_overrides, dotted_value, parse_override};
 pub use random_field::{DEFAULT_NORMAL_FLOOR, FieldMarginal, FieldProperty, RandomField};
 pub use validate::{
     MAX_AXLE_PASSES, MAX_DRAWN_DEFECTS, MAX_EXPECTED_DEFECTS, MAX_VOID_MM, ScenarioError,
@@ -945,14 +945,7 @@ impl Scenario {
         source: &str,
         overrides: &[(String, toml::Value)],
     ) -> Result<Self, ScenarioError> {
-        for (key, value) in overrides {
-            apply_override(&mut table, key, value.clone()).map_err(|message| {
-                ScenarioError::Override {
-                    key: key.clone(),
-                    message,
-                }
-            })?;
-        }
+        apply_overrides(&mut table, overrides)?;
         let scenario: Scenario =
             Scenario::deserialize(toml::Value::Table(table)).map_err(|e| ScenarioError::Parse {
                 source_name: source.into(),

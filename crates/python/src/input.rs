@@ -1,7 +1,7 @@
 //! The scenario as Python gives it: `None` (the built-in paper baseline), a
 //! path, a TOML string or a dict in the scenario file's shape, and overrides
 //! as a dict of the dotted keys of `--set`. Everything is resolved as the
-//! command line resolves it (the same overrides, `apply_override`, the same
+//! command line resolves it (the same overrides, `apply_overrides`, the same
 //! parse and validation, [`Scenario::parse_table_with_overrides`]), so an
 //! invalid input gets the command line's message. [`table`] stops before
 //! the parse (the table `railvti.calibrate` fits), [`resolve`] goes on.
@@ -12,7 +12,7 @@ use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use railvti_core::Scenario;
-use railvti_core::scenario::{ScenarioError, apply_override, validate};
+use railvti_core::scenario::{ScenarioError, apply_overrides, validate};
 use railvti_core::{MAX_TOML_FILE_BYTES, read_text};
 use railvti_log::{OutputSettings, ScenarioSource};
 
@@ -196,14 +196,7 @@ pub fn table(
             (t, text, "<dict>".to_string())
         }
     };
-    for (key, value) in &overrides {
-        apply_override(&mut table, key, value.clone()).map_err(|message| {
-            invalid(ScenarioError::Override {
-                key: key.clone(),
-                message,
-            })
-        })?;
-    }
+    apply_overrides(&mut table, &overrides).map_err(invalid)?;
     let overrides = overrides.iter().map(|(k, v)| format!("{k}={v}")).collect();
     Ok(ScenarioTable {
         table,

@@ -20,6 +20,38 @@ pub fn parse_override(text: &str) -> Result<(String, toml::Value), String> {
     Ok((key.to_string(), value))
 }
 
+/// Applies `overrides` in order to `table` (the scenario as written), each as
+/// [`apply_override`]; the error names the key.
+pub fn apply_overrides(
+    table: &mut toml::Table,
+    overrides: &[(String, toml::Value)],
+) -> Result<(), super::ScenarioError> {
+    for (key, value) in overrides {
+        apply_override(table, key, value.clone()).map_err(|message| {
+            super::ScenarioError::Override {
+                key: key.clone(),
+                message,
+            }
+        })?;
+    }
+    Ok(())
+}
+
+/// The value at dotted `key` of `table` (numeric parts index arrays), if
+/// there is one.
+pub fn dotted_value<'a>(table: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
+    let mut parts = key.split('.');
+    let mut at = table.get(parts.next()?)?;
+    for p in parts {
+        at = match at {
+            toml::Value::Table(t) => t.get(p)?,
+            toml::Value::Array(a) => a.get(p.parse::<usize>().ok()?)?,
+            _ => return None,
+        };
+    }
+    Some(at)
+}
+
 /// Sets `key` (dotted; numeric parts index arrays) in `table` to `value`,
 /// creating intermediate tables.
 pub fn apply_override(

@@ -49,7 +49,7 @@ use serde::{Deserialize, Serialize};
 use super::error::SweepError;
 use super::study::{Axis, BaseScenario};
 use railvti_core::random::{Uniforms, stream_seed};
-use railvti_core::scenario::Scenario;
+use railvti_core::scenario::{Scenario, dotted_value};
 
 pub use seeds::{sample_seed, seed_keys};
 pub use sobol::MAX_DIMENSIONS as MAX_SOBOL_DIMENSIONS;
@@ -333,20 +333,6 @@ fn resolved_base(base: &BaseScenario) -> Option<toml::Table> {
     toml::Table::try_from(&s).ok()
 }
 
-/// The value at dotted `key` of `table` (numeric parts index arrays).
-fn lookup<'a>(table: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
-    let mut parts = key.split('.');
-    let mut at = table.get(parts.next()?)?;
-    for p in parts {
-        at = match at {
-            toml::Value::Table(t) => t.get(p)?,
-            toml::Value::Array(a) => a.get(p.parse::<usize>().ok()?)?,
-            _ => return None,
-        };
-    }
-    Some(at)
-}
-
 /// That `vary`'s key is one of the scenario's and takes its values; sets
 /// `whole` for a key holding an integer.
 fn check_key(
@@ -356,7 +342,7 @@ fn check_key(
     base: &BaseScenario,
     path: &Path,
 ) -> Result<(), SweepError> {
-    let current = lookup(resolved, &vary.key);
+    let current = dotted_value(resolved, &vary.key);
     if let (Law::Number { whole, .. }, Some(value)) = (&mut vary.law, current) {
         match value {
             toml::Value::Integer(_) => *whole = true,

@@ -27,7 +27,8 @@ impl LineTable {
     }
 }
 
-fn split(line: &str) -> Vec<&str> {
+/// The cells of a line: comma, semicolon or whitespace separated.
+pub fn cells(line: &str) -> Vec<&str> {
     line.split(|c: char| c == ',' || c == ';' || c.is_whitespace())
         .filter(|c| !c.is_empty())
         .collect()
@@ -62,6 +63,31 @@ pub fn read(
             "a readable UTF-8 CSV file of at most {MAX_LINE_FILE_BYTES} bytes ({e})"
         ))
     })?;
+    parse(
+        &text,
+        path,
+        field,
+        allowed,
+        headerless,
+        min_columns,
+        min_rows,
+        none_allowed,
+    )
+}
+
+/// [`read`] of a file's `text` already read (`path` names it in errors).
+#[allow(clippy::too_many_arguments)]
+pub fn parse(
+    text: &str,
+    path: &str,
+    field: &str,
+    allowed: &[&str],
+    headerless: bool,
+    min_columns: usize,
+    min_rows: usize,
+    none_allowed: bool,
+) -> Result<LineTable, ScenarioError> {
+    let err = |expected: String| ScenarioError::invalid(field, path, expected);
     let mut columns: Option<Vec<String>> = None;
     let mut rows: Vec<Vec<f64>> = Vec::new();
     for (n, line) in text.lines().enumerate() {
@@ -69,7 +95,7 @@ pub fn read(
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
-        let cells = split(line);
+        let cells = cells(line);
         let numbers: Option<Vec<f64>> = cells
             .iter()
             .enumerate()
