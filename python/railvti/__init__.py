@@ -93,16 +93,19 @@ def scenario(scenario: ScenarioLike = None, *, overrides: Optional[Mapping[str, 
 
 
 def simulate(
-    scenario: ScenarioLike = None,
+    scenario: Union[ScenarioLike, Sequence[ScenarioLike]] = None,
     *,
     overrides: Optional[Mapping[str, Any]] = None,
     log: Union[None, str, "os.PathLike[str]"] = None,
     force: bool = False,
     envelope: bool = False,
     channels: Optional[Sequence[str]] = None,
-) -> "Result":
+) -> Union["Result", List["Result"]]:
     """Runs a scenario in Rust (the GIL released) and returns its
-    :class:`Result`.
+    :class:`Result`; given a list of scenarios, runs them all and returns
+    the list of their results, the runs of one mesh stepped together in
+    batches (each result the same, to the bit, as the scenario's run alone;
+    ``overrides`` apply to every one; no ``log``).
 
     ``scenario`` and ``overrides``: as for :func:`scenario`.
     ``log="run.mcap"`` also writes the run's MCAP log, the same file
@@ -123,6 +126,17 @@ def simulate(
     topics = list(DEFAULT_CHANNELS if channels is None else channels)
     if envelope and ENVELOPE not in topics:
         topics.append(ENVELOPE)
+    if isinstance(scenario, (list, tuple)):
+        if log is not None:
+            raise ValueError(
+                "log= writes one run's log: for a list of scenarios, write their logs with `railvti sweep`"
+            )
+        raws = _railvti.simulate_many(
+            [_scenario_arg(s) for s in scenario],
+            overrides=_dict_arg(overrides),
+            channels=topics,
+        )
+        return [Result(raw) for raw in raws]
     raw = _railvti.simulate(
         _scenario_arg(scenario),
         overrides=_dict_arg(overrides),

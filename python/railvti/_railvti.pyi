@@ -29,6 +29,15 @@ def simulate(
     """Runs a scenario with the GIL released: {"summary_json": str (simulate
     --json's text), "channels": {topic: RawChannel}, "log": str | None}."""
 
+def simulate_many(
+    scenarios: Sequence[Union[None, str, os.PathLike, Mapping[str, Any]]],
+    *,
+    overrides: Optional[Mapping[str, Any]] = None,
+    channels: Optional[Sequence[str]] = None,
+) -> List[Dict[str, Any]]:
+    """Runs the scenarios with the GIL released, those of one mesh stepped
+    together: a list of what :func:`simulate` returns (no logs)."""
+
 def scenario(
     scenario: Union[None, str, os.PathLike, Mapping[str, Any]] = None,
     *,

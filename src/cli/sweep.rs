@@ -9,6 +9,7 @@ use std::sync::atomic::AtomicBool;
 
 use super::sweep_progress::ProgressMode;
 use super::{EXIT_INTERRUPTED, EXIT_OK, EXIT_RUN_FAILED};
+use railvti::sweep::Batching;
 use railvti::sweep::error::SweepError;
 use railvti::sweep::merge::merge_dirs;
 use railvti::sweep::plan::{Plan, Shard, value_text};
@@ -55,6 +56,11 @@ pub struct SweepArgs {
     /// Redo every run, even those already complete.
     #[arg(long)]
     pub force: bool,
+    /// Step runs of one mesh together: `auto` (batches of up to 4, fewer when
+    /// that leaves a worker idle), `off`, or at most N runs per batch (2 to 8).
+    /// Every run's log is the same either way.
+    #[arg(long, value_name = "auto|off|N", default_value = "auto")]
+    pub batch: Batching,
 }
 
 /// Runs `railvti sweep`; returns the exit code: 0 every run complete, 1 a
@@ -103,6 +109,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, SweepError> {
         force: args.force,
         progress: ProgressMode::detect(args.quiet).sink(),
         stop: Some(stop_flag()?),
+        batching: args.batch,
     };
     let r = run_sweep(&study, &options)?;
     let stopped = if r.stopped {

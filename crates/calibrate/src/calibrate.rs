@@ -200,17 +200,26 @@ pub fn calibrate_with_progress(
             }),
         })
         .collect();
-    let eval = |values: &[f64]| -> Result<Vec<f64>, ForwardError> {
-        let t = apply(&table, &parameters, values).map_err(|e| {
-            ForwardError::Invalid(ScenarioError::invalid(
-                "--fit",
-                e,
-                "a key the scenario can take",
-            ))
-        })?;
-        let s = parse(&t, source).map_err(ForwardError::Invalid)?;
-        let model = forward.predict(&s)?;
-        Ok(forward.residuals(&model, &data))
+    // the residuals at a batch of points, their runs stepped together
+    let eval = |points: &[Vec<f64>]| -> Vec<Result<Vec<f64>, ForwardError>> {
+        let scenarios = points
+            .iter()
+            .map(|values| {
+                let t = apply(&table, &parameters, values).map_err(|e| {
+                    ForwardError::Invalid(ScenarioError::invalid(
+                        "--fit",
+                        e,
+                        "a key the scenario can take",
+                    ))
+                })?;
+                parse(&t, source).map_err(ForwardError::Invalid)
+            })
+            .collect();
+        forward
+            .predict_many(scenarios)
+            .into_iter()
+            .map(|model| Ok(forward.residuals(&model?, &data)))
+            .collect()
     };
     let scale: Vec<f64> = parameters.iter().map(scale_of).collect();
     let z0: Vec<f64> = parameters
@@ -238,8 +247,11 @@ pub fn calibrate_with_progress(
         eval: &eval,
         max_iterations: request.max_iterations.max(1),
     };
-    let r_start =
-        eval(&parameters.iter().map(|p| p.initial).collect::<Vec<_>>()).map_err(start_error)?;
+    let start = vec![parameters.iter().map(|p| p.initial).collect::<Vec<_>>()];
+    let r_start = eval(&start)
+        .pop()
+        .expect("one result for one point")
+        .map_err(start_error)?;
     let n_data = r_start.len().max(1) as f64;
     let mut report = |iteration: usize, runs: usize, rss: f64| {
         progress(&Progress {

@@ -8,7 +8,11 @@
 
 use railvti_core::receptance::TrackReceptance;
 use railvti_core::scenario::{ScenarioError, validate_track};
-use railvti_core::{Model, Observer, ObserverError, RunStatus, Scenario, StepView, simulate};
+use railvti_core::solver::run::RunError;
+use railvti_core::solver::{BatchRun, simulate_batch};
+use railvti_core::{
+    Model, Observer, ObserverError, RunOutcome, RunStatus, Scenario, StepView, simulate,
+};
 
 use crate::measured::{Measurement, Quantity};
 
@@ -98,9 +102,62 @@ impl Forward {
         Ok(out)
     }
 
-    fn run(&self, scenario: &Scenario, quantity: Quantity) -> Result<Vec<f64>, ForwardError> {
+    /// The predictions on `scenarios` (each [`Self::predict`]'s), the runs
+    /// of one mesh stepped together in one batch
+    /// ([`railvti_core::solver::simulate_batch`]), each what it gives alone.
+    pub(crate) fn predict_many(
+        &self,
+        scenarios: Vec<Result<Scenario, ForwardError>>,
+    ) -> Vec<Result<Vec<f64>, ForwardError>> {
+        let quantity = self.measurement.quantity;
+        if quantity == Quantity::Receptance || scenarios.len() < 2 {
+            return scenarios
+                .into_iter()
+                .map(|s| s.and_then(|s| self.predict(&s)))
+                .collect();
+        }
         // the build validates the scenario
-        let model = Model::build(scenario).map_err(ForwardError::Invalid)?;
+        let mut prepared: Vec<Result<(Model, Sampler), ForwardError>> = scenarios
+            .into_iter()
+            .map(|s| {
+                let model = Model::build(&s?).map_err(ForwardError::Invalid)?;
+                let sampler = self.sampler(&model, quantity)?;
+                Ok((model, sampler))
+            })
+            .collect();
+        let (models, samplers): (Vec<&Model>, Vec<&mut Sampler>) = prepared
+            .iter_mut()
+            .flatten()
+            .map(|(m, s)| (&*m, s))
+            .unzip();
+        let mut lists: Vec<[&mut dyn Observer; 1]> = samplers
+            .into_iter()
+            .map(|s| [s as &mut dyn Observer])
+            .collect();
+        let mut runs: Vec<BatchRun<'_, '_>> = models
+            .iter()
+            .zip(lists.iter_mut())
+            .map(|(model, list)| BatchRun {
+                model,
+                observers: list.as_mut_slice(),
+            })
+            .collect();
+        let outcomes = simulate_batch(&mut runs, None);
+        drop(runs);
+        drop(lists);
+        let mut outcomes = outcomes.into_iter();
+        prepared
+            .into_iter()
+            .map(|p| {
+                let (_, sampler) = p?;
+                let outcome = outcomes.next().expect("a run for every model");
+                self.sampled(outcome, &sampler)
+            })
+            .collect()
+    }
+
+    /// The sampler of `quantity` on `model`'s leading wheel.
+    fn sampler(&self, model: &Model, quantity: Quantity) -> Result<Sampler, ForwardError> {
         let lead = model
             .vehicle
             .wheels
@@ -115,16 +172,31 @@ impl Forward {
                 "an axle-box acceleration needs a vehicle with wheelsets (vehicle.kind = \"car\", \"train\" or \"quarter_car\"), not moving forces".into(),
             ));
         }
-        let mut sampler = Sampler {
+        Ok(Sampler {
             quantity,
             lead,
             dof,
             sensor_offset_m: self.sensor_offset_m,
             x: Vec::with_capacity(model.steps + 1),
             y: Vec::with_capacity(model.steps + 1),
-        };
-        let outcome = simulate(&model, &mut [&mut sampler], None)
-            .map_err(|e| ForwardError::Failed(e.to_string()))?;
+        })
+    }
+
+    fn run(&self, scenario: &Scenario, quantity: Quantity) -> Result<Vec<f64>, ForwardError> {
+        // the build validates the scenario
+        let model = Model::build(scenario).map_err(ForwardError::Invalid)?;
+        let mut sampler = self.sampler(&model, quantity)?;
+        let outcome = simulate(&model, &mut [&mut sampler], None);
+        self.sampled(outcome, &sampler)
+    }
+
+    /// The prediction from a run that ended with `outcome`, sampled by `sampler`.
+    fn sampled(
+        &self,
+        outcome: Result<RunOutcome, RunError>,
+        sampler: &Sampler,
+    ) -> Result<Vec<f64>, ForwardError> {
+        let outcome = outcome.map_err(|e| ForwardError::Failed(e.to_string()))?;
         if let RunStatus::Diverged { t_s, reason } = &outcome.status {
             return Err(ForwardError::Failed(format!(
                 "diverged at {t_s} s: {reason}"
@@ -133,6 +205,7 @@ impl Forward {
         interpolate(&sampler.x, &sampler.y, &self.measurement).map_err(ForwardError::Mismatch)
     }
 }
+
 
 /// Watches a run: per step the abscissa (the leading wheel's chainage, or
 /// the time) and the quantity.

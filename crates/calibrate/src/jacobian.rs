@@ -7,6 +7,7 @@
 //! thus costs a few runs per Jacobian instead of S.
 
 use rayon::prelude::*;
+use railvti_core::solver::AUTO_LANES;
 
 /// Relative finite-difference step, of the parameter's scale.
 pub(crate) const STEP: f64 = 1e-3;
@@ -43,10 +44,28 @@ pub(crate) fn colour(columns: &[Column]) -> Vec<Vec<usize>> {
     groups
 }
 
+/// The residuals at `points` (each a point of values) by `eval`, which
+/// takes a batch of points and steps their runs together: the points are
+/// split over the worker threads first (so no core waits), in batches of
+/// at most [`AUTO_LANES`].
+pub(crate) fn evaluate<E, F>(eval: &F, points: &[Vec<f64>]) -> Vec<Result<Vec<f64>, E>>
+where
+    F: Fn(&[Vec<f64>]) -> Vec<Result<Vec<f64>, E>> + Sync,
+    E: Send,
+{
+    let lanes = points
+        .len()
+        .div_ceil(rayon::current_num_threads().max(1))
+        .clamp(1, AUTO_LANES);
+    let batches: Vec<Vec<Result<Vec<f64>, E>>> =
+        points.par_chunks(lanes).map(|batch| eval(batch)).collect();
+    batches.into_iter().flatten().collect()
+}
+
 /// The Jacobian `d r_i / d z_j` (row-major, `n x m`) at scaled point `z`
 /// (values `z * scale`), whose residuals are `r0`; `eval` gives the
-/// residuals at a point of values. Returns the Jacobian and the runs made,
-/// or the first failed run's error.
+/// residuals at a batch of points of values ([`evaluate`]). Returns the
+/// Jacobian and the runs made, or the first failed run's error.
 pub(crate) fn jacobian<E, F>(
     z: &[f64],
     scale: &[f64],
@@ -57,7 +76,7 @@ pub(crate) fn jacobian<E, F>(
     eval: &F,
 ) -> Result<(Vec<f64>, usize), E>
 where
-    F: Fn(&[f64]) -> Result<Vec<f64>, E> + Sync,
+    F: Fn(&[Vec<f64>]) -> Vec<Result<Vec<f64>, E>> + Sync,
     E: Send,
 {
     let (n, m) = (r0.len(), z.len());
@@ -71,16 +90,17 @@ where
             }
         })
         .collect();
-    let runs: Vec<Result<Vec<f64>, E>> = groups
-        .par_iter()
+    let points: Vec<Vec<f64>> = groups
+        .iter()
         .map(|g| {
             let mut p: Vec<f64> = z.iter().zip(scale).map(|(z, s)| z * s).collect();
             for &j in g {
                 p[j] = (z[j] + h[j]) * scale[j];
             }
-            eval(&p)
+            p
         })
         .collect();
+    let runs = evaluate(eval, &points);
     let mut jac = vec![0.0; n * m];
     for (g, r) in groups.iter().zip(runs) {
         let r = r?;
@@ -121,12 +141,13 @@ mod tests {
                 rows: Some(r.clone()),
             })
             .collect();
-        let eval = |p: &[f64]| -> Result<Vec<f64>, ()> {
+        let one = |p: &[f64]| -> Result<Vec<f64>, ()> {
             Ok((0..9).map(|i| p[i / 3] * p[i / 3] * i as f64).collect())
         };
+        let eval = |ps: &[Vec<f64>]| ps.iter().map(|p| one(p)).collect::<Vec<_>>();
         let z = [1.0, 2.0, 3.0];
         let s = [1.0, 1.0, 1.0];
-        let r0 = eval(&z).unwrap();
+        let r0 = one(&z).unwrap();
         let up = [f64::INFINITY; 3];
         let (coloured, runs) = jacobian(&z, &s, &up, &r0, &cols, &colour(&cols), &eval).unwrap();
         assert_eq!(runs, 1);

@@ -12,7 +12,7 @@
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
-use crate::jacobian::{Column, jacobian};
+use crate::jacobian::{Column, evaluate, jacobian};
 use crate::smoothness;
 
 /// Step below which the fit has converged (scaled units).
@@ -34,7 +34,8 @@ pub(crate) struct Problem<'a, F> {
     pub columns: Vec<Column>,
     /// The field's unknowns in chainage order (regularised), if any.
     pub field: Option<Vec<usize>>,
-    /// Data residuals at a point of values.
+    /// Data residuals at a batch of points of values (their runs stepped
+    /// together).
     pub eval: &'a F,
     /// Most iterations.
     pub max_iterations: usize,
@@ -90,7 +91,7 @@ pub(crate) fn fit<E, F>(
     progress: &mut dyn FnMut(usize, usize, f64),
 ) -> Result<Solution, JacobianFailed<E>>
 where
-    F: Fn(&[f64]) -> Result<Vec<f64>, E> + Sync,
+    F: Fn(&[Vec<f64>]) -> Vec<Result<Vec<f64>, E>> + Sync,
     E: Send,
 {
     let p = problem;
@@ -150,12 +151,18 @@ where
                     )
                 })
                 .collect();
-            runs += steps.iter().flatten().count();
+            let points: Vec<Vec<f64>> = steps
+                .iter()
+                .flatten()
+                .map(|z_new| values(z_new, &p.scale))
+                .collect();
+            runs += points.len();
+            let mut evaluated = evaluate(p.eval, &points).into_iter();
             let tried: Vec<Option<Trial>> = steps
-                .into_par_iter()
+                .into_iter()
                 .map(|z_new| {
                     let z_new = z_new?;
-                    let r_new = (p.eval)(&values(&z_new, &p.scale)).ok()?;
+                    let r_new = evaluated.next()?.ok()?;
                     let c = r_new.iter().map(|x| x * x).sum::<f64>()
                         + penalty(&z_new, &p.scale, &p.field, alpha);
                     (c < cost).then_some((z_new, r_new, c))
@@ -215,12 +222,13 @@ mod tests {
     fn recovers_a_nonlinear_model_and_respects_bounds() {
         let t: Vec<f64> = (0..20).map(|i| i as f64 * 0.25).collect();
         let data: Vec<f64> = t.iter().map(|t| 2.5 * (-1.3 * t).exp()).collect();
-        let eval = |p: &[f64]| -> Result<Vec<f64>, ()> {
+        let one = |p: &[f64]| -> Result<Vec<f64>, ()> {
             Ok(t.iter()
                 .zip(&data)
                 .map(|(t, d)| p[0] * (-p[1] * t).exp() - d)
                 .collect())
         };
+        let eval = |ps: &[Vec<f64>]| ps.iter().map(|p| one(p)).collect::<Vec<_>>();
         let problem = Problem {
             scale: vec![1.0, 1.0],
             lower_z: vec![0.0, 0.0],
@@ -233,7 +241,7 @@ mod tests {
         let s = fit(
             &problem,
             vec![1.0, 0.5],
-            eval(&[1.0, 0.5]).unwrap(),
+            one(&[1.0, 0.5]).unwrap(),
             &mut |_, _, _| {},
         )
         .unwrap();
@@ -250,7 +258,7 @@ mod tests {
         let s = fit(
             &bounded,
             vec![1.0, 0.5],
-            eval(&[1.0, 0.5]).unwrap(),
+            one(&[1.0, 0.5]).unwrap(),
             &mut |_, _, _| {},
         )
         .unwrap();

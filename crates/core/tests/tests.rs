@@ -6,6 +6,7 @@
 
 mod common;
 
+mod batch;
 mod cycle_amplitudes;
 mod decay_rate;
 mod defects;

@@ -7,8 +7,10 @@ use std::fs;
 use std::path::Path;
 
 use railvti_core::scenario::{Irregularity, Scenario};
-use railvti_core::solver::{GRAVITY_M_PER_S2, RunStatus, SettledTrack, simulate};
-use railvti_core::{CycleAmplitudeObserver, Model, SummaryObserver};
+use railvti_core::solver::{
+    BatchRun, GRAVITY_M_PER_S2, RunStatus, SettledTrack, simulate, simulate_batch,
+};
+use railvti_core::{CycleAmplitudeObserver, Model, Observer, RunOutcome, SummaryObserver};
 
 use railvti_log::{LogOptions, LogTarget, ScenarioSource, run_logged};
 
@@ -148,6 +150,63 @@ pub(crate) fn run(
             .outcome
         }
     };
+    passage(s, &model, &outcome, cycles, &summary)
+}
+
+/// Runs the unlogged passages `scenarios`, those of one mesh stepped
+/// together ([`railvti_core::solver::simulate_batch`]), each what [`run`]
+/// gives for it without a log.
+pub(crate) fn run_many(scenarios: &[Scenario]) -> Vec<Result<Passage, DegradeError>> {
+    let mut prepared: Vec<Result<(Model, CycleAmplitudeObserver, SummaryObserver), DegradeError>> =
+        scenarios
+            .iter()
+            .map(|s| {
+                let model = Model::build(s).map_err(DegradeError::Scenario)?;
+                let cycles = CycleAmplitudeObserver::new(&model);
+                Ok((model, cycles, SummaryObserver::new()))
+            })
+            .collect();
+    let mut models = Vec::new();
+    let mut lists: Vec<[&mut dyn Observer; 2]> = Vec::new();
+    for (model, cycles, summary) in prepared.iter_mut().flatten() {
+        models.push(&*model);
+        lists.push([cycles, summary]);
+    }
+    let mut runs: Vec<BatchRun<'_, '_>> = models
+        .iter()
+        .zip(lists.iter_mut())
+        .map(|(model, list)| BatchRun {
+            model,
+            observers: list.as_mut_slice(),
+        })
+        .collect();
+    let outcomes = simulate_batch(&mut runs, None);
+    drop(runs);
+    drop(lists);
+    let mut outcomes = outcomes.into_iter();
+    prepared
+        .into_iter()
+        .zip(scenarios)
+        .map(|(p, s)| {
+            let (model, cycles, summary) = p?;
+            let outcome = outcomes
+                .next()
+                .expect("a run for every model")
+                .map_err(|e| DegradeError::Run(e.to_string()))?;
+            passage(s, &model, &outcome, cycles, &summary)
+        })
+        .collect()
+}
+
+/// The passage of `s` on `model` from its run's `outcome`, `cycles` and
+/// `summary`.
+fn passage(
+    s: &Scenario,
+    model: &Model,
+    outcome: &RunOutcome,
+    cycles: CycleAmplitudeObserver,
+    summary: &SummaryObserver,
+) -> Result<Passage, DegradeError> {
     if outcome.status != RunStatus::Complete {
         return Err(DegradeError::Run(format!(
             "the passage ended {:?}",

@@ -288,18 +288,32 @@ pub fn degrade(
         let remaining = (total - done).max(0.0);
         let last = step == d.max_steps || remaining <= 0.0;
         let logged = options.logged_steps.contains(step, last);
-        let passages: Vec<Passage> = scenarios
+        let step_scenarios: Vec<Scenario> = scenarios
             .iter()
             .zip(&traffic)
             .map(|(s, t)| {
                 let stem = file_name(&t.name);
-                let scenario = track.scenario_for(s, &dir.join(format!("{stem}.toml")))?;
-                let log = logged.then(|| dir.join(format!("{stem}.mcap")));
-                let p = passage::run(&scenario, log.as_deref(), &options.source)?;
-                logs.extend(log);
-                Ok(p)
+                track.scenario_for(s, &dir.join(format!("{stem}.toml")))
             })
             .collect::<Result<_, DegradeError>>()?;
+        // a logged step runs its passages one by one into their logs; the
+        // others step the traffic's vehicles together in one batch
+        let passages: Vec<Passage> = if logged {
+            step_scenarios
+                .iter()
+                .zip(&traffic)
+                .map(|(scenario, t)| {
+                    let log = dir.join(format!("{}.mcap", file_name(&t.name)));
+                    let p = passage::run(scenario, Some(&log), &options.source)?;
+                    logs.push(log);
+                    Ok(p)
+                })
+                .collect::<Result<_, DegradeError>>()?
+        } else {
+            passage::run_many(&step_scenarios)
+                .into_iter()
+                .collect::<Result<_, DegradeError>>()?
+        };
         if passages.iter().any(|p| p.cycles_kn.len() != sleepers) {
             return Err(DegradeError::Unsupported(format!(
                 "the passages' sleepers differ from the line's {sleepers}"

@@ -56,7 +56,9 @@ mod writer;
 pub use channels::scene;
 pub use error::{FileError, LogError};
 pub use file_channel::FileChannel;
-pub use logged_run::{LogTarget, LoggedError, LoggedRun, PartialLog, run_logged};
+pub use logged_run::{
+    BatchItem, LogTarget, LoggedError, LoggedRun, PartialLog, run_logged, run_logged_batch,
+};
 pub use metadata::ScenarioSource;
 pub use output::{OutputFile, PARTIAL_SUFFIX, partial_path};
 pub use output_settings::OutputSettings;

@@ -30,6 +30,7 @@ use railvti_core::Summary;
 use railvti_core::model::Model;
 use railvti_core::solver::RunOutcome;
 use railvti_core::solver::run::{RunError, simulate};
+use railvti_core::solver::{BatchRun, simulate_batch};
 
 use crate::error::LogError;
 use crate::metadata::ScenarioSource;
@@ -178,55 +179,142 @@ pub fn run_logged<'o>(
     extra: &mut [&mut (dyn Observer + 'o)],
     stop: Option<&AtomicBool>,
 ) -> Result<LoggedRun, LoggedError> {
-    let (log, sink) = PartialLog::create(target.path, target.force)?;
-    let partial = log.partial().to_path_buf();
-    let started = match target.tap {
-        None => McapObserver::new(sink, &partial, model, source, &target.options),
-        Some(tap) => {
-            McapObserver::with_tap(sink, &partial, model, source, &target.options, tap, true)
-        }
-    };
-    let mut logger = match started {
-        Ok(l) => l,
-        Err(e) => return Err(log.remove(LoggedError::NotCreated(e))),
-    };
+    let mut open = OpenLog::create(model, source, target)?;
     let mut observers: Vec<&mut dyn Observer> = Vec::with_capacity(1 + extra.len());
-    observers.push(&mut logger);
+    observers.push(&mut open.logger);
     for o in extra.iter_mut() {
         observers.push(&mut **o);
     }
     let result = simulate(model, &mut observers, stop);
     drop(observers);
-    let outcome = match result {
-        Ok(outcome) => outcome,
-        Err(e) => {
-            let wrote = logger.messages() > 0;
-            // The writer closes the file (without `railvti.summary`) first.
-            drop(logger);
-            return Err(if wrote {
-                log.keep(Cause::Run(e))
-            } else {
-                log.remove(LoggedError::NotStarted(e))
-            });
+    open.close(result)
+}
+
+/// One log item of a batch ([`run_logged_batch`]): a model, its scenario's
+/// text and where its log goes.
+pub struct BatchItem<'a> {
+    /// The model.
+    pub model: &'a Model,
+    /// Its scenario as the log records it.
+    pub source: &'a ScenarioSource,
+    /// Its log.
+    pub target: LogTarget<'a>,
+}
+
+/// Runs `items` stepped together where they share a mesh
+/// ([`railvti_core::solver::simulate_batch`]), each into its own log by the
+/// policy of [`run_logged`]; each result is what `run_logged` gives for that
+/// item alone (its log the same, bit for bit, but for its wall times).
+pub fn run_logged_batch(
+    items: Vec<BatchItem<'_>>,
+    stop: Option<&AtomicBool>,
+) -> Vec<Result<LoggedRun, LoggedError>> {
+    let models: Vec<&Model> = items.iter().map(|i| i.model).collect();
+    let mut opened: Vec<Result<OpenLog, LoggedError>> = items
+        .into_iter()
+        .map(|i| OpenLog::create(i.model, i.source, i.target))
+        .collect();
+    let mut lists: Vec<[&mut dyn Observer; 1]> = Vec::new();
+    let mut which: Vec<usize> = Vec::new();
+    for (k, o) in opened.iter_mut().enumerate() {
+        if let Ok(open) = o {
+            lists.push([&mut open.logger]);
+            which.push(k);
         }
-    };
-    let summary = logger.summary().clone();
-    let messages = logger.messages();
-    let Some(sink) = logger.into_inner() else {
-        return Err(log.keep(Cause::Log(LogError::invalid(
-            &partial,
-            "the log was not finished",
-        ))));
-    };
-    let path = log.commit(sink)?;
-    let bytes = std::fs::metadata(&path).map_or(0, |m| m.len());
-    Ok(LoggedRun {
-        outcome,
-        summary,
-        messages,
-        path,
-        bytes,
-    })
+    }
+    let mut runs: Vec<BatchRun<'_, '_>> = which
+        .iter()
+        .zip(lists.iter_mut())
+        .map(|(&k, list)| BatchRun {
+            model: models[k],
+            observers: list.as_mut_slice(),
+        })
+        .collect();
+    let results = simulate_batch(&mut runs, stop);
+    drop(runs);
+    drop(lists);
+    let mut results = results.into_iter();
+    opened
+        .into_iter()
+        .map(|o| {
+            let open = o?;
+            let result = results.next().expect("a result for every log opened");
+            open.close(result)
+        })
+        .collect()
+}
+
+/// A log opened for a run: its `.partial` and its writer.
+struct OpenLog {
+    log: PartialLog,
+    partial: PathBuf,
+    logger: McapObserver<BufWriter<File>>,
+}
+
+impl OpenLog {
+    /// Creates the `.partial` of `target` and starts `model`'s log in it.
+    fn create(
+        model: &Model,
+        source: &ScenarioSource,
+        target: LogTarget<'_>,
+    ) -> Result<Self, LoggedError> {
+        let (log, sink) = PartialLog::create(target.path, target.force)?;
+        let partial = log.partial().to_path_buf();
+        let started = match target.tap {
+            None => McapObserver::new(sink, &partial, model, source, &target.options),
+            Some(tap) => {
+                McapObserver::with_tap(sink, &partial, model, source, &target.options, tap, true)
+            }
+        };
+        match started {
+            Ok(logger) => Ok(Self {
+                log,
+                partial,
+                logger,
+            }),
+            Err(e) => Err(log.remove(LoggedError::NotCreated(e))),
+        }
+    }
+
+    /// The run ended with `result`: finishes the log and renames it, or
+    /// keeps or removes its `.partial` by this module's policy.
+    fn close(self, result: Result<RunOutcome, RunError>) -> Result<LoggedRun, LoggedError> {
+        let Self {
+            log,
+            partial,
+            logger,
+        } = self;
+        let outcome = match result {
+            Ok(outcome) => outcome,
+            Err(e) => {
+                let wrote = logger.messages() > 0;
+                // The writer closes the file (without `railvti.summary`) first.
+                drop(logger);
+                return Err(if wrote {
+                    log.keep(Cause::Run(e))
+                } else {
+                    log.remove(LoggedError::NotStarted(e))
+                });
+            }
+        };
+        let summary = logger.summary().clone();
+        let messages = logger.messages();
+        let Some(sink) = logger.into_inner() else {
+            return Err(log.keep(Cause::Log(LogError::invalid(
+                &partial,
+                "the log was not finished",
+            ))));
+        };
+        let path = log.commit(sink)?;
+        let bytes = std::fs::metadata(&path).map_or(0, |m| m.len());
+        Ok(LoggedRun {
+            outcome,
+            summary,
+            messages,
+            path,
+            bytes,
+        })
+    }
 }
 
 #[cfg(test)]

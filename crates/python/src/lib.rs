@@ -104,6 +104,74 @@ fn simulate<'py>(
     Ok(out)
 }
 
+/// Runs several scenarios, those of one mesh stepped together (see
+/// `railvti.simulate` with a list); returns a list of what [`simulate`]
+/// returns for each (without logs). A scenario that is not valid raises
+/// `ValueError` naming its index before anything runs.
+#[pyfunction]
+#[pyo3(signature = (scenarios, *, overrides=None, channels=None))]
+fn simulate_many<'py>(
+    py: Python<'py>,
+    scenarios: Vec<Bound<'py, PyAny>>,
+    overrides: Option<&Bound<'py, PyDict>>,
+    channels: Option<Vec<String>>,
+) -> PyResult<Bound<'py, PyList>> {
+    if scenarios.len() > MAX_BATCH_SCENARIOS {
+        return Err(PyValueError::new_err(format!(
+            "{} scenarios in one call: at most {MAX_BATCH_SCENARIOS} (run more in several calls or with `railvti sweep`)",
+            scenarios.len()
+        )));
+    }
+    let mut inputs = Vec::with_capacity(scenarios.len());
+    for (i, s) in scenarios.iter().enumerate() {
+        let s = (!s.is_none()).then_some(s);
+        let input = input::resolve(s, overrides).map_err(|e| {
+            if e.is_instance_of::<PyValueError>(py) {
+                PyValueError::new_err(format!("scenario {i} of the list: {e}"))
+            } else {
+                e
+            }
+        })?;
+        inputs.push(input);
+    }
+    let wanted = wanted(channels)?;
+    let results = detached(py, move || {
+        let mut models = Vec::with_capacity(inputs.len());
+        for (i, input) in inputs.into_iter().enumerate() {
+            let model = Model::build(&input.scenario).map_err(|e| {
+                RunFailure::BadInput(format!("scenario {i} of the list: invalid scenario: {e}"))
+            })?;
+            models.push((model, input.source));
+        }
+        run::run_many(&models, wanted)
+            .into_iter()
+            .map(|r| {
+                let r = r?;
+                let summary = serde_json::to_string(&r.summary)
+                    .map_err(|e| RunFailure::Failed(e.to_string()))?;
+                Ok((summary, r))
+            })
+            .collect::<Result<Vec<_>, RunFailure>>()
+    })?;
+    let results = results.map_err(|e| match e {
+        RunFailure::BadInput(m) => PyValueError::new_err(m),
+        RunFailure::Failed(m) => PyRuntimeError::new_err(m),
+    })?;
+    let out = PyList::empty(py);
+    for (summary, result) in results {
+        let d = PyDict::new(py);
+        d.set_item("summary_json", summary)?;
+        d.set_item("channels", convert::channels(py, result.channels)?)?;
+        d.set_item("log", result.log)?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// The most scenarios one `simulate` call with a list takes (each holds its
+/// channels' tables in memory until the call returns).
+const MAX_BATCH_SCENARIOS: usize = 10_000;
+
 /// The resolved scenario as JSON text (see `railvti.scenario`): the keys
 /// `scenario show` prints (through TOML, which leaves unset options out).
 #[pyfunction]
@@ -188,7 +256,7 @@ mod _railvti {
     #[pymodule_export]
     use super::stats::stats;
     #[pymodule_export]
-    use super::{_panic, channel_list, read_log, scenario, simulate};
+    use super::{_panic, channel_list, read_log, scenario, simulate, simulate_many};
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {

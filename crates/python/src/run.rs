@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
+use railvti_core::solver::{BatchRun, simulate_batch};
 use railvti_core::{Model, RunStatus, Summary, simulate};
 use railvti_log::Interest;
 use railvti_log::channels::CHANNELS;
@@ -104,19 +105,8 @@ pub fn run(
     log: Option<(&Path, bool)>,
 ) -> Result<RunResult, RunFailure> {
     let wanted: Arc<[bool]> = wanted.into();
-    let tables = Arc::new(Mutex::new((ChannelTables::new(), None)));
-    {
-        let mut t = tables
-            .lock()
-            .map_err(|_| RunFailure::Failed("the tables' lock is poisoned".into()))?;
-        for (c, _) in CHANNELS.iter().zip(wanted.iter()).filter(|(_, w)| **w) {
-            t.0.declare(c.topic, c.schema_name);
-        }
-    }
-    let tap = Box::new(TableTap {
-        wanted: Arc::clone(&wanted),
-        tables: Arc::clone(&tables),
-    });
+    let tables = TablesOf::new(&wanted)?;
+    let tap = tables.tap(&wanted);
     let (summary, log) = match log {
         None => {
             let mut logger = McapObserver::with_tap(
@@ -147,18 +137,113 @@ pub fn run(
             (run.summary, Some(run.path))
         }
     };
-    let (tables, bad) = Arc::try_unwrap(tables)
-        .map_err(|_| RunFailure::Failed("the log writer still holds the tables".into()))?
-        .into_inner()
-        .map_err(|_| RunFailure::Failed("the tables' lock is poisoned".into()))?;
-    if let Some(bad) = bad {
-        return Err(RunFailure::Failed(bad));
-    }
     Ok(RunResult {
         summary,
-        channels: tables.finish(),
+        channels: tables.finish()?,
         log,
     })
+}
+
+/// Runs `models` (each with its source), those of one mesh stepped together
+/// ([`railvti_core::solver::simulate_batch`]), keeping the tables
+/// of the channels `wanted` of each, without logs; each result is what
+/// [`run`] gives for that model alone.
+pub fn run_many(
+    models: &[(Model, ScenarioSource)],
+    wanted: Vec<bool>,
+) -> Vec<Result<RunResult, RunFailure>> {
+    let wanted: Arc<[bool]> = wanted.into();
+    let mut runs: Vec<Result<(TablesOf, McapObserver<DiscardSink>), RunFailure>> = models
+        .iter()
+        .map(|(model, source)| {
+            let tables = TablesOf::new(&wanted)?;
+            let logger = McapObserver::with_tap(
+                DiscardSink::default(),
+                "<python>",
+                model,
+                source,
+                &one_core(LogOptions::with_compression(Compression::None)),
+                tables.tap(&wanted),
+                false,
+            )?;
+            Ok((tables, logger))
+        })
+        .collect();
+    let mut lists: Vec<[&mut dyn railvti_core::Observer; 1]> = Vec::new();
+    let mut started: Vec<&Model> = Vec::new();
+    for ((model, _), run) in models.iter().zip(runs.iter_mut()) {
+        if let Ok((_, logger)) = run {
+            lists.push([logger]);
+            started.push(model);
+        }
+    }
+    let mut batch: Vec<BatchRun<'_, '_>> = started
+        .iter()
+        .zip(lists.iter_mut())
+        .map(|(model, list)| BatchRun {
+            model,
+            observers: list.as_mut_slice(),
+        })
+        .collect();
+    let mut outcomes = simulate_batch(&mut batch, None).into_iter();
+    drop(batch);
+    drop(lists);
+    runs.into_iter()
+        .map(|run| {
+            let (tables, logger) = run?;
+            let outcome = outcomes
+                .next()
+                .expect("an outcome for every run started")
+                .map_err(|e| RunFailure::Failed(e.to_string()))?;
+            let summary = logger.summary().clone();
+            drop(logger);
+            check_outcome(&outcome.status)?;
+            Ok(RunResult {
+                summary,
+                channels: tables.finish()?,
+                log: None,
+            })
+        })
+        .collect()
+}
+
+/// The tables a run's tap fills.
+struct TablesOf(Arc<Mutex<(ChannelTables, Option<String>)>>);
+
+impl TablesOf {
+    /// Tables declared for the channels `wanted`.
+    fn new(wanted: &[bool]) -> Result<Self, RunFailure> {
+        let tables = Arc::new(Mutex::new((ChannelTables::new(), None)));
+        {
+            let mut t = tables
+                .lock()
+                .map_err(|_| RunFailure::Failed("the tables' lock is poisoned".into()))?;
+            for (c, _) in CHANNELS.iter().zip(wanted.iter()).filter(|(_, w)| **w) {
+                t.0.declare(c.topic, c.schema_name);
+            }
+        }
+        Ok(Self(tables))
+    }
+
+    /// The tap that fills them.
+    fn tap(&self, wanted: &Arc<[bool]>) -> Box<dyn MessageTap> {
+        Box::new(TableTap {
+            wanted: Arc::clone(wanted),
+            tables: Arc::clone(&self.0),
+        })
+    }
+
+    /// The tables, once the writer has let go of them.
+    fn finish(self) -> Result<BTreeMap<String, ChannelTable>, RunFailure> {
+        let (tables, bad) = Arc::try_unwrap(self.0)
+            .map_err(|_| RunFailure::Failed("the log writer still holds the tables".into()))?
+            .into_inner()
+            .map_err(|_| RunFailure::Failed("the tables' lock is poisoned".into()))?;
+        if let Some(bad) = bad {
+            return Err(RunFailure::Failed(bad));
+        }
+        Ok(tables.finish())
+    }
 }
 
 /// The log encoded on the run's own thread: one core per run, so that runs

@@ -36,6 +36,7 @@
 //! println!("{} ok, {} failed", report.ok, report.failed);
 //! ```
 
+pub mod batching;
 pub mod error;
 pub mod execute;
 pub mod manifest;
@@ -48,6 +49,7 @@ pub mod runner;
 pub mod sample;
 pub mod study;
 
+pub use batching::Batching;
 pub use error::SweepError;
 pub use execute::execute;
 pub use manifest::{Manifest, Row, RunState};

@@ -12,8 +12,9 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use super::batching::{self, Batching};
 use super::error::SweepError;
-use super::execute::execute;
+use super::execute::{execute, execute_batch};
 use super::manifest::{self, MANIFEST, Manifest, Row, RunState, shard_manifest_name, write_atomic};
 use super::plan::{Plan, PlannedRun, Shard, resolve, value_text};
 use super::progress::ProgressSink;
@@ -40,6 +41,8 @@ pub struct SweepOptions {
     pub progress: ProgressSink,
     /// Set to stop: running runs end at their current step, no new one starts.
     pub stop: Option<Arc<AtomicBool>>,
+    /// How runs of one mesh are stepped together (`--batch`).
+    pub batching: Batching,
 }
 
 impl SweepOptions {
@@ -52,6 +55,7 @@ impl SweepOptions {
             force: false,
             progress: ProgressSink::default(),
             stop: None,
+            batching: Batching::Auto,
         }
     }
 }
@@ -166,7 +170,47 @@ fn run_one(
     stop: Option<&AtomicBool>,
 ) -> Row {
     let started = Instant::now();
-    let source = ScenarioSource {
+    let source = source_of(study, run);
+    let path = out.join(run.file_name());
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        execute(scenario, &source, &path, stop)
+    }))
+    .unwrap_or_else(|panic| Err(panicked(panic.as_ref())));
+    finished_row(run, result, started.elapsed().as_secs_f64())
+}
+
+/// Runs `runs` stepped together in one batch, turning a panic of the
+/// solver into a failed row for each; each row's wall time is the batch's.
+fn run_batch(
+    study: &Study,
+    runs: &[(&PlannedRun, &Scenario)],
+    out: &Path,
+    stop: Option<&AtomicBool>,
+) -> Vec<Row> {
+    let started = Instant::now();
+    let paths: Vec<PathBuf> = runs.iter().map(|(r, _)| out.join(r.file_name())).collect();
+    let items: Vec<(&Scenario, ScenarioSource, &Path)> = runs
+        .iter()
+        .zip(&paths)
+        .map(|((run, scenario), path)| (*scenario, source_of(study, run), path.as_path()))
+        .collect();
+    let results = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        execute_batch(&items, stop)
+    }))
+    .unwrap_or_else(|panic| {
+        let e = panicked(panic.as_ref());
+        runs.iter().map(|_| Err(e.clone())).collect()
+    });
+    let wall_s = started.elapsed().as_secs_f64();
+    runs.iter()
+        .zip(results)
+        .map(|((run, _), result)| finished_row(run, result, wall_s))
+        .collect()
+}
+
+/// The scenario of `run` as its log records it.
+fn source_of(study: &Study, run: &PlannedRun) -> ScenarioSource {
+    ScenarioSource {
         text: study.base.text.clone(),
         source: format!(
             "{} (study {}, run {})",
@@ -175,22 +219,17 @@ fn run_one(
             run.name
         ),
         overrides: run.override_texts(),
-    };
-    let path = out.join(run.file_name());
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        execute(scenario, &source, &path, stop)
-    }))
-    .unwrap_or_else(|panic| {
-        let what = panic
-            .downcast_ref::<String>()
-            .cloned()
-            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-            .unwrap_or_default();
-        Err(format!(
-            "the run panicked (a bug; please report it): {what}"
-        ))
-    });
-    finished_row(run, result, started.elapsed().as_secs_f64())
+    }
+}
+
+/// A failed run's message for a panic of the solver.
+fn panicked(panic: &(dyn std::any::Any + Send)) -> String {
+    let what = panic
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_default();
+    format!("the run panicked (a bug; please report it): {what}")
 }
 
 /// Runs the shard `options.shard` of `study` into `options.out`.
@@ -274,18 +313,35 @@ pub fn run_sweep(study: &Study, options: &SweepOptions) -> Result<SweepReport, S
     let stopped = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
     let mut write_error = None;
     let mut ran = 0;
+    // runs of one mesh stepped together: each model is built here for its
+    // key and again in its batch (so that not all are held at once)
+    let keys: Vec<_> = match options.batching {
+        Batching::Off => vec![None; todo.len()],
+        _ => pool.install(|| todo.par_iter().map(|(_, s)| batching::key_of(s)).collect()),
+    };
+    let batches = batching::group(&keys, options.batching, options.jobs);
     std::thread::scope(|scope| {
         let (tx, rx) = mpsc::channel::<Row>();
         let todo = &todo;
+        let batches = &batches;
         scope.spawn(move || {
             pool.install(|| {
-                todo.par_iter()
+                batches
+                    .par_iter()
                     .with_max_len(1)
-                    .for_each_with(tx, |tx, (run, scenario)| {
+                    .for_each_with(tx, |tx, batch| {
                         if stopped() {
                             return;
                         }
-                        let _ = tx.send(run_one(study, run, scenario, out, stop));
+                        if let [one] = batch.as_slice() {
+                            let (run, scenario) = todo[*one];
+                            let _ = tx.send(run_one(study, run, scenario, out, stop));
+                            return;
+                        }
+                        let runs: Vec<_> = batch.iter().map(|&i| todo[i]).collect();
+                        for row in run_batch(study, &runs, out, stop) {
+                            let _ = tx.send(row);
+                        }
                     });
             });
         });

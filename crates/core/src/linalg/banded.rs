@@ -284,6 +284,12 @@ impl BandedCholesky {
         self.forward(x);
         self.backward(x);
     }
+
+    /// Its band (the storage of [`SymBanded`]), the reciprocals of its
+    /// diagonal and its half-bandwidth, for the lane kernels.
+    pub(super) fn parts(&self) -> (&[f64], &[f64], usize) {
+        (&self.l.band, &self.inv_diag, self.l.half_bandwidth)
+    }
 }
 
 // Kernels with the band width `W = b + 1` known at compile time, so the inner
@@ -416,6 +422,11 @@ impl BandPair {
             half_bandwidth: hb,
             rows,
         }
+    }
+
+    /// Its rows, size and half-bandwidth, for the lane kernels.
+    pub(super) fn parts(&self) -> (&[f64], usize, usize) {
+        (&self.rows, self.n, self.half_bandwidth)
     }
 
     /// `y = A p + B q`.

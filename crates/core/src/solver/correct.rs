@@ -44,19 +44,24 @@ impl Corrector {
         nc: usize,
         track: &mut TrackState,
     ) -> Result<(), StepFailure> {
-        let n = self.u_new.len();
         self.u_new.copy_from_slice(y_star);
-        for (j, lv) in sys.local.iter().enumerate().take(nc) {
-            let fj = sys.f[j];
-            let (start, values) = lv.range();
-            for (a, b) in self.u_new[start..start + values.len()]
-                .iter_mut()
-                .zip(values)
-            {
-                *a += fj * b;
-            }
-        }
+        add_forces(sys, nc, &mut self.u_new, 1, 0);
         chol.backward(&mut self.u_new);
+        self.update(nm, track)
+    }
+
+    /// Sets the new displacements to lane `lane` of the interleaved `u`
+    /// (a batch's backward solve, [`crate::linalg::lanes`]).
+    pub(super) fn set_u_new(&mut self, u: &[f64], stride: usize, lane: usize) {
+        for (i, un) in self.u_new.iter_mut().enumerate() {
+            *un = u[i * stride + lane];
+        }
+    }
+
+    /// The track's velocities and accelerations by Newmark's relations from
+    /// the new displacements (after the backward solve), then those.
+    pub(super) fn update(&self, nm: &Newmark, track: &mut TrackState) -> Result<(), StepFailure> {
+        let n = self.u_new.len();
         // a NaN anywhere reaches every entry through the forward and backward
         // solves, so the two ends tell whether the whole vector is finite
         if !(self.u_new[0].is_finite() && self.u_new[n - 1].is_finite()) {
@@ -166,5 +171,24 @@ impl Corrector {
             }
         }
         Ok(())
+    }
+}
+
+/// Adds the first `nc` forces' loads of `sys`, `sum_j y_j F_j` (each over
+/// the range its forward solve kept), to `out`, entry `i` at
+/// `out[i * stride + lane]`: the right-hand side of the backward solve.
+pub(super) fn add_forces(sys: &Condensed, nc: usize, out: &mut [f64], stride: usize, lane: usize) {
+    for (j, lv) in sys.local.iter().enumerate().take(nc) {
+        let fj = sys.f[j];
+        let (start, values) = lv.range();
+        if stride == 1 {
+            for (a, b) in out[start..start + values.len()].iter_mut().zip(values) {
+                *a += fj * b;
+            }
+        } else {
+            for (k, b) in values.iter().enumerate() {
+                out[(start + k) * stride + lane] += fj * b;
+            }
+        }
     }
 }

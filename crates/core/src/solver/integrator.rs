@@ -29,9 +29,9 @@
 use nalgebra::DMatrix;
 
 use super::condensed::Condensed;
-use super::correct::Corrector;
+use super::correct::{Corrector, add_forces};
 use super::generalized_alpha::AlphaScheme;
-use super::predict::Predictor;
+use super::predict::{PredictorCoefficients, Predictor};
 use super::window_follow::MovingWindow;
 use crate::linalg::banded::{BandPair, BandedCholesky, NotPositiveDefinite, SymBanded};
 use crate::model::Model;
@@ -207,25 +207,47 @@ impl<'m> Integrator<'m> {
         wheels: &mut [WheelState],
         front_x_m: f64,
     ) -> Result<StepReport, StepFailure> {
-        let (model, nm) = (self.model, self.scheme.newmark);
-        let nw = model.vehicle.wheels.len();
-        let nc = nw + self.constraints.len();
-        let constraints = self.constraints.as_slice();
         // (1) predict
-        let stiffness = self.stiffness.as_ref();
-        let p = &mut self.predictor;
-        p.track(
+        self.predictor.track(
             &self.scheme,
             &self.mass_damping,
-            stiffness,
+            self.stiffness.as_ref(),
             &self.chol,
             &self.layout,
             track,
             wheels,
-            constraints,
+            self.constraints.as_slice(),
         );
-        p.vehicle(&self.scheme, &model.vehicle, &self.hv, vehicle, wheels);
         // (2) the condensed solve of the contact and constraint forces
+        let report = self.solve_forces(track, vehicle, wheels, front_x_m)?;
+        // (3) correct
+        let nc = self.forces();
+        let (nm, sys) = (self.scheme.newmark, &self.condensed);
+        self.corrector
+            .track(&self.chol, &nm, &self.predictor.y_star, sys, nc, track)?;
+        self.finish_step(track, vehicle, wheels)?;
+        Ok(report)
+    }
+
+    /// The wheels' and the constraints' forces of a step.
+    fn forces(&self) -> usize {
+        self.model.vehicle.wheels.len() + self.constraints.len()
+    }
+
+    /// Stage 2 with the vehicle's part of stage 1: the vehicle's prediction
+    /// and the condensed solve of the forces, on the track's `y*` already
+    /// predicted.
+    pub(super) fn solve_forces(
+        &mut self,
+        track: &TrackState,
+        vehicle: &VehicleMotion,
+        wheels: &mut [WheelState],
+        front_x_m: f64,
+    ) -> Result<StepReport, StepFailure> {
+        let model = self.model;
+        let constraints = self.constraints.as_slice();
+        let p = &mut self.predictor;
+        p.vehicle(&self.scheme, &model.vehicle, &self.hv, vehicle, wheels);
         let sys = &mut self.condensed;
         let predicted = (p.y_star.as_slice(), &p.uv_star);
         sys.set_up(
@@ -238,13 +260,101 @@ impl<'m> Integrator<'m> {
             track,
             predicted,
         );
-        let report = sys.solve(model, &nm, constraints, track)?;
-        // (3) correct
-        let c = &mut self.corrector;
-        c.track(&self.chol, &nm, &p.y_star, sys, nc, track)?;
+        sys.solve(model, &self.scheme.newmark, constraints, track)
+    }
+
+    /// Stage 3 after the track's new state is known: the constraints'
+    /// forces, the vehicle and the wheels.
+    fn finish_step(
+        &mut self,
+        track: &mut TrackState,
+        vehicle: &mut VehicleMotion,
+        wheels: &mut [WheelState],
+    ) -> Result<(), StepFailure> {
+        let (model, nm) = (self.model, self.scheme.newmark);
+        let nw = model.vehicle.wheels.len();
+        let nc = self.forces();
+        let sys = &self.condensed;
         Corrector::constraints(sys, nw, &mut self.constraints, track);
-        c.vehicle(model, &nm, &self.hv, &p.uv_star, sys, vehicle)?;
+        let c = &mut self.corrector;
+        c.vehicle(model, &nm, &self.hv, &self.predictor.uv_star, sys, vehicle)?;
         Corrector::wheels(model, sys, nc, vehicle, wheels)?;
-        Ok(report)
+        Ok(())
+    }
+
+    /// The track's factor and its `M` and `C` by rows, as a batch copies
+    /// them into its lanes.
+    pub(super) fn track_matrices(&self) -> (&BandedCholesky, &BandPair) {
+        (&self.chol, &self.mass_damping)
+    }
+
+    /// A batch lane's stage 1 before the product with `M` and `C`: the
+    /// predictor's `p` and `q` of `track` into lane `lane` of the
+    /// interleaved `p` and `q` (entry `i` at `i * stride + lane`).
+    pub(super) fn lane_pq(
+        &self,
+        track: &TrackState,
+        p: &mut [f64],
+        q: &mut [f64],
+        stride: usize,
+        lane: usize,
+    ) {
+        let coefficients = PredictorCoefficients::of(&self.scheme);
+        for (i, ((u, v), a)) in track.u.iter().zip(&track.v).zip(&track.a).enumerate() {
+            (p[i * stride + lane], q[i * stride + lane]) = coefficients.pq(*u, *v, *a);
+        }
+    }
+
+    /// A batch lane's stage 1 between the product and the forward solve:
+    /// generalized-alpha's terms of the last step (none for Newmark).
+    pub(super) fn lane_previous_step(
+        &mut self,
+        track: &TrackState,
+        wheels: &[WheelState],
+        y: &mut [f64],
+        stride: usize,
+        lane: usize,
+    ) {
+        if let Some(k) = &self.stiffness {
+            self.predictor.add_previous_step(
+                &self.scheme,
+                k,
+                &self.layout,
+                track,
+                wheels,
+                self.constraints.as_slice(),
+                y,
+                stride,
+                lane,
+            );
+        }
+    }
+
+    /// A batch lane after the forward solve: its `y*` from lane `lane` of
+    /// `y`; then its forces ([`Self::solve_forces`]).
+    pub(super) fn lane_set_predicted(&mut self, y: &[f64], stride: usize, lane: usize) {
+        self.predictor.set_y_star(y, stride, lane);
+    }
+
+    /// A batch lane's right-hand side of the backward solve: adds its
+    /// forces' loads to lane `lane` of `rhs`, which holds its `y*`.
+    pub(super) fn lane_add_forces(&self, rhs: &mut [f64], stride: usize, lane: usize) {
+        add_forces(&self.condensed, self.forces(), rhs, stride, lane);
+    }
+
+    /// A batch lane after the backward solve: the rest of stage 3 from its
+    /// new displacements, lane `lane` of `u`.
+    pub(super) fn lane_finish(
+        &mut self,
+        u: &[f64],
+        stride: usize,
+        lane: usize,
+        track: &mut TrackState,
+        vehicle: &mut VehicleMotion,
+        wheels: &mut [WheelState],
+    ) -> Result<(), StepFailure> {
+        self.corrector.set_u_new(u, stride, lane);
+        self.corrector.update(&self.scheme.newmark, track)?;
+        self.finish_step(track, vehicle, wheels)
     }
 }

@@ -1,7 +1,9 @@
 //! How the system moves: Newmark integration with the wheel-rail contact
 //! solved every step, and the static start; and the track's static state
-//! after its ballast or ground has settled (issue 32's degradation loop).
+//! after its ballast or ground has settled (issue 32's degradation loop);
+//! and batches of runs of one mesh stepped together, lane by lane.
 
+pub mod batch;
 mod condensed;
 mod correct;
 mod events;
@@ -16,6 +18,9 @@ pub mod statics;
 mod step_failure;
 mod window_follow;
 
+pub use batch::{
+    AUTO_LANES, BatchKey, BatchRun, MAX_LANES, simulate_batch,
+};
 pub use crate::outcome::{RunOutcome, RunStatus};
 pub use run::{RunError, simulate};
 pub use settled_track::{

@@ -80,8 +80,7 @@ impl Predictor {
         wheels: &[WheelState],
         constraints: &[UnilateralConstraint],
     ) {
-        let nm = scheme.newmark;
-        let [b0, b2, b3, b4] = scheme.predictor();
+        let coefficients = PredictorCoefficients::of(scheme);
         for ((((p, q), u), v), a) in self
             .p
             .iter_mut()
@@ -90,30 +89,57 @@ impl Predictor {
             .zip(&track.v)
             .zip(&track.a)
         {
-            *p = b0 * u + b2 * v + b3 * a;
-            *q = nm.a1 * u + b4 * v + nm.a5 * a;
+            (*p, *q) = coefficients.pq(*u, *v, *a);
         }
         mass_damping.mul2(&self.p, &self.q, &mut self.y_star);
         if let Some(k) = stiffness {
-            // generalized-alpha: - w K u_n + w (the last step's loads), w = af / (1 - af)
-            let w = scheme.previous_weight();
-            k.mul_vec(&track.u, &mut self.k_u);
-            for (r, ku) in self.y_star.iter_mut().zip(&self.k_u) {
-                *r -= w * ku;
-            }
-            for state in wheels {
-                let (dofs, vals) = layout.interpolation(state.x_m);
-                for (d, nv) in dofs.iter().zip(vals) {
-                    if let Some(i) = d {
-                        self.y_star[*i] += w * nv * state.force_n;
-                    }
-                }
-            }
-            for c in constraints {
-                self.y_star[c.dof] -= w * track.constraint_force_n[c.slot];
-            }
+            let mut y = std::mem::take(&mut self.y_star);
+            self.add_previous_step(scheme, k, layout, track, wheels, constraints, &mut y, 1, 0);
+            self.y_star = y;
         }
         chol.forward(&mut self.y_star);
+    }
+
+    /// Generalized-alpha's terms of the last step in the right-hand side
+    /// `y` (entry `i` at `y[i * stride + lane]`): `- w K u_n + w F_n`,
+    /// `w = af / (1 - af)`, with the wheels' and the constraints' forces.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn add_previous_step(
+        &mut self,
+        scheme: &AlphaScheme,
+        stiffness: &SymBanded,
+        layout: &TrackLayout,
+        track: &TrackState,
+        wheels: &[WheelState],
+        constraints: &[UnilateralConstraint],
+        y: &mut [f64],
+        stride: usize,
+        lane: usize,
+    ) {
+        let w = scheme.previous_weight();
+        stiffness.mul_vec(&track.u, &mut self.k_u);
+        for (i, ku) in self.k_u.iter().enumerate() {
+            y[i * stride + lane] -= w * ku;
+        }
+        for state in wheels {
+            let (dofs, vals) = layout.interpolation(state.x_m);
+            for (d, nv) in dofs.iter().zip(vals) {
+                if let Some(i) = d {
+                    y[*i * stride + lane] += w * nv * state.force_n;
+                }
+            }
+        }
+        for c in constraints {
+            y[c.dof * stride + lane] -= w * track.constraint_force_n[c.slot];
+        }
+    }
+
+    /// Sets `y*` to lane `lane` of the interleaved `y` (a batch's forward
+    /// solve, [`crate::linalg::lanes`]).
+    pub(super) fn set_y_star(&mut self, y: &[f64], stride: usize, lane: usize) {
+        for (i, ys) in self.y_star.iter_mut().enumerate() {
+            *ys = y[i * stride + lane];
+        }
     }
 
     /// The vehicle's `u_v*` from `vehicle` and the wheels' forces at `t`
@@ -154,5 +180,33 @@ impl Predictor {
         self.rhs_v.gemv(1.0, &veh.mass, &self.pv, 1.0);
         self.rhs_v.gemv(1.0, &veh.damping, &self.qv, 1.0);
         self.uv_star.gemv(1.0, hv, &self.rhs_v, 0.0);
+    }
+}
+
+/// The predictor's vectors of one DOF: `p = b0 u + b2 v + b3 a` (times `M`)
+/// and `q = a1 u + b4 v + a5 a` (times `C`), one definition for a run alone
+/// and for a batch's lanes.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct PredictorCoefficients {
+    b: [f64; 4],
+    a1: f64,
+    a5: f64,
+}
+
+impl PredictorCoefficients {
+    /// Those of `scheme` ([`AlphaScheme::predictor`]).
+    pub(super) fn of(scheme: &AlphaScheme) -> Self {
+        Self {
+            b: scheme.predictor(),
+            a1: scheme.newmark.a1,
+            a5: scheme.newmark.a5,
+        }
+    }
+
+    /// `(p, q)` of a DOF with displacement `u`, velocity `v`, acceleration `a`.
+    #[inline(always)]
+    pub(super) fn pq(&self, u: f64, v: f64, a: f64) -> (f64, f64) {
+        let [b0, b2, b3, b4] = self.b;
+        (b0 * u + b2 * v + b3 * a, self.a1 * u + b4 * v + self.a5 * a)
     }
 }

@@ -1,0 +1,347 @@
+//! Banded solves and products of several runs at once, their values
+//! interleaved by lane: entry `i` of lane `l` at `i * L + l`, so the lanes of
+//! one DOF are adjacent and one vector instruction serves them all.
+//!
+//! Each kernel performs, in each lane, exactly the floating-point operations
+//! of its one-run counterpart in [`super::banded`], in the same order (no
+//! fused multiply-add, no reassociation), so a lane's result is that run's
+//! result to the bit; the lanes only share loads, indices and branches. The
+//! kernels are compiled twice, for the baseline x86-64 (SSE2: two lanes per
+//! instruction) and for AVX2 (four), and the CPU's features choose one at run
+//! time ([`multiversion`]).
+
+use multiversion::multiversion;
+
+use super::banded::{BandPair, BandedCholesky, flush_tiny};
+
+/// The widest band the lane kernels take (`half_bandwidth + 1`).
+pub const MAX_LANE_BAND: usize = 6;
+
+/// The Cholesky factors `L` of `L` runs of the same size and bandwidth,
+/// interleaved by lane (row `i`, band slot `k`, lane `l` at
+/// `(i * W + k) * L + l`, with [`BandedCholesky`]'s slots).
+#[derive(Clone, Debug)]
+pub struct LaneCholesky<const L: usize> {
+    n: usize,
+    half_bandwidth: usize,
+    band: Vec<f64>,
+    inv_diag: Vec<f64>,
+}
+
+impl<const L: usize> LaneCholesky<L> {
+    /// Room for `L` factors of `n` rows and half-bandwidth `half_bandwidth`
+    /// (at most `MAX_LANE_BAND - 1`), all zero until set.
+    pub fn zeros(n: usize, half_bandwidth: usize) -> Self {
+        assert!(half_bandwidth < MAX_LANE_BAND, "half-bandwidth {half_bandwidth}");
+        let w = half_bandwidth + 1;
+        Self {
+            n,
+            half_bandwidth,
+            band: vec![0.0; n * w * L],
+            inv_diag: vec![0.0; n * L],
+        }
+    }
+
+    /// Sets lane `lane` to `chol` (of the same size and bandwidth).
+    pub fn set_lane(&mut self, lane: usize, chol: &BandedCholesky) {
+        let (band, inv_diag, hb) = chol.parts();
+        assert!(inv_diag.len() == self.n && hb == self.half_bandwidth && lane < L);
+        for (k, v) in band.iter().enumerate() {
+            self.band[k * L + lane] = *v;
+        }
+        for (i, v) in inv_diag.iter().enumerate() {
+            self.inv_diag[i * L + lane] = *v;
+        }
+    }
+
+    /// In place `x <- L^{-1} x` in every lane ([`BandedCholesky::forward`]).
+    pub fn forward(&self, x: &mut [f64]) {
+        assert_eq!(x.len(), self.n * L);
+        let (b, d) = (&self.band, &self.inv_diag);
+        match self.half_bandwidth {
+            1 => forward_lanes::<L, 2>(b, d, x),
+            2 => forward_lanes::<L, 3>(b, d, x),
+            3 => forward_lanes::<L, 4>(b, d, x),
+            4 => forward_lanes::<L, 5>(b, d, x),
+            _ => forward_lanes::<L, 6>(b, d, x),
+        }
+    }
+
+    /// In place `x <- L^{-T} x` in every lane ([`BandedCholesky::backward`]).
+    pub fn backward(&self, x: &mut [f64]) {
+        assert_eq!(x.len(), self.n * L);
+        let (b, d) = (&self.band, &self.inv_diag);
+        match self.half_bandwidth {
+            1 => backward_lanes::<L, 2>(b, d, x),
+            2 => backward_lanes::<L, 3>(b, d, x),
+            3 => backward_lanes::<L, 4>(b, d, x),
+            4 => backward_lanes::<L, 5>(b, d, x),
+            _ => backward_lanes::<L, 6>(b, d, x),
+        }
+    }
+}
+
+/// The [`BandPair`]s (`M` and `C` by full rows) of `L` runs, interleaved by
+/// lane (row `i`, slot `k` of its `2 (2b + 1)`, lane `l` at
+/// `(i * 2w + k) * L + l`).
+#[derive(Clone, Debug)]
+pub struct LaneBandPair<const L: usize> {
+    n: usize,
+    half_bandwidth: usize,
+    rows: Vec<f64>,
+}
+
+impl<const L: usize> LaneBandPair<L> {
+    /// Room for `L` pairs of `n` rows and half-bandwidth `half_bandwidth`.
+    pub fn zeros(n: usize, half_bandwidth: usize) -> Self {
+        assert!(half_bandwidth < MAX_LANE_BAND, "half-bandwidth {half_bandwidth}");
+        Self {
+            n,
+            half_bandwidth,
+            rows: vec![0.0; n * 2 * (2 * half_bandwidth + 1) * L],
+        }
+    }
+
+    /// Sets lane `lane` to `pair` (of the same size and bandwidth).
+    pub fn set_lane(&mut self, lane: usize, pair: &BandPair) {
+        let (rows, n, hb) = pair.parts();
+        assert!(n == self.n && hb == self.half_bandwidth && lane < L);
+        for (k, v) in rows.iter().enumerate() {
+            self.rows[k * L + lane] = *v;
+        }
+    }
+
+    /// `y = A p + B q` in every lane ([`BandPair::mul2`]).
+    pub fn mul2(&self, p: &[f64], q: &[f64], y: &mut [f64]) {
+        assert!(p.len() == self.n * L && q.len() == self.n * L && y.len() == self.n * L);
+        let r = &self.rows;
+        match self.half_bandwidth {
+            1 => mul2_lanes::<L, 3>(r, p, q, y),
+            2 => mul2_lanes::<L, 5>(r, p, q, y),
+            3 => mul2_lanes::<L, 7>(r, p, q, y),
+            4 => mul2_lanes::<L, 9>(r, p, q, y),
+            _ => mul2_lanes::<L, 11>(r, p, q, y),
+        }
+    }
+}
+
+/// Lane `l`'s values of entry `i`.
+#[inline(always)]
+fn at<const L: usize>(x: &[f64], i: usize) -> [f64; L] {
+    x[i * L..i * L + L].try_into().expect("L lanes")
+}
+
+/// `forward_kernel` of banded.rs in every lane: the first `b` rows by the
+/// general path, then the rows of full width.
+#[multiversion(targets("x86_64+avx2"))]
+fn forward_lanes<const L: usize, const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]) {
+    let b = W - 1;
+    let n = x.len() / L;
+    for i in 0..b.min(n) {
+        let mut s = at::<L>(x, i);
+        for j in 0..i {
+            let c = at::<L>(band, i * W + b - (i - j));
+            let xj = at::<L>(x, j);
+            for l in 0..L {
+                s[l] -= c[l] * xj[l];
+            }
+        }
+        let d = at::<L>(inv_diag, i);
+        for l in 0..L {
+            x[i * L + l] = flush_tiny(s[l] * d[l]);
+        }
+    }
+    for i in b..n {
+        let row: &[f64] = &band[i * W * L..(i + 1) * W * L];
+        let (done, rest) = x.split_at_mut(i * L);
+        let xw = &done[(i - b) * L..];
+        let mut s: [f64; L] = rest[..L].try_into().expect("L lanes");
+        for k in 0..b {
+            for l in 0..L {
+                s[l] -= row[k * L + l] * xw[k * L + l];
+            }
+        }
+        let d = at::<L>(inv_diag, i);
+        for l in 0..L {
+            rest[l] = flush_tiny(s[l] * d[l]);
+        }
+    }
+}
+
+/// `backward_kernel` of banded.rs in every lane: the rows of full width from
+/// the end, then the first `b` rows by the general path.
+#[multiversion(targets("x86_64+avx2"))]
+fn backward_lanes<const L: usize, const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]) {
+    let b = W - 1;
+    let n = x.len() / L;
+    for i in (b..n).rev() {
+        let row: &[f64] = &band[i * W * L..(i + 1) * W * L];
+        let d = at::<L>(inv_diag, i);
+        let (low, high) = x.split_at_mut(i * L);
+        let mut xi = [0.0; L];
+        for l in 0..L {
+            xi[l] = flush_tiny(high[l] * d[l]);
+            high[l] = xi[l];
+        }
+        let xw = &mut low[(i - b) * L..];
+        for k in 0..b {
+            for l in 0..L {
+                xw[k * L + l] -= row[k * L + l] * xi[l];
+            }
+        }
+    }
+    for i in (0..b.min(n)).rev() {
+        let d = at::<L>(inv_diag, i);
+        let mut xi = [0.0; L];
+        for l in 0..L {
+            xi[l] = flush_tiny(x[i * L + l] * d[l]);
+            x[i * L + l] = xi[l];
+        }
+        for j in 0..i {
+            let c = at::<L>(band, i * W + b - (i - j));
+            for l in 0..L {
+                x[j * L + l] -= c[l] * xi[l];
+            }
+        }
+    }
+}
+
+/// `BandPair::mul2` in every lane: the first and last `hb` rows skip the
+/// entries outside the matrix, the others take all `W = 2 hb + 1`.
+#[multiversion(targets("x86_64+avx2"))]
+fn mul2_lanes<const L: usize, const W: usize>(rows: &[f64], p: &[f64], q: &[f64], y: &mut [f64]) {
+    let hb = (W - 1) / 2;
+    let n = y.len() / L;
+    let edge = |i: usize, y: &mut [f64]| {
+        let row = &rows[i * 2 * W * L..(i + 1) * 2 * W * L];
+        let mut acc = [0.0; L];
+        for k in 0..W {
+            let j = i as isize + k as isize - hb as isize;
+            if j >= 0 && (j as usize) < n {
+                let j = j as usize;
+                for l in 0..L {
+                    acc[l] += row[k * L + l] * p[j * L + l] + row[(W + k) * L + l] * q[j * L + l];
+                }
+            }
+        }
+        y[i * L..i * L + L].copy_from_slice(&acc);
+    };
+    if n <= 2 * hb {
+        for i in 0..n {
+            edge(i, y);
+        }
+        return;
+    }
+    for i in 0..hb {
+        edge(i, y);
+    }
+    for i in hb..n - hb {
+        let row = &rows[i * 2 * W * L..(i + 1) * 2 * W * L];
+        let (a, c) = row.split_at(W * L);
+        let pw = &p[(i - hb) * L..(i - hb + W) * L];
+        let qw = &q[(i - hb) * L..(i - hb + W) * L];
+        let mut acc = [0.0; L];
+        for k in 0..W {
+            for l in 0..L {
+                acc[l] += a[k * L + l] * pw[k * L + l] + c[k * L + l] * qw[k * L + l];
+            }
+        }
+        y[i * L..i * L + L].copy_from_slice(&acc);
+    }
+    for i in n - hb..n {
+        edge(i, y);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::banded::SymBanded;
+
+    /// A positive definite banded matrix whose entries depend on `seed`.
+    fn sample(n: usize, b: usize, seed: f64) -> SymBanded {
+        let mut a = SymBanded::zeros(n, b);
+        for i in 0..n {
+            a.add(i, i, 10.0 + i as f64 * 0.1 + seed);
+            for d in 1..=b.min(i) {
+                let sign = if (i + d) % 3 == 0 { -0.7 } else { 1.0 };
+                a.add(i, i - d, sign * (1.0 + seed * 0.37) / (1.0 + d as f64));
+            }
+        }
+        a
+    }
+
+    fn lane_column<const L: usize>(x: &[f64], lane: usize) -> Vec<f64> {
+        x.iter().skip(lane).step_by(L).copied().collect()
+    }
+
+    /// Each lane's solves and product equal the one-run kernels' to the bit,
+    /// for every supported bandwidth, short and long matrices, and values
+    /// that span many orders of magnitude (so a reordered sum would show).
+    fn lanes_equal_single_runs<const L: usize>() {
+        for b in 1..MAX_LANE_BAND {
+            for n in [1, 2, 3, 5, 11, 40] {
+                let mats: Vec<SymBanded> = (0..L).map(|l| sample(n, b, l as f64 * 0.9)).collect();
+                let dampings: Vec<SymBanded> =
+                    (0..L).map(|l| sample(n, b, 3.0 + l as f64)).collect();
+                let mut lc = LaneCholesky::<L>::zeros(n, b);
+                let mut lp = LaneBandPair::<L>::zeros(n, b);
+                let chols: Vec<BandedCholesky> = mats
+                    .iter()
+                    .map(|m| BandedCholesky::factor(m).unwrap())
+                    .collect();
+                let pairs: Vec<BandPair> = mats
+                    .iter()
+                    .zip(&dampings)
+                    .map(|(m, c)| BandPair::new(m, c))
+                    .collect();
+                for l in 0..L {
+                    lc.set_lane(l, &chols[l]);
+                    lp.set_lane(l, &pairs[l]);
+                }
+                let value = |i: usize, l: usize| {
+                    ((i * 7 + l * 3) as f64).sin() * 10f64.powi((i % 9) as i32 - 4)
+                };
+                let mut x: Vec<f64> = (0..n * L).map(|k| value(k / L, k % L)).collect();
+                let q: Vec<f64> = (0..n * L).map(|k| value(k / L + 5, k % L)).collect();
+                let mut y = vec![0.0; n * L];
+                lp.mul2(&x, &q, &mut y);
+                for l in 0..L {
+                    let (pl, ql) = (lane_column::<L>(&x, l), lane_column::<L>(&q, l));
+                    let mut yl = vec![0.0; n];
+                    pairs[l].mul2(&pl, &ql, &mut yl);
+                    assert_eq!(lane_column::<L>(&y, l), yl, "mul2 b={b} n={n} lane {l}");
+                }
+                let before = x.clone();
+                lc.forward(&mut x);
+                for l in 0..L {
+                    let mut xl = lane_column::<L>(&before, l);
+                    chols[l].forward(&mut xl);
+                    assert_eq!(lane_column::<L>(&x, l), xl, "forward b={b} n={n} lane {l}");
+                }
+                let before = x.clone();
+                lc.backward(&mut x);
+                for l in 0..L {
+                    let mut xl = lane_column::<L>(&before, l);
+                    chols[l].backward(&mut xl);
+                    assert_eq!(lane_column::<L>(&x, l), xl, "backward b={b} n={n} lane {l}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn four_lanes_equal_single_runs_to_the_bit() {
+        lanes_equal_single_runs::<4>();
+    }
+
+    #[test]
+    fn eight_lanes_equal_single_runs_to_the_bit() {
+        lanes_equal_single_runs::<8>();
+    }
+
+    #[test]
+    fn two_lanes_equal_single_runs_to_the_bit() {
+        lanes_equal_single_runs::<2>();
+    }
+}

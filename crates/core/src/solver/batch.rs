@@ -1,0 +1,325 @@
+//! Many runs of one mesh stepped together: a batch's lanes share the DOF
+//! layout of the simulated rail (the same number of track DOFs and the same
+//! half-bandwidth, [`BatchKey`]) but not their values (support, defects,
+//! vehicle, speed, length of run, integration scheme).
+//!
+//! A step runs the O(n) parts of every lane at once on state interleaved
+//! by lane ([`crate::linalg::lanes`]): the product with `M` and `C`, the
+//! forward solve of the predictor and the backward solve of the corrector,
+//! each lane with its own factor. Each lane's O(1) parts stay its own
+//! (its [`Integrator`]'s): the moving window, the wheels' local load
+//! vectors, the condensed Newton on its contact and constraint forces, the
+//! vehicle, the Newmark update and its events, so a lane that separates,
+//! closes a void or diverges changes nothing in another. Every lane performs
+//! the floating-point operations of the same run alone, in the same order:
+//! its log and summary are that run's to the bit (wall times aside).
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::integrator::StepReport;
+use super::run::{RunError, RunState};
+use crate::linalg::lanes::{LaneBandPair, LaneCholesky, MAX_LANE_BAND};
+use crate::model::Model;
+use crate::observer::Observer;
+use crate::outcome::{RunOutcome, RunStatus};
+
+/// The most lanes stepped together; a longer batch is stepped in groups.
+pub const MAX_LANES: usize = 8;
+
+/// The batch size a study takes by itself (`railvti sweep --batch auto`, a
+/// calibration's Jacobian): four runs fill the four f64 lanes of AVX2
+/// (docs/performance.md, "Batches", has the figures of 4 against 8).
+pub const AUTO_LANES: usize = 4;
+
+/// What runs must share to be stepped in one batch: the simulated rail's
+/// track DOFs and the half-bandwidth of its matrices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct BatchKey {
+    /// Track DOFs of the simulated rail (the whole track or the window).
+    pub track_dofs: usize,
+    /// Half-bandwidth of the track's matrices.
+    pub half_bandwidth: usize,
+}
+
+impl BatchKey {
+    /// The key of `model`, or None if its bandwidth is wider than the lane
+    /// kernels take (it runs alone).
+    pub fn of(model: &Model) -> Option<Self> {
+        let half_bandwidth = model.track.mass.half_bandwidth();
+        (half_bandwidth < MAX_LANE_BAND).then_some(Self {
+            track_dofs: model.layout.dofs,
+            half_bandwidth,
+        })
+    }
+}
+
+/// One run of a batch: its model and its observers.
+pub struct BatchRun<'a, 'o> {
+    /// The model.
+    pub model: &'a Model,
+    /// Its observers (its log, its summary), shown each of its steps.
+    pub observers: &'a mut [&'o mut dyn Observer],
+}
+
+/// Runs `runs`, those of one mesh (one [`BatchKey`]) stepped together in
+/// groups of up to [`MAX_LANES`] (in their order), the others alone; each
+/// shows its steps to its own observers, and each result is what
+/// [`super::simulate`] gives for that run alone. `stop` ends every run at
+/// the current step.
+pub fn simulate_batch(
+    runs: &mut [BatchRun<'_, '_>],
+    stop: Option<&AtomicBool>,
+) -> Vec<Result<RunOutcome, RunError>> {
+    let mut groups: Vec<(Option<BatchKey>, Vec<usize>)> = Vec::new();
+    for (i, r) in runs.iter().enumerate() {
+        let key = BatchKey::of(r.model);
+        match groups
+            .iter_mut()
+            .find(|(k, g)| key.is_some() && *k == key && g.len() < MAX_LANES)
+        {
+            Some((_, g)) => g.push(i),
+            None => groups.push((key, vec![i])),
+        }
+    }
+    let mut results: Vec<Option<Result<RunOutcome, RunError>>> =
+        (0..runs.len()).map(|_| None).collect();
+    for (key, group) in groups {
+        // the group's runs, lent to it and given back
+        let mut lanes: Vec<BatchRun<'_, '_>> = group
+            .iter()
+            .map(|&i| BatchRun {
+                model: runs[i].model,
+                observers: std::mem::take(&mut runs[i].observers),
+            })
+            .collect();
+        let outcomes = match (key, lanes.len()) {
+            (None, _) | (_, 1) => vec![super::simulate(lanes[0].model, lanes[0].observers, stop)],
+            (Some(key), 2) => step_lanes::<2>(key, &mut lanes, stop),
+            (Some(key), 3..=4) => step_lanes::<4>(key, &mut lanes, stop),
+            (Some(key), _) => step_lanes::<8>(key, &mut lanes, stop),
+        };
+        for ((&i, lane), outcome) in group.iter().zip(lanes).zip(outcomes) {
+            runs[i].observers = lane.observers;
+            results[i] = Some(outcome);
+        }
+    }
+    results
+        .into_iter()
+        .map(|r| r.expect("every run ran"))
+        .collect()
+}
+
+/// The interleaved buffers and factors of `L` lanes of `n` track DOFs.
+struct Lanes<const L: usize> {
+    chol: LaneCholesky<L>,
+    pair: LaneBandPair<L>,
+    p: Vec<f64>,
+    q: Vec<f64>,
+    /// The predictor's right-hand side, then `y*`.
+    y: Vec<f64>,
+    /// The corrector's right-hand side, then the new displacements.
+    u: Vec<f64>,
+}
+
+impl<const L: usize> Lanes<L> {
+    fn new(key: BatchKey) -> Self {
+        let n = key.track_dofs;
+        Self {
+            chol: LaneCholesky::zeros(n, key.half_bandwidth),
+            pair: LaneBandPair::zeros(n, key.half_bandwidth),
+            p: vec![0.0; n * L],
+            q: vec![0.0; n * L],
+            y: vec![0.0; n * L],
+            u: vec![0.0; n * L],
+        }
+    }
+
+    /// Lane `lane` takes `run`'s matrices.
+    fn set(&mut self, lane: usize, run: &RunState<'_>) {
+        let (chol, pair) = run.integrator.track_matrices();
+        self.chol.set_lane(lane, chol);
+        self.pair.set_lane(lane, pair);
+    }
+
+    /// Lane `lane` carries nothing (its run has ended): zero loads.
+    fn clear(&mut self, lane: usize) {
+        for x in [&mut self.p, &mut self.q] {
+            for v in x.iter_mut().skip(lane).step_by(L) {
+                *v = 0.0;
+            }
+        }
+    }
+}
+
+/// A lane's run and what it still has to do.
+enum Lane<'m> {
+    Running(Box<RunState<'m>>),
+    Done,
+}
+
+/// Steps the (at most `L`) runs of `group` together.
+fn step_lanes<const L: usize>(
+    key: BatchKey,
+    group: &mut [BatchRun<'_, '_>],
+    stop: Option<&AtomicBool>,
+) -> Vec<Result<RunOutcome, RunError>> {
+    let count = group.len();
+    let mut results: Vec<Option<Result<RunOutcome, RunError>>> = (0..count).map(|_| None).collect();
+    let mut lanes: Vec<Lane<'_>> = Vec::with_capacity(count);
+    for (l, r) in group.iter_mut().enumerate() {
+        lanes.push(match RunState::start(r.model, r.observers) {
+            Ok(run) => Lane::Running(Box::new(run)),
+            Err(e) => {
+                results[l] = Some(Err(e));
+                Lane::Done
+            }
+        });
+    }
+    let mut buffers = Lanes::<L>::new(key);
+    let mut refactors = vec![0; count];
+    let filler = lanes.iter().find_map(|l| match l {
+        Lane::Running(run) => Some(run.as_ref()),
+        Lane::Done => None,
+    });
+    // lanes past the batch's runs (and runs that did not start) carry zero
+    // loads through a valid factor
+    if let Some(run) = filler {
+        for lane in 0..L {
+            buffers.set(lane, run);
+        }
+    }
+    for (l, lane) in lanes.iter().enumerate() {
+        if let Lane::Running(run) = lane {
+            buffers.set(l, run);
+            refactors[l] = run.integrator.window_moves().1;
+        }
+    }
+    let steps = group.iter().map(|r| r.model.steps).max().unwrap_or(0);
+    let mut reports = vec![StepReport::default(); count];
+    for step in 1..=steps {
+        let stopped = stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        // each lane's stage before the step: end it or move its window
+        for l in 0..count {
+            let Lane::Running(run) = &mut lanes[l] else {
+                continue;
+            };
+            if stopped {
+                run.status = RunStatus::Interrupted;
+            }
+            let ended = stopped || step > group[l].model.steps;
+            let moved = if ended { Ok(()) } else { run.follow(step) };
+            if ended || moved.is_err() {
+                let Lane::Running(run) = std::mem::replace(&mut lanes[l], Lane::Done) else {
+                    unreachable!("the lane was running");
+                };
+                results[l] = Some(moved.and_then(|()| run.finish(group[l].observers)));
+                buffers.clear(l);
+                continue;
+            }
+            let now = run.integrator.window_moves().1;
+            if now != refactors[l] {
+                refactors[l] = now;
+                buffers.set(l, run);
+            }
+        }
+        if lanes.iter().all(|l| matches!(l, Lane::Done)) {
+            break;
+        }
+        // (1) predict: p and q of each lane, then the lanes' product and solve
+        for (l, lane) in lanes.iter().enumerate() {
+            if let Lane::Running(run) = lane {
+                let Lanes { p, q, .. } = &mut buffers;
+                run.integrator.lane_pq(&run.track, p, q, L, l);
+            }
+        }
+        buffers.pair.mul2(&buffers.p, &buffers.q, &mut buffers.y);
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            if let Lane::Running(run) = lane {
+                let RunState {
+                    integrator,
+                    track,
+                    wheels,
+                    ..
+                } = run.as_mut();
+                integrator.lane_previous_step(track, wheels, &mut buffers.y, L, l);
+            }
+        }
+        buffers.chol.forward(&mut buffers.y);
+        buffers.u.copy_from_slice(&buffers.y);
+        // (2) each lane's forces
+        for l in 0..count {
+            let Lane::Running(run) = &mut lanes[l] else {
+                continue;
+            };
+            let front_x_m = group[l].model.front_x_m(run.t_s(step));
+            let RunState {
+                integrator,
+                track,
+                vehicle,
+                wheels,
+                ..
+            } = run.as_mut();
+            integrator.lane_set_predicted(&buffers.y, L, l);
+            match integrator.solve_forces(track, vehicle, wheels, front_x_m) {
+                Ok(report) => {
+                    reports[l] = report;
+                    integrator.lane_add_forces(&mut buffers.u, L, l);
+                }
+                Err(failure) => {
+                    run.diverge(step, &failure);
+                    end_lane(&mut lanes[l], &mut results[l], group[l].observers);
+                    buffers.clear(l);
+                }
+            }
+        }
+        // (3) correct: the lanes' backward solve, then each lane's update
+        buffers.chol.backward(&mut buffers.u);
+        for l in 0..count {
+            let Lane::Running(run) = &mut lanes[l] else {
+                continue;
+            };
+            let RunState {
+                integrator,
+                track,
+                vehicle,
+                wheels,
+                ..
+            } = run.as_mut();
+            let shown = match integrator.lane_finish(&buffers.u, L, l, track, vehicle, wheels) {
+                Ok(()) => run.show_step(step, reports[l], group[l].observers),
+                Err(failure) => {
+                    run.diverge(step, &failure);
+                    end_lane(&mut lanes[l], &mut results[l], group[l].observers);
+                    buffers.clear(l);
+                    continue;
+                }
+            };
+            if let Err(e) = shown {
+                // an observer failed: the run stops without finishing, as alone
+                lanes[l] = Lane::Done;
+                results[l] = Some(Err(e));
+                buffers.clear(l);
+            }
+        }
+    }
+    for l in 0..count {
+        if matches!(lanes[l], Lane::Running(_)) {
+            end_lane(&mut lanes[l], &mut results[l], group[l].observers);
+        }
+    }
+    results
+        .into_iter()
+        .map(|r| r.expect("every lane ended"))
+        .collect()
+}
+
+/// Ends a running lane: its outcome, shown to its observers.
+fn end_lane(
+    lane: &mut Lane<'_>,
+    result: &mut Option<Result<RunOutcome, RunError>>,
+    observers: &mut [&mut dyn Observer],
+) {
+    if let Lane::Running(run) = std::mem::replace(lane, Lane::Done) {
+        *result = Some(run.finish(observers));
+    }
+}

@@ -1,0 +1,131 @@
+//! How a sweep groups its runs into batches stepped together (`--batch`,
+//! [`railvti_core::solver::simulate_batch`]): runs of one mesh (the same
+//! [`BatchKey`]) in groups, each group one task of the worker pool.
+
+use std::fmt;
+use std::str::FromStr;
+
+use railvti_core::model::Model;
+use railvti_core::scenario::Scenario;
+use railvti_core::solver::{AUTO_LANES, BatchKey, MAX_LANES};
+
+/// How runs are batched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Batching {
+    /// Runs of one mesh in batches of up to [`AUTO_LANES`], fewer when
+    /// that leaves workers idle.
+    #[default]
+    Auto,
+    /// Every run alone.
+    Off,
+    /// Batches of up to this many runs (2 to [`MAX_LANES`]; 1 is `off`).
+    Lanes(usize),
+}
+
+impl FromStr for Batching {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "auto" => Ok(Self::Auto),
+            "off" => Ok(Self::Off),
+            n => match n.parse::<usize>() {
+                Ok(1) => Ok(Self::Off),
+                Ok(n) if (2..=MAX_LANES).contains(&n) => Ok(Self::Lanes(n)),
+                _ => Err(format!(
+                    "`{text}` is not a batch size: give auto, off or a number of runs from 1 to {MAX_LANES}"
+                )),
+            },
+        }
+    }
+}
+
+impl fmt::Display for Batching {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Auto => f.write_str("auto"),
+            Self::Off => f.write_str("off"),
+            Self::Lanes(n) => write!(f, "{n}"),
+        }
+    }
+}
+
+/// The batch key of `scenario`'s model (None if it cannot be built or
+/// cannot share a batch: it runs alone).
+pub fn key_of(scenario: &Scenario) -> Option<BatchKey> {
+    Model::build(scenario).ok().as_ref().and_then(BatchKey::of)
+}
+
+/// Groups runs with batch keys `keys` (in plan order) into batches by
+/// `batching` for `jobs` workers: runs of one key together, in plan order,
+/// in batches of at most the batch size (`auto`: at most [`AUTO_LANES`],
+/// and no more than an even share of the key's runs over the workers);
+/// runs without a key alone. Each batch lists indices into `keys`.
+pub fn group(keys: &[Option<BatchKey>], batching: Batching, jobs: usize) -> Vec<Vec<usize>> {
+    let mut by_key: Vec<(Option<BatchKey>, Vec<usize>)> = Vec::new();
+    for (i, key) in keys.iter().enumerate() {
+        match (batching, key) {
+            (Batching::Off, _) | (_, None) => by_key.push((None, vec![i])),
+            (_, Some(k)) => match by_key.iter_mut().find(|(other, _)| *other == Some(*k)) {
+                Some((_, runs)) => runs.push(i),
+                None => by_key.push((Some(*k), vec![i])),
+            },
+        }
+    }
+    let mut batches = Vec::new();
+    for (_, runs) in by_key {
+        let size = match batching {
+            Batching::Off => 1,
+            Batching::Lanes(n) => n,
+            Batching::Auto => runs.len().div_ceil(jobs.max(1)).clamp(1, AUTO_LANES),
+        };
+        batches.extend(runs.chunks(size).map(<[usize]>::to_vec));
+    }
+    batches
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(n: usize) -> Option<BatchKey> {
+        Some(BatchKey {
+            track_dofs: n,
+            half_bandwidth: 3,
+        })
+    }
+
+    #[test]
+    fn runs_of_one_mesh_share_batches_in_plan_order() {
+        let keys = [key(10), key(20), key(10), None, key(10), key(10), key(10)];
+        assert_eq!(
+            group(&keys, Batching::Lanes(2), 1),
+            vec![vec![0, 2], vec![4, 5], vec![6], vec![1], vec![3]]
+        );
+        assert_eq!(
+            group(&keys, Batching::Off, 1),
+            (0..7).map(|i| vec![i]).collect::<Vec<_>>()
+        );
+        // auto: 5 runs of one mesh over 2 workers, 3 and 2
+        assert_eq!(
+            group(&keys, Batching::Auto, 2),
+            vec![vec![0, 2, 4], vec![5, 6], vec![1], vec![3]]
+        );
+        // and at most AUTO_LANES on one worker
+        let many: Vec<_> = (0..9).map(|_| key(10)).collect();
+        let sizes: Vec<usize> = group(&many, Batching::Auto, 1).iter().map(Vec::len).collect();
+        assert_eq!(sizes, vec![AUTO_LANES, AUTO_LANES, 9 - 2 * AUTO_LANES]);
+    }
+
+    #[test]
+    fn batch_sizes_parse() {
+        assert_eq!("auto".parse(), Ok(Batching::Auto));
+        assert_eq!("off".parse(), Ok(Batching::Off));
+        assert_eq!("1".parse(), Ok(Batching::Off));
+        assert_eq!("8".parse(), Ok(Batching::Lanes(8)));
+        for bad in ["0", "9", "four", "-2", ""] {
+            let e = bad.parse::<Batching>().unwrap_err();
+            assert!(e.contains(&format!("`{bad}`")), "{e}");
+        }
+    }
+}
