@@ -431,3 +431,68 @@ fn oversized_study_scenario_and_manifest_files_are_refused() {
     );
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Every message of a log: (topic, log time, bytes).
+fn messages(path: &Path) -> Vec<(String, u64, Vec<u8>)> {
+    let bytes = fs::read(path).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| {
+            let m = m.unwrap();
+            (m.channel.topic.clone(), m.log_time, m.data.into_owned())
+        })
+        .collect()
+}
+
+/// Batched and unbatched sweeps (issue 35) write the same logs: every
+/// message of every channel of every run is the same byte for byte, but the
+/// run's wall times (the summary's `wall_s`, `dof_steps_per_s`).
+#[test]
+fn a_batched_sweep_writes_the_logs_of_the_runs_alone() {
+    use railvti::sweep::Batching;
+    let dir = temp_dir("sweep", "batched");
+    let s = study(SMALL);
+    let alone = run_sweep(
+        &s,
+        &SweepOptions {
+            batching: Batching::Off,
+            ..options(&dir.join("alone"))
+        },
+    )
+    .unwrap();
+    let batched = run_sweep(
+        &s,
+        &SweepOptions {
+            batching: Batching::Lanes(4),
+            ..options(&dir.join("batched"))
+        },
+    )
+    .unwrap();
+    assert_eq!((alone.ok, batched.ok), (6, 6));
+    let plan = Plan::new(&s);
+    let mut compared = 0;
+    for run in &plan.runs {
+        let a = messages(&dir.join("alone").join(run.file_name()));
+        let b = messages(&dir.join("batched").join(run.file_name()));
+        assert_eq!(a.len(), b.len(), "{}", run.name);
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!((&x.0, x.1), (&y.0, y.1), "{}", run.name);
+            if x.2 == y.2 {
+                compared += 1;
+                continue;
+            }
+            // only the wall times may differ
+            let strip = |d: &[u8]| {
+                let mut v: serde_json::Value = serde_json::from_slice(d).unwrap();
+                for k in ["wall_s", "dof_steps_per_s", "loop_wall_s"] {
+                    if let Some(o) = v.as_object_mut() {
+                        o.remove(k);
+                    }
+                }
+                v
+            };
+            assert_eq!(strip(&x.2), strip(&y.2), "{} on {}", run.name, x.0);
+        }
+    }
+    assert!(compared > 1000, "{compared} messages compared");
+}

@@ -127,8 +127,16 @@ fn bench(c: &mut Criterion) {
             });
             g.finish();
             // alternating rounds for the figures docs/performance.md quotes
+            // (RAILVTI_BATCH_ROUNDS=0 leaves them out, for a profiler)
+            let rounds: usize = std::env::var("RAILVTI_BATCH_ROUNDS")
+                .ok()
+                .and_then(|r| r.parse().ok())
+                .unwrap_or(5);
+            if rounds == 0 {
+                continue;
+            }
             let (mut a, mut b) = (Vec::new(), Vec::new());
-            for _ in 0..5 {
+            for _ in 0..rounds {
                 a.push(alone(&models).as_secs_f64());
                 b.push(batched(&models).as_secs_f64());
             }

@@ -10,7 +10,7 @@ use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
 
 use railvti_core::scenario::parse_override;
-use railvti_core::solver::{BatchKey, BatchRun, RunStatus, simulate_batch};
+use railvti_core::solver::{BatchKey, BatchRun, MAX_LANES, RunStatus, batch_groups, simulate_batch};
 use railvti_core::{Model, Observer, ObserverError, Scenario, StepView, SummaryObserver, simulate};
 
 /// A digest of everything a step shows its observers, bit for bit.
@@ -144,10 +144,12 @@ fn lanes_are_runs_alone(sets: &[&[&str]]) -> Vec<Record> {
         .iter()
         .map(|s| Model::build(&scenario(s)).unwrap())
         .collect();
-    let key = BatchKey::of(&models[0]).unwrap();
-    for m in &models {
-        assert_eq!(BatchKey::of(m), Some(key), "the test's runs share a mesh");
-    }
+    let keys: Vec<_> = models.iter().map(BatchKey::of).collect();
+    assert_eq!(
+        batch_groups(&keys, MAX_LANES),
+        vec![(0..models.len()).collect::<Vec<_>>()],
+        "the test's runs share one batch"
+    );
     let batch = batched(&models);
     for (i, (model, lane)) in models.iter().zip(&batch).enumerate() {
         let one = alone(model);
@@ -184,7 +186,7 @@ fn line(extra: &[&'static str]) -> Vec<&'static str> {
 }
 
 #[test]
-fn seven_lanes_of_a_moving_window_are_their_runs_alone() {
+fn eight_lanes_of_a_moving_window_are_their_runs_alone() {
     let uniform = line(&[]);
     // sleepers at 0.3 + 0.6 k m: voids that close under different wheels
     let voids_a = line(&[
@@ -210,6 +212,8 @@ fn seven_lanes_of_a_moving_window_are_their_runs_alone() {
         "irregularity=[{kind=\"v_dip\", x_m=66.0, depth_mm=1.0}]",
     ]);
     let shorter = line(&["vehicle.end_m=65.0"]);
+    // a longer window: a lane padded to the batch's largest
+    let longer_window = line(&["solver.window=75.0"]);
     let sets: Vec<&[&str]> = vec![
         &uniform,
         &voids_a,
@@ -218,6 +222,7 @@ fn seven_lanes_of_a_moving_window_are_their_runs_alone() {
         &diverging,
         &alpha,
         &shorter,
+        &longer_window,
     ];
     let records = lanes_are_runs_alone(&sets);
     // the lanes did what the test needs them to do
@@ -253,20 +258,24 @@ fn three_lanes_of_a_whole_track_are_their_runs_alone() {
 }
 
 #[test]
-fn runs_of_two_meshes_in_one_batch_are_each_their_run_alone() {
-    // two whole tracks of different lengths, interleaved: each mesh's runs
-    // step together, and every run is its run alone
+fn runs_of_tracks_of_different_lengths_are_each_their_run_alone() {
+    // whole tracks of 39 and 45 m share a batch (the shorter padded), one of
+    // 100 m runs alone; every run is its run alone
     let sets: Vec<Vec<&str>> = vec![
         vec!["vehicle.end_m=27.5"],
         vec!["vehicle.end_m=27.5", "track.length_m=45.0"],
+        vec!["vehicle.end_m=27.5", "track.length_m=100.0"],
         vec!["vehicle.end_m=27.5", "vehicle.speed_kmh=100.0"],
-        vec!["vehicle.end_m=27.5", "track.length_m=45.0", "vehicle.speed_kmh=90.0"],
     ];
     let models: Vec<Model> = sets
         .iter()
         .map(|s| Model::build(&scenario(s)).unwrap())
         .collect();
-    assert_ne!(BatchKey::of(&models[0]), BatchKey::of(&models[1]));
+    let keys: Vec<_> = models.iter().map(BatchKey::of).collect();
+    assert_eq!(
+        batch_groups(&keys, MAX_LANES),
+        vec![vec![0, 1, 3], vec![2]]
+    );
     let batch = batched(&models);
     for (i, (model, lane)) in models.iter().zip(&batch).enumerate() {
         let one = alone(model);

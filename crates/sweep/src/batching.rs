@@ -7,7 +7,7 @@ use std::str::FromStr;
 
 use railvti_core::model::Model;
 use railvti_core::scenario::Scenario;
-use railvti_core::solver::{AUTO_LANES, BatchKey, MAX_LANES};
+use railvti_core::solver::{AUTO_LANES, BatchKey, MAX_LANES, batch_groups};
 
 /// How runs are batched.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -57,31 +57,18 @@ pub fn key_of(scenario: &Scenario) -> Option<BatchKey> {
 }
 
 /// Groups runs with batch keys `keys` (in plan order) into batches by
-/// `batching` for `jobs` workers: runs of one key together, in plan order,
-/// in batches of at most the batch size (`auto`: at most [`AUTO_LANES`],
-/// and no more than an even share of the key's runs over the workers);
-/// runs without a key alone. Each batch lists indices into `keys`.
+/// `batching` for `jobs` workers ([`batch_groups`]: runs that can share a
+/// batch together, in plan order; runs without a key alone), of at most the
+/// batch size (`auto`: at most [`AUTO_LANES`], and no more than an even
+/// share of the runs over the workers). Each batch lists indices into
+/// `keys`.
 pub fn group(keys: &[Option<BatchKey>], batching: Batching, jobs: usize) -> Vec<Vec<usize>> {
-    let mut by_key: Vec<(Option<BatchKey>, Vec<usize>)> = Vec::new();
-    for (i, key) in keys.iter().enumerate() {
-        match (batching, key) {
-            (Batching::Off, _) | (_, None) => by_key.push((None, vec![i])),
-            (_, Some(k)) => match by_key.iter_mut().find(|(other, _)| *other == Some(*k)) {
-                Some((_, runs)) => runs.push(i),
-                None => by_key.push((Some(*k), vec![i])),
-            },
-        }
-    }
-    let mut batches = Vec::new();
-    for (_, runs) in by_key {
-        let size = match batching {
-            Batching::Off => 1,
-            Batching::Lanes(n) => n,
-            Batching::Auto => runs.len().div_ceil(jobs.max(1)).clamp(1, AUTO_LANES),
-        };
-        batches.extend(runs.chunks(size).map(<[usize]>::to_vec));
-    }
-    batches
+    let size = match batching {
+        Batching::Off => return (0..keys.len()).map(|i| vec![i]).collect(),
+        Batching::Lanes(n) => n,
+        Batching::Auto => keys.len().div_ceil(jobs.max(1)).clamp(1, AUTO_LANES),
+    };
+    batch_groups(keys, size)
 }
 
 #[cfg(test)]
@@ -100,16 +87,21 @@ mod tests {
         let keys = [key(10), key(20), key(10), None, key(10), key(10), key(10)];
         assert_eq!(
             group(&keys, Batching::Lanes(2), 1),
-            vec![vec![0, 2], vec![4, 5], vec![6], vec![1], vec![3]]
+            vec![vec![0, 2], vec![1], vec![3], vec![4, 5], vec![6]]
         );
         assert_eq!(
             group(&keys, Batching::Off, 1),
             (0..7).map(|i| vec![i]).collect::<Vec<_>>()
         );
-        // auto: 5 runs of one mesh over 2 workers, 3 and 2
+        // auto: 7 runs over 2 workers, batches of up to 4
         assert_eq!(
             group(&keys, Batching::Auto, 2),
-            vec![vec![0, 2, 4], vec![5, 6], vec![1], vec![3]]
+            vec![vec![0, 2, 4, 5], vec![1], vec![3], vec![6]]
+        );
+        // sizes within MAX_SIZE_RATIO share a batch
+        assert_eq!(
+            group(&[key(100), key(120), key(130)], Batching::Lanes(4), 1),
+            vec![vec![0, 1], vec![2]]
         );
         // and at most AUTO_LANES on one worker
         let many: Vec<_> = (0..9).map(|_| key(10)).collect();

@@ -42,15 +42,26 @@ impl<const L: usize> LaneCholesky<L> {
         }
     }
 
-    /// Sets lane `lane` to `chol` (of the same size and bandwidth).
+    /// Sets lane `lane` to `chol` (of the same bandwidth and at most this
+    /// size): a smaller factor's rows past its own are an identity
+    /// decoupled from them, so zero loads there stay zero and its own rows
+    /// solve to the bit as alone (a row past it adds `0 * 0` to none of
+    /// them and subtracts `+0` from them in the backward solve).
     pub fn set_lane(&mut self, lane: usize, chol: &BandedCholesky) {
         let (band, inv_diag, hb) = chol.parts();
-        assert!(inv_diag.len() == self.n && hb == self.half_bandwidth && lane < L);
+        assert!(inv_diag.len() <= self.n && hb == self.half_bandwidth && lane < L);
+        let w = hb + 1;
         for (k, v) in band.iter().enumerate() {
             self.band[k * L + lane] = *v;
         }
         for (i, v) in inv_diag.iter().enumerate() {
             self.inv_diag[i * L + lane] = *v;
+        }
+        for i in inv_diag.len()..self.n {
+            for k in 0..w {
+                self.band[(i * w + k) * L + lane] = if k == hb { 1.0 } else { 0.0 };
+            }
+            self.inv_diag[i * L + lane] = 1.0;
         }
     }
 
@@ -102,12 +113,17 @@ impl<const L: usize> LaneBandPair<L> {
         }
     }
 
-    /// Sets lane `lane` to `pair` (of the same size and bandwidth).
+    /// Sets lane `lane` to `pair` (of the same bandwidth and at most this
+    /// size; the rows past a smaller pair's are zero, and so are its
+    /// entries past its last column, so they add `+0` to its own rows).
     pub fn set_lane(&mut self, lane: usize, pair: &BandPair) {
         let (rows, n, hb) = pair.parts();
-        assert!(n == self.n && hb == self.half_bandwidth && lane < L);
+        assert!(n <= self.n && hb == self.half_bandwidth && lane < L);
         for (k, v) in rows.iter().enumerate() {
             self.rows[k * L + lane] = *v;
+        }
+        for v in self.rows[rows.len() * L..].iter_mut().skip(lane).step_by(L) {
+            *v = 0.0;
         }
     }
 
@@ -328,6 +344,65 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Lanes of different sizes in one batch: each lane's own rows are its
+    /// run's alone to the bit, the padding rows stay zero.
+    fn padded_lanes_equal_single_runs<const L: usize>() {
+        for b in 1..MAX_LANE_BAND {
+            let sizes: Vec<usize> = (0..L).map(|l| 30 + 3 * l).collect();
+            let big = sizes[L - 1];
+            let mats: Vec<SymBanded> = sizes
+                .iter()
+                .enumerate()
+                .map(|(l, &n)| sample(n, b, l as f64 * 0.7))
+                .collect();
+            let chols: Vec<BandedCholesky> = mats
+                .iter()
+                .map(|m| BandedCholesky::factor(m).unwrap())
+                .collect();
+            let pairs: Vec<BandPair> = mats.iter().map(|m| BandPair::new(m, m)).collect();
+            let mut lc = LaneCholesky::<L>::zeros(big, b);
+            let mut lp = LaneBandPair::<L>::zeros(big, b);
+            for l in 0..L {
+                lc.set_lane(l, &chols[l]);
+                lp.set_lane(l, &pairs[l]);
+            }
+            let mut p = vec![0.0; big * L];
+            for (l, &n) in sizes.iter().enumerate() {
+                for i in 0..n {
+                    p[i * L + l] = ((i + 2 * l) as f64).cos() * 10f64.powi((i % 7) as i32 - 3);
+                }
+            }
+            let mut y = vec![0.0; big * L];
+            lp.mul2(&p, &p, &mut y);
+            let mut x = y.clone();
+            lc.forward(&mut x);
+            let forwarded = x.clone();
+            lc.backward(&mut x);
+            for (l, &n) in sizes.iter().enumerate() {
+                let pl: Vec<f64> = lane_column::<L>(&p, l)[..n].to_vec();
+                let mut yl = vec![0.0; n];
+                pairs[l].mul2(&pl, &pl, &mut yl);
+                let col = lane_column::<L>(&y, l);
+                assert_eq!(col[..n], yl[..], "mul2 b={b} lane {l}");
+                assert!(col[n..].iter().all(|v| *v == 0.0), "mul2 padding b={b}");
+                chols[l].forward(&mut yl);
+                let col = lane_column::<L>(&forwarded, l);
+                assert_eq!(col[..n], yl[..], "forward b={b} lane {l}");
+                assert!(col[n..].iter().all(|v| *v == 0.0), "forward padding b={b}");
+                chols[l].backward(&mut yl);
+                let col = lane_column::<L>(&x, l);
+                assert_eq!(col[..n], yl[..], "backward b={b} lane {l}");
+                assert!(col[n..].iter().all(|v| *v == 0.0), "backward padding b={b}");
+            }
+        }
+    }
+
+    #[test]
+    fn lanes_of_different_sizes_equal_single_runs_to_the_bit() {
+        padded_lanes_equal_single_runs::<4>();
+        padded_lanes_equal_single_runs::<8>();
     }
 
     #[test]

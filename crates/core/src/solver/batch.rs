@@ -31,8 +31,16 @@ pub const MAX_LANES: usize = 8;
 /// (docs/performance.md, "Batches", has the figures of 4 against 8).
 pub const AUTO_LANES: usize = 4;
 
-/// What runs must share to be stepped in one batch: the simulated rail's
-/// track DOFs and the half-bandwidth of its matrices.
+/// The most a batch's largest simulated rail may exceed its smallest, in
+/// track DOFs: a shorter lane is padded with rows that carry nothing (an
+/// identity factor, zero loads), which cost what real rows cost.
+pub const MAX_SIZE_RATIO: f64 = 1.25;
+
+/// What decides whether runs can share a batch: the half-bandwidth of the
+/// simulated rail's matrices (the same in every lane) and its track DOFs
+/// (the lanes' sizes within [`MAX_SIZE_RATIO`]). Runs on windows of
+/// different lengths, as `solver.window = "auto"` gives draws of a random
+/// support, share a batch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct BatchKey {
     /// Track DOFs of the simulated rail (the whole track or the window).
@@ -53,6 +61,51 @@ impl BatchKey {
     }
 }
 
+/// Groups runs with keys `keys` (in their order) into batches of at most
+/// `max_lanes`: each run joins the first open batch it fits (the same
+/// half-bandwidth, sizes within [`MAX_SIZE_RATIO`]), else starts one; a
+/// run without a key is a batch of its own. Each batch lists indices into
+/// `keys`, in order.
+pub fn batch_groups(keys: &[Option<BatchKey>], max_lanes: usize) -> Vec<Vec<usize>> {
+    struct Open {
+        half_bandwidth: usize,
+        smallest: usize,
+        largest: usize,
+        runs: Vec<usize>,
+    }
+    let fits = |g: &Open, k: &BatchKey| {
+        let (lo, hi) = (g.smallest.min(k.track_dofs), g.largest.max(k.track_dofs));
+        g.half_bandwidth == k.half_bandwidth
+            && g.runs.len() < max_lanes
+            && hi as f64 <= MAX_SIZE_RATIO * lo as f64
+    };
+    let mut groups: Vec<Open> = Vec::new();
+    let mut alone: Vec<(usize, Vec<usize>)> = Vec::new();
+    for (i, key) in keys.iter().enumerate() {
+        let Some(k) = key else {
+            alone.push((i, vec![i]));
+            continue;
+        };
+        match groups.iter_mut().find(|g| fits(g, k)) {
+            Some(g) => {
+                g.smallest = g.smallest.min(k.track_dofs);
+                g.largest = g.largest.max(k.track_dofs);
+                g.runs.push(i);
+            }
+            None => groups.push(Open {
+                half_bandwidth: k.half_bandwidth,
+                smallest: k.track_dofs,
+                largest: k.track_dofs,
+                runs: vec![i],
+            }),
+        }
+    }
+    let mut out: Vec<Vec<usize>> = groups.into_iter().map(|g| g.runs).collect();
+    out.extend(alone.into_iter().map(|(_, g)| g));
+    out.sort_by_key(|g| g[0]);
+    out
+}
+
 /// One run of a batch: its model and its observers.
 pub struct BatchRun<'a, 'o> {
     /// The model.
@@ -61,8 +114,8 @@ pub struct BatchRun<'a, 'o> {
     pub observers: &'a mut [&'o mut dyn Observer],
 }
 
-/// Runs `runs`, those of one mesh (one [`BatchKey`]) stepped together in
-/// groups of up to [`MAX_LANES`] (in their order), the others alone; each
+/// Runs `runs`, those that can share a batch ([`batch_groups`]) stepped
+/// together in groups of up to [`MAX_LANES`], the others alone; each
 /// shows its steps to its own observers, and each result is what
 /// [`super::simulate`] gives for that run alone. `stop` ends every run at
 /// the current step.
@@ -70,20 +123,12 @@ pub fn simulate_batch(
     runs: &mut [BatchRun<'_, '_>],
     stop: Option<&AtomicBool>,
 ) -> Vec<Result<RunOutcome, RunError>> {
-    let mut groups: Vec<(Option<BatchKey>, Vec<usize>)> = Vec::new();
-    for (i, r) in runs.iter().enumerate() {
-        let key = BatchKey::of(r.model);
-        match groups
-            .iter_mut()
-            .find(|(k, g)| key.is_some() && *k == key && g.len() < MAX_LANES)
-        {
-            Some((_, g)) => g.push(i),
-            None => groups.push((key, vec![i])),
-        }
-    }
+    let keys: Vec<Option<BatchKey>> = runs.iter().map(|r| BatchKey::of(r.model)).collect();
     let mut results: Vec<Option<Result<RunOutcome, RunError>>> =
         (0..runs.len()).map(|_| None).collect();
-    for (key, group) in groups {
+    for group in batch_groups(&keys, MAX_LANES) {
+        // the lanes take the largest size
+        let key = group.iter().filter_map(|&i| keys[i]).max();
         // the group's runs, lent to it and given back
         let mut lanes: Vec<BatchRun<'_, '_>> = group
             .iter()

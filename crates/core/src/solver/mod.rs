@@ -19,7 +19,7 @@ mod step_failure;
 mod window_follow;
 
 pub use batch::{
-    AUTO_LANES, BatchKey, BatchRun, MAX_LANES, simulate_batch,
+    AUTO_LANES, BatchKey, BatchRun, MAX_LANES, MAX_SIZE_RATIO, batch_groups, simulate_batch,
 };
 pub use crate::outcome::{RunOutcome, RunStatus};
 pub use run::{RunError, simulate};
