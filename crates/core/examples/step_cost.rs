@@ -7,9 +7,7 @@
 //! same hash computed the same numbers) and the wall time.
 
 use railvti_core::scenario::Window;
-use railvti_core::{
-    Model, Observer, ObserverError, Scenario, StepView, SummaryObserver, simulate,
-};
+use railvti_core::{Model, Observer, ObserverError, Scenario, StepView, SummaryObserver, simulate};
 
 /// FNV-1a over the bits of every value of every step.
 struct BitHash(u64);
@@ -26,7 +24,12 @@ impl BitHash {
 
 impl Observer for BitHash {
     fn observe(&mut self, v: &StepView<'_>) -> Result<(), ObserverError> {
-        for x in [&v.track.u, &v.track.v, &v.track.a, &v.track.constraint_force_n] {
+        for x in [
+            &v.track.u,
+            &v.track.v,
+            &v.track.a,
+            &v.track.constraint_force_n,
+        ] {
             self.add(x);
         }
         for x in [&v.vehicle.u, &v.vehicle.v, &v.vehicle.a] {

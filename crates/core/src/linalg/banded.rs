@@ -229,6 +229,20 @@ impl BandedCholesky {
         }
         let w = b + 1;
         let band = &self.l.band;
+        let tail = Quiet {
+            cutoff,
+            quiet,
+            max_abs,
+        };
+        match b {
+            3 if general_end < n => {
+                return tail_registers_b3(&tail, band, &self.inv_diag, x, general_end);
+            }
+            4 if general_end < n => {
+                return tail_registers_b4(&tail, band, &self.inv_diag, x, general_end);
+            }
+            _ => {}
+        }
         for i in general_end..n {
             let row = &band[i * w..(i + 1) * w];
             let mut s = 0.0;
@@ -339,6 +353,13 @@ fn forward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64])
         }
         x[i] = flush_tiny(s * inv_diag[i]);
     }
+    if n > b {
+        match W {
+            4 => return forward_registers_b3(band, inv_diag, x),
+            5 => return forward_registers_b4(band, inv_diag, x),
+            _ => {}
+        }
+    }
     for i in b..n {
         let row: &[f64; W] = band[i * W..i * W + W].try_into().expect("row of width W");
         let (done, rest) = x.split_at_mut(i);
@@ -354,6 +375,16 @@ fn forward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64])
 fn backward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]) {
     let b = W - 1;
     let n = x.len();
+    if n > b {
+        let done = match W {
+            4 => backward_registers_b3(band, inv_diag, x),
+            5 => backward_registers_b4(band, inv_diag, x),
+            _ => false,
+        };
+        if done {
+            return backward_any(&band[..b * W], b, &inv_diag[..b], &mut x[..b]);
+        }
+    }
     for i in (b..n).rev() {
         let row: &[f64; W] = band[i * W..i * W + W].try_into().expect("row of width W");
         let xi = flush_tiny(x[i] * inv_diag[i]);
@@ -370,6 +401,121 @@ fn backward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]
         &mut x[..b.min(n)],
     );
 }
+
+// The same substitutions for the track's half-bandwidths (3 on continuous
+// support, 4 on discrete), the last few results carried from row to row in
+// named locals, so that a row does not wait for the one before it to go
+// through memory (a store and a load). Each entry gets the same operations in
+// the same order as in the kernels above.
+
+/// `a = b; b = c; ...; last = y`: moves a window of locals one along.
+macro_rules! shift_in {
+    ($y:expr; $a:ident) => {
+        $a = $y;
+    };
+    ($y:expr; $a:ident, $b:ident $(, $rest:ident)*) => {
+        $a = $b;
+        shift_in!($y; $b $(, $rest)*);
+    };
+}
+
+/// Rows `b..n` of `x <- L^-1 x` (`x.len() > b`), the last `b` results in
+/// `$r` (oldest first, `$k` its place in the row).
+macro_rules! forward_registers {
+    ($name:ident, $w:literal, $($r:ident : $k:literal),+) => {
+        fn $name(band: &[f64], inv_diag: &[f64], x: &mut [f64]) {
+            let (b, n) = ($w - 1, x.len());
+            $(let mut $r = x[$k];)+
+            let rows = band[b * $w..n * $w].chunks_exact($w);
+            for ((row, xi), d) in rows.zip(&mut x[b..]).zip(&inv_diag[b..n]) {
+                let mut s = *xi;
+                $(s -= row[$k] * $r;)+
+                let y = flush_tiny(s * d);
+                *xi = y;
+                shift_in!(y; $($r),+);
+            }
+        }
+    };
+}
+
+forward_registers!(forward_registers_b3, 4, x0: 0, x1: 1, x2: 2);
+forward_registers!(forward_registers_b4, 5, x0: 0, x1: 1, x2: 2, x3: 3);
+
+/// What stops a local forward substitution: `quiet` consecutive rows below
+/// `cutoff` times the largest entry (so far `max_abs`).
+struct Quiet {
+    cutoff: f64,
+    quiet: usize,
+    max_abs: f64,
+}
+
+/// Rows `from..` of a local forward substitution whose right-hand side is
+/// zero there ([`BandedCholesky::forward_local`]; `b <= from < x.len()`),
+/// the last `b` results in `$r`; returns the end of the computed range.
+macro_rules! tail_registers {
+    ($name:ident, $w:literal, $($r:ident : $k:literal),+) => {
+        fn $name(q: &Quiet, band: &[f64], inv_diag: &[f64], x: &mut [f64], from: usize) -> usize {
+            let (b, n) = ($w - 1, x.len());
+            let (mut max_abs, mut calm) = (q.max_abs, 0);
+            $(let mut $r = x[from - b + $k];)+
+            let rows = band[from * $w..n * $w].chunks_exact($w);
+            for (i, ((row, xi), d)) in rows.zip(&mut x[from..]).zip(&inv_diag[from..n]).enumerate() {
+                let mut s = 0.0;
+                $(s -= row[$k] * $r;)+
+                let y = flush_tiny(s * d);
+                *xi = y;
+                shift_in!(y; $($r),+);
+                if y.abs() <= q.cutoff * max_abs {
+                    calm += 1;
+                    if calm >= q.quiet {
+                        return from + i + 1;
+                    }
+                } else {
+                    calm = 0;
+                    max_abs = max_abs.max(y.abs());
+                }
+            }
+            n
+        }
+    };
+}
+
+tail_registers!(tail_registers_b3, 4, x0: 0, x1: 1, x2: 2);
+tail_registers!(tail_registers_b4, 5, x0: 0, x1: 1, x2: 2, x3: 3);
+
+/// Rows `n-1` down to `b` of `x <- L^-T x` (`x.len() > b`; the first `b`
+/// rows are left to the caller): `$r` holds `x[i - b + k]` as far as the
+/// rows after `i` have updated it, `$top` holds `x[i]`; `$up` is the same
+/// window from the top down (`$top`, then `$r` in reverse). Returns true.
+macro_rules! backward_registers {
+    ($name:ident, $w:literal, [$($r:ident : $k:literal),+], $top:ident, [$($up:ident),+], [$($low:ident),+]) => {
+        fn $name(band: &[f64], inv_diag: &[f64], x: &mut [f64]) -> bool {
+            let (b, n) = ($w - 1, x.len());
+            $(let mut $r = x[n - 1 - b + $k];)+
+            let mut $top = x[n - 1];
+            for i in (b..n).rev() {
+                let row: &[f64; $w] = band[i * $w..i * $w + $w].try_into().expect("row of width W");
+                let xi = flush_tiny($top * inv_diag[i]);
+                x[i] = xi;
+                $($r -= row[$k] * xi;)+
+                // untouched so far: only rows i - b .. i - 1 update it
+                let next = if i > b { x[i - 1 - b] } else { 0.0 };
+                shift_in!(next; $($up),+);
+            }
+            // the first b entries, as the rows after them left them
+            let mut k = 0;
+            $(
+                x[k] = $low;
+                k += 1;
+            )+
+            debug_assert_eq!(k, b);
+            true
+        }
+    };
+}
+
+backward_registers!(backward_registers_b3, 4, [x0: 0, x1: 1, x2: 2], x3, [x3, x2, x1, x0], [x1, x2, x3]);
+backward_registers!(backward_registers_b4, 5, [x0: 0, x1: 1, x2: 2, x3: 3], x4, [x4, x3, x2, x1, x0], [x1, x2, x3, x4]);
 
 fn backward_any(band: &[f64], b: usize, inv_diag: &[f64], x: &mut [f64]) {
     let w = b + 1;
