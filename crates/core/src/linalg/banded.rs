@@ -408,6 +408,18 @@ fn backward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]
 // through memory (a store and a load). Each entry gets the same operations in
 // the same order as in the kernels above.
 
+/// [`flush_tiny`] by a branch that the CPU predicts (a flush is rare on the
+/// window), so a row's result does not wait for the comparison.
+#[inline(always)]
+fn flush_tiny_branch(x: f64) -> f64 {
+    if x.abs() < FLUSH_BELOW {
+        std::hint::cold_path();
+        0.0
+    } else {
+        x
+    }
+}
+
 /// `a = b; b = c; ...; last = y`: moves a window of locals one along.
 macro_rules! shift_in {
     ($y:expr; $a:ident) => {
@@ -430,7 +442,7 @@ macro_rules! forward_registers {
             for ((row, xi), d) in rows.zip(&mut x[b..]).zip(&inv_diag[b..n]) {
                 let mut s = *xi;
                 $(s -= row[$k] * $r;)+
-                let y = flush_tiny(s * d);
+                let y = flush_tiny_branch(s * d);
                 *xi = y;
                 shift_in!(y; $($r),+);
             }
@@ -462,7 +474,7 @@ macro_rules! tail_registers {
             for (i, ((row, xi), d)) in rows.zip(&mut x[from..]).zip(&inv_diag[from..n]).enumerate() {
                 let mut s = 0.0;
                 $(s -= row[$k] * $r;)+
-                let y = flush_tiny(s * d);
+                let y = flush_tiny_branch(s * d);
                 *xi = y;
                 shift_in!(y; $($r),+);
                 if y.abs() <= q.cutoff * max_abs {
@@ -495,7 +507,7 @@ macro_rules! backward_registers {
             let mut $top = x[n - 1];
             for i in (b..n).rev() {
                 let row: &[f64; $w] = band[i * $w..i * $w + $w].try_into().expect("row of width W");
-                let xi = flush_tiny($top * inv_diag[i]);
+                let xi = flush_tiny_branch($top * inv_diag[i]);
                 x[i] = xi;
                 $($r -= row[$k] * xi;)+
                 // untouched so far: only rows i - b .. i - 1 update it
