@@ -542,89 +542,109 @@ fn backward_any(band: &[f64], b: usize, inv_diag: &[f64], x: &mut [f64]) {
     }
 }
 
-/// Two banded matrices stored by full rows (`2b + 1` entries, the diagonal in the
-/// middle), for the fused product `y = A p + B q` of the Newmark predictor
-/// (`A = M`, `B = C`): plain dot products per row, no scatter.
+/// Two banded matrices stored by diagonals (`2b + 1` of each, the main one in
+/// the middle), for the fused product `y = A p + B q` of the Newmark predictor
+/// (`A = M`, `B = C`): each row's `sum_k (A[i][j] p[j] + B[i][j] q[j])` in
+/// order of `j`, computed for many rows at once (the rows are independent, so
+/// the sums vectorize across them without changing any of them).
 #[derive(Clone, Debug)]
 pub struct BandPair {
     n: usize,
     half_bandwidth: usize,
-    rows: Vec<f64>,
+    /// `A`'s diagonal `k` (`A[i][i + k - b]`, 0 off the matrix) at
+    /// `diagonals[k * n + i]`, then `B`'s at `diagonals[(2b + 1 + k) * n + i]`.
+    diagonals: Vec<f64>,
 }
 
 impl BandPair {
-    /// Full-row copy of `a` and `b` (same size and bandwidth), interleaved per row.
+    /// Diagonal copy of `a` and `b` (same size and bandwidth).
     pub fn new(a: &SymBanded, b: &SymBanded) -> Self {
         assert_eq!(a.n, b.n);
         assert_eq!(a.half_bandwidth, b.half_bandwidth);
         let (n, hb) = (a.n, a.half_bandwidth);
         let w = 2 * hb + 1;
-        let mut rows = vec![0.0; n * 2 * w];
+        let mut diagonals = vec![0.0; 2 * w * n];
         for i in 0..n {
             for k in 0..w {
                 let j = i as isize + k as isize - hb as isize;
                 if j >= 0 && (j as usize) < n {
-                    rows[i * 2 * w + k] = a.get(i, j as usize);
-                    rows[i * 2 * w + w + k] = b.get(i, j as usize);
+                    diagonals[k * n + i] = a.get(i, j as usize);
+                    diagonals[(w + k) * n + i] = b.get(i, j as usize);
                 }
             }
         }
         Self {
             n,
             half_bandwidth: hb,
-            rows,
+            diagonals,
         }
     }
 
     /// `y = A p + B q`.
     pub fn mul2(&self, p: &[f64], q: &[f64], y: &mut [f64]) {
         assert!(p.len() == self.n && q.len() == self.n && y.len() == self.n);
-        match self.half_bandwidth {
-            1 => self.mul2_kernel::<3>(p, q, y),
-            2 => self.mul2_kernel::<5>(p, q, y),
-            3 => self.mul2_kernel::<7>(p, q, y),
-            4 => self.mul2_kernel::<9>(p, q, y),
-            5 => self.mul2_kernel::<11>(p, q, y),
-            _ => self.mul2_edges(p, q, y, 0..self.n),
+        let (n, hb) = (self.n, self.half_bandwidth);
+        if n <= 2 * hb {
+            return self.mul2_edges(p, q, y, 0..n);
         }
+        self.mul2_edges(p, q, y, 0..hb);
+        self.mul2_inner(p, q, &mut y[hb..n - hb]);
+        self.mul2_edges(p, q, y, n - hb..n);
     }
 
+    /// Rows whose band reaches past an end of the matrix, one at a time.
     fn mul2_edges(&self, p: &[f64], q: &[f64], y: &mut [f64], range: std::ops::Range<usize>) {
-        let hb = self.half_bandwidth as isize;
+        let (n, hb) = (self.n, self.half_bandwidth as isize);
         let w = 2 * self.half_bandwidth + 1;
         for i in range {
-            let row = &self.rows[i * 2 * w..(i + 1) * 2 * w];
             let mut acc = 0.0;
             for k in 0..w {
                 let j = i as isize + k as isize - hb;
-                if j >= 0 && (j as usize) < self.n {
-                    acc += row[k] * p[j as usize] + row[w + k] * q[j as usize];
+                if j >= 0 && (j as usize) < n {
+                    let (a, b) = (self.diagonals[k * n + i], self.diagonals[(w + k) * n + i]);
+                    acc += a * p[j as usize] + b * q[j as usize];
                 }
             }
             y[i] = acc;
         }
     }
 
-    fn mul2_kernel<const W: usize>(&self, p: &[f64], q: &[f64], y: &mut [f64]) {
-        let hb = self.half_bandwidth;
-        let n = self.n;
-        if n <= 2 * hb {
-            return self.mul2_edges(p, q, y, 0..n);
+    /// Rows `b..n-b` into `y` (their `n - 2b` entries), with AVX2 where the
+    /// CPU has it (the same operations, four rows to an instruction).
+    fn mul2_inner(&self, p: &[f64], q: &[f64], y: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above)
+            return unsafe { mul2_inner_avx2(&self.diagonals, self.half_bandwidth, p, q, y) };
         }
-        self.mul2_edges(p, q, y, 0..hb);
-        for i in hb..n - hb {
-            let row = &self.rows[i * 2 * W..(i + 1) * 2 * W];
-            let a: &[f64; W] = row[..W].try_into().expect("row of width W");
-            let b: &[f64; W] = row[W..].try_into().expect("row of width W");
-            let pw: &[f64; W] = p[i - hb..i - hb + W].try_into().expect("window of width W");
-            let qw: &[f64; W] = q[i - hb..i - hb + W].try_into().expect("window of width W");
-            let mut acc = 0.0;
-            for k in 0..W {
-                acc += a[k] * pw[k] + b[k] * qw[k];
-            }
-            y[i] = acc;
+        mul2_inner(&self.diagonals, self.half_bandwidth, p, q, y)
+    }
+}
+
+/// The interior rows of [`BandPair::mul2`] for an AVX2 CPU: the same code,
+/// compiled for it.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn mul2_inner_avx2(diagonals: &[f64], hb: usize, p: &[f64], q: &[f64], y: &mut [f64]) {
+    mul2_inner(diagonals, hb, p, q, y)
+}
+
+/// `y[i - b] = sum_k (A[i][i+k-b] p[i+k-b] + B[i][i+k-b] q[i+k-b])` for rows
+/// `b..n-b` of the diagonals, a diagonal at a time over all the rows (each
+/// row's sum in order of `k`, from 0).
+#[inline(always)]
+fn mul2_inner(diagonals: &[f64], hb: usize, p: &[f64], q: &[f64], y: &mut [f64]) {
+    let (n, w) = (p.len(), 2 * hb + 1);
+    let m = y.len();
+    debug_assert_eq!(m, n - 2 * hb);
+    y.fill(0.0);
+    for k in 0..w {
+        let a = &diagonals[k * n + hb..k * n + hb + m];
+        let b = &diagonals[(w + k) * n + hb..(w + k) * n + hb + m];
+        let (pk, qk) = (&p[k..k + m], &q[k..k + m]);
+        for ((((yi, a), b), p), q) in y.iter_mut().zip(a).zip(b).zip(pk).zip(qk) {
+            *yi += a * p + b * q;
         }
-        self.mul2_edges(p, q, y, n - hb..n);
     }
 }
 
