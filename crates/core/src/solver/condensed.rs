@@ -56,6 +56,16 @@ pub(super) struct Condensed {
     step_f: Vec<f64>,
     /// The forces Newton solves for: the wheels with DOFs, every constraint.
     active: Vec<usize>,
+    /// The step's coupling `A = Y_v + G`, row-major `nc x nc` (the sums the
+    /// Newton's closures and Jacobian take, formed once a step).
+    a: Vec<f64>,
+    /// Each force's couplings: the `j` with `A_ij` not zero, row `i` at
+    /// `coupled[coupled_at[i]..coupled_at[i + 1]]`, in increasing `j`.
+    coupled: Vec<usize>,
+    coupled_at: Vec<usize>,
+    /// Each force's place in `active` (`usize::MAX` if Newton does not solve
+    /// for it).
+    active_index: Vec<usize>,
 }
 
 impl Condensed {
@@ -75,6 +85,10 @@ impl Condensed {
             jac: Vec::new(),
             step_f: Vec::new(),
             active: Vec::new(),
+            a: Vec::new(),
+            coupled: Vec::new(),
+            coupled_at: Vec::new(),
+            active_index: Vec::new(),
         }
     }
 
@@ -107,6 +121,12 @@ impl Condensed {
         let na = self.active.len();
         self.jac.resize(na * na, 0.0);
         self.step_f.resize(na, 0.0);
+        self.active_index.clear();
+        self.active_index.resize(nc, usize::MAX);
+        for (b, &k) in self.active.iter().enumerate() {
+            self.active_index[k] = b;
+        }
+        self.a.resize(nc * nc, 0.0);
     }
 
     /// The work vectors, for diagnostics.
@@ -181,6 +201,48 @@ impl Condensed {
             self.c[i] = -self.w_star[i] - con.law.gap_m;
             self.f[i] = track.constraint_force_n[con.slot];
         }
+        self.couple(nc);
+    }
+
+    /// `A = Y_v + G` of the first `nc` forces and who couples with whom.
+    fn couple(&mut self, nc: usize) {
+        self.coupled.clear();
+        self.coupled_at.clear();
+        for i in 0..nc {
+            self.coupled_at.push(self.coupled.len());
+            for j in 0..nc {
+                let aij = self.yv[(i, j)] + self.g[(i, j)];
+                self.a[i * nc + j] = aij;
+                if aij != 0.0 {
+                    self.coupled.push(j);
+                }
+            }
+        }
+        self.coupled_at.push(self.coupled.len());
+    }
+
+    /// The closure `d_i = c_i - sum_j A_ij F_j` (the sum in order of `j`),
+    /// over the couplings of `i` alone if `forces_finite`: a term with
+    /// `A_ij` zero is then a zero, which leaves the sum as it is unless the
+    /// sum is a zero (then all the terms are taken).
+    fn closure(&self, i: usize, nc: usize, forces_finite: bool) -> f64 {
+        let a = &self.a[i * nc..(i + 1) * nc];
+        let mut d = self.c[i];
+        if forces_finite {
+            let mut zero = d == 0.0;
+            for &j in &self.coupled[self.coupled_at[i]..self.coupled_at[i + 1]] {
+                d -= a[j] * self.f[j];
+                zero |= d == 0.0;
+            }
+            if !zero {
+                return d;
+            }
+            d = self.c[i];
+        }
+        for (aij, fj) in a.iter().zip(&self.f[..nc]) {
+            d -= aij * fj;
+        }
+        d
     }
 
     /// Newton on the contact forces of the wheels with DOFs (moving forces are
@@ -206,12 +268,10 @@ impl Condensed {
         let mut residual = f64::INFINITY;
         for iteration in 1..=s.max_newton_iterations {
             // closures or penetrations and residuals at the current forces
-            for &i in &self.active {
-                let mut d = self.c[i];
-                for j in 0..nc {
-                    d -= (self.yv[(i, j)] + self.g[(i, j)]) * self.f[j];
-                }
-                self.d[i] = d;
+            let forces_finite = self.f.iter().all(|f| f.is_finite());
+            for a in 0..na {
+                let i = self.active[a];
+                self.d[i] = self.closure(i, nc, forces_finite);
             }
             residual = 0.0;
             for (a, &i) in self.active.iter().enumerate() {
@@ -229,9 +289,23 @@ impl Condensed {
                 };
                 residual = f64::max(residual, phi.abs());
                 self.step_f[a] = -phi;
-                for (b, &k) in self.active.iter().enumerate() {
-                    let own = if a == b { dphi_df } else { 0.0 };
-                    self.jac[a * na + b] = own - dphi_dd * (self.yv[(i, k)] + self.g[(i, k)]);
+                let row = &mut self.jac[a * na..(a + 1) * na];
+                let ai = &self.a[i * nc..(i + 1) * nc];
+                if dphi_dd.is_finite() {
+                    // off the couplings `0 - dphi_dd * A_ik` is `0 - (a zero)`: +0
+                    row.fill(0.0);
+                    for &k in &self.coupled[self.coupled_at[i]..self.coupled_at[i + 1]] {
+                        let b = self.active_index[k];
+                        if b != usize::MAX && b != a {
+                            row[b] = 0.0 - dphi_dd * ai[k];
+                        }
+                    }
+                    row[a] = dphi_df - dphi_dd * ai[i];
+                } else {
+                    for (b, &k) in self.active.iter().enumerate() {
+                        let own = if a == b { dphi_df } else { 0.0 };
+                        row[b] = own - dphi_dd * ai[k];
+                    }
                 }
             }
             if !residual.is_finite() {
