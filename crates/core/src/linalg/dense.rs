@@ -17,10 +17,31 @@
 /// zero or a solved entry is not finite. Every result is the plain
 /// elimination's, bit for bit.
 pub fn solve_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
-    // up to 64 unknowns (16 cars' wheels) on the stack; more take the plain path
-    const MAX_N: usize = 64;
+    let mut spans = [(0, 0); MAX_N];
+    if n > MAX_N {
+        return solve_in_place_plain(a, b, n);
+    }
+    for (row, span) in a.chunks_exact(n).zip(&mut spans) {
+        let lo = row.iter().position(|x| x.to_bits() != 0).unwrap_or(n);
+        let hi = row.iter().rposition(|x| x.to_bits() != 0).map_or(lo, |j| j + 1);
+        *span = (lo, hi);
+    }
+    solve_in_place_spans(a, b, n, &spans[..n])
+}
+
+/// Most unknowns [`solve_in_place_spans`] skips zeros for (16 cars' wheels);
+/// more take the plain elimination.
+pub const MAX_N: usize = 64;
+
+/// [`solve_in_place`] of a matrix whose row `r` is `+0.0` outside
+/// `spans[r] = (lo, hi)`, `lo..hi` (the caller's promise; checked in debug
+/// builds).
+pub fn solve_in_place_spans(a: &mut [f64], b: &mut [f64], n: usize, spans: &[(usize, usize)]) -> bool {
+    debug_assert!(a.chunks_exact(n).zip(spans).all(|(row, &(lo, hi))| {
+        row.iter().enumerate().all(|(j, x)| (lo..hi).contains(&j) || x.to_bits() == 0)
+    }));
     let (mut extent, mut col_end) = ([0usize; MAX_N], [0usize; MAX_N]);
-    if n > MAX_N || !extents(a, n, &mut extent[..n], &mut col_end[..n]) {
+    if n > MAX_N || !extents(a, n, spans, &mut extent[..n], &mut col_end[..n]) {
         return solve_in_place_plain(a, b, n);
     }
     for k in 0..n {
@@ -89,24 +110,28 @@ pub fn solve_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
     true
 }
 
-/// `extent[r]`: one past the last entry of row `r` of `a` that is not
-/// `+0.0`, and `col_end[c]` one past the last such row of column `c`;
-/// false if `a` holds a `-0.0`, or an entry not finite or above
-/// [`NO_OVERFLOW`].
-fn extents(a: &[f64], n: usize, extent: &mut [usize], col_end: &mut [usize]) -> bool {
+/// `extent[r]`: one past the last entry of row `r` of `a` that may not be
+/// `+0.0` (the end of its span), and `col_end[c]` one past the last such
+/// row of column `c`; false if a span holds a `-0.0`, or an entry not
+/// finite or above [`NO_OVERFLOW`].
+fn extents(
+    a: &[f64],
+    n: usize,
+    spans: &[(usize, usize)],
+    extent: &mut [usize],
+    col_end: &mut [usize],
+) -> bool {
     const NEGATIVE_ZERO: u64 = 1 << 63;
     col_end.fill(0);
     let mut fit = true;
-    for (r, (row, end)) in a.chunks_exact(n).zip(extent).enumerate() {
-        *end = 0;
-        for (j, (x, c)) in row.iter().zip(col_end.iter_mut()).enumerate() {
-            let bits = x.to_bits();
+    for (r, ((row, &(lo, hi)), end)) in a.chunks_exact(n).zip(spans).zip(extent).enumerate() {
+        *end = hi;
+        for x in &row[lo.min(hi)..hi] {
             // (a NaN fails the comparison)
-            fit &= bits != NEGATIVE_ZERO && x.abs() <= NO_OVERFLOW;
-            if bits != 0 {
-                *end = j + 1;
-                *c = r + 1;
-            }
+            fit &= x.to_bits() != NEGATIVE_ZERO && x.abs() <= NO_OVERFLOW;
+        }
+        for c in &mut col_end[lo.min(hi)..hi] {
+            *c = r + 1;
         }
     }
     fit

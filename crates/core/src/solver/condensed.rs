@@ -17,7 +17,7 @@ use super::load_vector::LocalVector;
 use super::newmark::Newmark;
 use super::step_failure::StepFailure;
 use crate::linalg::banded::BandedCholesky;
-use crate::linalg::dense::solve_in_place;
+use crate::linalg::dense::solve_in_place_spans;
 use crate::model::Model;
 use crate::model::layout::TrackLayout;
 use crate::model::support::UnilateralConstraint;
@@ -53,16 +53,19 @@ pub(super) struct Condensed {
     /// Forces (the first `nc` entries).
     pub(super) f: Vec<f64>,
     jac: Vec<f64>,
+    /// Where each row of `jac` may not be +0.0 (`lo..hi`).
+    jac_span: Vec<(usize, usize)>,
     step_f: Vec<f64>,
     /// The forces Newton solves for: the wheels with DOFs, every constraint.
     active: Vec<usize>,
     /// The step's coupling `A = Y_v + G`, row-major `nc x nc` (the sums the
     /// Newton's closures and Jacobian take, formed once a step).
     a: Vec<f64>,
-    /// Each force's couplings: the `j` with `A_ij` not zero, row `i` at
-    /// `coupled[coupled_at[i]..coupled_at[i + 1]]`, in increasing `j`.
-    coupled: Vec<usize>,
-    coupled_at: Vec<usize>,
+    /// Each force's span of couplings `lo..hi`: `A_ij` is zero for `j`
+    /// outside it (`a` holds row `i` only there).
+    span: Vec<(usize, usize)>,
+    /// The spans of `Y_v` alone (0..0 for a force without vehicle DOF).
+    yv_span: Vec<(usize, usize)>,
     /// Each force's place in `active` (`usize::MAX` if Newton does not solve
     /// for it).
     active_index: Vec<usize>,
@@ -83,11 +86,12 @@ impl Condensed {
             d: vec![0.0; nw],
             f: vec![0.0; nw],
             jac: Vec::new(),
+            jac_span: Vec::new(),
             step_f: Vec::new(),
             active: Vec::new(),
             a: Vec::new(),
-            coupled: Vec::new(),
-            coupled_at: Vec::new(),
+            span: Vec::new(),
+            yv_span: Vec::new(),
             active_index: Vec::new(),
         }
     }
@@ -120,6 +124,7 @@ impl Condensed {
         self.active.extend(nw..nc);
         let na = self.active.len();
         self.jac.resize(na * na, 0.0);
+        self.jac_span.resize(na, (0, 0));
         self.step_f.resize(na, 0.0);
         self.active_index.clear();
         self.active_index.resize(nc, usize::MAX);
@@ -127,6 +132,17 @@ impl Condensed {
             self.active_index[k] = b;
         }
         self.a.resize(nc * nc, 0.0);
+        // Y_v's spans, always with the force's own diagonal
+        self.yv_span.clear();
+        for i in 0..nc {
+            let mut span = (i, i + 1);
+            for j in 0..nc {
+                if self.yv[(i, j)] != 0.0 {
+                    span = (span.0.min(j), span.1.max(j + 1));
+                }
+            }
+            self.yv_span.push(span);
+        }
     }
 
     /// The work vectors, for diagnostics.
@@ -176,11 +192,24 @@ impl Condensed {
             self.local[nw + k].forward(chol, hb, &[Some(con.dof)], &[-1.0]);
         }
         let nc = nw + constraints.len();
+        // `dot` is +0.0 for vectors that do not overlap: those entries are
+        // set by the fill, and each force's span of couplings grows by the
+        // forces whose vectors overlap its own
+        self.g.view_mut((0, 0), (nc, nc)).fill(0.0);
+        self.span.clear();
+        self.span.extend_from_slice(&self.yv_span[..nc]);
         for i in 0..nc {
             for j in 0..=i {
+                if !self.local[i].overlaps(&self.local[j]) {
+                    continue;
+                }
                 let gij = self.local[i].dot(&self.local[j]);
                 self.g[(i, j)] = gij;
                 self.g[(j, i)] = gij;
+                let (si, sj) = (&mut self.span[i], (j, j + 1));
+                *si = (si.0.min(sj.0), si.1.max(sj.1));
+                let (sj, si) = (&mut self.span[j], (i, i + 1));
+                *sj = (sj.0.min(si.0), sj.1.max(si.1));
             }
         }
         // d_i = c_i - sum_j A_ij F_j, A = Y_v + G, F_i = h_i(d_i)
@@ -204,34 +233,35 @@ impl Condensed {
         self.couple(nc);
     }
 
-    /// `A = Y_v + G` of the first `nc` forces and who couples with whom.
+    /// `A = Y_v + G` of the first `nc` forces over each force's span of
+    /// couplings (outside it `A_ij` is zero).
     fn couple(&mut self, nc: usize) {
-        self.coupled.clear();
-        self.coupled_at.clear();
-        for i in 0..nc {
-            self.coupled_at.push(self.coupled.len());
-            for j in 0..nc {
-                let aij = self.yv[(i, j)] + self.g[(i, j)];
-                self.a[i * nc + j] = aij;
-                if aij != 0.0 {
-                    self.coupled.push(j);
-                }
+        let ld = self.g.nrows();
+        debug_assert_eq!(ld, self.yv.nrows());
+        let (yv, g) = (self.yv.as_slice(), self.g.as_slice());
+        for (i, &(lo, hi)) in self.span.iter().enumerate() {
+            for j in lo..hi {
+                self.a[i * nc + j] = yv[j * ld + i] + g[j * ld + i];
             }
         }
-        self.coupled_at.push(self.coupled.len());
+    }
+
+    /// `A_ij = Y_v,ij + G_ij` wherever it is.
+    fn coupling(&self, i: usize, j: usize) -> f64 {
+        self.yv[(i, j)] + self.g[(i, j)]
     }
 
     /// The closure `d_i = c_i - sum_j A_ij F_j` (the sum in order of `j`),
-    /// over the couplings of `i` alone if `forces_finite`: a term with
-    /// `A_ij` zero is then a zero, which leaves the sum as it is unless the
-    /// sum is a zero (then all the terms are taken).
+    /// over the span of `i`'s couplings alone if `forces_finite`: a term
+    /// with `A_ij` zero is then a zero, which leaves the sum as it is unless
+    /// the sum is a zero (then all the terms are taken).
     fn closure(&self, i: usize, nc: usize, forces_finite: bool) -> f64 {
-        let a = &self.a[i * nc..(i + 1) * nc];
         let mut d = self.c[i];
         if forces_finite {
+            let (lo, hi) = self.span[i];
             let mut zero = d == 0.0;
-            for &j in &self.coupled[self.coupled_at[i]..self.coupled_at[i + 1]] {
-                d -= a[j] * self.f[j];
+            for (aij, fj) in self.a[i * nc + lo..i * nc + hi].iter().zip(&self.f[lo..hi]) {
+                d -= aij * fj;
                 zero |= d == 0.0;
             }
             if !zero {
@@ -239,8 +269,8 @@ impl Condensed {
             }
             d = self.c[i];
         }
-        for (aij, fj) in a.iter().zip(&self.f[..nc]) {
-            d -= aij * fj;
+        for (j, fj) in self.f[..nc].iter().enumerate() {
+            d -= self.coupling(i, j) * fj;
         }
         d
     }
@@ -289,23 +319,28 @@ impl Condensed {
                 };
                 residual = f64::max(residual, phi.abs());
                 self.step_f[a] = -phi;
-                let row = &mut self.jac[a * na..(a + 1) * na];
-                let ai = &self.a[i * nc..(i + 1) * nc];
                 if dphi_dd.is_finite() {
                     // off the couplings `0 - dphi_dd * A_ik` is `0 - (a zero)`: +0
+                    let row = &mut self.jac[a * na..(a + 1) * na];
+                    let (lo, hi) = self.span[i];
+                    let ai = &self.a[i * nc..(i + 1) * nc];
                     row.fill(0.0);
-                    for &k in &self.coupled[self.coupled_at[i]..self.coupled_at[i + 1]] {
+                    let mut span = (a, a + 1);
+                    for k in lo..hi {
                         let b = self.active_index[k];
                         if b != usize::MAX && b != a {
                             row[b] = 0.0 - dphi_dd * ai[k];
+                            span = (span.0.min(b), span.1.max(b + 1));
                         }
                     }
                     row[a] = dphi_df - dphi_dd * ai[i];
+                    self.jac_span[a] = span;
                 } else {
                     for (b, &k) in self.active.iter().enumerate() {
                         let own = if a == b { dphi_df } else { 0.0 };
-                        row[b] = own - dphi_dd * ai[k];
+                        self.jac[a * na + b] = own - dphi_dd * self.coupling(i, k);
                     }
+                    self.jac_span[a] = (0, na);
                 }
             }
             if !residual.is_finite() {
@@ -317,7 +352,7 @@ impl Condensed {
                     residual_n: residual,
                 });
             }
-            if !solve_in_place(&mut self.jac, &mut self.step_f, na) {
+            if !solve_in_place_spans(&mut self.jac, &mut self.step_f, na, &self.jac_span) {
                 return Err(StepFailure::Newton {
                     iterations: iteration,
                     residual_n: residual,

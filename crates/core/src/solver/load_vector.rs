@@ -44,6 +44,12 @@ impl LocalVector {
             .sum()
     }
 
+    /// Whether `y` and `other` hold entries at a common place (if not,
+    /// [`Self::dot`] is `+0.0`).
+    pub(super) fn overlaps(&self, other: &LocalVector) -> bool {
+        self.start.max(other.start) < self.end.min(other.end)
+    }
+
     /// `y . other`.
     pub(super) fn dot(&self, other: &LocalVector) -> f64 {
         let (s, e) = (self.start.max(other.start), self.end.min(other.end));
