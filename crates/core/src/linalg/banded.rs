@@ -213,10 +213,65 @@ impl BandedCholesky {
         cutoff: f64,
         quiet: usize,
     ) -> usize {
+        let (from, max_abs) = self.forward_local_head(x, start, last);
+        let tail = Quiet {
+            cutoff,
+            quiet,
+            max_abs,
+            calm: 0,
+        };
+        self.forward_local_tail(&tail, x, from)
+    }
+
+    /// [`Self::forward_local`] of `L` right-hand sides at once (`x[l]` zero
+    /// outside `start[l]..=last[l]`): the same rows with the same
+    /// operations for each, their tails interleaved so that one's
+    /// row-to-row dependency overlaps another's. Returns the ends.
+    pub fn forward_local_lanes<const L: usize>(
+        &self,
+        mut x: [&mut [f64]; L],
+        start: [usize; L],
+        last: [usize; L],
+        cutoff: f64,
+        quiet: usize,
+    ) -> [usize; L] {
+        let n = self.l.n;
+        let mut tail = [Quiet {
+            cutoff,
+            quiet,
+            max_abs: 0.0,
+            calm: 0,
+        }; L];
+        let mut from = [0; L];
+        for l in 0..L {
+            (from[l], tail[l].max_abs) = self.forward_local_head(x[l], start[l], last[l]);
+        }
+        let mut end = [n; L];
+        let mut finished = [false; L];
+        if self.l.half_bandwidth == 3 && from.iter().all(|&f| f < n) {
+            let rows = tails_lockstep_b3(&self.l.band, &self.inv_diag, &mut x, &from, &mut tail);
+            for l in 0..L {
+                from[l] += rows;
+                if tail[l].calm >= quiet {
+                    (end[l], finished[l]) = (from[l], true);
+                }
+            }
+        }
+        for l in 0..L {
+            if !finished[l] {
+                end[l] = self.forward_local_tail(&tail[l], x[l], from[l]);
+            }
+        }
+        end
+    }
+
+    /// The rows of a local forward substitution up to `last` (and the first
+    /// `b` after `start`), where the right-hand side may be nonzero: returns
+    /// the row after them and the largest entry.
+    fn forward_local_head(&self, x: &mut [f64], start: usize, last: usize) -> (usize, f64) {
         let n = self.l.n;
         let b = self.l.half_bandwidth;
         let mut max_abs: f64 = 0.0;
-        let mut calm = 0;
         // rows up to `last` (and the first b rows after `start`) take the general path
         let general_end = (last + 1).max(start + b).min(n);
         for i in start..general_end {
@@ -227,23 +282,27 @@ impl BandedCholesky {
             x[i] = y;
             max_abs = max_abs.max(y.abs());
         }
+        (general_end, max_abs)
+    }
+
+    /// The rows from `from` on of a local forward substitution, the
+    /// right-hand side zero there, until `tail` stops it; returns the end.
+    fn forward_local_tail(&self, tail: &Quiet, x: &mut [f64], from: usize) -> usize {
+        let n = self.l.n;
+        let b = self.l.half_bandwidth;
         let w = b + 1;
         let band = &self.l.band;
-        let tail = Quiet {
-            cutoff,
-            quiet,
-            max_abs,
-        };
         match b {
-            3 if general_end < n => {
-                return tail_registers_b3(&tail, band, &self.inv_diag, x, general_end);
+            3 if from < n => {
+                return tail_registers_b3(tail, band, &self.inv_diag, x, from);
             }
-            4 if general_end < n => {
-                return tail_registers_b4(&tail, band, &self.inv_diag, x, general_end);
+            4 if from < n => {
+                return tail_registers_b4(tail, band, &self.inv_diag, x, from);
             }
             _ => {}
         }
-        for i in general_end..n {
+        let (mut max_abs, mut calm) = (tail.max_abs, tail.calm);
+        for i in from..n {
             let row = &band[i * w..(i + 1) * w];
             let mut s = 0.0;
             for (l, xv) in row[..b].iter().zip(&x[i - b..i]) {
@@ -251,9 +310,9 @@ impl BandedCholesky {
             }
             let y = flush_tiny(s * self.inv_diag[i]);
             x[i] = y;
-            if y.abs() <= cutoff * max_abs {
+            if y.abs() <= tail.cutoff * max_abs {
                 calm += 1;
-                if calm >= quiet {
+                if calm >= tail.quiet {
                     return i + 1;
                 }
             } else {
@@ -454,11 +513,14 @@ forward_registers!(forward_registers_b3, 4, x0: 0, x1: 1, x2: 2);
 forward_registers!(forward_registers_b4, 5, x0: 0, x1: 1, x2: 2, x3: 3);
 
 /// What stops a local forward substitution: `quiet` consecutive rows below
-/// `cutoff` times the largest entry (so far `max_abs`).
+/// `cutoff` times the largest entry (so far `max_abs`, and `calm` such rows
+/// so far).
+#[derive(Clone, Copy)]
 struct Quiet {
     cutoff: f64,
     quiet: usize,
     max_abs: f64,
+    calm: usize,
 }
 
 /// Rows `from..` of a local forward substitution whose right-hand side is
@@ -468,7 +530,7 @@ macro_rules! tail_registers {
     ($name:ident, $w:literal, $($r:ident : $k:literal),+) => {
         fn $name(q: &Quiet, band: &[f64], inv_diag: &[f64], x: &mut [f64], from: usize) -> usize {
             let (b, n) = ($w - 1, x.len());
-            let (mut max_abs, mut calm) = (q.max_abs, 0);
+            let (mut max_abs, mut calm) = (q.max_abs, q.calm);
             $(let mut $r = x[from - b + $k];)+
             let rows = band[from * $w..n * $w].chunks_exact($w);
             for (i, ((row, xi), d)) in rows.zip(&mut x[from..]).zip(&inv_diag[from..n]).enumerate() {
@@ -494,6 +556,52 @@ macro_rules! tail_registers {
 
 tail_registers!(tail_registers_b3, 4, x0: 0, x1: 1, x2: 2);
 tail_registers!(tail_registers_b4, 5, x0: 0, x1: 1, x2: 2, x3: 3);
+
+/// The tails of `L` local forward substitutions (half-bandwidth 3) in
+/// lockstep, lane `l` from row `from[l]` (`3 <= from[l] < x[l].len()`), each
+/// lane's rows exactly as [`tail_registers_b3`] does them; stops after the
+/// row at which a lane's `quiet` is reached or a lane's last row. Returns
+/// the rows done per lane; `quiet` holds each lane's state after them.
+fn tails_lockstep_b3<const L: usize>(
+    band: &[f64],
+    inv_diag: &[f64],
+    x: &mut [&mut [f64]; L],
+    from: &[usize; L],
+    quiet: &mut [Quiet; L],
+) -> usize {
+    let n = x.iter().map(|x| x.len()).min().unwrap_or(0);
+    let steps = from.iter().map(|&f| n - f).min().unwrap_or(0);
+    let (mut r0, mut r1, mut r2) = ([0.0; L], [0.0; L], [0.0; L]);
+    for l in 0..L {
+        (r0[l], r1[l], r2[l]) = (x[l][from[l] - 3], x[l][from[l] - 2], x[l][from[l] - 1]);
+    }
+    for t in 0..steps {
+        let mut stop = false;
+        for l in 0..L {
+            let i = from[l] + t;
+            let row: &[f64; 4] = band[i * 4..i * 4 + 4].try_into().expect("row of width 4");
+            let mut s = 0.0;
+            s -= row[0] * r0[l];
+            s -= row[1] * r1[l];
+            s -= row[2] * r2[l];
+            let y = flush_tiny_branch(s * inv_diag[i]);
+            x[l][i] = y;
+            (r0[l], r1[l], r2[l]) = (r1[l], r2[l], y);
+            let q = &mut quiet[l];
+            if y.abs() <= q.cutoff * q.max_abs {
+                q.calm += 1;
+                stop |= q.calm >= q.quiet;
+            } else {
+                q.calm = 0;
+                q.max_abs = q.max_abs.max(y.abs());
+            }
+        }
+        if stop {
+            return t + 1;
+        }
+    }
+    steps
+}
 
 /// Rows `n-1` down to `b` of `x <- L^-T x` (`x.len() > b`; the first `b`
 /// rows are left to the caller): `$r` holds `x[i - b + k]` as far as the

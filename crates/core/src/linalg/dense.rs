@@ -23,10 +23,13 @@ pub fn solve_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
     }
     for (row, span) in a.chunks_exact(n).zip(&mut spans) {
         let lo = row.iter().position(|x| x.to_bits() != 0).unwrap_or(n);
-        let hi = row.iter().rposition(|x| x.to_bits() != 0).map_or(lo, |j| j + 1);
+        let hi = row
+            .iter()
+            .rposition(|x| x.to_bits() != 0)
+            .map_or(lo, |j| j + 1);
         *span = (lo, hi);
     }
-    solve_in_place_spans(a, b, n, &spans[..n])
+    solve_in_place_spans(a, b, n, &spans[..n], &mut Vec::new())
 }
 
 /// Most unknowns [`solve_in_place_spans`] skips zeros for (16 cars' wheels);
@@ -35,13 +38,26 @@ pub const MAX_N: usize = 64;
 
 /// [`solve_in_place`] of a matrix whose row `r` is `+0.0` outside
 /// `spans[r] = (lo, hi)`, `lo..hi` (the caller's promise; checked in debug
-/// builds).
-pub fn solve_in_place_spans(a: &mut [f64], b: &mut [f64], n: usize, spans: &[(usize, usize)]) -> bool {
+/// builds); `work` is scratch space (kept by the caller so that a solve
+/// does not allocate).
+pub fn solve_in_place_spans(
+    a: &mut [f64],
+    b: &mut [f64],
+    n: usize,
+    spans: &[(usize, usize)],
+    work: &mut Vec<usize>,
+) -> bool {
     debug_assert!(a.chunks_exact(n).zip(spans).all(|(row, &(lo, hi))| {
-        row.iter().enumerate().all(|(j, x)| (lo..hi).contains(&j) || x.to_bits() == 0)
+        row.iter()
+            .enumerate()
+            .all(|(j, x)| (lo..hi).contains(&j) || x.to_bits() == 0)
     }));
-    let (mut extent, mut col_end) = ([0usize; MAX_N], [0usize; MAX_N]);
-    if n > MAX_N || !extents(a, n, spans, &mut extent[..n], &mut col_end[..n]) {
+    if n > MAX_N {
+        return solve_in_place_plain(a, b, n);
+    }
+    work.resize(2 * n, 0);
+    let (extent, col_end) = work.split_at_mut(n);
+    if !extents(a, n, spans, extent, col_end) {
         return solve_in_place_plain(a, b, n);
     }
     for k in 0..n {

@@ -55,6 +55,8 @@ pub(super) struct Condensed {
     jac: Vec<f64>,
     /// Where each row of `jac` may not be +0.0 (`lo..hi`).
     jac_span: Vec<(usize, usize)>,
+    /// The dense solve's scratch space.
+    solve_work: Vec<usize>,
     step_f: Vec<f64>,
     /// The forces Newton solves for: the wheels with DOFs, every constraint.
     active: Vec<usize>,
@@ -87,6 +89,7 @@ impl Condensed {
             f: vec![0.0; nw],
             jac: Vec::new(),
             jac_span: Vec::new(),
+            solve_work: Vec::new(),
             step_f: Vec::new(),
             active: Vec::new(),
             a: Vec::new(),
@@ -180,12 +183,24 @@ impl Condensed {
         let veh = &model.vehicle;
         let hb = model.track.mass.half_bandwidth();
         let nw = veh.wheels.len();
-        for (j, (state, wheel)) in wheels.iter_mut().zip(&veh.wheels).enumerate() {
-            let x = front_x_m - wheel.offset_m;
-            state.x_m = x;
-            state.irregularity_m = model.wheel_excitation_m(j, x);
-            let (dofs, vals) = layout.interpolation(x);
-            self.local[j].forward(chol, hb, &dofs, &vals);
+        // the wheels' load vectors four at a time (their solves interleaved)
+        let mut loads = [([None; 4], [0.0; 4]); 4];
+        for (group, states) in wheels.chunks_mut(4).enumerate() {
+            for (k, state) in states.iter_mut().enumerate() {
+                let j = 4 * group + k;
+                let x = front_x_m - veh.wheels[j].offset_m;
+                state.x_m = x;
+                state.irregularity_m = model.wheel_excitation_m(j, x);
+                loads[k] = layout.interpolation(x);
+            }
+            let vectors = &mut self.local[4 * group..4 * group + states.len()];
+            if states.len() == 4 {
+                LocalVector::forward_four(vectors, chol, hb, &loads);
+            } else {
+                for (v, (dofs, vals)) in vectors.iter_mut().zip(&loads) {
+                    v.forward(chol, hb, dofs, vals);
+                }
+            }
         }
         // a constraint: a unit upward load on its DOF
         for (k, con) in constraints.iter().enumerate() {
@@ -352,7 +367,13 @@ impl Condensed {
                     residual_n: residual,
                 });
             }
-            if !solve_in_place_spans(&mut self.jac, &mut self.step_f, na, &self.jac_span) {
+            if !solve_in_place_spans(
+                &mut self.jac,
+                &mut self.step_f,
+                na,
+                &self.jac_span,
+                &mut self.solve_work,
+            ) {
                 return Err(StepFailure::Newton {
                     iterations: iteration,
                     residual_n: residual,

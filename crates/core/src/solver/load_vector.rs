@@ -72,25 +72,9 @@ impl LocalVector {
         dofs: &[Option<usize>],
         vals: &[f64],
     ) {
-        let mut start = usize::MAX;
-        let mut last = 0;
-        for d in dofs.iter().flatten() {
-            start = start.min(*d);
-            last = last.max(*d);
-        }
-        if start == usize::MAX {
-            self.start = 0;
-            self.end = 0;
+        let Some((start, last)) = self.load(dofs, vals) else {
             return;
-        }
-        for v in &mut self.values[start..=last] {
-            *v = 0.0;
-        }
-        for (d, w) in dofs.iter().zip(vals) {
-            if let Some(i) = d {
-                self.values[*i] += w;
-            }
-        }
+        };
         let end = chol.forward_local(
             &mut self.values,
             start,
@@ -100,5 +84,67 @@ impl LocalVector {
         );
         self.start = start;
         self.end = end;
+    }
+
+    /// [`Self::forward`] of four loads into four vectors at once (the
+    /// solves interleaved, each the same as alone).
+    pub(super) fn forward_four(
+        vectors: &mut [LocalVector],
+        chol: &BandedCholesky,
+        half_bandwidth: usize,
+        loads: &[([Option<usize>; 4], [f64; 4]); 4],
+    ) {
+        let mut range = [None; 4];
+        for ((v, (dofs, vals)), r) in vectors.iter_mut().zip(loads).zip(&mut range) {
+            *r = v.load(dofs, vals);
+        }
+        let (Some(ra), Some(rb), Some(rc), Some(rd)) = (range[0], range[1], range[2], range[3])
+        else {
+            // a load off the rail: each alone (the empty one stays empty)
+            for (v, (dofs, vals)) in vectors.iter_mut().zip(loads) {
+                v.forward(chol, half_bandwidth, dofs, vals);
+            }
+            return;
+        };
+        let range = [ra, rb, rc, rd];
+        let [a, b, c, d] = vectors else {
+            panic!("four vectors");
+        };
+        let ends = chol.forward_local_lanes(
+            [&mut a.values, &mut b.values, &mut c.values, &mut d.values],
+            range.map(|r| r.0),
+            range.map(|r| r.1),
+            LOCAL_CUTOFF,
+            half_bandwidth + 1,
+        );
+        for ((v, r), end) in [a, b, c, d].into_iter().zip(range).zip(ends) {
+            v.start = r.0;
+            v.end = end;
+        }
+    }
+
+    /// Writes the load into the vector: its first and last DOF, or None
+    /// (the vector made empty) if it loads no DOF.
+    fn load(&mut self, dofs: &[Option<usize>], vals: &[f64]) -> Option<(usize, usize)> {
+        let mut start = usize::MAX;
+        let mut last = 0;
+        for d in dofs.iter().flatten() {
+            start = start.min(*d);
+            last = last.max(*d);
+        }
+        if start == usize::MAX {
+            self.start = 0;
+            self.end = 0;
+            return None;
+        }
+        for v in &mut self.values[start..=last] {
+            *v = 0.0;
+        }
+        for (d, w) in dofs.iter().zip(vals) {
+            if let Some(i) = d {
+                self.values[*i] += w;
+            }
+        }
+        Some((start, last))
     }
 }
