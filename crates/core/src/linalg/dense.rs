@@ -18,7 +18,7 @@
 /// elimination's, bit for bit.
 pub fn solve_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
     let mut spans = [(0, 0); MAX_N];
-    if n > MAX_N {
+    if !(MIN_N..=MAX_N).contains(&n) {
         return solve_in_place_plain(a, b, n);
     }
     for (row, span) in a.chunks_exact(n).zip(&mut spans) {
@@ -36,6 +36,10 @@ pub fn solve_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
 /// more take the plain elimination.
 pub const MAX_N: usize = 64;
 
+/// Fewest unknowns [`solve_in_place_spans`] skips zeros for: a smaller
+/// system (one car's wheels) costs less than finding its zeros.
+pub const MIN_N: usize = 12;
+
 /// [`solve_in_place`] of a matrix whose row `r` is `+0.0` outside
 /// `spans[r] = (lo, hi)`, `lo..hi` (the caller's promise; checked in debug
 /// builds); `work` is scratch space (kept by the caller so that a solve
@@ -52,7 +56,7 @@ pub fn solve_in_place_spans(
             .enumerate()
             .all(|(j, x)| (lo..hi).contains(&j) || x.to_bits() == 0)
     }));
-    if n > MAX_N {
+    if !(MIN_N..=MAX_N).contains(&n) {
         return solve_in_place_plain(a, b, n);
     }
     work.resize(2 * n, 0);
@@ -236,7 +240,7 @@ mod tests {
     #[test]
     fn skipping_zeros_changes_no_bit() {
         for seed in 0..200 {
-            for (n, negative_zero) in [(8, false), (32, false), (32, true), (70, false)] {
+            for (n, negative_zero) in [(16, false), (32, false), (32, true), (70, false)] {
                 let (mut a, mut b) = sparse(n, seed, negative_zero);
                 let (mut a0, mut b0) = (a.clone(), b.clone());
                 let ok = super::solve_in_place(&mut a, &mut b, n);
