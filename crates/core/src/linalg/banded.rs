@@ -828,6 +828,95 @@ mod tests {
         }
     }
 
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// A right-hand side whose first entries are near [`FLUSH_BELOW`], so that
+    /// the results after them are flushed, and with a unit entry halfway.
+    fn tiny_rhs(n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| match i {
+                0..3 => 1e-199 * (1.0 + 0.1 * i as f64),
+                _ if i == n / 2 => 1.0,
+                _ => 0.0,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn register_kernels_match_the_plain_substitutions_bit_for_bit() {
+        for b in [3, 4] {
+            for n in [b + 1, b + 2, 9, 40] {
+                let chol = BandedCholesky::factor(&sample(n, b)).unwrap();
+                let rhs = tiny_rhs(n);
+                let mut x = rhs.clone();
+                chol.forward(&mut x);
+                let mut plain = rhs.clone();
+                for i in 0..n {
+                    plain[i] = flush_tiny(chol.forward_row(&plain, i, 0));
+                }
+                assert_eq!(bits(&x), bits(&plain), "forward, b={b} n={n}");
+                // past the tiny entries, before the unit one, all flushed
+                assert!(n < 9 || x[n / 2 - 1] == 0.0, "b={b} n={n}: a flush");
+                assert!(x.iter().any(|v| *v != 0.0));
+                let mut x = rhs.clone();
+                chol.backward(&mut x);
+                let mut plain = rhs;
+                backward_any(&chol.l.band, b, &chol.inv_diag, &mut plain);
+                assert_eq!(bits(&x), bits(&plain), "backward, b={b} n={n}");
+            }
+        }
+    }
+
+    #[test]
+    fn local_solves_in_lanes_match_each_alone_bit_for_bit() {
+        for b in [3, 4] {
+            let n = 300;
+            let chol = BandedCholesky::factor(&sample(n, b)).unwrap();
+            let starts = [10, 100, 37, 250];
+            let load = |x: &mut Vec<f64>, s: usize| {
+                x.iter_mut().for_each(|v| *v = f64::NAN);
+                for (k, v) in x[s..s + 4].iter_mut().enumerate() {
+                    *v = 1.0 + k as f64 * 0.3;
+                }
+            };
+            let mut alone = vec![vec![0.0; n]; 4];
+            let mut ends_alone = [0; 4];
+            for ((x, &s), end) in alone.iter_mut().zip(&starts).zip(&mut ends_alone) {
+                load(x, s);
+                *end = chol.forward_local(x, s, s + 3, 1e-17, b + 1);
+            }
+            let mut lanes = vec![vec![0.0; n]; 4];
+            for (x, &s) in lanes.iter_mut().zip(&starts) {
+                load(x, s);
+            }
+            let [l0, l1, l2, l3] = &mut lanes[..] else {
+                unreachable!()
+            };
+            let ends = chol.forward_local_lanes(
+                [&mut l0[..], &mut l1[..], &mut l2[..], &mut l3[..]],
+                starts,
+                starts.map(|s| s + 3),
+                1e-17,
+                b + 1,
+            );
+            assert_eq!(ends, ends_alone, "b={b}");
+            for l in 0..4 {
+                let r = starts[l]..ends[l];
+                assert!(
+                    r.len() > 8 && ends[l] < n,
+                    "b={b}: the cutoff stops lane {l}"
+                );
+                assert_eq!(
+                    bits(&lanes[l][r.clone()]),
+                    bits(&alone[l][r]),
+                    "b={b} lane {l}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn indefinite_is_reported() {
         let mut a = SymBanded::zeros(3, 1);

@@ -341,10 +341,9 @@ impl Condensed {
                     let ai = &self.a[i * nc..(i + 1) * nc];
                     row.fill(0.0);
                     let mut span = (a, a + 1);
-                    for k in lo..hi {
-                        let b = self.active_index[k];
+                    for (&b, aik) in self.active_index[lo..hi].iter().zip(&ai[lo..hi]) {
                         if b != usize::MAX && b != a {
-                            row[b] = 0.0 - dphi_dd * ai[k];
+                            row[b] = 0.0 - dphi_dd * aik;
                             span = (span.0.min(b), span.1.max(b + 1));
                         }
                     }
