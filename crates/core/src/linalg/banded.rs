@@ -213,10 +213,65 @@ impl BandedCholesky {
         cutoff: f64,
         quiet: usize,
     ) -> usize {
+        let (from, max_abs) = self.forward_local_head(x, start, last);
+        let tail = Quiet {
+            cutoff,
+            quiet,
+            max_abs,
+            calm: 0,
+        };
+        self.forward_local_tail(&tail, x, from)
+    }
+
+    /// [`Self::forward_local`] of `L` right-hand sides at once (`x[l]` zero
+    /// outside `start[l]..=last[l]`): the same rows with the same
+    /// operations for each, their tails interleaved so that one's
+    /// row-to-row dependency overlaps another's. Returns the ends.
+    pub fn forward_local_lanes<const L: usize>(
+        &self,
+        mut x: [&mut [f64]; L],
+        start: [usize; L],
+        last: [usize; L],
+        cutoff: f64,
+        quiet: usize,
+    ) -> [usize; L] {
+        let n = self.l.n;
+        let mut tail = [Quiet {
+            cutoff,
+            quiet,
+            max_abs: 0.0,
+            calm: 0,
+        }; L];
+        let mut from = [0; L];
+        for l in 0..L {
+            (from[l], tail[l].max_abs) = self.forward_local_head(x[l], start[l], last[l]);
+        }
+        let mut end = [n; L];
+        let mut finished = [false; L];
+        if self.l.half_bandwidth == 3 && from.iter().all(|&f| f < n) {
+            let rows = tails_lockstep_b3(&self.l.band, &self.inv_diag, &mut x, &from, &mut tail);
+            for l in 0..L {
+                from[l] += rows;
+                if tail[l].calm >= quiet {
+                    (end[l], finished[l]) = (from[l], true);
+                }
+            }
+        }
+        for l in 0..L {
+            if !finished[l] {
+                end[l] = self.forward_local_tail(&tail[l], x[l], from[l]);
+            }
+        }
+        end
+    }
+
+    /// The rows of a local forward substitution up to `last` (and the first
+    /// `b` after `start`), where the right-hand side may be nonzero: returns
+    /// the row after them and the largest entry.
+    fn forward_local_head(&self, x: &mut [f64], start: usize, last: usize) -> (usize, f64) {
         let n = self.l.n;
         let b = self.l.half_bandwidth;
         let mut max_abs: f64 = 0.0;
-        let mut calm = 0;
         // rows up to `last` (and the first b rows after `start`) take the general path
         let general_end = (last + 1).max(start + b).min(n);
         for i in start..general_end {
@@ -227,9 +282,27 @@ impl BandedCholesky {
             x[i] = y;
             max_abs = max_abs.max(y.abs());
         }
+        (general_end, max_abs)
+    }
+
+    /// The rows from `from` on of a local forward substitution, the
+    /// right-hand side zero there, until `tail` stops it; returns the end.
+    fn forward_local_tail(&self, tail: &Quiet, x: &mut [f64], from: usize) -> usize {
+        let n = self.l.n;
+        let b = self.l.half_bandwidth;
         let w = b + 1;
         let band = &self.l.band;
-        for i in general_end..n {
+        match b {
+            3 if from < n => {
+                return tail_registers_b3(tail, band, &self.inv_diag, x, from);
+            }
+            4 if from < n => {
+                return tail_registers_b4(tail, band, &self.inv_diag, x, from);
+            }
+            _ => {}
+        }
+        let (mut max_abs, mut calm) = (tail.max_abs, tail.calm);
+        for i in from..n {
             let row = &band[i * w..(i + 1) * w];
             let mut s = 0.0;
             for (l, xv) in row[..b].iter().zip(&x[i - b..i]) {
@@ -237,9 +310,9 @@ impl BandedCholesky {
             }
             let y = flush_tiny(s * self.inv_diag[i]);
             x[i] = y;
-            if y.abs() <= cutoff * max_abs {
+            if y.abs() <= tail.cutoff * max_abs {
                 calm += 1;
-                if calm >= quiet {
+                if calm >= tail.quiet {
                     return i + 1;
                 }
             } else {
@@ -345,6 +418,13 @@ fn forward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64])
         }
         x[i] = flush_tiny(s * inv_diag[i]);
     }
+    if n > b {
+        match W {
+            4 => return forward_registers_b3(band, inv_diag, x),
+            5 => return forward_registers_b4(band, inv_diag, x),
+            _ => {}
+        }
+    }
     for i in b..n {
         let row: &[f64; W] = band[i * W..i * W + W].try_into().expect("row of width W");
         let (done, rest) = x.split_at_mut(i);
@@ -360,6 +440,16 @@ fn forward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64])
 fn backward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]) {
     let b = W - 1;
     let n = x.len();
+    if n > b {
+        let done = match W {
+            4 => backward_registers_b3(band, inv_diag, x),
+            5 => backward_registers_b4(band, inv_diag, x),
+            _ => false,
+        };
+        if done {
+            return backward_any(&band[..b * W], b, &inv_diag[..b], &mut x[..b]);
+        }
+    }
     for i in (b..n).rev() {
         let row: &[f64; W] = band[i * W..i * W + W].try_into().expect("row of width W");
         let xi = flush_tiny(x[i] * inv_diag[i]);
@@ -377,6 +467,182 @@ fn backward_kernel<const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]
     );
 }
 
+// The same substitutions for the track's half-bandwidths (3 on continuous
+// support, 4 on discrete), the last few results carried from row to row in
+// named locals, so that a row does not wait for the one before it to go
+// through memory (a store and a load). Each entry gets the same operations in
+// the same order as in the kernels above.
+
+/// [`flush_tiny`] by a branch that the CPU predicts (a flush is rare on the
+/// window), so a row's result does not wait for the comparison.
+#[inline(always)]
+fn flush_tiny_branch(x: f64) -> f64 {
+    if x.abs() < FLUSH_BELOW {
+        std::hint::cold_path();
+        0.0
+    } else {
+        x
+    }
+}
+
+/// `a = b; b = c; ...; last = y`: moves a window of locals one along.
+macro_rules! shift_in {
+    ($y:expr; $a:ident) => {
+        $a = $y;
+    };
+    ($y:expr; $a:ident, $b:ident $(, $rest:ident)*) => {
+        $a = $b;
+        shift_in!($y; $b $(, $rest)*);
+    };
+}
+
+/// Rows `b..n` of `x <- L^-1 x` (`x.len() > b`), the last `b` results in
+/// `$r` (oldest first, `$k` its place in the row).
+macro_rules! forward_registers {
+    ($name:ident, $w:literal, $($r:ident : $k:literal),+) => {
+        fn $name(band: &[f64], inv_diag: &[f64], x: &mut [f64]) {
+            let (b, n) = ($w - 1, x.len());
+            $(let mut $r = x[$k];)+
+            let rows = band[b * $w..n * $w].chunks_exact($w);
+            for ((row, xi), d) in rows.zip(&mut x[b..]).zip(&inv_diag[b..n]) {
+                let mut s = *xi;
+                $(s -= row[$k] * $r;)+
+                let y = flush_tiny_branch(s * d);
+                *xi = y;
+                shift_in!(y; $($r),+);
+            }
+        }
+    };
+}
+
+forward_registers!(forward_registers_b3, 4, x0: 0, x1: 1, x2: 2);
+forward_registers!(forward_registers_b4, 5, x0: 0, x1: 1, x2: 2, x3: 3);
+
+/// What stops a local forward substitution: `quiet` consecutive rows below
+/// `cutoff` times the largest entry (so far `max_abs`, and `calm` such rows
+/// so far).
+#[derive(Clone, Copy)]
+struct Quiet {
+    cutoff: f64,
+    quiet: usize,
+    max_abs: f64,
+    calm: usize,
+}
+
+/// Rows `from..` of a local forward substitution whose right-hand side is
+/// zero there ([`BandedCholesky::forward_local`]; `b <= from < x.len()`),
+/// the last `b` results in `$r`; returns the end of the computed range.
+macro_rules! tail_registers {
+    ($name:ident, $w:literal, $($r:ident : $k:literal),+) => {
+        fn $name(q: &Quiet, band: &[f64], inv_diag: &[f64], x: &mut [f64], from: usize) -> usize {
+            let (b, n) = ($w - 1, x.len());
+            let (mut max_abs, mut calm) = (q.max_abs, q.calm);
+            $(let mut $r = x[from - b + $k];)+
+            let rows = band[from * $w..n * $w].chunks_exact($w);
+            for (i, ((row, xi), d)) in rows.zip(&mut x[from..]).zip(&inv_diag[from..n]).enumerate() {
+                let mut s = 0.0;
+                $(s -= row[$k] * $r;)+
+                let y = flush_tiny_branch(s * d);
+                *xi = y;
+                shift_in!(y; $($r),+);
+                if y.abs() <= q.cutoff * max_abs {
+                    calm += 1;
+                    if calm >= q.quiet {
+                        return from + i + 1;
+                    }
+                } else {
+                    calm = 0;
+                    max_abs = max_abs.max(y.abs());
+                }
+            }
+            n
+        }
+    };
+}
+
+tail_registers!(tail_registers_b3, 4, x0: 0, x1: 1, x2: 2);
+tail_registers!(tail_registers_b4, 5, x0: 0, x1: 1, x2: 2, x3: 3);
+
+/// The tails of `L` local forward substitutions (half-bandwidth 3) in
+/// lockstep, lane `l` from row `from[l]` (`3 <= from[l] < x[l].len()`), each
+/// lane's rows exactly as [`tail_registers_b3`] does them; stops after the
+/// row at which a lane's `quiet` is reached or a lane's last row. Returns
+/// the rows done per lane; `quiet` holds each lane's state after them.
+fn tails_lockstep_b3<const L: usize>(
+    band: &[f64],
+    inv_diag: &[f64],
+    x: &mut [&mut [f64]; L],
+    from: &[usize; L],
+    quiet: &mut [Quiet; L],
+) -> usize {
+    let n = x.iter().map(|x| x.len()).min().unwrap_or(0);
+    let steps = from.iter().map(|&f| n - f).min().unwrap_or(0);
+    let (mut r0, mut r1, mut r2) = ([0.0; L], [0.0; L], [0.0; L]);
+    for l in 0..L {
+        (r0[l], r1[l], r2[l]) = (x[l][from[l] - 3], x[l][from[l] - 2], x[l][from[l] - 1]);
+    }
+    for t in 0..steps {
+        let mut stop = false;
+        for l in 0..L {
+            let i = from[l] + t;
+            let row: &[f64; 4] = band[i * 4..i * 4 + 4].try_into().expect("row of width 4");
+            let mut s = 0.0;
+            s -= row[0] * r0[l];
+            s -= row[1] * r1[l];
+            s -= row[2] * r2[l];
+            let y = flush_tiny_branch(s * inv_diag[i]);
+            x[l][i] = y;
+            (r0[l], r1[l], r2[l]) = (r1[l], r2[l], y);
+            let q = &mut quiet[l];
+            if y.abs() <= q.cutoff * q.max_abs {
+                q.calm += 1;
+                stop |= q.calm >= q.quiet;
+            } else {
+                q.calm = 0;
+                q.max_abs = q.max_abs.max(y.abs());
+            }
+        }
+        if stop {
+            return t + 1;
+        }
+    }
+    steps
+}
+
+/// Rows `n-1` down to `b` of `x <- L^-T x` (`x.len() > b`; the first `b`
+/// rows are left to the caller): `$r` holds `x[i - b + k]` as far as the
+/// rows after `i` have updated it, `$top` holds `x[i]`; `$up` is the same
+/// window from the top down (`$top`, then `$r` in reverse). Returns true.
+macro_rules! backward_registers {
+    ($name:ident, $w:literal, [$($r:ident : $k:literal),+], $top:ident, [$($up:ident),+], [$($low:ident),+]) => {
+        fn $name(band: &[f64], inv_diag: &[f64], x: &mut [f64]) -> bool {
+            let (b, n) = ($w - 1, x.len());
+            $(let mut $r = x[n - 1 - b + $k];)+
+            let mut $top = x[n - 1];
+            for i in (b..n).rev() {
+                let row: &[f64; $w] = band[i * $w..i * $w + $w].try_into().expect("row of width W");
+                let xi = flush_tiny_branch($top * inv_diag[i]);
+                x[i] = xi;
+                $($r -= row[$k] * xi;)+
+                // untouched so far: only rows i - b .. i - 1 update it
+                let next = if i > b { x[i - 1 - b] } else { 0.0 };
+                shift_in!(next; $($up),+);
+            }
+            // the first b entries, as the rows after them left them
+            let mut k = 0;
+            $(
+                x[k] = $low;
+                k += 1;
+            )+
+            debug_assert_eq!(k, b);
+            true
+        }
+    };
+}
+
+backward_registers!(backward_registers_b3, 4, [x0: 0, x1: 1, x2: 2], x3, [x3, x2, x1, x0], [x1, x2, x3]);
+backward_registers!(backward_registers_b4, 5, [x0: 0, x1: 1, x2: 2, x3: 3], x4, [x4, x3, x2, x1, x0], [x1, x2, x3, x4]);
+
 fn backward_any(band: &[f64], b: usize, inv_diag: &[f64], x: &mut [f64]) {
     let w = b + 1;
     for i in (0..x.len()).rev() {
@@ -390,37 +656,41 @@ fn backward_any(band: &[f64], b: usize, inv_diag: &[f64], x: &mut [f64]) {
     }
 }
 
-/// Two banded matrices stored by full rows (`2b + 1` entries, the diagonal in the
-/// middle), for the fused product `y = A p + B q` of the Newmark predictor
-/// (`A = M`, `B = C`): plain dot products per row, no scatter.
+/// Two banded matrices stored by diagonals (`2b + 1` of each, the main one in
+/// the middle), for the fused product `y = A p + B q` of the Newmark predictor
+/// (`A = M`, `B = C`): each row's `sum_k (A[i][j] p[j] + B[i][j] q[j])` in
+/// order of `j`, computed for many rows at once (the rows are independent, so
+/// the sums vectorize across them without changing any of them).
 #[derive(Clone, Debug)]
 pub struct BandPair {
     n: usize,
     half_bandwidth: usize,
-    rows: Vec<f64>,
+    /// `A`'s diagonal `k` (`A[i][i + k - b]`, 0 off the matrix) at
+    /// `diagonals[k * n + i]`, then `B`'s at `diagonals[(2b + 1 + k) * n + i]`.
+    diagonals: Vec<f64>,
 }
 
 impl BandPair {
-    /// Full-row copy of `a` and `b` (same size and bandwidth), interleaved per row.
+    /// Diagonal copy of `a` and `b` (same size and bandwidth).
     pub fn new(a: &SymBanded, b: &SymBanded) -> Self {
         assert_eq!(a.n, b.n);
         assert_eq!(a.half_bandwidth, b.half_bandwidth);
         let (n, hb) = (a.n, a.half_bandwidth);
         let w = 2 * hb + 1;
-        let mut rows = vec![0.0; n * 2 * w];
+        let mut diagonals = vec![0.0; 2 * w * n];
         for i in 0..n {
             for k in 0..w {
                 let j = i as isize + k as isize - hb as isize;
                 if j >= 0 && (j as usize) < n {
-                    rows[i * 2 * w + k] = a.get(i, j as usize);
-                    rows[i * 2 * w + w + k] = b.get(i, j as usize);
+                    diagonals[k * n + i] = a.get(i, j as usize);
+                    diagonals[(w + k) * n + i] = b.get(i, j as usize);
                 }
             }
         }
         Self {
             n,
             half_bandwidth: hb,
-            rows,
+            diagonals,
         }
     }
 
@@ -432,52 +702,68 @@ impl BandPair {
     /// `y = A p + B q`.
     pub fn mul2(&self, p: &[f64], q: &[f64], y: &mut [f64]) {
         assert!(p.len() == self.n && q.len() == self.n && y.len() == self.n);
-        match self.half_bandwidth {
-            1 => self.mul2_kernel::<3>(p, q, y),
-            2 => self.mul2_kernel::<5>(p, q, y),
-            3 => self.mul2_kernel::<7>(p, q, y),
-            4 => self.mul2_kernel::<9>(p, q, y),
-            5 => self.mul2_kernel::<11>(p, q, y),
-            _ => self.mul2_edges(p, q, y, 0..self.n),
+        let (n, hb) = (self.n, self.half_bandwidth);
+        if n <= 2 * hb {
+            return self.mul2_edges(p, q, y, 0..n);
         }
+        self.mul2_edges(p, q, y, 0..hb);
+        self.mul2_inner(p, q, &mut y[hb..n - hb]);
+        self.mul2_edges(p, q, y, n - hb..n);
     }
 
+    /// Rows whose band reaches past an end of the matrix, one at a time.
     fn mul2_edges(&self, p: &[f64], q: &[f64], y: &mut [f64], range: std::ops::Range<usize>) {
-        let hb = self.half_bandwidth as isize;
+        let (n, hb) = (self.n, self.half_bandwidth as isize);
         let w = 2 * self.half_bandwidth + 1;
         for i in range {
-            let row = &self.rows[i * 2 * w..(i + 1) * 2 * w];
             let mut acc = 0.0;
             for k in 0..w {
                 let j = i as isize + k as isize - hb;
-                if j >= 0 && (j as usize) < self.n {
-                    acc += row[k] * p[j as usize] + row[w + k] * q[j as usize];
+                if j >= 0 && (j as usize) < n {
+                    let (a, b) = (self.diagonals[k * n + i], self.diagonals[(w + k) * n + i]);
+                    acc += a * p[j as usize] + b * q[j as usize];
                 }
             }
             y[i] = acc;
         }
     }
 
-    fn mul2_kernel<const W: usize>(&self, p: &[f64], q: &[f64], y: &mut [f64]) {
-        let hb = self.half_bandwidth;
-        let n = self.n;
-        if n <= 2 * hb {
-            return self.mul2_edges(p, q, y, 0..n);
+    /// Rows `b..n-b` into `y` (their `n - 2b` entries), with AVX2 where the
+    /// CPU has it (the same operations, four rows to an instruction).
+    fn mul2_inner(&self, p: &[f64], q: &[f64], y: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above)
+            return unsafe { mul2_inner_avx2(&self.diagonals, self.half_bandwidth, p, q, y) };
         }
-        self.mul2_edges(p, q, y, 0..hb);
-        for i in hb..n - hb {
-            let row = &self.rows[i * 2 * W..(i + 1) * 2 * W];
-            let a: &[f64; W] = row[..W].try_into().expect("row of width W");
-            let b: &[f64; W] = row[W..].try_into().expect("row of width W");
-            let pw: &[f64; W] = p[i - hb..i - hb + W].try_into().expect("window of width W");
-            let qw: &[f64; W] = q[i - hb..i - hb + W].try_into().expect("window of width W");
-            let mut acc = 0.0;
-            for k in 0..W {
-                acc += a[k] * pw[k] + b[k] * qw[k];
-            }
-            y[i] = acc;
+        mul2_inner(&self.diagonals, self.half_bandwidth, p, q, y)
+    }
+}
+
+/// The interior rows of [`BandPair::mul2`] for an AVX2 CPU: the same code,
+/// compiled for it.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn mul2_inner_avx2(diagonals: &[f64], hb: usize, p: &[f64], q: &[f64], y: &mut [f64]) {
+    mul2_inner(diagonals, hb, p, q, y)
+}
+
+/// `y[i - b] = sum_k (A[i][i+k-b] p[i+k-b] + B[i][i+k-b] q[i+k-b])` for rows
+/// `b..n-b` of the diagonals, a diagonal at a time over all the rows (each
+/// row's sum in order of `k`, from 0).
+#[inline(always)]
+fn mul2_inner(diagonals: &[f64], hb: usize, p: &[f64], q: &[f64], y: &mut [f64]) {
+    let (n, w) = (p.len(), 2 * hb + 1);
+    let m = y.len();
+    debug_assert_eq!(m, n - 2 * hb);
+    y.fill(0.0);
+    for k in 0..w {
+        let a = &diagonals[k * n + hb..k * n + hb + m];
+        let b = &diagonals[(w + k) * n + hb..(w + k) * n + hb + m];
+        let (pk, qk) = (&p[k..k + m], &q[k..k + m]);
+        for ((((yi, a), b), p), q) in y.iter_mut().zip(a).zip(b).zip(pk).zip(qk) {
+            *yi += a * p + b * q;
         }
-        self.mul2_edges(p, q, y, n - hb..n);
     }
 }
 
@@ -549,6 +835,95 @@ mod tests {
                 for (u, v) in y.iter().zip(yd.iter()) {
                     assert!((u - v).abs() < 1e-12, "b={b} n={n}: {u} vs {v}");
                 }
+            }
+        }
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// A right-hand side whose first entries are near [`FLUSH_BELOW`], so that
+    /// the results after them are flushed, and with a unit entry halfway.
+    fn tiny_rhs(n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| match i {
+                0..3 => 1e-199 * (1.0 + 0.1 * i as f64),
+                _ if i == n / 2 => 1.0,
+                _ => 0.0,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn register_kernels_match_the_plain_substitutions_bit_for_bit() {
+        for b in [3, 4] {
+            for n in [b + 1, b + 2, 9, 40] {
+                let chol = BandedCholesky::factor(&sample(n, b)).unwrap();
+                let rhs = tiny_rhs(n);
+                let mut x = rhs.clone();
+                chol.forward(&mut x);
+                let mut plain = rhs.clone();
+                for i in 0..n {
+                    plain[i] = flush_tiny(chol.forward_row(&plain, i, 0));
+                }
+                assert_eq!(bits(&x), bits(&plain), "forward, b={b} n={n}");
+                // past the tiny entries, before the unit one, all flushed
+                assert!(n < 9 || x[n / 2 - 1] == 0.0, "b={b} n={n}: a flush");
+                assert!(x.iter().any(|v| *v != 0.0));
+                let mut x = rhs.clone();
+                chol.backward(&mut x);
+                let mut plain = rhs;
+                backward_any(&chol.l.band, b, &chol.inv_diag, &mut plain);
+                assert_eq!(bits(&x), bits(&plain), "backward, b={b} n={n}");
+            }
+        }
+    }
+
+    #[test]
+    fn local_solves_in_lanes_match_each_alone_bit_for_bit() {
+        for b in [3, 4] {
+            let n = 300;
+            let chol = BandedCholesky::factor(&sample(n, b)).unwrap();
+            let starts = [10, 100, 37, 250];
+            let load = |x: &mut Vec<f64>, s: usize| {
+                x.iter_mut().for_each(|v| *v = f64::NAN);
+                for (k, v) in x[s..s + 4].iter_mut().enumerate() {
+                    *v = 1.0 + k as f64 * 0.3;
+                }
+            };
+            let mut alone = vec![vec![0.0; n]; 4];
+            let mut ends_alone = [0; 4];
+            for ((x, &s), end) in alone.iter_mut().zip(&starts).zip(&mut ends_alone) {
+                load(x, s);
+                *end = chol.forward_local(x, s, s + 3, 1e-17, b + 1);
+            }
+            let mut lanes = vec![vec![0.0; n]; 4];
+            for (x, &s) in lanes.iter_mut().zip(&starts) {
+                load(x, s);
+            }
+            let [l0, l1, l2, l3] = &mut lanes[..] else {
+                unreachable!()
+            };
+            let ends = chol.forward_local_lanes(
+                [&mut l0[..], &mut l1[..], &mut l2[..], &mut l3[..]],
+                starts,
+                starts.map(|s| s + 3),
+                1e-17,
+                b + 1,
+            );
+            assert_eq!(ends, ends_alone, "b={b}");
+            for l in 0..4 {
+                let r = starts[l]..ends[l];
+                assert!(
+                    r.len() > 8 && ends[l] < n,
+                    "b={b}: the cutoff stops lane {l}"
+                );
+                assert_eq!(
+                    bits(&lanes[l][r.clone()]),
+                    bits(&alone[l][r]),
+                    "b={b} lane {l}"
+                );
             }
         }
     }

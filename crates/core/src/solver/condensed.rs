@@ -17,7 +17,7 @@ use super::load_vector::LocalVector;
 use super::newmark::Newmark;
 use super::step_failure::StepFailure;
 use crate::linalg::banded::BandedCholesky;
-use crate::linalg::dense::solve_in_place;
+use crate::linalg::dense::solve_in_place_spans;
 use crate::model::Model;
 use crate::model::layout::TrackLayout;
 use crate::model::support::UnilateralConstraint;
@@ -53,9 +53,24 @@ pub(super) struct Condensed {
     /// Forces (the first `nc` entries).
     pub(super) f: Vec<f64>,
     jac: Vec<f64>,
+    /// Where each row of `jac` may not be +0.0 (`lo..hi`).
+    jac_span: Vec<(usize, usize)>,
+    /// The dense solve's scratch space.
+    solve_work: Vec<usize>,
     step_f: Vec<f64>,
     /// The forces Newton solves for: the wheels with DOFs, every constraint.
     active: Vec<usize>,
+    /// The step's coupling `A = Y_v + G`, row-major `nc x nc` (the sums the
+    /// Newton's closures and Jacobian take, formed once a step).
+    a: Vec<f64>,
+    /// Each force's span of couplings `lo..hi`: `A_ij` is zero for `j`
+    /// outside it (`a` holds row `i` only there).
+    span: Vec<(usize, usize)>,
+    /// The spans of `Y_v` alone (0..0 for a force without vehicle DOF).
+    yv_span: Vec<(usize, usize)>,
+    /// Each force's place in `active` (`usize::MAX` if Newton does not solve
+    /// for it).
+    active_index: Vec<usize>,
 }
 
 impl Condensed {
@@ -73,8 +88,14 @@ impl Condensed {
             d: vec![0.0; nw],
             f: vec![0.0; nw],
             jac: Vec::new(),
+            jac_span: Vec::new(),
+            solve_work: Vec::new(),
             step_f: Vec::new(),
             active: Vec::new(),
+            a: Vec::new(),
+            span: Vec::new(),
+            yv_span: Vec::new(),
+            active_index: Vec::new(),
         }
     }
 
@@ -106,7 +127,25 @@ impl Condensed {
         self.active.extend(nw..nc);
         let na = self.active.len();
         self.jac.resize(na * na, 0.0);
+        self.jac_span.resize(na, (0, 0));
         self.step_f.resize(na, 0.0);
+        self.active_index.clear();
+        self.active_index.resize(nc, usize::MAX);
+        for (b, &k) in self.active.iter().enumerate() {
+            self.active_index[k] = b;
+        }
+        self.a.resize(nc * nc, 0.0);
+        // Y_v's spans, always with the force's own diagonal
+        self.yv_span.clear();
+        for i in 0..nc {
+            let mut span = (i, i + 1);
+            for j in 0..nc {
+                if self.yv[(i, j)] != 0.0 {
+                    span = (span.0.min(j), span.1.max(j + 1));
+                }
+            }
+            self.yv_span.push(span);
+        }
     }
 
     /// The work vectors, for diagnostics.
@@ -144,23 +183,48 @@ impl Condensed {
         let veh = &model.vehicle;
         let hb = model.track.mass.half_bandwidth();
         let nw = veh.wheels.len();
-        for (j, (state, wheel)) in wheels.iter_mut().zip(&veh.wheels).enumerate() {
-            let x = front_x_m - wheel.offset_m;
-            state.x_m = x;
-            state.irregularity_m = model.wheel_excitation_m(j, x);
-            let (dofs, vals) = layout.interpolation(x);
-            self.local[j].forward(chol, hb, &dofs, &vals);
+        // the wheels' load vectors four at a time (their solves interleaved)
+        let mut loads = [([None; 4], [0.0; 4]); 4];
+        for (group, states) in wheels.chunks_mut(4).enumerate() {
+            for (k, state) in states.iter_mut().enumerate() {
+                let j = 4 * group + k;
+                let x = front_x_m - veh.wheels[j].offset_m;
+                state.x_m = x;
+                state.irregularity_m = model.wheel_excitation_m(j, x);
+                loads[k] = layout.interpolation(x);
+            }
+            let vectors = &mut self.local[4 * group..4 * group + states.len()];
+            if states.len() == 4 {
+                LocalVector::forward_four(vectors, chol, hb, &loads);
+            } else {
+                for (v, (dofs, vals)) in vectors.iter_mut().zip(&loads) {
+                    v.forward(chol, hb, dofs, vals);
+                }
+            }
         }
         // a constraint: a unit upward load on its DOF
         for (k, con) in constraints.iter().enumerate() {
             self.local[nw + k].forward(chol, hb, &[Some(con.dof)], &[-1.0]);
         }
         let nc = nw + constraints.len();
+        // `dot` is +0.0 for vectors that do not overlap: those entries are
+        // set by the fill, and each force's span of couplings grows by the
+        // forces whose vectors overlap its own
+        self.g.view_mut((0, 0), (nc, nc)).fill(0.0);
+        self.span.clear();
+        self.span.extend_from_slice(&self.yv_span[..nc]);
         for i in 0..nc {
             for j in 0..=i {
+                if !self.local[i].overlaps(&self.local[j]) {
+                    continue;
+                }
                 let gij = self.local[i].dot(&self.local[j]);
                 self.g[(i, j)] = gij;
                 self.g[(j, i)] = gij;
+                let (si, sj) = (&mut self.span[i], (j, j + 1));
+                *si = (si.0.min(sj.0), si.1.max(sj.1));
+                let (sj, si) = (&mut self.span[j], (i, i + 1));
+                *sj = (sj.0.min(si.0), sj.1.max(si.1));
             }
         }
         // d_i = c_i - sum_j A_ij F_j, A = Y_v + G, F_i = h_i(d_i)
@@ -181,6 +245,49 @@ impl Condensed {
             self.c[i] = -self.w_star[i] - con.law.gap_m;
             self.f[i] = track.constraint_force_n[con.slot];
         }
+        self.couple(nc);
+    }
+
+    /// `A = Y_v + G` of the first `nc` forces over each force's span of
+    /// couplings (outside it `A_ij` is zero).
+    fn couple(&mut self, nc: usize) {
+        let ld = self.g.nrows();
+        debug_assert_eq!(ld, self.yv.nrows());
+        let (yv, g) = (self.yv.as_slice(), self.g.as_slice());
+        for (i, &(lo, hi)) in self.span.iter().enumerate() {
+            for j in lo..hi {
+                self.a[i * nc + j] = yv[j * ld + i] + g[j * ld + i];
+            }
+        }
+    }
+
+    /// `A_ij = Y_v,ij + G_ij` wherever it is.
+    fn coupling(&self, i: usize, j: usize) -> f64 {
+        self.yv[(i, j)] + self.g[(i, j)]
+    }
+
+    /// The closure `d_i = c_i - sum_j A_ij F_j` (the sum in order of `j`),
+    /// over the span of `i`'s couplings alone if `forces_finite`: a term
+    /// with `A_ij` zero is then a zero, which leaves the sum as it is unless
+    /// the sum is a zero (then all the terms are taken).
+    fn closure(&self, i: usize, nc: usize, forces_finite: bool) -> f64 {
+        let mut d = self.c[i];
+        if forces_finite {
+            let (lo, hi) = self.span[i];
+            let mut zero = d == 0.0;
+            for (aij, fj) in self.a[i * nc + lo..i * nc + hi].iter().zip(&self.f[lo..hi]) {
+                d -= aij * fj;
+                zero |= d == 0.0;
+            }
+            if !zero {
+                return d;
+            }
+            d = self.c[i];
+        }
+        for (j, fj) in self.f[..nc].iter().enumerate() {
+            d -= self.coupling(i, j) * fj;
+        }
+        d
     }
 
     /// Newton on the contact forces of the wheels with DOFs (moving forces are
@@ -206,12 +313,10 @@ impl Condensed {
         let mut residual = f64::INFINITY;
         for iteration in 1..=s.max_newton_iterations {
             // closures or penetrations and residuals at the current forces
-            for &i in &self.active {
-                let mut d = self.c[i];
-                for j in 0..nc {
-                    d -= (self.yv[(i, j)] + self.g[(i, j)]) * self.f[j];
-                }
-                self.d[i] = d;
+            let forces_finite = self.f.iter().all(|f| f.is_finite());
+            for a in 0..na {
+                let i = self.active[a];
+                self.d[i] = self.closure(i, nc, forces_finite);
             }
             residual = 0.0;
             for (a, &i) in self.active.iter().enumerate() {
@@ -229,9 +334,27 @@ impl Condensed {
                 };
                 residual = f64::max(residual, phi.abs());
                 self.step_f[a] = -phi;
-                for (b, &k) in self.active.iter().enumerate() {
-                    let own = if a == b { dphi_df } else { 0.0 };
-                    self.jac[a * na + b] = own - dphi_dd * (self.yv[(i, k)] + self.g[(i, k)]);
+                if dphi_dd.is_finite() {
+                    // off the couplings `0 - dphi_dd * A_ik` is `0 - (a zero)`: +0
+                    let row = &mut self.jac[a * na..(a + 1) * na];
+                    let (lo, hi) = self.span[i];
+                    let ai = &self.a[i * nc..(i + 1) * nc];
+                    row.fill(0.0);
+                    let mut span = (a, a + 1);
+                    for (&b, aik) in self.active_index[lo..hi].iter().zip(&ai[lo..hi]) {
+                        if b != usize::MAX && b != a {
+                            row[b] = 0.0 - dphi_dd * aik;
+                            span = (span.0.min(b), span.1.max(b + 1));
+                        }
+                    }
+                    row[a] = dphi_df - dphi_dd * ai[i];
+                    self.jac_span[a] = span;
+                } else {
+                    for (b, &k) in self.active.iter().enumerate() {
+                        let own = if a == b { dphi_df } else { 0.0 };
+                        self.jac[a * na + b] = own - dphi_dd * self.coupling(i, k);
+                    }
+                    self.jac_span[a] = (0, na);
                 }
             }
             if !residual.is_finite() {
@@ -243,7 +366,13 @@ impl Condensed {
                     residual_n: residual,
                 });
             }
-            if !solve_in_place(&mut self.jac, &mut self.step_f, na) {
+            if !solve_in_place_spans(
+                &mut self.jac,
+                &mut self.step_f,
+                na,
+                &self.jac_span,
+                &mut self.solve_work,
+            ) {
                 return Err(StepFailure::Newton {
                     iterations: iteration,
                     residual_n: residual,
