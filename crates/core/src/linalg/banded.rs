@@ -694,9 +694,10 @@ impl BandPair {
         }
     }
 
-    /// Its rows, size and half-bandwidth, for the lane kernels.
+    /// Its diagonals (see the field), size and half-bandwidth, for the lane
+    /// kernels.
     pub(super) fn parts(&self) -> (&[f64], usize, usize) {
-        (&self.rows, self.n, self.half_bandwidth)
+        (&self.diagonals, self.n, self.half_bandwidth)
     }
 
     /// `y = A p + B q`.
@@ -731,27 +732,16 @@ impl BandPair {
     /// Rows `b..n-b` into `y` (their `n - 2b` entries), with AVX2 where the
     /// CPU has it (the same operations, four rows to an instruction).
     fn mul2_inner(&self, p: &[f64], q: &[f64], y: &mut [f64]) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked just above)
-            return unsafe { mul2_inner_avx2(&self.diagonals, self.half_bandwidth, p, q, y) };
-        }
         mul2_inner(&self.diagonals, self.half_bandwidth, p, q, y)
     }
 }
 
-/// The interior rows of [`BandPair::mul2`] for an AVX2 CPU: the same code,
-/// compiled for it.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn mul2_inner_avx2(diagonals: &[f64], hb: usize, p: &[f64], q: &[f64], y: &mut [f64]) {
-    mul2_inner(diagonals, hb, p, q, y)
-}
-
 /// `y[i - b] = sum_k (A[i][i+k-b] p[i+k-b] + B[i][i+k-b] q[i+k-b])` for rows
 /// `b..n-b` of the diagonals, a diagonal at a time over all the rows (each
-/// row's sum in order of `k`, from 0).
-#[inline(always)]
+/// row's sum in order of `k`, from 0); compiled for baseline x86-64 and for
+/// AVX2, the CPU choosing at run time ([`multiversion`], as the lane
+/// kernels of [`super::lanes`]).
+#[multiversion::multiversion(targets("x86_64+avx2"))]
 fn mul2_inner(diagonals: &[f64], hb: usize, p: &[f64], q: &[f64], y: &mut [f64]) {
     let (n, w) = (p.len(), 2 * hb + 1);
     let m = y.len();

@@ -117,12 +117,16 @@ impl<const L: usize> LaneBandPair<L> {
     /// size; the rows past a smaller pair's are zero, and so are its
     /// entries past its last column, so they add `+0` to its own rows).
     pub fn set_lane(&mut self, lane: usize, pair: &BandPair) {
-        let (rows, n, hb) = pair.parts();
+        let (diagonals, n, hb) = pair.parts();
         assert!(n <= self.n && hb == self.half_bandwidth && lane < L);
-        for (k, v) in rows.iter().enumerate() {
-            self.rows[k * L + lane] = *v;
+        let w = 2 * hb + 1;
+        // the pair's diagonal k of A at k n + i, of B at (w + k) n + i
+        for i in 0..n {
+            for k in 0..2 * w {
+                self.rows[(i * 2 * w + k) * L + lane] = diagonals[k * n + i];
+            }
         }
-        for v in self.rows[rows.len() * L..].iter_mut().skip(lane).step_by(L) {
+        for v in self.rows[n * 2 * w * L..].iter_mut().skip(lane).step_by(L) {
             *v = 0.0;
         }
     }
