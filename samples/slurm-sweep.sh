@@ -25,6 +25,7 @@
 #   RAILVTI_PARTITION      partition (default: $SBATCH_PARTITION, else the cluster's
 #                          default partition; -p/--partition)
 #   RAILVTI_MERGE_TIME     time limit of the merge job (default 00:10:00)
+#   RAILVTI_BATCH          railvti's --batch in each task: auto (default), off or N
 #   RAILVTI_SBATCH_OPTIONS more sbatch options for both jobs, split at spaces
 #                          (e.g. "--account=proj --qos=normal"); options after `--`
 #                          on the command line go to both jobs too, spaces kept
@@ -230,4 +231,5 @@ fi
 i=$((SLURM_ARRAY_TASK_ID - ${SLURM_ARRAY_TASK_MIN:-0}))
 # exec: Slurm's SIGTERM at the time limit reaches railvti directly.
 exec "$RAILVTI" sweep "$study" --out "$out" \
-    --shard "$i/$SLURM_ARRAY_TASK_COUNT" -j "${SLURM_CPUS_PER_TASK:-1}"
+    --shard "$i/$SLURM_ARRAY_TASK_COUNT" -j "${SLURM_CPUS_PER_TASK:-1}" \
+    --batch "${RAILVTI_BATCH:-auto}"

@@ -85,6 +85,8 @@ fn the_core_crate_needs_only_the_physics_dependencies() {
     let m = manifests();
     let (_, core) = &m["railvti-core"];
     let allowed: BTreeSet<String> = [
+        // the lane kernels' baseline and AVX2 builds, chosen at run time
+        "multiversion",
         "nalgebra",
         "rand_pcg",
         "rayon",

@@ -760,10 +760,12 @@ fn slurm_sweep_on_a_single_node_cluster() {
     let out2 = dir.join("slow");
     let out2_s = out2.to_str().unwrap().to_string();
     // One CPU per task: two tasks at a time, each running its two runs one
-    // after the other; the partition's full time limit (it fits exactly).
+    // after the other (not batched, so that one can be caught done and the
+    // other mid-run); the partition's full time limit (it fits exactly).
     let env = [
         ("RAILVTI_CPUS_PER_TASK", "1"),
         ("RAILVTI_TIME", PARTITION_MAX_TIME),
+        ("RAILVTI_BATCH", "off"),
     ];
     // The partition and another sbatch option passed through after `--`.
     let args = [

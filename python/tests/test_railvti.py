@@ -346,6 +346,27 @@ def test_four_runs_in_four_threads_give_the_runs_in_a_row():
     assert threaded == in_a_row
 
 
+def test_a_list_of_scenarios_gives_each_runs_result_to_the_bit():
+    # stepped together in one batch (issue 35): each result is its run alone,
+    # summary and arrays, bit for bit
+    scenarios = [
+        {"track": {"support": {"modulus_mpa": m}}, "vehicle": {"start_m": 25.5, "end_m": 27.0}}
+        for m in (10, 40, 62.3)
+    ] + [DIP_TOML]
+    batched = railvti.simulate(scenarios)
+    assert isinstance(batched, list) and len(batched) == 4
+    for s, b in zip(scenarios, batched):
+        alone = railvti.simulate(s)
+        strip = lambda d: {k: v for k, v in d.items() if k not in TIMINGS}
+        assert strip(b.summary) == strip(alone.summary)
+        assert np.array_equal(b.wheels["force_n"], alone.wheels["force_n"])
+        assert np.array_equal(b.probes["displacement_m"], alone.probes["displacement_m"])
+    with pytest.raises(ValueError, match="scenario 1 of the list"):
+        railvti.simulate([None, {"track": {"support": {"modulus_mpa": -1}}}])
+    with pytest.raises(ValueError, match="railvti sweep"):
+        railvti.simulate([None], log="x.mcap")
+
+
 def test_a_run_releases_the_gil(tmp_path):
     # While a logged run goes on in a thread, this thread runs Python and sees
     # the run's .partial, which exists only while the run lasts (it is renamed

@@ -125,11 +125,8 @@ impl Forward {
                 Ok((model, sampler))
             })
             .collect();
-        let (models, samplers): (Vec<&Model>, Vec<&mut Sampler>) = prepared
-            .iter_mut()
-            .flatten()
-            .map(|(m, s)| (&*m, s))
-            .unzip();
+        let (models, samplers): (Vec<&Model>, Vec<&mut Sampler>) =
+            prepared.iter_mut().flatten().map(|(m, s)| (&*m, s)).unzip();
         let mut lists: Vec<[&mut dyn Observer; 1]> = samplers
             .into_iter()
             .map(|s| [s as &mut dyn Observer])
@@ -205,7 +202,6 @@ impl Forward {
         interpolate(&sampler.x, &sampler.y, &self.measurement).map_err(ForwardError::Mismatch)
     }
 }
-
 
 /// Watches a run: per step the abscissa (the leading wheel's chainage, or
 /// the time) and the quantity.

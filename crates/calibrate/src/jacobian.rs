@@ -6,8 +6,8 @@
 //! beyond that reach the derivative is taken as zero. A field of S sections
 //! thus costs a few runs per Jacobian instead of S.
 
-use rayon::prelude::*;
 use railvti_core::solver::AUTO_LANES;
+use rayon::prelude::*;
 
 /// Relative finite-difference step, of the parameter's scale.
 pub(crate) const STEP: f64 = 1e-3;

@@ -10,7 +10,6 @@
 //! the cost falls by less than 1e-12 of itself.
 
 use nalgebra::{DMatrix, DVector};
-use rayon::prelude::*;
 
 use crate::jacobian::{Column, evaluate, jacobian};
 use crate::smoothness;

@@ -10,7 +10,9 @@ use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
 
 use railvti_core::scenario::parse_override;
-use railvti_core::solver::{BatchKey, BatchRun, MAX_LANES, RunStatus, batch_groups, simulate_batch};
+use railvti_core::solver::{
+    BatchKey, BatchRun, MAX_LANES, RunStatus, batch_groups, simulate_batch,
+};
 use railvti_core::{Model, Observer, ObserverError, Scenario, StepView, SummaryObserver, simulate};
 
 /// A digest of everything a step shows its observers, bit for bit.
@@ -33,7 +35,13 @@ impl Observer for Steps {
         for x in &v.track.constraint_force_n {
             bits(*x);
         }
-        for x in v.vehicle.u.iter().chain(v.vehicle.v.iter()).chain(v.vehicle.a.iter()) {
+        for x in v
+            .vehicle
+            .u
+            .iter()
+            .chain(v.vehicle.v.iter())
+            .chain(v.vehicle.a.iter())
+        {
             bits(*x);
         }
         for w in v.wheels {
@@ -161,10 +169,13 @@ fn lanes_are_runs_alone(sets: &[&[&str]]) -> Vec<Record> {
             one.steps.digests.len(),
             "run {i}: steps shown"
         );
-        if let Some(k) = (0..one.steps.digests.len())
-            .find(|&k| lane.steps.digests[k] != one.steps.digests[k])
+        if let Some(k) =
+            (0..one.steps.digests.len()).find(|&k| lane.steps.digests[k] != one.steps.digests[k])
         {
-            panic!("run {i} ({:?}): step {k} differs from the run alone", sets[i]);
+            panic!(
+                "run {i} ({:?}): step {k} differs from the run alone",
+                sets[i]
+            );
         }
         assert_eq!(lane.summary, one.summary, "run {i}: summary");
     }
@@ -226,7 +237,10 @@ fn eight_lanes_of_a_moving_window_are_their_runs_alone() {
     ];
     let records = lanes_are_runs_alone(&sets);
     // the lanes did what the test needs them to do
-    assert!(records[1].steps.void_closings > 0, "lane 1 closes its voids");
+    assert!(
+        records[1].steps.void_closings > 0,
+        "lane 1 closes its voids"
+    );
     assert!(records[2].steps.void_closings > 0, "lane 2 closes its void");
     assert!(records[3].steps.separations > 0, "lane 3 separates");
     assert_eq!(records[0].steps.separations, 0);
@@ -272,10 +286,7 @@ fn runs_of_tracks_of_different_lengths_are_each_their_run_alone() {
         .map(|s| Model::build(&scenario(s)).unwrap())
         .collect();
     let keys: Vec<_> = models.iter().map(BatchKey::of).collect();
-    assert_eq!(
-        batch_groups(&keys, MAX_LANES),
-        vec![vec![0, 1, 3], vec![2]]
-    );
+    assert_eq!(batch_groups(&keys, MAX_LANES), vec![vec![0, 1, 3], vec![2]]);
     let batch = batched(&models);
     for (i, (model, lane)) in models.iter().zip(&batch).enumerate() {
         let one = alone(model);

@@ -105,7 +105,10 @@ mod tests {
         );
         // and at most AUTO_LANES on one worker
         let many: Vec<_> = (0..9).map(|_| key(10)).collect();
-        let sizes: Vec<usize> = group(&many, Batching::Auto, 1).iter().map(Vec::len).collect();
+        let sizes: Vec<usize> = group(&many, Batching::Auto, 1)
+            .iter()
+            .map(Vec::len)
+            .collect();
         assert_eq!(sizes, vec![AUTO_LANES, AUTO_LANES, 9 - 2 * AUTO_LANES]);
     }
 

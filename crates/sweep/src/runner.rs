@@ -194,13 +194,12 @@ fn run_batch(
         .zip(&paths)
         .map(|((run, scenario), path)| (*scenario, source_of(study, run), path.as_path()))
         .collect();
-    let results = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        execute_batch(&items, stop)
-    }))
-    .unwrap_or_else(|panic| {
-        let e = panicked(panic.as_ref());
-        runs.iter().map(|_| Err(e.clone())).collect()
-    });
+    let results =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| execute_batch(&items, stop)))
+            .unwrap_or_else(|panic| {
+                let e = panicked(panic.as_ref());
+                runs.iter().map(|_| Err(e.clone())).collect()
+            });
     let wall_s = started.elapsed().as_secs_f64();
     runs.iter()
         .zip(results)

@@ -32,7 +32,10 @@ impl<const L: usize> LaneCholesky<L> {
     /// Room for `L` factors of `n` rows and half-bandwidth `half_bandwidth`
     /// (at most `MAX_LANE_BAND - 1`), all zero until set.
     pub fn zeros(n: usize, half_bandwidth: usize) -> Self {
-        assert!(half_bandwidth < MAX_LANE_BAND, "half-bandwidth {half_bandwidth}");
+        assert!(
+            half_bandwidth < MAX_LANE_BAND,
+            "half-bandwidth {half_bandwidth}"
+        );
         let w = half_bandwidth + 1;
         Self {
             n,
@@ -105,7 +108,10 @@ pub struct LaneBandPair<const L: usize> {
 impl<const L: usize> LaneBandPair<L> {
     /// Room for `L` pairs of `n` rows and half-bandwidth `half_bandwidth`.
     pub fn zeros(n: usize, half_bandwidth: usize) -> Self {
-        assert!(half_bandwidth < MAX_LANE_BAND, "half-bandwidth {half_bandwidth}");
+        assert!(
+            half_bandwidth < MAX_LANE_BAND,
+            "half-bandwidth {half_bandwidth}"
+        );
         Self {
             n,
             half_bandwidth,
@@ -145,46 +151,52 @@ impl<const L: usize> LaneBandPair<L> {
     }
 }
 
-/// Lane `l`'s values of entry `i`.
-#[inline(always)]
-fn at<const L: usize>(x: &[f64], i: usize) -> [f64; L] {
-    x[i * L..i * L + L].try_into().expect("L lanes")
-}
-
 /// `forward_kernel` of banded.rs in every lane: the first `b` rows by the
-/// general path, then the rows of full width.
+/// general path, then the rows of full width. The values are taken as
+/// `[f64; L]` (a DOF's lanes), so each operation is one on all lanes.
 #[multiversion(targets("x86_64+avx2"))]
 fn forward_lanes<const L: usize, const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]) {
     let b = W - 1;
-    let n = x.len() / L;
+    let (band, _) = band.as_chunks::<L>();
+    let (inv_diag, _) = inv_diag.as_chunks::<L>();
+    let (x, _) = x.as_chunks_mut::<L>();
+    let n = x.len();
     for i in 0..b.min(n) {
-        let mut s = at::<L>(x, i);
+        let mut s = x[i];
         for j in 0..i {
-            let c = at::<L>(band, i * W + b - (i - j));
-            let xj = at::<L>(x, j);
+            let (c, xj) = (band[i * W + b - (i - j)], x[j]);
             for l in 0..L {
                 s[l] -= c[l] * xj[l];
             }
         }
-        let d = at::<L>(inv_diag, i);
         for l in 0..L {
-            x[i * L + l] = flush_tiny(s[l] * d[l]);
+            s[l] = flush_tiny(s[l] * inv_diag[i][l]);
         }
+        x[i] = s;
     }
+    if n <= b {
+        return;
+    }
+    // the last b results carried in registers (`w[k]` is `x[i - b + k]`),
+    // so a row does not wait on the store and load of the row before
+    let mut w = [[0.0; L]; MAX_LANE_BAND];
+    w[..b].copy_from_slice(&x[..b]);
     for i in b..n {
-        let row: &[f64] = &band[i * W * L..(i + 1) * W * L];
-        let (done, rest) = x.split_at_mut(i * L);
-        let xw = &done[(i - b) * L..];
-        let mut s: [f64; L] = rest[..L].try_into().expect("L lanes");
+        let row: &[[f64; L]; W] = band[i * W..i * W + W].try_into().expect("row of width W");
+        let mut s = x[i];
         for k in 0..b {
             for l in 0..L {
-                s[l] -= row[k * L + l] * xw[k * L + l];
+                s[l] -= row[k][l] * w[k][l];
             }
         }
-        let d = at::<L>(inv_diag, i);
         for l in 0..L {
-            rest[l] = flush_tiny(s[l] * d[l]);
+            s[l] = flush_tiny(s[l] * inv_diag[i][l]);
         }
+        x[i] = s;
+        for k in 0..b - 1 {
+            w[k] = w[k + 1];
+        }
+        w[b - 1] = s;
     }
 }
 
@@ -193,34 +205,49 @@ fn forward_lanes<const L: usize, const W: usize>(band: &[f64], inv_diag: &[f64],
 #[multiversion(targets("x86_64+avx2"))]
 fn backward_lanes<const L: usize, const W: usize>(band: &[f64], inv_diag: &[f64], x: &mut [f64]) {
     let b = W - 1;
-    let n = x.len() / L;
-    for i in (b..n).rev() {
-        let row: &[f64] = &band[i * W * L..(i + 1) * W * L];
-        let d = at::<L>(inv_diag, i);
-        let (low, high) = x.split_at_mut(i * L);
-        let mut xi = [0.0; L];
-        for l in 0..L {
-            xi[l] = flush_tiny(high[l] * d[l]);
-            high[l] = xi[l];
-        }
-        let xw = &mut low[(i - b) * L..];
-        for k in 0..b {
+    let (band, _) = band.as_chunks::<L>();
+    let (inv_diag, _) = inv_diag.as_chunks::<L>();
+    let (x, _) = x.as_chunks_mut::<L>();
+    let n = x.len();
+    if n > b {
+        // the b entries above the row carried in registers, partly reduced
+        // (`w[k]` is `x[i - b + 1 + k]`), each taking its rows' terms in the
+        // same order as in memory
+        let mut w = [[0.0; L]; MAX_LANE_BAND];
+        w[..b].copy_from_slice(&x[n - b..]);
+        for i in (b..n).rev() {
+            let row: &[[f64; L]; W] = band[i * W..i * W + W].try_into().expect("row of width W");
+            let mut xi = w[b - 1];
             for l in 0..L {
-                xw[k * L + l] -= row[k * L + l] * xi[l];
+                xi[l] = flush_tiny(xi[l] * inv_diag[i][l]);
             }
+            x[i] = xi;
+            let mut e = x[i - b];
+            for l in 0..L {
+                e[l] -= row[0][l] * xi[l];
+            }
+            for k in 1..b {
+                for l in 0..L {
+                    w[k - 1][l] -= row[k][l] * xi[l];
+                }
+            }
+            for k in (1..b).rev() {
+                w[k] = w[k - 1];
+            }
+            w[0] = e;
         }
+        x[..b].copy_from_slice(&w[..b]);
     }
     for i in (0..b.min(n)).rev() {
-        let d = at::<L>(inv_diag, i);
-        let mut xi = [0.0; L];
+        let mut xi = x[i];
         for l in 0..L {
-            xi[l] = flush_tiny(x[i * L + l] * d[l]);
-            x[i * L + l] = xi[l];
+            xi[l] = flush_tiny(xi[l] * inv_diag[i][l]);
         }
+        x[i] = xi;
         for j in 0..i {
-            let c = at::<L>(band, i * W + b - (i - j));
+            let c = band[i * W + b - (i - j)];
             for l in 0..L {
-                x[j * L + l] -= c[l] * xi[l];
+                x[j][l] -= c[l] * xi[l];
             }
         }
     }
@@ -231,20 +258,24 @@ fn backward_lanes<const L: usize, const W: usize>(band: &[f64], inv_diag: &[f64]
 #[multiversion(targets("x86_64+avx2"))]
 fn mul2_lanes<const L: usize, const W: usize>(rows: &[f64], p: &[f64], q: &[f64], y: &mut [f64]) {
     let hb = (W - 1) / 2;
-    let n = y.len() / L;
-    let edge = |i: usize, y: &mut [f64]| {
-        let row = &rows[i * 2 * W * L..(i + 1) * 2 * W * L];
+    let (rows, _) = rows.as_chunks::<L>();
+    let (p, _) = p.as_chunks::<L>();
+    let (q, _) = q.as_chunks::<L>();
+    let (y, _) = y.as_chunks_mut::<L>();
+    let n = y.len();
+    let edge = |i: usize, y: &mut [[f64; L]]| {
+        let row = &rows[i * 2 * W..(i + 1) * 2 * W];
         let mut acc = [0.0; L];
         for k in 0..W {
             let j = i as isize + k as isize - hb as isize;
             if j >= 0 && (j as usize) < n {
                 let j = j as usize;
                 for l in 0..L {
-                    acc[l] += row[k * L + l] * p[j * L + l] + row[(W + k) * L + l] * q[j * L + l];
+                    acc[l] += row[k][l] * p[j][l] + row[W + k][l] * q[j][l];
                 }
             }
         }
-        y[i * L..i * L + L].copy_from_slice(&acc);
+        y[i] = acc;
     };
     if n <= 2 * hb {
         for i in 0..n {
@@ -256,17 +287,19 @@ fn mul2_lanes<const L: usize, const W: usize>(rows: &[f64], p: &[f64], q: &[f64]
         edge(i, y);
     }
     for i in hb..n - hb {
-        let row = &rows[i * 2 * W * L..(i + 1) * 2 * W * L];
-        let (a, c) = row.split_at(W * L);
-        let pw = &p[(i - hb) * L..(i - hb + W) * L];
-        let qw = &q[(i - hb) * L..(i - hb + W) * L];
+        let a: &[[f64; L]; W] = rows[i * 2 * W..i * 2 * W + W].try_into().expect("W slots");
+        let c: &[[f64; L]; W] = rows[i * 2 * W + W..(i + 1) * 2 * W]
+            .try_into()
+            .expect("W slots");
+        let pw: &[[f64; L]; W] = p[i - hb..i - hb + W].try_into().expect("W entries");
+        let qw: &[[f64; L]; W] = q[i - hb..i - hb + W].try_into().expect("W entries");
         let mut acc = [0.0; L];
         for k in 0..W {
             for l in 0..L {
-                acc[l] += a[k * L + l] * pw[k * L + l] + c[k * L + l] * qw[k * L + l];
+                acc[l] += a[k][l] * pw[k][l] + c[k][l] * qw[k][l];
             }
         }
-        y[i * L..i * L + L].copy_from_slice(&acc);
+        y[i] = acc;
     }
     for i in n - hb..n {
         edge(i, y);

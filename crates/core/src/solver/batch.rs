@@ -274,7 +274,8 @@ fn step_lanes<const L: usize>(
         for (l, lane) in lanes.iter().enumerate() {
             if let Lane::Running(run) = lane {
                 let Lanes { p, q, .. } = &mut buffers;
-                run.integrator.lane_pq(&run.track, p, q, L, l);
+                let (p, q) = (p.as_chunks_mut::<L>().0, q.as_chunks_mut::<L>().0);
+                run.integrator.lane_pq(&run.track, p, q, l);
             }
         }
         buffers.pair.mul2(&buffers.p, &buffers.q, &mut buffers.y);
@@ -304,7 +305,7 @@ fn step_lanes<const L: usize>(
                 wheels,
                 ..
             } = run.as_mut();
-            integrator.lane_set_predicted(&buffers.y, L, l);
+            integrator.lane_set_predicted(buffers.y.as_chunks::<L>().0, l);
             match integrator.solve_forces(track, vehicle, wheels, front_x_m) {
                 Ok(report) => {
                     reports[l] = report;
@@ -330,7 +331,8 @@ fn step_lanes<const L: usize>(
                 wheels,
                 ..
             } = run.as_mut();
-            let shown = match integrator.lane_finish(&buffers.u, L, l, track, vehicle, wheels) {
+            let u = buffers.u.as_chunks::<L>().0;
+            let shown = match integrator.lane_finish(u, l, track, vehicle, wheels) {
                 Ok(()) => run.show_step(step, reports[l], group[l].observers),
                 Err(failure) => {
                     run.diverge(step, &failure);

@@ -52,9 +52,9 @@ impl Corrector {
 
     /// Sets the new displacements to lane `lane` of the interleaved `u`
     /// (a batch's backward solve, [`crate::linalg::lanes`]).
-    pub(super) fn set_u_new(&mut self, u: &[f64], stride: usize, lane: usize) {
-        for (i, un) in self.u_new.iter_mut().enumerate() {
-            *un = u[i * stride + lane];
+    pub(super) fn set_u_new<const L: usize>(&mut self, u: &[[f64; L]], lane: usize) {
+        for (un, u) in self.u_new.iter_mut().zip(u) {
+            *un = u[lane];
         }
     }
 

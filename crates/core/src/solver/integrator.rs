@@ -31,7 +31,7 @@ use nalgebra::DMatrix;
 use super::condensed::Condensed;
 use super::correct::{Corrector, add_forces};
 use super::generalized_alpha::AlphaScheme;
-use super::predict::{PredictorCoefficients, Predictor};
+use super::predict::{Predictor, PredictorCoefficients};
 use super::window_follow::MovingWindow;
 use crate::linalg::banded::{BandPair, BandedCholesky, NotPositiveDefinite, SymBanded};
 use crate::model::Model;
@@ -291,17 +291,17 @@ impl<'m> Integrator<'m> {
     /// A batch lane's stage 1 before the product with `M` and `C`: the
     /// predictor's `p` and `q` of `track` into lane `lane` of the
     /// interleaved `p` and `q` (entry `i` at `i * stride + lane`).
-    pub(super) fn lane_pq(
+    pub(super) fn lane_pq<const L: usize>(
         &self,
         track: &TrackState,
-        p: &mut [f64],
-        q: &mut [f64],
-        stride: usize,
+        p: &mut [[f64; L]],
+        q: &mut [[f64; L]],
         lane: usize,
     ) {
         let coefficients = PredictorCoefficients::of(&self.scheme);
-        for (i, ((u, v), a)) in track.u.iter().zip(&track.v).zip(&track.a).enumerate() {
-            (p[i * stride + lane], q[i * stride + lane]) = coefficients.pq(*u, *v, *a);
+        let state = track.u.iter().zip(&track.v).zip(&track.a);
+        for ((((u, v), a), p), q) in state.zip(p.iter_mut()).zip(q.iter_mut()) {
+            (p[lane], q[lane]) = coefficients.pq(*u, *v, *a);
         }
     }
 
@@ -332,8 +332,8 @@ impl<'m> Integrator<'m> {
 
     /// A batch lane after the forward solve: its `y*` from lane `lane` of
     /// `y`; then its forces ([`Self::solve_forces`]).
-    pub(super) fn lane_set_predicted(&mut self, y: &[f64], stride: usize, lane: usize) {
-        self.predictor.set_y_star(y, stride, lane);
+    pub(super) fn lane_set_predicted<const L: usize>(&mut self, y: &[[f64; L]], lane: usize) {
+        self.predictor.set_y_star(y, lane);
     }
 
     /// A batch lane's right-hand side of the backward solve: adds its
@@ -344,16 +344,15 @@ impl<'m> Integrator<'m> {
 
     /// A batch lane after the backward solve: the rest of stage 3 from its
     /// new displacements, lane `lane` of `u`.
-    pub(super) fn lane_finish(
+    pub(super) fn lane_finish<const L: usize>(
         &mut self,
-        u: &[f64],
-        stride: usize,
+        u: &[[f64; L]],
         lane: usize,
         track: &mut TrackState,
         vehicle: &mut VehicleMotion,
         wheels: &mut [WheelState],
     ) -> Result<(), StepFailure> {
-        self.corrector.set_u_new(u, stride, lane);
+        self.corrector.set_u_new(u, lane);
         self.corrector.update(&self.scheme.newmark, track)?;
         self.finish_step(track, vehicle, wheels)
     }

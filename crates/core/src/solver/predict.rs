@@ -136,9 +136,9 @@ impl Predictor {
 
     /// Sets `y*` to lane `lane` of the interleaved `y` (a batch's forward
     /// solve, [`crate::linalg::lanes`]).
-    pub(super) fn set_y_star(&mut self, y: &[f64], stride: usize, lane: usize) {
-        for (i, ys) in self.y_star.iter_mut().enumerate() {
-            *ys = y[i * stride + lane];
+    pub(super) fn set_y_star<const L: usize>(&mut self, y: &[[f64; L]], lane: usize) {
+        for (ys, y) in self.y_star.iter_mut().zip(y) {
+            *ys = y[lane];
         }
     }
 
