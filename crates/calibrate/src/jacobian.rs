@@ -58,7 +58,7 @@ where
         .div_ceil(rayon::current_num_threads().max(1))
         .clamp(1, AUTO_LANES);
     let batches: Vec<Vec<Result<Vec<f64>, E>>> =
-        points.par_chunks(lanes).map(|batch| eval(batch)).collect();
+        points.par_chunks(lanes).map(eval).collect();
     batches.into_iter().flatten().collect()
 }
 

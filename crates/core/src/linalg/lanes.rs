@@ -359,24 +359,24 @@ mod tests {
                 let q: Vec<f64> = (0..n * L).map(|k| value(k / L + 5, k % L)).collect();
                 let mut y = vec![0.0; n * L];
                 lp.mul2(&x, &q, &mut y);
-                for l in 0..L {
+                for (l, pair) in pairs.iter().enumerate() {
                     let (pl, ql) = (lane_column::<L>(&x, l), lane_column::<L>(&q, l));
                     let mut yl = vec![0.0; n];
-                    pairs[l].mul2(&pl, &ql, &mut yl);
+                    pair.mul2(&pl, &ql, &mut yl);
                     assert_eq!(lane_column::<L>(&y, l), yl, "mul2 b={b} n={n} lane {l}");
                 }
                 let before = x.clone();
                 lc.forward(&mut x);
-                for l in 0..L {
+                for (l, chol) in chols.iter().enumerate() {
                     let mut xl = lane_column::<L>(&before, l);
-                    chols[l].forward(&mut xl);
+                    chol.forward(&mut xl);
                     assert_eq!(lane_column::<L>(&x, l), xl, "forward b={b} n={n} lane {l}");
                 }
                 let before = x.clone();
                 lc.backward(&mut x);
-                for l in 0..L {
+                for (l, chol) in chols.iter().enumerate() {
                     let mut xl = lane_column::<L>(&before, l);
-                    chols[l].backward(&mut xl);
+                    chol.backward(&mut xl);
                     assert_eq!(lane_column::<L>(&x, l), xl, "backward b={b} n={n} lane {l}");
                 }
             }
