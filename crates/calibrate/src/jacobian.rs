@@ -57,8 +57,7 @@ where
         .len()
         .div_ceil(rayon::current_num_threads().max(1))
         .clamp(1, AUTO_LANES);
-    let batches: Vec<Vec<Result<Vec<f64>, E>>> =
-        points.par_chunks(lanes).map(eval).collect();
+    let batches: Vec<Vec<Result<Vec<f64>, E>>> = points.par_chunks(lanes).map(eval).collect();
     batches.into_iter().flatten().collect()
 }
 
