@@ -739,7 +739,7 @@ impl BandPair {
 /// `y[i - b] = sum_k (A[i][i+k-b] p[i+k-b] + B[i][i+k-b] q[i+k-b])` for rows
 /// `b..n-b` of the diagonals, a diagonal at a time over all the rows (each
 /// row's sum in order of `k`, from 0); compiled for baseline x86-64 and for
-/// AVX2, the CPU choosing at run time ([`multiversion`], as the lane
+/// AVX2, the CPU choosing at run time ([`multiversion`](mod@multiversion), as the lane
 /// kernels of [`super::lanes`]).
 #[multiversion::multiversion(targets("x86_64+avx2"))]
 fn mul2_inner(diagonals: &[f64], hb: usize, p: &[f64], q: &[f64], y: &mut [f64]) {

@@ -8,7 +8,7 @@
 //! result to the bit; the lanes only share loads, indices and branches. The
 //! kernels are compiled twice, for the baseline x86-64 (SSE2: two lanes per
 //! instruction) and for AVX2 (four), and the CPU's features choose one at run
-//! time ([`multiversion`]).
+//! time ([`multiversion`](mod@multiversion)).
 
 use multiversion::multiversion;
 

@@ -7,7 +7,7 @@
 //! by lane ([`crate::linalg::lanes`]): the product with `M` and `C`, the
 //! forward solve of the predictor and the backward solve of the corrector,
 //! each lane with its own factor. Each lane's O(1) parts stay its own
-//! (its [`Integrator`]'s): the moving window, the wheels' local load
+//! (its [`Integrator`](super::integrator::Integrator)'s): the moving window, the wheels' local load
 //! vectors, the condensed Newton on its contact and constraint forces, the
 //! vehicle, the Newmark update and its events, so a lane that separates,
 //! closes a void or diverges changes nothing in another. Every lane performs
