@@ -17,27 +17,15 @@
 //! the figure is the time of the steps (model building is the same either
 //! way and left out). `cargo bench -p railvti-bench --bench batch`.
 
+mod common;
+
 use std::time::{Duration, Instant};
 
+use common::lognormal_field;
 use criterion::{Criterion, criterion_group, criterion_main};
-use railvti::random::Correlation;
-use railvti::scenario::{
-    FieldMarginal, FieldProperty, Irregularity, RandomField, SupportKind, Window,
-};
-use railvti::solver::{BatchRun, simulate_batch};
+use railvti::scenario::{FieldProperty, Irregularity, SupportKind, Window};
+use railvti::solver::simulate_batch;
 use railvti::{Model, Observer, Scenario, simulate};
-
-fn field(property: FieldProperty, cov: f64, theta_m: f64, seed: u64) -> RandomField {
-    RandomField {
-        property,
-        distribution: FieldMarginal::Lognormal,
-        cov,
-        correlation_length_m: theta_m,
-        correlation: Correlation::Exponential,
-        floor: None,
-        seed,
-    }
-}
 
 fn line(start_m: f64, end_m: f64) -> Scenario {
     let mut s = Scenario::default();
@@ -57,7 +45,8 @@ fn case(name: &str, k: usize) -> Scenario {
     match name {
         "window_field" => {
             let mut s = line(400.0, 500.0);
-            s.track.support.random_fields = vec![field(FieldProperty::Modulus, 0.3, 5.0, seed)];
+            s.track.support.random_fields =
+                vec![lognormal_field(FieldProperty::Modulus, 0.3, 5.0, seed)];
             s
         }
         "discrete_field" => {
@@ -65,8 +54,8 @@ fn case(name: &str, k: usize) -> Scenario {
             s.track.element_length_m = 0.1;
             s.track.support.kind = SupportKind::Discrete;
             s.track.support.random_fields = vec![
-                field(FieldProperty::PadStiffness, 0.25, 3.0, seed),
-                field(FieldProperty::BallastStiffness, 0.3, 5.0, seed + 1000),
+                lognormal_field(FieldProperty::PadStiffness, 0.25, 3.0, seed),
+                lognormal_field(FieldProperty::BallastStiffness, 0.3, 5.0, seed + 1000),
             ];
             s
         }
@@ -95,16 +84,9 @@ fn alone(models: &[Model]) -> Duration {
 /// The steps of `models` stepped together.
 fn batched(models: &[Model]) -> Duration {
     let mut lists: Vec<[&mut dyn Observer; 0]> = models.iter().map(|_| []).collect();
-    let mut runs: Vec<BatchRun<'_, '_>> = models
-        .iter()
-        .zip(lists.iter_mut())
-        .map(|(model, list)| BatchRun {
-            model,
-            observers: list.as_mut_slice(),
-        })
-        .collect();
+    let refs: Vec<&Model> = models.iter().collect();
     let t = Instant::now();
-    for r in simulate_batch(&mut runs, None) {
+    for r in simulate_batch(&refs, &mut lists, None) {
         r.expect("benchmark run");
     }
     t.elapsed()

@@ -11,25 +11,15 @@
 //!   sample's settings (0.5 m elements, dt 1e-4 s), deterministic and with a
 //!   log-normal modulus field (cov 0.3, 5 m) over all 10 km (20,000 elements).
 
+mod common;
+
 use std::time::{Duration, Instant};
 
+use common::lognormal_field;
 use criterion::{Criterion, criterion_group, criterion_main};
 use railvti::model::window::WindowSpec;
-use railvti::random::Correlation;
-use railvti::scenario::{FieldMarginal, FieldProperty, RandomField, SupportKind, Window};
+use railvti::scenario::{FieldProperty, SupportKind, Window};
 use railvti::{Model, Scenario, simulate};
-
-fn field(property: FieldProperty, cov: f64, theta_m: f64, seed: u64) -> RandomField {
-    RandomField {
-        property,
-        distribution: FieldMarginal::Lognormal,
-        cov,
-        correlation_length_m: theta_m,
-        correlation: Correlation::Exponential,
-        floor: None,
-        seed,
-    }
-}
 
 fn line(length_m: f64, start_m: f64, end_m: f64) -> Scenario {
     let mut s = Scenario::default();
@@ -49,8 +39,8 @@ fn discrete_1km(fields: bool) -> Scenario {
     s.track.support.kind = SupportKind::Discrete;
     if fields {
         s.track.support.random_fields = vec![
-            field(FieldProperty::PadStiffness, 0.25, 3.0, 1),
-            field(FieldProperty::BallastStiffness, 0.3, 5.0, 2),
+            lognormal_field(FieldProperty::PadStiffness, 0.25, 3.0, 1),
+            lognormal_field(FieldProperty::BallastStiffness, 0.3, 5.0, 2),
         ];
     }
     s
@@ -59,7 +49,7 @@ fn discrete_1km(fields: bool) -> Scenario {
 fn continuous_10km(fields: bool) -> Scenario {
     let mut s = line(10_000.0, 4575.0, 5475.0);
     if fields {
-        s.track.support.random_fields = vec![field(FieldProperty::Modulus, 0.3, 5.0, 3)];
+        s.track.support.random_fields = vec![lognormal_field(FieldProperty::Modulus, 0.3, 5.0, 3)];
     }
     s
 }

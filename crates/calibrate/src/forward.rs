@@ -9,7 +9,7 @@
 use railvti_core::receptance::TrackReceptance;
 use railvti_core::scenario::{ScenarioError, validate_track};
 use railvti_core::solver::run::RunError;
-use railvti_core::solver::{BatchRun, simulate_batch};
+use railvti_core::solver::simulate_batch;
 use railvti_core::{
     Model, Observer, ObserverError, RunOutcome, RunStatus, Scenario, StepView, simulate,
 };
@@ -131,16 +131,7 @@ impl Forward {
             .into_iter()
             .map(|s| [s as &mut dyn Observer])
             .collect();
-        let mut runs: Vec<BatchRun<'_, '_>> = models
-            .iter()
-            .zip(lists.iter_mut())
-            .map(|(model, list)| BatchRun {
-                model,
-                observers: list.as_mut_slice(),
-            })
-            .collect();
-        let outcomes = simulate_batch(&mut runs, None);
-        drop(runs);
+        let outcomes = simulate_batch(&models, &mut lists, None);
         drop(lists);
         let mut outcomes = outcomes.into_iter();
         prepared

@@ -10,9 +10,7 @@ use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
 
 use railvti_core::scenario::parse_override;
-use railvti_core::solver::{
-    BatchKey, BatchRun, MAX_LANES, RunStatus, batch_groups, simulate_batch,
-};
+use railvti_core::solver::{BatchKey, MAX_LANES, RunStatus, batch_groups, simulate_batch};
 use railvti_core::{Model, Observer, ObserverError, Scenario, StepView, SummaryObserver, simulate};
 
 /// A digest of everything a step shows its observers, bit for bit.
@@ -118,16 +116,8 @@ fn batched(models: &[Model]) -> Vec<Record> {
         .iter_mut()
         .map(|(s, p)| [s as &mut dyn Observer, p as &mut dyn Observer])
         .collect();
-    let mut runs: Vec<BatchRun<'_, '_>> = models
-        .iter()
-        .zip(lists.iter_mut())
-        .map(|(model, list)| BatchRun {
-            model,
-            observers: list.as_mut_slice(),
-        })
-        .collect();
-    let outcomes = simulate_batch(&mut runs, None);
-    drop(runs);
+    let refs: Vec<&Model> = models.iter().collect();
+    let outcomes = simulate_batch(&refs, &mut lists, None);
     drop(lists);
     outcomes
         .into_iter()

@@ -7,9 +7,7 @@ use std::fs;
 use std::path::Path;
 
 use railvti_core::scenario::{Irregularity, Scenario};
-use railvti_core::solver::{
-    BatchRun, GRAVITY_M_PER_S2, RunStatus, SettledTrack, simulate, simulate_batch,
-};
+use railvti_core::solver::{GRAVITY_M_PER_S2, RunStatus, SettledTrack, simulate, simulate_batch};
 use railvti_core::{CycleAmplitudeObserver, Model, Observer, RunOutcome, SummaryObserver};
 
 use railvti_log::{LogOptions, LogTarget, ScenarioSource, run_logged};
@@ -172,16 +170,7 @@ pub(crate) fn run_many(scenarios: &[Scenario]) -> Vec<Result<Passage, DegradeErr
         models.push(&*model);
         lists.push([cycles, summary]);
     }
-    let mut runs: Vec<BatchRun<'_, '_>> = models
-        .iter()
-        .zip(lists.iter_mut())
-        .map(|(model, list)| BatchRun {
-            model,
-            observers: list.as_mut_slice(),
-        })
-        .collect();
-    let outcomes = simulate_batch(&mut runs, None);
-    drop(runs);
+    let outcomes = simulate_batch(&models, &mut lists, None);
     drop(lists);
     let mut outcomes = outcomes.into_iter();
     prepared

@@ -30,7 +30,7 @@ use railvti_core::Summary;
 use railvti_core::model::Model;
 use railvti_core::solver::RunOutcome;
 use railvti_core::solver::run::{RunError, simulate};
-use railvti_core::solver::{BatchRun, simulate_batch};
+use railvti_core::solver::simulate_batch;
 
 use crate::error::LogError;
 use crate::metadata::ScenarioSource;
@@ -214,24 +214,15 @@ pub fn run_logged_batch(
         .into_iter()
         .map(|i| OpenLog::create(i.model, i.source, i.target))
         .collect();
+    let mut started: Vec<&Model> = Vec::new();
     let mut lists: Vec<[&mut dyn Observer; 1]> = Vec::new();
-    let mut which: Vec<usize> = Vec::new();
-    for (k, o) in opened.iter_mut().enumerate() {
+    for (model, o) in models.iter().zip(opened.iter_mut()) {
         if let Ok(open) = o {
+            started.push(model);
             lists.push([&mut open.logger]);
-            which.push(k);
         }
     }
-    let mut runs: Vec<BatchRun<'_, '_>> = which
-        .iter()
-        .zip(lists.iter_mut())
-        .map(|(&k, list)| BatchRun {
-            model: models[k],
-            observers: list.as_mut_slice(),
-        })
-        .collect();
-    let results = simulate_batch(&mut runs, stop);
-    drop(runs);
+    let results = simulate_batch(&started, &mut lists, stop);
     drop(lists);
     let mut results = results.into_iter();
     opened

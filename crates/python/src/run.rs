@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
-use railvti_core::solver::{BatchRun, simulate_batch};
+use railvti_core::solver::simulate_batch;
 use railvti_core::{Model, RunStatus, Summary, simulate};
 use railvti_log::Interest;
 use railvti_log::channels::CHANNELS;
@@ -177,16 +177,7 @@ pub fn run_many(
             started.push(model);
         }
     }
-    let mut batch: Vec<BatchRun<'_, '_>> = started
-        .iter()
-        .zip(lists.iter_mut())
-        .map(|(model, list)| BatchRun {
-            model,
-            observers: list.as_mut_slice(),
-        })
-        .collect();
-    let mut outcomes = simulate_batch(&mut batch, None).into_iter();
-    drop(batch);
+    let mut outcomes = simulate_batch(&started, &mut lists, None).into_iter();
     drop(lists);
     runs.into_iter()
         .map(|run| {

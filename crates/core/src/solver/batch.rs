@@ -107,22 +107,34 @@ pub fn batch_groups(keys: &[Option<BatchKey>], max_lanes: usize) -> Vec<Vec<usiz
 }
 
 /// One run of a batch: its model and its observers.
-pub struct BatchRun<'a, 'o> {
-    /// The model.
-    pub model: &'a Model,
-    /// Its observers (its log, its summary), shown each of its steps.
-    pub observers: &'a mut [&'o mut dyn Observer],
+struct BatchRun<'a, 'o> {
+    model: &'a Model,
+    observers: &'a mut [&'o mut dyn Observer],
 }
 
-/// Runs `runs`, those that can share a batch ([`batch_groups`]) stepped
-/// together in groups of up to [`MAX_LANES`], the others alone; each
-/// shows its steps to its own observers, and each result is what
+/// Runs `models[k]`, each showing its steps to `observers[k]` (an array or
+/// a `Vec` of observers per run, as [`super::simulate`] takes them); those
+/// that can share a batch ([`batch_groups`]) stepped together in groups of
+/// up to [`MAX_LANES`], the others alone. Each result is what
 /// [`super::simulate`] gives for that run alone. `stop` ends every run at
 /// the current step.
-pub fn simulate_batch(
-    runs: &mut [BatchRun<'_, '_>],
+///
+/// # Panics
+/// If `models` and `observers` differ in length (a bug of the caller).
+pub fn simulate_batch<'o, O: AsMut<[&'o mut dyn Observer]>>(
+    models: &[&Model],
+    observers: &mut [O],
     stop: Option<&AtomicBool>,
 ) -> Vec<Result<RunOutcome, RunError>> {
+    assert_eq!(models.len(), observers.len(), "one observer list per model");
+    let mut runs: Vec<BatchRun<'_, 'o>> = models
+        .iter()
+        .zip(observers.iter_mut())
+        .map(|(model, list)| BatchRun {
+            model,
+            observers: list.as_mut(),
+        })
+        .collect();
     let keys: Vec<Option<BatchKey>> = runs.iter().map(|r| BatchKey::of(r.model)).collect();
     let mut results: Vec<Option<Result<RunOutcome, RunError>>> =
         (0..runs.len()).map(|_| None).collect();

@@ -19,9 +19,7 @@ mod step_failure;
 mod window_follow;
 
 pub use crate::outcome::{RunOutcome, RunStatus};
-pub use batch::{
-    AUTO_LANES, BatchKey, BatchRun, MAX_LANES, MAX_SIZE_RATIO, batch_groups, simulate_batch,
-};
+pub use batch::{AUTO_LANES, BatchKey, MAX_LANES, MAX_SIZE_RATIO, batch_groups, simulate_batch};
 pub use run::{RunError, simulate};
 pub use settled_track::{
     GRAVITY_M_PER_S2, PreloadedTrack, SettleError, SettledTrack, Settlement, settled_track,
