@@ -71,6 +71,13 @@ pub(super) struct Condensed {
     /// Each force's place in `active` (`usize::MAX` if Newton does not solve
     /// for it).
     active_index: Vec<usize>,
+    /// Whether the constraints' load vectors, their block of `G` and
+    /// `constraint_span` hold this factor's and these constraints' (the
+    /// window has not moved since they were solved): they depend on nothing
+    /// else, so a step takes them as they are.
+    constraints_solved: bool,
+    /// The spans of `Y_v` with the couplings among the constraints.
+    constraint_span: Vec<(usize, usize)>,
 }
 
 impl Condensed {
@@ -96,13 +103,18 @@ impl Condensed {
             span: Vec::new(),
             yv_span: Vec::new(),
             active_index: Vec::new(),
+            constraints_solved: false,
+            constraint_span: Vec::new(),
         }
     }
 
     /// Sizes the buffers for `model`'s wheels and `constraints` constraints
     /// on `n` track DOFs (allocates only when there are more constraints
-    /// than ever before).
+    /// than ever before). Called whenever the constraints or the factor
+    /// change: the constraints' load vectors are solved again at the next
+    /// step.
     pub(super) fn resize(&mut self, model: &Model, constraints: usize, n: usize) {
+        self.constraints_solved = false;
         let nw = model.vehicle.wheels.len();
         let nc = nw + constraints;
         while self.local.len() < nc {
@@ -203,29 +215,21 @@ impl Condensed {
                 }
             }
         }
-        // a constraint: a unit upward load on its DOF
-        for (k, con) in constraints.iter().enumerate() {
-            self.local[nw + k].forward(chol, hb, &[Some(con.dof)], &[-1.0]);
-        }
         let nc = nw + constraints.len();
+        if !self.constraints_solved {
+            self.solve_constraints(chol, hb, nw, constraints);
+        }
         // `dot` is +0.0 for vectors that do not overlap: those entries are
         // set by the fill, and each force's span of couplings grows by the
-        // forces whose vectors overlap its own
-        self.g.view_mut((0, 0), (nc, nc)).fill(0.0);
+        // forces whose vectors overlap its own (the constraints' among
+        // themselves are kept from `solve_constraints`)
+        self.g.view_mut((0, 0), (nw, nc)).fill(0.0);
+        self.g.view_mut((nw, 0), (nc - nw, nw)).fill(0.0);
         self.span.clear();
-        self.span.extend_from_slice(&self.yv_span[..nc]);
+        self.span.extend_from_slice(&self.constraint_span[..nc]);
         for i in 0..nc {
-            for j in 0..=i {
-                if !self.local[i].overlaps(&self.local[j]) {
-                    continue;
-                }
-                let gij = self.local[i].dot(&self.local[j]);
-                self.g[(i, j)] = gij;
-                self.g[(j, i)] = gij;
-                let (si, sj) = (&mut self.span[i], (j, j + 1));
-                *si = (si.0.min(sj.0), si.1.max(sj.1));
-                let (sj, si) = (&mut self.span[j], (i, i + 1));
-                *sj = (sj.0.min(si.0), sj.1.max(si.1));
+            for j in 0..(i + 1).min(nw) {
+                self.couple_pair(i, j);
             }
         }
         // d_i = c_i - sum_j A_ij F_j, A = Y_v + G, F_i = h_i(d_i)
@@ -247,6 +251,49 @@ impl Condensed {
             self.f[i] = track.constraint_force_n[con.slot];
         }
         self.couple(nc);
+    }
+
+    /// The constraints' load vectors (a unit upward load on each one's DOF)
+    /// forward-solved through `chol`, their block of `G` and the spans of
+    /// `Y_v` grown by their couplings among themselves.
+    fn solve_constraints(
+        &mut self,
+        chol: &BandedCholesky,
+        hb: usize,
+        nw: usize,
+        constraints: &[UnilateralConstraint],
+    ) {
+        for (k, con) in constraints.iter().enumerate() {
+            self.local[nw + k].forward(chol, hb, &[Some(con.dof)], &[-1.0]);
+        }
+        let nc = nw + constraints.len();
+        self.g.view_mut((nw, nw), (nc - nw, nc - nw)).fill(0.0);
+        self.span.clear();
+        self.span.extend_from_slice(&self.yv_span[..nc]);
+        for i in nw..nc {
+            for j in nw..=i {
+                self.couple_pair(i, j);
+            }
+        }
+        self.constraint_span.clear();
+        self.constraint_span.extend_from_slice(&self.span);
+        self.constraints_solved = true;
+    }
+
+    /// `G_ij = G_ji = y_i . y_j` if the two vectors overlap (else it stays
+    /// the +0.0 it was set to), and the spans of `i` and `j` grown by each
+    /// other.
+    fn couple_pair(&mut self, i: usize, j: usize) {
+        if !self.local[i].overlaps(&self.local[j]) {
+            return;
+        }
+        let gij = self.local[i].dot(&self.local[j]);
+        self.g[(i, j)] = gij;
+        self.g[(j, i)] = gij;
+        let (si, sj) = (&mut self.span[i], (j, j + 1));
+        *si = (si.0.min(sj.0), si.1.max(sj.1));
+        let (sj, si) = (&mut self.span[j], (i, i + 1));
+        *sj = (sj.0.min(si.0), sj.1.max(si.1));
     }
 
     /// `A = Y_v + G` of the first `nc` forces over each force's span of
