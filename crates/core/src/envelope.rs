@@ -22,7 +22,7 @@
 //! A bin never reached holds `-inf` as its maximum and `+inf` as its minimum.
 
 use crate::model::Model;
-use crate::model::support::{SupportForces, SupportPoint, void_closed};
+use crate::model::support::{SleeperProps, SupportForces, void_closed};
 use crate::observer::{Observer, ObserverError, StepView};
 
 /// Number of chainage bins of a line of `length_m` at `step_m`.
@@ -111,9 +111,10 @@ pub struct EnvelopeObserver {
     /// count) as bits: the pairs change only when the window moves, so they
     /// are not looked up at every step, and a step is one pass over them.
     node_bins: ((u64, u64, usize), Vec<(usize, usize)>),
-    /// The (layout sleeper, line sleeper) of every sleeper of the layout last
-    /// seen that is a sleeper of the line (the same key as `node_bins`).
-    sleeper_slots: Vec<(usize, usize)>,
+    /// The (layout sleeper, line sleeper, its support) of every sleeper of
+    /// the layout last seen that is a sleeper of the line (the same key as
+    /// `node_bins`).
+    sleeper_slots: Vec<(usize, usize, SleeperProps)>,
 }
 
 impl EnvelopeObserver {
@@ -192,7 +193,7 @@ impl EnvelopeObserver {
             self.sleeper_slots = (layout.sleepers.iter().enumerate())
                 .filter_map(|(index, s)| {
                     let j = nodes.binary_search(&(layout.first_node + s.node)).ok()?;
-                    Some((index, j))
+                    Some((index, j, *v.model.support.sleeper(layout, index)?))
                 })
                 .collect();
         }
@@ -211,13 +212,13 @@ impl EnvelopeObserver {
                 e.min_contact_force_n[k] = w.force_n;
             }
         }
-        for &(index, j) in &self.sleeper_slots {
-            let at = SupportPoint::Sleeper { index };
-            if let Some(SupportForces::Sleeper {
+        for (index, j, props) in &self.sleeper_slots {
+            let (index, j) = (*index, *j);
+            if let SupportForces::Sleeper {
                 pad_force_n,
                 ballast_force_n,
                 ..
-            }) = v.model.support.forces_at(layout, v.track, at)
+            } = props.forces(layout, v.track, index)
             {
                 let e = &mut self.envelope;
                 if let Some(&f) = v.track.constraint_force_n.get(index) {

@@ -95,9 +95,12 @@ impl<const L: usize> LaneCholesky<L> {
     }
 }
 
-/// The [`BandPair`]s (`M` and `C` by full rows) of `L` runs, interleaved by
-/// lane (row `i`, slot `k` of its `2 (2b + 1)`, lane `l` at
-/// `(i * 2w + k) * L + l`).
+/// The [`BandPair`]s (`M` and `C`) of `L` runs, interleaved by lane: both
+/// are symmetric, so each row keeps only its entries on and right of the
+/// diagonal (row `i`, slot `d` of `M`'s `A[i][i + d]` then `C`'s, `d` in
+/// `0..=b`, lane `l` at `(i * 2 (b + 1) + d) * L + l`), and the product
+/// reads an entry left of the diagonal, `A[i][j] = A[j][i]`, from row `j`:
+/// the same value, half the memory a step streams.
 #[derive(Clone, Debug)]
 pub struct LaneBandPair<const L: usize> {
     n: usize,
@@ -115,7 +118,7 @@ impl<const L: usize> LaneBandPair<L> {
         Self {
             n,
             half_bandwidth,
-            rows: vec![0.0; n * 2 * (2 * half_bandwidth + 1) * L],
+            rows: vec![0.0; n * 2 * (half_bandwidth + 1) * L],
         }
     }
 
@@ -125,14 +128,17 @@ impl<const L: usize> LaneBandPair<L> {
     pub fn set_lane(&mut self, lane: usize, pair: &BandPair) {
         let (diagonals, n, hb) = pair.parts();
         assert!(n <= self.n && hb == self.half_bandwidth && lane < L);
-        let w = 2 * hb + 1;
-        // the pair's diagonal k of A at k n + i, of B at (w + k) n + i
+        let (w, h) = (2 * hb + 1, hb + 1);
+        // the pair's diagonal k of A at k n + i, of B at (w + k) n + i; the
+        // diagonal itself is k = hb
         for i in 0..n {
-            for k in 0..2 * w {
-                self.rows[(i * 2 * w + k) * L + lane] = diagonals[k * n + i];
+            for d in 0..h {
+                let at = (i * 2 * h + d) * L + lane;
+                self.rows[at] = diagonals[(hb + d) * n + i];
+                self.rows[at + h * L] = diagonals[(w + hb + d) * n + i];
             }
         }
-        for v in self.rows[n * 2 * w * L..].iter_mut().skip(lane).step_by(L) {
+        for v in self.rows[n * 2 * h * L..].iter_mut().skip(lane).step_by(L) {
             *v = 0.0;
         }
     }
@@ -142,11 +148,11 @@ impl<const L: usize> LaneBandPair<L> {
         assert!(p.len() == self.n * L && q.len() == self.n * L && y.len() == self.n * L);
         let r = &self.rows;
         match self.half_bandwidth {
-            1 => mul2_lanes::<L, 3>(r, p, q, y),
-            2 => mul2_lanes::<L, 5>(r, p, q, y),
-            3 => mul2_lanes::<L, 7>(r, p, q, y),
-            4 => mul2_lanes::<L, 9>(r, p, q, y),
-            _ => mul2_lanes::<L, 11>(r, p, q, y),
+            1 => mul2_lanes::<L, 3, 2, 8>(r, p, q, y),
+            2 => mul2_lanes::<L, 5, 3, 18>(r, p, q, y),
+            3 => mul2_lanes::<L, 7, 4, 32>(r, p, q, y),
+            4 => mul2_lanes::<L, 9, 5, 50>(r, p, q, y),
+            _ => mul2_lanes::<L, 11, 6, 72>(r, p, q, y),
         }
     }
 }
@@ -253,25 +259,40 @@ fn backward_lanes<const L: usize, const W: usize>(band: &[f64], inv_diag: &[f64]
     }
 }
 
-/// `BandPair::mul2` in every lane: the first and last `hb` rows skip the
-/// entries outside the matrix, the others take all `W = 2 hb + 1`.
+/// `BandPair::mul2` in every lane from the half rows of [`LaneBandPair`]
+/// (`W = 2 hb + 1` entries of a full row, `H = hb + 1` of a half row, `R =
+/// 2 H H` slots of the `hb + 1` half rows a full row reads): each row's sum
+/// over its full row in order of the column, as [`BandPair::mul2`] takes it;
+/// the first and last `hb` rows skip the entries outside the matrix.
 #[multiversion(targets("x86_64+avx2"))]
-fn mul2_lanes<const L: usize, const W: usize>(rows: &[f64], p: &[f64], q: &[f64], y: &mut [f64]) {
-    let hb = (W - 1) / 2;
+fn mul2_lanes<const L: usize, const W: usize, const H: usize, const R: usize>(
+    rows: &[f64],
+    p: &[f64],
+    q: &[f64],
+    y: &mut [f64],
+) {
+    let hb = H - 1;
+    debug_assert!(W == 2 * hb + 1 && R == 2 * H * H);
     let (rows, _) = rows.as_chunks::<L>();
     let (p, _) = p.as_chunks::<L>();
     let (q, _) = q.as_chunks::<L>();
     let (y, _) = y.as_chunks_mut::<L>();
     let n = y.len();
+    // entry (i, j) of A and of B, |i - j| <= hb, from the upper half row of
+    // the smaller index
+    let entry = |i: usize, j: usize| {
+        let (r, d) = if j >= i { (i, j - i) } else { (j, i - j) };
+        (rows[r * 2 * H + d], rows[r * 2 * H + H + d])
+    };
     let edge = |i: usize, y: &mut [[f64; L]]| {
-        let row = &rows[i * 2 * W..(i + 1) * 2 * W];
         let mut acc = [0.0; L];
         for k in 0..W {
             let j = i as isize + k as isize - hb as isize;
             if j >= 0 && (j as usize) < n {
                 let j = j as usize;
+                let (a, c) = entry(i, j);
                 for l in 0..L {
-                    acc[l] += row[k][l] * p[j][l] + row[W + k][l] * q[j][l];
+                    acc[l] += a[l] * p[j][l] + c[l] * q[j][l];
                 }
             }
         }
@@ -287,16 +308,23 @@ fn mul2_lanes<const L: usize, const W: usize>(rows: &[f64], p: &[f64], q: &[f64]
         edge(i, y);
     }
     for i in hb..n - hb {
-        let a: &[[f64; L]; W] = rows[i * 2 * W..i * 2 * W + W].try_into().expect("W slots");
-        let c: &[[f64; L]; W] = rows[i * 2 * W + W..(i + 1) * 2 * W]
+        // the half rows i - hb ..= i: full-row entry k < hb is A[j][i] at
+        // row j = i - hb + k, slot hb - k; k >= hb is A[i][i + k - hb]
+        let win: &[[f64; L]; R] = rows[(i - hb) * 2 * H..(i + 1) * 2 * H]
             .try_into()
-            .expect("W slots");
+            .expect("R slots");
         let pw: &[[f64; L]; W] = p[i - hb..i - hb + W].try_into().expect("W entries");
         let qw: &[[f64; L]; W] = q[i - hb..i - hb + W].try_into().expect("W entries");
         let mut acc = [0.0; L];
         for k in 0..W {
+            let at = if k < hb {
+                k * 2 * H + hb - k
+            } else {
+                hb * 2 * H + k - hb
+            };
+            let (a, c) = (win[at], win[at + H]);
             for l in 0..L {
-                acc[l] += a[k][l] * pw[k][l] + c[k][l] * qw[k][l];
+                acc[l] += a[l] * pw[k][l] + c[l] * qw[k][l];
             }
         }
         y[i] = acc;
@@ -322,6 +350,11 @@ mod tests {
             }
         }
         a
+    }
+
+    /// The bits of `x`, so that `-0.0` and `+0.0` differ.
+    fn bits(x: &[f64]) -> Vec<u64> {
+        x.iter().map(|v| v.to_bits()).collect()
     }
 
     fn lane_column<const L: usize>(x: &[f64], lane: usize) -> Vec<f64> {
@@ -363,21 +396,33 @@ mod tests {
                     let (pl, ql) = (lane_column::<L>(&x, l), lane_column::<L>(&q, l));
                     let mut yl = vec![0.0; n];
                     pair.mul2(&pl, &ql, &mut yl);
-                    assert_eq!(lane_column::<L>(&y, l), yl, "mul2 b={b} n={n} lane {l}");
+                    assert_eq!(
+                        bits(&lane_column::<L>(&y, l)),
+                        bits(&yl),
+                        "mul2 b={b} n={n} lane {l}"
+                    );
                 }
                 let before = x.clone();
                 lc.forward(&mut x);
                 for (l, chol) in chols.iter().enumerate() {
                     let mut xl = lane_column::<L>(&before, l);
                     chol.forward(&mut xl);
-                    assert_eq!(lane_column::<L>(&x, l), xl, "forward b={b} n={n} lane {l}");
+                    assert_eq!(
+                        bits(&lane_column::<L>(&x, l)),
+                        bits(&xl),
+                        "forward b={b} n={n} lane {l}"
+                    );
                 }
                 let before = x.clone();
                 lc.backward(&mut x);
                 for (l, chol) in chols.iter().enumerate() {
                     let mut xl = lane_column::<L>(&before, l);
                     chol.backward(&mut xl);
-                    assert_eq!(lane_column::<L>(&x, l), xl, "backward b={b} n={n} lane {l}");
+                    assert_eq!(
+                        bits(&lane_column::<L>(&x, l)),
+                        bits(&xl),
+                        "backward b={b} n={n} lane {l}"
+                    );
                 }
             }
         }
@@ -422,15 +467,15 @@ mod tests {
                 let mut yl = vec![0.0; n];
                 pairs[l].mul2(&pl, &pl, &mut yl);
                 let col = lane_column::<L>(&y, l);
-                assert_eq!(col[..n], yl[..], "mul2 b={b} lane {l}");
+                assert_eq!(bits(&col[..n]), bits(&yl), "mul2 b={b} lane {l}");
                 assert!(col[n..].iter().all(|v| *v == 0.0), "mul2 padding b={b}");
                 chols[l].forward(&mut yl);
                 let col = lane_column::<L>(&forwarded, l);
-                assert_eq!(col[..n], yl[..], "forward b={b} lane {l}");
+                assert_eq!(bits(&col[..n]), bits(&yl), "forward b={b} lane {l}");
                 assert!(col[n..].iter().all(|v| *v == 0.0), "forward padding b={b}");
                 chols[l].backward(&mut yl);
                 let col = lane_column::<L>(&x, l);
-                assert_eq!(col[..n], yl[..], "backward b={b} lane {l}");
+                assert_eq!(bits(&col[..n]), bits(&yl), "backward b={b} lane {l}");
                 assert!(col[n..].iter().all(|v| *v == 0.0), "backward padding b={b}");
             }
         }

@@ -412,23 +412,7 @@ impl SupportModel {
                 })
             }
             SupportPoint::Sleeper { index } => {
-                let p = self.sleeper(layout, index)?;
-                let s = &layout.sleepers[index];
-                let (ws, vs) = (u[s.dof], v[s.dof]);
-                let (wr, vr) = (layout.node_w(u, s.node), layout.node_w(v, s.node));
-                let (kp, cp) = p.pad();
-                let ballast_force_n = match p.void_law() {
-                    Some(_) => track.constraint_force_n.get(index).copied().unwrap_or(0.0),
-                    None if p.present => {
-                        p.ballast_stiffness_n_per_m * ws + p.ballast_damping_ns_per_m * vs
-                    }
-                    None => 0.0,
-                };
-                Some(SupportForces::Sleeper {
-                    sleeper_w_m: ws,
-                    pad_force_n: kp * (wr - ws) + cp * (vr - vs),
-                    ballast_force_n,
-                })
+                Some(self.sleeper(layout, index)?.forces(layout, track, index))
             }
         }
     }

@@ -2,7 +2,10 @@
 //! its own pad, mass and ballast (Table 1 by default), possibly missing or
 //! hanging over a void.
 
+use super::SupportForces;
 use super::constraint::{UnilateralLaw, is_closed};
+use crate::model::layout::TrackLayout;
+use crate::state::TrackState;
 
 /// One sleeper's support per rail seat, SI.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,6 +31,31 @@ pub struct SleeperProps {
 }
 
 impl SleeperProps {
+    /// What this sleeper, sleeper `index` of `layout`, carries in the track
+    /// state `track`: the pad between rail seat and sleeper, and the ballast
+    /// in series below it (over a void, the force of its unilateral
+    /// constraint as the step solved it).
+    #[inline]
+    pub fn forces(&self, layout: &TrackLayout, track: &TrackState, index: usize) -> SupportForces {
+        let (u, v) = (&track.u, &track.v);
+        let s = &layout.sleepers[index];
+        let (ws, vs) = (u[s.dof], v[s.dof]);
+        let (wr, vr) = (layout.node_w(u, s.node), layout.node_w(v, s.node));
+        let (kp, cp) = self.pad();
+        let ballast_force_n = match self.void_law() {
+            Some(_) => track.constraint_force_n.get(index).copied().unwrap_or(0.0),
+            None if self.present => {
+                self.ballast_stiffness_n_per_m * ws + self.ballast_damping_ns_per_m * vs
+            }
+            None => 0.0,
+        };
+        SupportForces::Sleeper {
+            sleeper_w_m: ws,
+            pad_force_n: kp * (wr - ws) + cp * (vr - vs),
+            ballast_force_n,
+        }
+    }
+
     /// The law of the ballast under a present sleeper hanging over a void
     /// (a unilateral constraint closing after the void's depth), None
     /// otherwise.
