@@ -95,12 +95,9 @@ impl<const L: usize> LaneCholesky<L> {
     }
 }
 
-/// The [`BandPair`]s (`M` and `C`) of `L` runs, interleaved by lane: both
-/// are symmetric, so each row keeps only its entries on and right of the
-/// diagonal (row `i`, slot `d` of `M`'s `A[i][i + d]` then `C`'s, `d` in
-/// `0..=b`, lane `l` at `(i * 2 (b + 1) + d) * L + l`), and the product
-/// reads an entry left of the diagonal, `A[i][j] = A[j][i]`, from row `j`:
-/// the same value, half the memory a step streams.
+/// The [`BandPair`]s (`M` and `C` by full rows) of `L` runs, interleaved by
+/// lane (row `i`, slot `k` of its `2 (2b + 1)`, lane `l` at
+/// `(i * 2w + k) * L + l`).
 #[derive(Clone, Debug)]
 pub struct LaneBandPair<const L: usize> {
     n: usize,
@@ -118,7 +115,7 @@ impl<const L: usize> LaneBandPair<L> {
         Self {
             n,
             half_bandwidth,
-            rows: vec![0.0; n * 2 * (half_bandwidth + 1) * L],
+            rows: vec![0.0; n * 2 * (2 * half_bandwidth + 1) * L],
         }
     }
 
@@ -128,17 +125,14 @@ impl<const L: usize> LaneBandPair<L> {
     pub fn set_lane(&mut self, lane: usize, pair: &BandPair) {
         let (diagonals, n, hb) = pair.parts();
         assert!(n <= self.n && hb == self.half_bandwidth && lane < L);
-        let (w, h) = (2 * hb + 1, hb + 1);
-        // the pair's diagonal k of A at k n + i, of B at (w + k) n + i; the
-        // diagonal itself is k = hb
+        let w = 2 * hb + 1;
+        // the pair's diagonal k of A at k n + i, of B at (w + k) n + i
         for i in 0..n {
-            for d in 0..h {
-                let at = (i * 2 * h + d) * L + lane;
-                self.rows[at] = diagonals[(hb + d) * n + i];
-                self.rows[at + h * L] = diagonals[(w + hb + d) * n + i];
+            for k in 0..2 * w {
+                self.rows[(i * 2 * w + k) * L + lane] = diagonals[k * n + i];
             }
         }
-        for v in self.rows[n * 2 * h * L..].iter_mut().skip(lane).step_by(L) {
+        for v in self.rows[n * 2 * w * L..].iter_mut().skip(lane).step_by(L) {
             *v = 0.0;
         }
     }
@@ -148,11 +142,11 @@ impl<const L: usize> LaneBandPair<L> {
         assert!(p.len() == self.n * L && q.len() == self.n * L && y.len() == self.n * L);
         let r = &self.rows;
         match self.half_bandwidth {
-            1 => mul2_lanes::<L, 3, 2, 8>(r, p, q, y),
-            2 => mul2_lanes::<L, 5, 3, 18>(r, p, q, y),
-            3 => mul2_lanes::<L, 7, 4, 32>(r, p, q, y),
-            4 => mul2_lanes::<L, 9, 5, 50>(r, p, q, y),
-            _ => mul2_lanes::<L, 11, 6, 72>(r, p, q, y),
+            1 => mul2_lanes::<L, 3>(r, p, q, y),
+            2 => mul2_lanes::<L, 5>(r, p, q, y),
+            3 => mul2_lanes::<L, 7>(r, p, q, y),
+            4 => mul2_lanes::<L, 9>(r, p, q, y),
+            _ => mul2_lanes::<L, 11>(r, p, q, y),
         }
     }
 }
@@ -259,40 +253,25 @@ fn backward_lanes<const L: usize, const W: usize>(band: &[f64], inv_diag: &[f64]
     }
 }
 
-/// `BandPair::mul2` in every lane from the half rows of [`LaneBandPair`]
-/// (`W = 2 hb + 1` entries of a full row, `H = hb + 1` of a half row, `R =
-/// 2 H H` slots of the `hb + 1` half rows a full row reads): each row's sum
-/// over its full row in order of the column, as [`BandPair::mul2`] takes it;
-/// the first and last `hb` rows skip the entries outside the matrix.
-#[multiversion(targets("x86_64+avx2"))]
-fn mul2_lanes<const L: usize, const W: usize, const H: usize, const R: usize>(
-    rows: &[f64],
-    p: &[f64],
-    q: &[f64],
-    y: &mut [f64],
-) {
-    let hb = H - 1;
-    debug_assert!(W == 2 * hb + 1 && R == 2 * H * H);
+/// `BandPair::mul2` in every lane: the first and last `hb` rows skip the
+/// entries outside the matrix, the others take all `W = 2 hb + 1`.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2", "x86_64+avx2"))]
+fn mul2_lanes<const L: usize, const W: usize>(rows: &[f64], p: &[f64], q: &[f64], y: &mut [f64]) {
+    let hb = (W - 1) / 2;
     let (rows, _) = rows.as_chunks::<L>();
     let (p, _) = p.as_chunks::<L>();
     let (q, _) = q.as_chunks::<L>();
     let (y, _) = y.as_chunks_mut::<L>();
     let n = y.len();
-    // entry (i, j) of A and of B, |i - j| <= hb, from the upper half row of
-    // the smaller index
-    let entry = |i: usize, j: usize| {
-        let (r, d) = if j >= i { (i, j - i) } else { (j, i - j) };
-        (rows[r * 2 * H + d], rows[r * 2 * H + H + d])
-    };
     let edge = |i: usize, y: &mut [[f64; L]]| {
+        let row = &rows[i * 2 * W..(i + 1) * 2 * W];
         let mut acc = [0.0; L];
         for k in 0..W {
             let j = i as isize + k as isize - hb as isize;
             if j >= 0 && (j as usize) < n {
                 let j = j as usize;
-                let (a, c) = entry(i, j);
                 for l in 0..L {
-                    acc[l] += a[l] * p[j][l] + c[l] * q[j][l];
+                    acc[l] += row[k][l] * p[j][l] + row[W + k][l] * q[j][l];
                 }
             }
         }
@@ -307,27 +286,30 @@ fn mul2_lanes<const L: usize, const W: usize, const H: usize, const R: usize>(
     for i in 0..hb {
         edge(i, y);
     }
+    // the row's window of `p` and `q` carried in registers, shifted by one
+    // entry a row
+    let mut pw: [[f64; L]; W] = p[..W].try_into().expect("W entries");
+    let mut qw: [[f64; L]; W] = q[..W].try_into().expect("W entries");
     for i in hb..n - hb {
-        // the half rows i - hb ..= i: full-row entry k < hb is A[j][i] at
-        // row j = i - hb + k, slot hb - k; k >= hb is A[i][i + k - hb]
-        let win: &[[f64; L]; R] = rows[(i - hb) * 2 * H..(i + 1) * 2 * H]
+        let a: &[[f64; L]; W] = rows[i * 2 * W..i * 2 * W + W].try_into().expect("W slots");
+        let c: &[[f64; L]; W] = rows[i * 2 * W + W..(i + 1) * 2 * W]
             .try_into()
-            .expect("R slots");
-        let pw: &[[f64; L]; W] = p[i - hb..i - hb + W].try_into().expect("W entries");
-        let qw: &[[f64; L]; W] = q[i - hb..i - hb + W].try_into().expect("W entries");
+            .expect("W slots");
         let mut acc = [0.0; L];
         for k in 0..W {
-            let at = if k < hb {
-                k * 2 * H + hb - k
-            } else {
-                hb * 2 * H + k - hb
-            };
-            let (a, c) = (win[at], win[at + H]);
             for l in 0..L {
-                acc[l] += a[l] * pw[k][l] + c[l] * qw[k][l];
+                acc[l] += a[k][l] * pw[k][l] + c[k][l] * qw[k][l];
             }
         }
         y[i] = acc;
+        if i + hb + 1 < n {
+            for k in 0..W - 1 {
+                pw[k] = pw[k + 1];
+                qw[k] = qw[k + 1];
+            }
+            pw[W - 1] = p[i + hb + 1];
+            qw[W - 1] = q[i + hb + 1];
+        }
     }
     for i in n - hb..n {
         edge(i, y);
