@@ -248,8 +248,18 @@ impl BandedCholesky {
         }
         let mut end = [n; L];
         let mut finished = [false; L];
-        if self.l.half_bandwidth == 3 && from.iter().all(|&f| f < n) {
-            let rows = tails_lockstep_b3(&self.l.band, &self.inv_diag, &mut x, &from, &mut tail);
+        let (band, inv_diag) = (&self.l.band[..], &self.inv_diag[..]);
+        let rows = match self.l.half_bandwidth {
+            _ if from.iter().any(|&f| f >= n) => None,
+            3 => Some(tails_lockstep::<L, 4>(
+                band, inv_diag, &mut x, &from, &mut tail,
+            )),
+            4 => Some(tails_lockstep::<L, 5>(
+                band, inv_diag, &mut x, &from, &mut tail,
+            )),
+            _ => None,
+        };
+        if let Some(rows) = rows {
             for l in 0..L {
                 from[l] += rows;
                 if tail[l].calm >= quiet {
@@ -563,36 +573,45 @@ macro_rules! tail_registers {
 tail_registers!(tail_registers_b3, 4, x0: 0, x1: 1, x2: 2);
 tail_registers!(tail_registers_b4, 5, x0: 0, x1: 1, x2: 2, x3: 3);
 
-/// The tails of `L` local forward substitutions (half-bandwidth 3) in
-/// lockstep, lane `l` from row `from[l]` (`3 <= from[l] < x[l].len()`), each
-/// lane's rows exactly as [`tail_registers_b3`] does them; stops after the
-/// row at which a lane's `quiet` is reached or a lane's last row. Returns
-/// the rows done per lane; `quiet` holds each lane's state after them.
-fn tails_lockstep_b3<const L: usize>(
+/// The tails of `L` local forward substitutions (half-bandwidth `W - 1`, 3
+/// or 4) in lockstep, lane `l` from row `from[l]` (`W - 1 <= from[l] <
+/// x[l].len()`), each lane's rows exactly as [`tail_registers_b3`] and
+/// [`tail_registers_b4`] do them; stops after the row at which a lane's
+/// `quiet` is reached or a lane's last row. Returns the rows done per lane;
+/// `quiet` holds each lane's state after them.
+fn tails_lockstep<const L: usize, const W: usize>(
     band: &[f64],
     inv_diag: &[f64],
     x: &mut [&mut [f64]; L],
     from: &[usize; L],
     quiet: &mut [Quiet; L],
 ) -> usize {
+    let b = W - 1;
+    debug_assert!(b <= 4);
     let n = x.iter().map(|x| x.len()).min().unwrap_or(0);
     let steps = from.iter().map(|&f| n - f).min().unwrap_or(0);
-    let (mut r0, mut r1, mut r2) = ([0.0; L], [0.0; L], [0.0; L]);
+    // each lane's last b results, oldest first
+    let mut r = [[0.0; 4]; L];
     for l in 0..L {
-        (r0[l], r1[l], r2[l]) = (x[l][from[l] - 3], x[l][from[l] - 2], x[l][from[l] - 1]);
+        for k in 0..b {
+            r[l][k] = x[l][from[l] - b + k];
+        }
     }
     for t in 0..steps {
         let mut stop = false;
         for l in 0..L {
             let i = from[l] + t;
-            let row: &[f64; 4] = band[i * 4..i * 4 + 4].try_into().expect("row of width 4");
+            let row: &[f64; W] = band[i * W..i * W + W].try_into().expect("row of width W");
             let mut s = 0.0;
-            s -= row[0] * r0[l];
-            s -= row[1] * r1[l];
-            s -= row[2] * r2[l];
+            for k in 0..b {
+                s -= row[k] * r[l][k];
+            }
             let y = flush_tiny_branch(s * inv_diag[i]);
             x[l][i] = y;
-            (r0[l], r1[l], r2[l]) = (r1[l], r2[l], y);
+            for k in 0..b - 1 {
+                r[l][k] = r[l][k + 1];
+            }
+            r[l][b - 1] = y;
             let q = &mut quiet[l];
             if y.abs() <= q.cutoff * q.max_abs {
                 q.calm += 1;
