@@ -212,8 +212,7 @@ impl EnvelopeObserver {
                 e.min_contact_force_n[k] = w.force_n;
             }
         }
-        for (index, j, props) in &self.sleeper_slots {
-            let (index, j) = (*index, *j);
+        for &(index, j, props) in &self.sleeper_slots {
             if let SupportForces::Sleeper {
                 pad_force_n,
                 ballast_force_n,

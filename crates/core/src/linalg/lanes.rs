@@ -6,9 +6,11 @@
 //! of its one-run counterpart in [`super::banded`], in the same order (no
 //! fused multiply-add, no reassociation), so a lane's result is that run's
 //! result to the bit; the lanes only share loads, indices and branches. The
-//! kernels are compiled twice, for the baseline x86-64 (SSE2: two lanes per
-//! instruction) and for AVX2 (four), and the CPU's features choose one at run
-//! time ([`multiversion`](mod@multiversion)).
+//! kernels are compiled for the baseline x86-64 (SSE2: two lanes per
+//! instruction) and for AVX2 (four), the product with `M` and `C` also for
+//! AVX-512VL (four, with 32 registers: it measured faster there, the solves
+//! did not), and the CPU's features choose one at run time
+//! ([`multiversion`](mod@multiversion)).
 
 use multiversion::multiversion;
 
@@ -254,7 +256,8 @@ fn backward_lanes<const L: usize, const W: usize>(band: &[f64], inv_diag: &[f64]
 }
 
 /// `BandPair::mul2` in every lane: the first and last `hb` rows skip the
-/// entries outside the matrix, the others take all `W = 2 hb + 1`.
+/// entries outside the matrix, the others take all `W = 2 hb + 1`
+/// (docs/performance.md, "The Monte Carlo study's own windows").
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2", "x86_64+avx2"))]
 fn mul2_lanes<const L: usize, const W: usize>(rows: &[f64], p: &[f64], q: &[f64], y: &mut [f64]) {
     let hb = (W - 1) / 2;

@@ -31,7 +31,7 @@ use nalgebra::DMatrix;
 use super::condensed::Condensed;
 use super::correct::{Corrector, add_forces};
 use super::generalized_alpha::AlphaScheme;
-use super::predict::{Predictor, PredictorCoefficients};
+use super::predict::{Predictor, PredictorCoefficients, pq_rows_lane};
 use super::window_follow::MovingWindow;
 use crate::linalg::banded::{BandPair, BandedCholesky, NotPositiveDefinite, SymBanded};
 use crate::model::Model;
@@ -304,7 +304,7 @@ impl<'m> Integrator<'m> {
         lane: usize,
     ) {
         let coefficients = PredictorCoefficients::of(&self.scheme);
-        coefficients.pq_lane(track, p, q, lane);
+        pq_rows_lane(&coefficients, &track.u, &track.v, &track.a, p, q, lane);
     }
 
     /// A batch lane's stage 1 between the product and the forward solve:

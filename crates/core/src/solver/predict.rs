@@ -204,23 +204,10 @@ impl PredictorCoefficients {
     }
 }
 
-impl PredictorCoefficients {
-    /// `(p, q)` of every DOF of `track` into lane `lane` of the interleaved
-    /// `p` and `q` (a batch's; compiled for AVX2 too).
-    pub(super) fn pq_lane<const L: usize>(
-        &self,
-        track: &TrackState,
-        p: &mut [[f64; L]],
-        q: &mut [[f64; L]],
-        lane: usize,
-    ) {
-        pq_rows_lane(self, &track.u, &track.v, &track.a, p, q, lane);
-    }
-}
-
-/// [`PredictorCoefficients::pq_lane`]'s rows.
+/// `(p, q)` of every DOF of the state `u`, `v`, `a` into lane `lane` of the
+/// interleaved `p` and `q` (a batch's; compiled for AVX2 too).
 #[multiversion(targets("x86_64+avx2"))]
-fn pq_rows_lane<const L: usize>(
+pub(super) fn pq_rows_lane<const L: usize>(
     c: &PredictorCoefficients,
     u: &[f64],
     v: &[f64],
