@@ -227,14 +227,30 @@ impl Condensed {
         self.g.view_mut((nw, 0), (nc - nw, nw)).fill(0.0);
         self.span.clear();
         self.span.extend_from_slice(&self.constraint_span[..nc]);
+        // a wheel's `y_i . y*` and `G_ii` in one pass, four wheels in
+        // lockstep (a wheel's own span holds its diagonal already)
+        for (group, vectors) in self.local[..nw].chunks(4).enumerate() {
+            let mut sums = [(0.0, 0.0); 4];
+            if vectors.len() == 4 {
+                sums = LocalVector::dots::<L, 4>(vectors, y_star, lane);
+            } else {
+                for (v, s) in vectors.chunks(1).zip(&mut sums) {
+                    [*s] = LocalVector::dots::<L, 1>(v, y_star, lane);
+                }
+            }
+            for (k, (w_star, gii)) in sums.into_iter().take(vectors.len()).enumerate() {
+                let i = 4 * group + k;
+                self.w_star[i] = w_star;
+                self.g[(i, i)] = gii;
+            }
+        }
         for i in 0..nc {
-            for j in 0..(i + 1).min(nw) {
+            for j in 0..i.min(nw) {
                 self.couple_pair(i, j);
             }
         }
         // d_i = c_i - sum_j A_ij F_j, A = Y_v + G, F_i = h_i(d_i)
         for (i, (state, wheel)) in wheels.iter().zip(&veh.wheels).enumerate() {
-            self.w_star[i] = self.local[i].dot_lane(y_star, lane);
             let z_star = wheel.dof.map_or(0.0, |d| uv_star[d]);
             self.c[i] = z_star - self.w_star[i] - state.irregularity_m;
             self.f[i] = if wheel.dof.is_some() {

@@ -58,6 +58,46 @@ impl LocalVector {
             .sum()
     }
 
+    /// `(y . full, y . y)` of each of the `K` vectors `vectors` (`full` as
+    /// in [`Self::dot_lane`]): each sum the products of [`Self::dot_lane`]
+    /// and of [`Self::dot`] of the vector with itself, in their order, the
+    /// `2 K` sums taken in lockstep so that one's chain of additions
+    /// overlaps the others' (alone, each waits on its last addition).
+    pub(super) fn dots<const L: usize, const K: usize>(
+        vectors: &[LocalVector],
+        full: &[[f64; L]],
+        lane: usize,
+    ) -> [(f64, f64); K] {
+        assert_eq!(vectors.len(), K, "{K} vectors");
+        // the sum of no terms, where `Iterator::sum` starts
+        let none: f64 = std::iter::empty::<f64>().sum();
+        let (mut by_full, mut by_self) = ([none; K], [none; K]);
+        let ranges: [(usize, &[f64]); K] = std::array::from_fn(|k| vectors[k].range());
+        let full = |i: usize| full[i][lane];
+        let steps = ranges.iter().map(|(_, y)| y.len()).min().unwrap_or(0);
+        for t in 0..steps {
+            for k in 0..K {
+                let (start, y) = ranges[k];
+                let yt = y[t];
+                by_full[k] += yt * full(start + t);
+                by_self[k] += yt * yt;
+            }
+        }
+        for k in 0..K {
+            let (start, y) = ranges[k];
+            for (t, &yt) in y.iter().enumerate().skip(steps) {
+                by_full[k] += yt * full(start + t);
+                by_self[k] += yt * yt;
+            }
+        }
+        // `dot` of an empty vector with itself is +0.0 (as for any two
+        // that do not overlap), not the sum of no terms
+        std::array::from_fn(|k| {
+            let empty = ranges[k].1.is_empty();
+            (by_full[k], if empty { 0.0 } else { by_self[k] })
+        })
+    }
+
     /// Whether `y` and `other` hold entries at a common place (if not,
     /// [`Self::dot`] is `+0.0`).
     pub(super) fn overlaps(&self, other: &LocalVector) -> bool {
@@ -160,5 +200,81 @@ impl LocalVector {
             }
         }
         Some((start, last))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A vector of `n` entries holding `values` from `start` on.
+    fn vector(n: usize, start: usize, values: &[f64]) -> LocalVector {
+        let mut v = LocalVector::zeros(n);
+        v.values[start..start + values.len()].copy_from_slice(values);
+        (v.start, v.end) = (start, start + values.len());
+        v
+    }
+
+    /// Values across many orders of magnitude, zeros of both signs.
+    fn value(i: usize, seed: u64) -> f64 {
+        let h = (i as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ seed;
+        match h % 9 {
+            0 => 0.0,
+            1 => -0.0,
+            2 => 1e-300 * (h % 7) as f64,
+            _ => ((h >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10f64.powi((h % 13) as i32 - 6),
+        }
+    }
+
+    /// The lockstep sums are those of `dot_lane` and of `dot` with itself, to
+    /// the bit, for vectors of different starts and lengths (one empty, one
+    /// of a single entry, sums that are a zero of either sign).
+    #[test]
+    fn dots_in_lockstep_are_each_vectors_own_sums() {
+        const L: usize = 4;
+        let n = 64;
+        let full: Vec<[f64; L]> = (0..n)
+            .map(|i| std::array::from_fn(|l| value(i * L + l, 7)))
+            .collect();
+        let shapes = [
+            (3, 20),
+            (10, 17),
+            (0, 0),
+            (30, 1),
+            (5, 40),
+            (12, 3),
+            (50, 14),
+        ];
+        let vectors: Vec<LocalVector> = shapes
+            .iter()
+            .enumerate()
+            .map(|(k, &(start, len))| {
+                let vals: Vec<f64> = (0..len).map(|i| value(i, 100 + k as u64)).collect();
+                vector(n, start, &vals)
+            })
+            .collect();
+        let zeros = [vector(n, 4, &[-0.0, -0.0]), vector(n, 8, &[0.0, -0.0])];
+        let bits = |(a, b): (f64, f64)| (a.to_bits(), b.to_bits());
+        for lane in 0..L {
+            for group in vectors.windows(4).chain([&zeros[..]]) {
+                let own: Vec<_> = group
+                    .iter()
+                    .map(|v| bits((v.dot_lane(&full, lane), v.dot(v))))
+                    .collect();
+                let got: Vec<_> = if group.len() == 4 {
+                    LocalVector::dots::<L, 4>(group, &full, lane)
+                        .map(bits)
+                        .to_vec()
+                } else {
+                    group
+                        .iter()
+                        .map(|v| {
+                            bits(LocalVector::dots::<L, 1>(std::slice::from_ref(v), &full, lane)[0])
+                        })
+                        .collect()
+                };
+                assert_eq!(got, own, "lane {lane}");
+            }
+        }
     }
 }
