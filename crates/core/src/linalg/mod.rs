@@ -7,3 +7,4 @@ pub mod banded;
 pub mod complex_banded;
 pub mod dense;
 pub mod lanes;
+pub mod spans;

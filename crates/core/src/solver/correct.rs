@@ -4,12 +4,13 @@
 //! by Newmark's relations, the constraints' forces and the wheels.
 
 use multiversion::multiversion;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 use super::condensed::Condensed;
 use super::newmark::Newmark;
 use super::step_failure::StepFailure;
 use crate::linalg::banded::{BandedCholesky, flush_tiny};
+use crate::linalg::spans::SpanMatrix;
 use crate::model::Model;
 use crate::model::support::Constraints;
 use crate::state::{TrackState, VehicleMotion, WheelState};
@@ -107,12 +108,12 @@ impl Corrector {
     }
 
     /// The new vehicle state from the predictor's `uv_star` and the wheel
-    /// forces of `sys` (`hv` is `K^_v^-1`).
+    /// forces of `sys` (`hv` is `K^_v^-1`, by its spans).
     pub(super) fn vehicle(
         &mut self,
         model: &Model,
         nm: &Newmark,
-        hv: &DMatrix<f64>,
+        hv: &SpanMatrix,
         uv_star: &DVector<f64>,
         sys: &Condensed,
         vehicle: &mut VehicleMotion,
@@ -123,11 +124,9 @@ impl Corrector {
             return Ok(());
         }
         self.uv_new.copy_from(uv_star);
-        for (j, w) in veh.wheels.iter().enumerate() {
-            if let Some(d) = w.dof {
-                self.uv_new.axpy(-sys.f[j], &hv.column(d), 1.0);
-            }
-        }
+        let forces = veh.wheels.iter().enumerate();
+        let columns = forces.filter_map(|(j, w)| Some((-sys.f[j], w.dof?)));
+        hv.add_columns(&mut self.uv_new, columns);
         for i in 0..nv {
             let un = self.uv_new[i];
             let an = nm.a0 * (un - vehicle.u[i]) - nm.a2 * vehicle.v[i] - nm.a3 * vehicle.a[i];

@@ -32,6 +32,7 @@ use super::condensed::Condensed;
 use super::correct::{Corrector, add_forces};
 use super::generalized_alpha::AlphaScheme;
 use super::predict::{Predictor, PredictorCoefficients, pq_rows_lane};
+use super::vehicle_matrices::VehicleMatrices;
 use super::window_follow::MovingWindow;
 use crate::linalg::banded::{BandPair, BandedCholesky, NotPositiveDefinite, SymBanded};
 use crate::model::Model;
@@ -70,8 +71,8 @@ pub struct Integrator<'m> {
     chol: BandedCholesky,
     /// `M` and `C` of the track by full rows, for the predictor.
     mass_damping: BandPair,
-    /// `K^_v^-1` of the vehicle.
-    hv: DMatrix<f64>,
+    /// The vehicle's `M_v`, `C_v`, `K_v` and `K^_v^-1` by their spans.
+    vehicle_matrices: VehicleMatrices,
     /// The support's unilateral constraints on the simulated rail now (in
     /// the condensed system after the wheels), and their events so far.
     constraints: Constraints,
@@ -127,7 +128,7 @@ impl<'m> Integrator<'m> {
             stiffness: (!scheme.is_newmark()).then(|| model.track.stiffness.clone()),
             chol,
             mass_damping: BandPair::new(&model.track.mass, &model.track.damping),
-            hv,
+            vehicle_matrices: VehicleMatrices::new(veh, &hv, !scheme.is_newmark()),
             constraints: Constraints::default(),
             predictor: Predictor::new(n, nv, &scheme),
             condensed: Condensed::new(yv, n),
@@ -249,7 +250,13 @@ impl<'m> Integrator<'m> {
         let model = self.model;
         let constraints = self.constraints.as_slice();
         let p = &mut self.predictor;
-        p.vehicle(&self.scheme, &model.vehicle, &self.hv, vehicle, wheels);
+        p.vehicle(
+            &self.scheme,
+            &model.vehicle,
+            &self.vehicle_matrices,
+            vehicle,
+            wheels,
+        );
         let sys = &mut self.condensed;
         let predicted = match lane_y_star {
             Some((y, lane)) => (y, lane, &p.uv_star),
@@ -282,7 +289,8 @@ impl<'m> Integrator<'m> {
         let sys = &self.condensed;
         Corrector::constraints(sys, nw, &mut self.constraints, track);
         let c = &mut self.corrector;
-        c.vehicle(model, &nm, &self.hv, &self.predictor.uv_star, sys, vehicle)?;
+        let hv = &self.vehicle_matrices.flexibility;
+        c.vehicle(model, &nm, hv, &self.predictor.uv_star, sys, vehicle)?;
         Corrector::wheels(model, sys, nc, vehicle, wheels)?;
         Ok(())
     }

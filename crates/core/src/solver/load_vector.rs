@@ -63,6 +63,7 @@ impl LocalVector {
     /// and of [`Self::dot`] of the vector with itself, in their order, the
     /// `2 K` sums taken in lockstep so that one's chain of additions
     /// overlaps the others' (alone, each waits on its last addition).
+    #[inline(always)]
     pub(super) fn dots<const L: usize, const K: usize>(
         vectors: &[LocalVector],
         full: &[[f64; L]],

@@ -16,6 +16,7 @@ pub mod run;
 mod settled_track;
 pub mod statics;
 mod step_failure;
+mod vehicle_matrices;
 mod window_follow;
 
 pub use crate::outcome::{RunOutcome, RunStatus};

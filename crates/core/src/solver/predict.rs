@@ -7,9 +7,10 @@
 //! weighted `af / (1 - af)`.
 
 use multiversion::multiversion;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 use super::generalized_alpha::AlphaScheme;
+use super::vehicle_matrices::VehicleMatrices;
 use crate::linalg::banded::{BandPair, BandedCholesky, SymBanded};
 use crate::model::layout::TrackLayout;
 use crate::model::support::UnilateralConstraint;
@@ -136,12 +137,12 @@ impl Predictor {
     }
 
     /// The vehicle's `u_v*` from `vehicle` and the wheels' forces at `t`
-    /// (`hv` is `K^_v^-1`).
+    /// (`matrices` are `veh`'s).
     pub(super) fn vehicle(
         &mut self,
         scheme: &AlphaScheme,
         veh: &VehicleModel,
-        hv: &DMatrix<f64>,
+        matrices: &VehicleMatrices,
         vehicle: &VehicleMotion,
         wheels: &[WheelState],
     ) {
@@ -163,16 +164,20 @@ impl Predictor {
             // generalized-alpha: g / (1 - af) - w (K_v u_n + E F_n)
             let w = scheme.previous_weight();
             self.rhs_v *= 1.0 / (1.0 - scheme.alpha_f);
-            self.rhs_v.gemv(-w, &veh.stiffness, &vehicle.u, 1.0);
+            let stiffness = matrices.stiffness.as_ref();
+            let stiffness = stiffness.expect("K_v kept for generalized-alpha");
+            stiffness.gemv(&mut self.rhs_v, -w, &vehicle.u, 1.0);
             for (state, wheel) in wheels.iter().zip(&veh.wheels) {
                 if let Some(d) = wheel.dof {
                     self.rhs_v[d] -= w * state.force_n;
                 }
             }
         }
-        self.rhs_v.gemv(1.0, &veh.mass, &self.pv, 1.0);
-        self.rhs_v.gemv(1.0, &veh.damping, &self.qv, 1.0);
-        self.uv_star.gemv(1.0, hv, &self.rhs_v, 0.0);
+        matrices.mass.gemv(&mut self.rhs_v, 1.0, &self.pv, 1.0);
+        matrices.damping.gemv(&mut self.rhs_v, 1.0, &self.qv, 1.0);
+        matrices
+            .flexibility
+            .gemv(&mut self.uv_star, 1.0, &self.rhs_v, 0.0);
     }
 }
 
