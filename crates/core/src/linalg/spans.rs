@@ -72,7 +72,7 @@ fn negative_zero(x: f64) -> bool {
 }
 
 impl SpanMatrix {
-    /// The matrix `a` with its spans; one smaller than [`SMALL`] entries,
+    /// The matrix `a` with its spans; one with fewer entries than `SMALL`,
     /// or whose spans hold more than half of it, keeps nalgebra's products.
     pub fn new(a: &DMatrix<f64>) -> Self {
         let (nrows, ncols) = a.shape();
@@ -143,7 +143,7 @@ impl SpanMatrix {
                     }
                 }
                 if negative_zero(*yi) {
-                    let sum = (1..n).fold(*yi, |sum, j| term(i, j) + sum);
+                    let sum = (start.max(1)..n).fold(*yi, |sum, j| term(i, j) + sum);
                     apart.push((i, sum));
                 }
             }
