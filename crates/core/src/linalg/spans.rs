@@ -26,22 +26,36 @@ use nalgebra::{DMatrix, DVector};
 /// The bits of `-0.0`.
 const NEG_ZERO: u64 = 0x8000_0000_0000_0000;
 
-/// A dense matrix with, for every column, the range of rows outside of
-/// which its entries are zeros (of either sign), and every row's first
-/// column that is not.
+/// A dense matrix with, where they pay ([`Self::new`]), its spans: for
+/// every column the range of rows outside of which its entries are zeros
+/// (of either sign), and every row's first column that is not.
 #[derive(Clone, Debug)]
 pub struct SpanMatrix {
-    nrows: usize,
-    ncols: usize,
-    /// Column-major, as nalgebra's.
-    entries: Vec<f64>,
+    matrix: DMatrix<f64>,
+    /// `None`: nalgebra's own products.
+    spans: Option<Spans>,
+}
+
+/// A [`SpanMatrix`]'s spans.
+#[derive(Clone, Debug)]
+struct Spans {
     /// Per column, the range of rows outside of which it is zeros.
-    column_spans: Vec<Range<usize>>,
+    columns: Vec<Range<usize>>,
     /// Per row, its first entry that is not a zero (`ncols` if none).
     row_starts: Vec<usize>,
-    /// The matrix for nalgebra's own products, where the spans would not
-    /// pay ([`Self::new`]).
-    dense: Option<DMatrix<f64>>,
+}
+
+impl Spans {
+    /// Those of `a`.
+    fn of(a: &DMatrix<f64>) -> Self {
+        Self {
+            columns: a.column_iter().map(|c| span(c.iter().copied())).collect(),
+            row_starts: a
+                .row_iter()
+                .map(|r| span(r.iter().copied()).start)
+                .collect(),
+        }
+    }
 }
 
 /// The entries (rows x columns) below which nalgebra's product is kept: the
@@ -66,37 +80,29 @@ fn span(values: impl Iterator<Item = f64> + Clone) -> Range<usize> {
     lo..hi
 }
 
+/// Column `j` of `a` (column-major storage).
+fn column(a: &DMatrix<f64>, j: usize) -> &[f64] {
+    &a.as_slice()[j * a.nrows()..][..a.nrows()]
+}
+
 /// Whether `x` is `-0.0`.
 fn negative_zero(x: f64) -> bool {
     x.to_bits() == NEG_ZERO
 }
 
 impl SpanMatrix {
-    /// The matrix `a` with its spans; one with fewer entries than `SMALL`,
-    /// or whose spans hold more than half of it, keeps nalgebra's products.
+    /// The matrix `a` with its spans; one with fewer entries than `SMALL`
+    /// (an empty one too), or whose spans hold more than half of it, keeps
+    /// nalgebra's products.
     pub fn new(a: &DMatrix<f64>) -> Self {
-        let (nrows, ncols) = a.shape();
-        let column_spans: Vec<Range<usize>> = (0..ncols)
-            .map(|j| span(a.column(j).iter().copied()))
-            .collect();
-        let covered: usize = column_spans.iter().map(|rows| rows.len()).sum();
-        let entries = nrows * ncols;
-        let dense = (entries < SMALL || 2 * covered > entries).then(|| a.clone());
+        let spans = Spans::of(a);
+        let covered: usize = spans.columns.iter().map(|rows| rows.len()).sum();
+        let entries = a.len();
+        let pays = entries >= SMALL && 2 * covered <= entries;
         Self {
-            nrows,
-            ncols,
-            entries: a.as_slice().to_vec(),
-            column_spans,
-            row_starts: (0..nrows)
-                .map(|i| span(a.row(i).iter().copied()).start)
-                .collect(),
-            dense,
+            matrix: a.clone(),
+            spans: pays.then_some(spans),
         }
-    }
-
-    /// Column `j`'s entries.
-    fn column(&self, j: usize) -> &[f64] {
-        &self.entries[j * self.nrows..][..self.nrows]
     }
 
     /// `y = alpha A x + beta y`, every entry the bits of nalgebra's
@@ -108,26 +114,21 @@ impl SpanMatrix {
     /// so the other columns take only their spans. An `alpha` or `x` not
     /// finite takes every term.
     pub fn gemv(&self, y: &mut DVector<f64>, alpha: f64, x: &DVector<f64>, beta: f64) {
-        if let Some(a) = &self.dense {
-            y.gemv(alpha, a, x, beta);
+        let Some(spans) = &self.spans else {
+            y.gemv(alpha, &self.matrix, x, beta);
             return;
-        }
+        };
+        let a = &self.matrix;
         let (y, x) = (y.as_mut_slice(), x.as_slice());
-        let (m, n) = (self.nrows, self.ncols);
+        let (m, n) = a.shape();
         assert!(y.len() == m && x.len() == n, "gemv: dimensions mismatch");
-        if n == 0 {
-            for yi in y.iter_mut() {
-                *yi = if beta == 0.0 { 0.0 } else { *yi * beta };
-            }
-            return;
-        }
         let every_term = !(alpha.is_finite() && x.iter().all(|v| v.is_finite()));
         let x0 = x[0];
-        for (yi, ai0) in y.iter_mut().zip(self.column(0)) {
+        for (yi, ai0) in y.iter_mut().zip(column(a, 0)) {
             let t = alpha * ai0 * x0;
             *yi = if beta == 0.0 { t } else { t + beta * *yi };
         }
-        let term = |i: usize, j: usize| alpha * self.entries[j * m + i] * x[j];
+        let term = |i: usize, j: usize| alpha * a[(i, j)] * x[j];
         // rows summed apart: (row, its sum)
         let mut apart: Vec<(usize, f64)> = Vec::new();
         if !every_term {
@@ -135,7 +136,7 @@ impl SpanMatrix {
                 if !negative_zero(*yi) {
                     continue;
                 }
-                let start = self.row_starts[i];
+                let start = spans.row_starts[i];
                 for j in 1..start {
                     *yi = term(i, j) + *yi;
                     if !negative_zero(*yi) {
@@ -152,9 +153,9 @@ impl SpanMatrix {
             let rows = if every_term {
                 0..m
             } else {
-                self.column_spans[j].clone()
+                spans.columns[j].clone()
             };
-            let column = &self.column(j)[rows.clone()];
+            let column = &column(a, j)[rows.clone()];
             for (yi, aij) in y[rows].iter_mut().zip(column) {
                 *yi = alpha * aij * xj + *yi;
             }
@@ -172,23 +173,24 @@ impl SpanMatrix {
     /// finite: then the whole column); a `y` holding a `-0.0` takes every
     /// entry of every column.
     pub fn add_columns(&self, y: &mut DVector<f64>, columns: impl Iterator<Item = (f64, usize)>) {
-        if let Some(a) = &self.dense {
+        let a = &self.matrix;
+        let Some(spans) = &self.spans else {
             for (c, j) in columns {
                 y.axpy(c, &a.column(j), 1.0);
             }
             return;
-        }
+        };
         let y = y.as_mut_slice();
-        let m = self.nrows;
+        let m = a.nrows();
         assert_eq!(y.len(), m, "add_columns: dimensions mismatch");
         let no_negative_zero = !y.iter().any(|&v| negative_zero(v));
         for (c, j) in columns {
             let rows = if no_negative_zero && c.is_finite() {
-                self.column_spans[j].clone()
+                spans.columns[j].clone()
             } else {
                 0..m
             };
-            let column = &self.column(j)[rows.clone()];
+            let column = &column(a, j)[rows.clone()];
             for (yi, aij) in y[rows].iter_mut().zip(column) {
                 *yi = c * aij + *yi;
             }
@@ -246,7 +248,7 @@ mod tests {
             for seed in 0..40u64 {
                 let a = matrix(n, block, seed);
                 let s = SpanMatrix::new(&a);
-                by_spans += usize::from(s.dense.is_none());
+                by_spans += usize::from(s.spans.is_some());
                 let vector = |k: u64| {
                     DVector::from_fn(n, |i, _| {
                         let h = hash(i as u64 + 1000 * k, seed);
@@ -316,11 +318,11 @@ mod tests {
     #[test]
     fn spans_of_a_block_diagonal_matrix_are_its_blocks() {
         let a = DMatrix::from_fn(30, 30, |i, j| if i / 10 == j / 10 { 1.0 } else { 0.0 });
-        let s = SpanMatrix::new(&a);
-        assert_eq!(s.column_spans[15], 10..20);
+        let s = Spans::of(&a);
+        assert_eq!(s.columns[15], 10..20);
         assert_eq!(s.row_starts[15], 10);
-        let zero = SpanMatrix::new(&DMatrix::zeros(3, 3));
-        assert_eq!(zero.column_spans, vec![3..3; 3]);
+        let zero = Spans::of(&DMatrix::zeros(3, 3));
+        assert_eq!(zero.columns, vec![3..3; 3]);
         assert_eq!(zero.row_starts, vec![3; 3]);
     }
 }
