@@ -280,3 +280,30 @@ fn runs_of_tracks_of_different_lengths_are_each_their_run_alone() {
         assert_eq!(lane.summary, one.summary, "run {i}");
     }
 }
+
+#[test]
+fn lanes_on_one_track_are_their_runs_alone_when_their_leader_diverges() {
+    // every lane on the default track, whose factor is the same bits in
+    // each: lanes 1 to 3 take lane 0's load vectors where their wheels
+    // stand where its wheels stand (lane 3 at its speed never does) until
+    // lane 0 diverges, then lane 2 takes lane 1's
+    let deep: &str = "irregularity=[{kind=\"v_dip\", x_m=27.0, depth_mm=6.0, length_m=0.3}]";
+    let end: &str = "vehicle.end_m=29.0";
+    let diverging: &[&str] = &[end, "solver.max_penetration_mm=0.15", deep];
+    let dip: &[&str] = &[
+        end,
+        "irregularity=[{kind=\"v_dip\", x_m=27.0, depth_mm=2.0}]",
+    ];
+    let lighter: &[&str] = &[end, "vehicle.car.target_axle_load_t=10.0", deep];
+    let faster: &[&str] = &[end, "vehicle.speed_kmh=200.0"];
+    let records = lanes_are_runs_alone(&[diverging, dip, lighter, faster]);
+    assert!(
+        matches!(records[0].status, RunStatus::Diverged { t_s, .. } if t_s > 0.0),
+        "lane 0 diverges mid-run: {:?}",
+        records[0].status
+    );
+    assert!(records[2].steps.separations > 0, "lane 2 separates");
+    for (r, record) in records.iter().enumerate().skip(1) {
+        assert_eq!(record.status, RunStatus::Complete, "lane {r}");
+    }
+}

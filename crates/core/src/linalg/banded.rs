@@ -368,6 +368,18 @@ impl BandedCholesky {
         self.backward(x);
     }
 
+    /// Whether `other` is this factor to the bit (its size, band and
+    /// diagonal's reciprocals): a solve through either gives the same bits.
+    pub fn same_bits(&self, other: &BandedCholesky) -> bool {
+        let bits = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        self.l.n == other.l.n
+            && self.l.half_bandwidth == other.l.half_bandwidth
+            && bits(&self.inv_diag, &other.inv_diag)
+            && bits(&self.l.band, &other.l.band)
+    }
+
     /// Its band (the storage of [`SymBanded`]), the reciprocals of its
     /// diagonal and its half-bandwidth, for the lane kernels.
     pub(super) fn parts(&self) -> (&[f64], &[f64], usize) {

@@ -10,7 +10,11 @@
 //! (its [`Integrator`](super::integrator::Integrator)'s): the moving window, the wheels' local load
 //! vectors, the condensed Newton on its contact and constraint forces, the
 //! vehicle, the Newmark update and its events, so a lane that separates,
-//! closes a void or diverges changes nothing in another. Every lane performs
+//! closes a void or diverges changes nothing in another. Lanes whose factors
+//! are the same to the bit (runs on one track that differ in their defects,
+//! vehicle or loads) share their wheels' load vectors where the wheels stand
+//! at the same places: each such vector is solved once, by the first of
+//! them. Every lane performs
 //! the floating-point operations of the same run alone, in the same order:
 //! its log and summary are that run's to the bit (wall times aside).
 
@@ -207,6 +211,25 @@ impl<const L: usize> Lanes<L> {
     }
 }
 
+/// Each running lane's leader: the first running lane before it, itself
+/// without a leader, whose track factor is its own to the bit (the lane
+/// takes the load vectors it solved, [`super::condensed`]).
+fn leaders(lanes: &[Lane<'_>]) -> Vec<Option<usize>> {
+    let mut out: Vec<Option<usize>> = vec![None; lanes.len()];
+    for l in 0..lanes.len() {
+        let Lane::Running(run) = &lanes[l] else {
+            continue;
+        };
+        out[l] = (0..l).find(|&m| match &lanes[m] {
+            Lane::Running(other) => {
+                out[m].is_none() && run.integrator.same_factor(&other.integrator)
+            }
+            Lane::Done => false,
+        });
+    }
+    out
+}
+
 /// A lane's run and what it still has to do.
 enum Lane<'m> {
     Running(Box<RunState<'m>>),
@@ -252,8 +275,15 @@ fn step_lanes<const L: usize>(
     }
     let steps = group.iter().map(|r| r.model.steps).max().unwrap_or(0);
     let mut reports = vec![StepReport::default(); count];
+    let mut leader = leaders(&lanes);
+    let mut running_before = lanes
+        .iter()
+        .filter(|l| matches!(l, Lane::Running(_)))
+        .count();
     for step in 1..=steps {
         let stopped = stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        // whether a lane's factor changed (the leaders then change)
+        let mut regroup = false;
         // each lane's stage before the step: end it or move its window
         for l in 0..count {
             let Lane::Running(run) = &mut lanes[l] else {
@@ -276,11 +306,21 @@ fn step_lanes<const L: usize>(
             if now != refactors[l] {
                 refactors[l] = now;
                 buffers.set(l, run);
+                regroup = true;
             }
         }
         if lanes.iter().all(|l| matches!(l, Lane::Done)) {
             break;
         }
+        // (or a lane diverged or its observer failed in the last step)
+        let running = lanes
+            .iter()
+            .filter(|l| matches!(l, Lane::Running(_)))
+            .count();
+        if regroup || running != running_before {
+            leader = leaders(&lanes);
+        }
+        running_before = running;
         // (1) predict: p and q of each lane, then the lanes' product and solve
         for (l, lane) in lanes.iter().enumerate() {
             if let Lane::Running(run) = lane {
@@ -304,9 +344,15 @@ fn step_lanes<const L: usize>(
         buffers.chol.forward(&mut buffers.y);
         // (2) each lane's forces, their loads then added to its lane of `y`
         // in place (only the lane itself reads its `y*`)
+        // (a lane's leader is set up before it, unless it ended in this step)
         for l in 0..count {
-            let Lane::Running(run) = &mut lanes[l] else {
+            let (before, after) = lanes.split_at_mut(l);
+            let Lane::Running(run) = &mut after[0] else {
                 continue;
+            };
+            let shared = match leader[l].map(|m| &before[m]) {
+                Some(Lane::Running(other)) => Some(&other.integrator),
+                _ => None,
             };
             let front_x_m = group[l].model.front_x_m(run.t_s(step));
             let RunState {
@@ -317,7 +363,7 @@ fn step_lanes<const L: usize>(
                 ..
             } = run.as_mut();
             let y_star = Some((buffers.y.as_chunks::<L>().0, l));
-            match integrator.solve_forces(track, vehicle, wheels, front_x_m, y_star) {
+            match integrator.solve_forces(track, vehicle, wheels, front_x_m, y_star, shared) {
                 Ok(report) => {
                     reports[l] = report;
                     integrator.lane_add_forces(&mut buffers.y, L, l);
@@ -404,4 +450,41 @@ fn diverge_lane(
         run.diverge(step, failure);
     }
     end_lane(lane, result, observers);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Scenario;
+    use crate::scenario::parse_override;
+
+    fn model(sets: &[&str]) -> Model {
+        let overrides: Vec<_> = sets.iter().map(|s| parse_override(s).unwrap()).collect();
+        let scenario = Scenario::from_toml_with_overrides("", "leaders test", &overrides).unwrap();
+        Model::build(&scenario).unwrap()
+    }
+
+    /// Lanes on one track lead by the first of them whatever their defects,
+    /// vehicle or speed; a lane on another track leads its own; a lane
+    /// whose leader ended takes the next.
+    #[test]
+    fn lanes_with_the_same_factor_follow_the_first_of_them() {
+        let models = [
+            model(&[]),
+            model(&["track.support.modulus_mpa=40.0"]),
+            model(&["irregularity=[{kind=\"v_dip\", x_m=27.0, depth_mm=2.0}]"]),
+            model(&["vehicle.speed_kmh=120.0"]),
+            model(&[
+                "track.support.modulus_mpa=40.0",
+                "vehicle.car.target_axle_load_t=10.0",
+            ]),
+        ];
+        let mut lanes: Vec<Lane<'_>> = models
+            .iter()
+            .map(|m| Lane::Running(Box::new(RunState::start(m, &mut []).unwrap())))
+            .collect();
+        assert_eq!(leaders(&lanes), [None, None, Some(0), Some(0), Some(1)]);
+        lanes[0] = Lane::Done;
+        assert_eq!(leaders(&lanes), [None, None, None, Some(2), Some(1)]);
+    }
 }

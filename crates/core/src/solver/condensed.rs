@@ -32,11 +32,30 @@ pub struct StepReport {
     pub residual_n: f64,
 }
 
+/// A wheel's load on the rail: the DOFs of its element and their weights.
+type WheelLoad = ([Option<usize>; 4], [f64; 4]);
+
+/// Whether two loads are the same to the bit (their solves through one
+/// factor are then the same).
+fn same_load(a: &WheelLoad, b: &WheelLoad) -> bool {
+    a.0 == b.0
+        && a.1
+            .iter()
+            .zip(&b.1)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 /// The condensed system of the wheels, then the constraints, and its buffers
 /// (sized for the most constraints so far; only the first `nc` are used).
 pub(super) struct Condensed {
     /// The forward-solved load vectors.
     pub(super) local: Vec<LocalVector>,
+    /// Each wheel's load at the last set-up (its DOFs and weights), which
+    /// its vector in `local` is the solve of.
+    loads: Vec<WheelLoad>,
+    /// Whether each wheel's vector was taken from another lane at the last
+    /// set-up (its `G` with another such wheel is then that lane's too).
+    taken: Vec<bool>,
     /// The rail flexibility between the forces `G_ij = y_i . y_j`.
     pub(super) g: DMatrix<f64>,
     /// Vehicle flexibility at the wheels `e_i^T K^_v^-1 e_j` (0 for moving
@@ -87,6 +106,8 @@ impl Condensed {
         let nw = yv_wheels.nrows();
         Self {
             local: (0..nw).map(|_| LocalVector::zeros(n)).collect(),
+            loads: vec![([None; 4], [0.0; 4]); nw],
+            taken: vec![false; nw],
             g: DMatrix::zeros(nw, nw),
             yv: yv_wheels.clone(),
             yv_wheels,
@@ -180,7 +201,11 @@ impl Condensed {
     /// vectors of the wheels and `constraints` through `chol`, and takes the
     /// closures at zero force from the predictor (`y_star`, lane `lane` of
     /// the interleaved `y*` of `L` runs, and `uv_star`) and the starting
-    /// forces from `wheels` and `track` at `t`.
+    /// forces from `wheels` and `track` at `t`. `shared` is another batch
+    /// lane's system set up this step through a factor that is `chol` to
+    /// the bit: a wheel whose load is the same as its wheel's there takes
+    /// that wheel's vector instead of solving it again, and two such wheels
+    /// take their `G_ij` (the same bits).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn set_up<const L: usize>(
         &mut self,
@@ -192,29 +217,49 @@ impl Condensed {
         constraints: &[UnilateralConstraint],
         track: &TrackState,
         (y_star, lane, uv_star): (&[[f64; L]], usize, &DVector<f64>),
+        shared: Option<&Condensed>,
     ) {
         let veh = &model.vehicle;
         let hb = model.track.mass.half_bandwidth();
         let nw = veh.wheels.len();
         // the wheels' load vectors four at a time (their solves interleaved)
-        let mut loads = [([None; 4], [0.0; 4]); 4];
         for (group, states) in wheels.chunks_mut(4).enumerate() {
+            let first = 4 * group;
+            let loads = &mut self.loads[first..first + states.len()];
             for (k, state) in states.iter_mut().enumerate() {
-                let j = 4 * group + k;
+                let j = first + k;
                 let x = front_x_m - veh.wheels[j].offset_m;
                 state.x_m = x;
                 state.irregularity_m = model.wheel_excitation_m(j, x);
                 loads[k] = layout.interpolation(x);
             }
-            let vectors = &mut self.local[4 * group..4 * group + states.len()];
-            if states.len() == 4 {
-                LocalVector::forward_four(vectors, chol, hb, &loads);
-            } else {
-                for (v, (dofs, vals)) in vectors.iter_mut().zip(&loads) {
-                    v.forward(chol, hb, dofs, vals);
+            let vectors = &mut self.local[first..first + states.len()];
+            // the vectors another lane solved for the same loads
+            let mut taken = [false; 4];
+            if let Some(other) = shared
+                && other.loads.len() == nw
+            {
+                for (k, (v, load)) in vectors.iter_mut().zip(loads.iter()).enumerate() {
+                    if same_load(&other.loads[first + k], load) {
+                        v.copy_from(&other.local[first + k]);
+                        taken[k] = true;
+                    }
                 }
             }
+            if states.len() == 4 && taken == [false; 4] {
+                let four: &[WheelLoad; 4] = (&*loads).try_into().expect("four loads");
+                LocalVector::forward_four(vectors, chol, hb, four);
+            } else {
+                for ((v, (dofs, vals)), taken) in vectors.iter_mut().zip(loads.iter()).zip(taken) {
+                    if !taken {
+                        v.forward(chol, hb, dofs, vals);
+                    }
+                }
+            }
+            self.taken[first..first + states.len()].copy_from_slice(&taken[..states.len()]);
         }
+        // (the other lane's `G` among the wheels taken from it)
+        let shared = shared.filter(|_| self.taken.contains(&true));
         let nc = nw + constraints.len();
         if !self.constraints_solved {
             self.solve_constraints(chol, hb, nw, constraints);
@@ -231,7 +276,15 @@ impl Condensed {
         // lockstep (a wheel's own span holds its diagonal already)
         for (group, vectors) in self.local[..nw].chunks(4).enumerate() {
             let mut sums = [(0.0, 0.0); 4];
-            if vectors.len() == 4 {
+            let others = shared.filter(|_| self.taken[4 * group..][..vectors.len()] == [true; 4]);
+            if let Some(other) = others {
+                // four vectors of the other lane's: their `G_ii` are its
+                let by_full = LocalVector::dots_lane::<L, 4>(vectors, y_star, lane);
+                for (k, s) in sums.iter_mut().enumerate() {
+                    let i = 4 * group + k;
+                    *s = (by_full[k], other.g[(i, i)]);
+                }
+            } else if vectors.len() == 4 {
                 sums = LocalVector::dots::<L, 4>(vectors, y_star, lane);
             } else {
                 for (v, s) in vectors.chunks(1).zip(&mut sums) {
@@ -246,7 +299,8 @@ impl Condensed {
         }
         for i in 0..nc {
             for j in 0..i.min(nw) {
-                self.couple_pair(i, j);
+                let theirs = shared.filter(|_| i < nw && self.taken[i] && self.taken[j]);
+                self.couple_pair(i, j, theirs);
             }
         }
         // d_i = c_i - sum_j A_ij F_j, A = Y_v + G, F_i = h_i(d_i)
@@ -288,7 +342,7 @@ impl Condensed {
         self.span.extend_from_slice(&self.yv_span[..nc]);
         for i in nw..nc {
             for j in nw..=i {
-                self.couple_pair(i, j);
+                self.couple_pair(i, j, None);
             }
         }
         self.constraint_span.clear();
@@ -298,12 +352,15 @@ impl Condensed {
 
     /// `G_ij = G_ji = y_i . y_j` if the two vectors overlap (else it stays
     /// the +0.0 it was set to), and the spans of `i` and `j` grown by each
-    /// other.
-    fn couple_pair(&mut self, i: usize, j: usize) {
+    /// other; `G_ij` of `other` if both vectors are copies of its.
+    fn couple_pair(&mut self, i: usize, j: usize, other: Option<&Condensed>) {
         if !self.local[i].overlaps(&self.local[j]) {
             return;
         }
-        let gij = self.local[i].dot(&self.local[j]);
+        let gij = match other {
+            Some(other) => other.g[(i, j)],
+            None => self.local[i].dot(&self.local[j]),
+        };
         self.g[(i, j)] = gij;
         self.g[(j, i)] = gij;
         let (si, sj) = (&mut self.span[i], (j, j + 1));

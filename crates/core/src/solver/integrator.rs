@@ -220,7 +220,7 @@ impl<'m> Integrator<'m> {
             self.constraints.as_slice(),
         );
         // (2) the condensed solve of the contact and constraint forces
-        let report = self.solve_forces::<1>(track, vehicle, wheels, front_x_m, None)?;
+        let report = self.solve_forces::<1>(track, vehicle, wheels, front_x_m, None, None)?;
         // (3) correct
         let nc = self.forces();
         let (nm, sys) = (self.scheme.newmark, &self.condensed);
@@ -238,7 +238,9 @@ impl<'m> Integrator<'m> {
     /// Stage 2 with the vehicle's part of stage 1: the vehicle's prediction
     /// and the condensed solve of the forces, on the track's `y*` already
     /// predicted: its own, or a batch lane's, `Some((y, lane))` with `y`
-    /// interleaved by lane.
+    /// interleaved by lane. `shared` is a batch lane whose forces were set
+    /// up this step through the same factor ([`Self::same_factor`]): the
+    /// wheels at the same places take its load vectors.
     pub(super) fn solve_forces<const L: usize>(
         &mut self,
         track: &TrackState,
@@ -246,6 +248,7 @@ impl<'m> Integrator<'m> {
         wheels: &mut [WheelState],
         front_x_m: f64,
         lane_y_star: Option<(&[[f64; L]], usize)>,
+        shared: Option<&Integrator<'_>>,
     ) -> Result<StepReport, StepFailure> {
         let model = self.model;
         let constraints = self.constraints.as_slice();
@@ -271,6 +274,7 @@ impl<'m> Integrator<'m> {
             constraints,
             track,
             predicted,
+            shared.map(|other| &other.condensed),
         );
         sys.solve(model, &self.scheme.newmark, constraints, track)
     }
@@ -293,6 +297,12 @@ impl<'m> Integrator<'m> {
         c.vehicle(model, &nm, hv, &self.predictor.uv_star, sys, vehicle)?;
         Corrector::wheels(model, sys, nc, vehicle, wheels)?;
         Ok(())
+    }
+
+    /// Whether `other`'s track factor is this one's to the bit (a load
+    /// solved through either gives the same vector).
+    pub(super) fn same_factor(&self, other: &Integrator<'_>) -> bool {
+        self.chol.same_bits(&other.chol)
     }
 
     /// The track's factor and its `M` and `C` by rows, as a batch copies

@@ -99,6 +99,44 @@ impl LocalVector {
         })
     }
 
+    /// Takes `other`'s entries (the same load solved through the same
+    /// factor: a batch lane's copy of another's).
+    pub(super) fn copy_from(&mut self, other: &LocalVector) {
+        let (start, end) = (other.start, other.end);
+        self.values[start..end].copy_from_slice(&other.values[start..end]);
+        (self.start, self.end) = (start, end);
+    }
+
+    /// `y . full` of each of the `K` vectors `vectors` (`full` as in
+    /// [`Self::dot_lane`]), the sums of [`Self::dot_lane`] taken in
+    /// lockstep as in [`Self::dots`].
+    #[inline(always)]
+    pub(super) fn dots_lane<const L: usize, const K: usize>(
+        vectors: &[LocalVector],
+        full: &[[f64; L]],
+        lane: usize,
+    ) -> [f64; K] {
+        assert_eq!(vectors.len(), K, "{K} vectors");
+        let none: f64 = std::iter::empty::<f64>().sum();
+        let mut by_full = [none; K];
+        let ranges: [(usize, &[f64]); K] = std::array::from_fn(|k| vectors[k].range());
+        let full = |i: usize| full[i][lane];
+        let steps = ranges.iter().map(|(_, y)| y.len()).min().unwrap_or(0);
+        for t in 0..steps {
+            for k in 0..K {
+                let (start, y) = ranges[k];
+                by_full[k] += y[t] * full(start + t);
+            }
+        }
+        for k in 0..K {
+            let (start, y) = ranges[k];
+            for (t, &yt) in y.iter().enumerate().skip(steps) {
+                by_full[k] += yt * full(start + t);
+            }
+        }
+        by_full
+    }
+
     /// Whether `y` and `other` hold entries at a common place (if not,
     /// [`Self::dot`] is `+0.0`).
     pub(super) fn overlaps(&self, other: &LocalVector) -> bool {
@@ -227,8 +265,8 @@ mod tests {
         }
     }
 
-    /// The lockstep sums are those of `dot_lane` and of `dot` with itself, to
-    /// the bit, for vectors of different starts and lengths (one empty, one
+    /// The lockstep sums are those of `dot_lane` and of `dot` with itself
+    /// (and `dots_lane`'s those of `dot_lane`), to the bit, for vectors of different starts and lengths (one empty, one
     /// of a single entry, sums that are a zero of either sign).
     #[test]
     fn dots_in_lockstep_are_each_vectors_own_sums() {
@@ -275,6 +313,11 @@ mod tests {
                         .collect()
                 };
                 assert_eq!(got, own, "lane {lane}");
+                if group.len() == 4 {
+                    let by_full = LocalVector::dots_lane::<L, 4>(group, &full, lane);
+                    let own: Vec<u64> = own.iter().map(|o| o.0).collect();
+                    assert_eq!(by_full.map(f64::to_bits).to_vec(), own, "lane {lane}");
+                }
             }
         }
     }
