@@ -307,3 +307,35 @@ fn lanes_on_one_track_are_their_runs_alone_when_their_leader_diverges() {
         assert_eq!(record.status, RunStatus::Complete, "lane {r}");
     }
 }
+
+#[test]
+fn lanes_on_one_track_with_other_vehicles_and_voids_are_their_runs_alone() {
+    // one 100 m track: a car, a two-car train (more wheels: it shares
+    // nothing with the car), another car whose leading wheel alone stands
+    // where the first car's does (one wheel of four taken), and the car
+    // over a dip
+    let track: &[&str] = &[
+        "track.length_m=100.0",
+        "vehicle.start_m=55.0",
+        "vehicle.end_m=58.0",
+    ];
+    let with =
+        |extra: &[&'static str]| -> Vec<&str> { track.iter().chain(extra).copied().collect() };
+    let car = with(&[]);
+    let train = with(&["vehicle.cars=2"]);
+    let coach = with(&["vehicle.preset=\"ice3_coach\""]);
+    let dip = with(&["irregularity=[{kind=\"v_dip\", x_m=56.5, depth_mm=2.0}]"]);
+    lanes_are_runs_alone(&[&car, &train, &coach, &dip]);
+    // two lanes over the same voids (the same factor, their own
+    // constraints), one over a dip too: both close their voids
+    let voids = "track.support.sleepers=[{from_m=63.9, to_m=63.9, void_mm=1.0}, {from_m=66.9, to_m=66.9, void_mm=0.5}]";
+    let plain = line(&[voids]);
+    let dipped = line(&[
+        voids,
+        "irregularity=[{kind=\"v_dip\", x_m=65.0, depth_mm=2.0}]",
+    ]);
+    let records = lanes_are_runs_alone(&[&plain, &dipped]);
+    for (r, record) in records.iter().enumerate() {
+        assert!(record.steps.void_closings > 0, "lane {r} closes its voids");
+    }
+}

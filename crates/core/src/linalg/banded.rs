@@ -370,7 +370,7 @@ impl BandedCholesky {
 
     /// Whether `other` is this factor to the bit (its size, band and
     /// diagonal's reciprocals): a solve through either gives the same bits.
-    pub fn same_bits(&self, other: &BandedCholesky) -> bool {
+    pub(crate) fn same_bits(&self, other: &BandedCholesky) -> bool {
         let bits = |a: &[f64], b: &[f64]| {
             a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
         };

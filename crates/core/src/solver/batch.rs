@@ -14,9 +14,10 @@
 //! are the same to the bit (runs on one track that differ in their defects,
 //! vehicle or loads) share their wheels' load vectors where the wheels stand
 //! at the same places: each such vector is solved once, by the first of
-//! them. Every lane performs
-//! the floating-point operations of the same run alone, in the same order:
-//! its log and summary are that run's to the bit (wall times aside).
+//! them (a copy of the same operations on the same bits). Every lane's
+//! numbers come from the floating-point operations of the same run alone,
+//! in the same order: its log and summary are that run's to the bit (wall
+//! times aside).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 

@@ -13,7 +13,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::load_vector::LocalVector;
+use super::load_vector::{LocalVector, WheelLoad, same_load};
 use super::newmark::Newmark;
 use super::step_failure::StepFailure;
 use crate::linalg::banded::BandedCholesky;
@@ -30,19 +30,6 @@ pub struct StepReport {
     pub iterations: usize,
     /// Final force residual `max |F - h(d)|`.
     pub residual_n: f64,
-}
-
-/// A wheel's load on the rail: the DOFs of its element and their weights.
-type WheelLoad = ([Option<usize>; 4], [f64; 4]);
-
-/// Whether two loads are the same to the bit (their solves through one
-/// factor are then the same).
-fn same_load(a: &WheelLoad, b: &WheelLoad) -> bool {
-    a.0 == b.0
-        && a.1
-            .iter()
-            .zip(&b.1)
-            .all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// The condensed system of the wheels, then the constraints, and its buffers
@@ -234,7 +221,9 @@ impl Condensed {
                 loads[k] = layout.interpolation(x);
             }
             let vectors = &mut self.local[first..first + states.len()];
-            // the vectors another lane solved for the same loads
+            // the vectors another lane solved for the same loads (its
+            // set-up ran before this one in this step: the batch sets its
+            // lanes up in order and names a leader only before a lane)
             let mut taken = [false; 4];
             if let Some(other) = shared
                 && other.loads.len() == nw

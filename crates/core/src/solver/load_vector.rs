@@ -8,6 +8,19 @@ use crate::linalg::banded::BandedCholesky;
 /// is then below double-precision round-off of the retained part).
 const LOCAL_CUTOFF: f64 = 1e-17;
 
+/// A wheel's load on the rail: the DOFs of its element and their weights.
+pub(super) type WheelLoad = ([Option<usize>; 4], [f64; 4]);
+
+/// Whether two loads are the same to the bit (their solves through one
+/// factor are then the same).
+pub(super) fn same_load(a: &WheelLoad, b: &WheelLoad) -> bool {
+    a.0 == b.0
+        && a.1
+            .iter()
+            .zip(&b.1)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 /// A forward-solved load vector `L^-1 N_j`, nonzero on `start..end`.
 pub(super) struct LocalVector {
     start: usize,
@@ -185,7 +198,7 @@ impl LocalVector {
         vectors: &mut [LocalVector],
         chol: &BandedCholesky,
         half_bandwidth: usize,
-        loads: &[([Option<usize>; 4], [f64; 4]); 4],
+        loads: &[WheelLoad; 4],
     ) {
         let mut range = [None; 4];
         for ((v, (dofs, vals)), r) in vectors.iter_mut().zip(loads).zip(&mut range) {
