@@ -731,6 +731,17 @@ impl BandPair {
         (&self.diagonals, self.n, self.half_bandwidth)
     }
 
+    /// Whether `other` is this pair to the bit (a product with either
+    /// gives the same bits).
+    pub(crate) fn same_bits(&self, other: &BandPair) -> bool {
+        self.n == other.n
+            && self.half_bandwidth == other.half_bandwidth
+            && self.diagonals.len() == other.diagonals.len()
+            && (self.diagonals.iter())
+                .zip(&other.diagonals)
+                .all(|(x, y)| x.to_bits() == y.to_bits())
+    }
+
     /// `y = A p + B q`.
     pub fn mul2(&self, p: &[f64], q: &[f64], y: &mut [f64]) {
         assert!(p.len() == self.n && q.len() == self.n && y.len() == self.n);

@@ -144,11 +144,29 @@ impl<const L: usize> LaneBandPair<L> {
         assert!(p.len() == self.n * L && q.len() == self.n * L && y.len() == self.n * L);
         let r = &self.rows;
         match self.half_bandwidth {
-            1 => mul2_lanes::<L, 3>(r, p, q, y),
-            2 => mul2_lanes::<L, 5>(r, p, q, y),
-            3 => mul2_lanes::<L, 7>(r, p, q, y),
-            4 => mul2_lanes::<L, 9>(r, p, q, y),
-            _ => mul2_lanes::<L, 11>(r, p, q, y),
+            1 => mul2_lanes::<L, L, 3>(r, p, q, y),
+            2 => mul2_lanes::<L, L, 5>(r, p, q, y),
+            3 => mul2_lanes::<L, L, 7>(r, p, q, y),
+            4 => mul2_lanes::<L, L, 9>(r, p, q, y),
+            _ => mul2_lanes::<L, L, 11>(r, p, q, y),
+        }
+    }
+}
+
+impl LaneBandPair<1> {
+    /// `y = A p + B q` in each of `K` lanes (`p`, `q` and `y` interleaved
+    /// by `K`) with this one pair in all of them: the operations of
+    /// [`LaneBandPair::mul2`] of `K` lanes that all hold this pair, each
+    /// entry read once for all lanes.
+    pub fn mul2_in_lanes<const K: usize>(&self, p: &[f64], q: &[f64], y: &mut [f64]) {
+        assert!(p.len() == self.n * K && q.len() == self.n * K && y.len() == self.n * K);
+        let r = &self.rows;
+        match self.half_bandwidth {
+            1 => mul2_lanes::<K, 1, 3>(r, p, q, y),
+            2 => mul2_lanes::<K, 1, 5>(r, p, q, y),
+            3 => mul2_lanes::<K, 1, 7>(r, p, q, y),
+            4 => mul2_lanes::<K, 1, 9>(r, p, q, y),
+            _ => mul2_lanes::<K, 1, 11>(r, p, q, y),
         }
     }
 }
@@ -259,9 +277,16 @@ fn backward_lanes<const L: usize, const W: usize>(band: &[f64], inv_diag: &[f64]
 /// entries outside the matrix, the others take all `W = 2 hb + 1`
 /// (docs/performance.md, "The Monte Carlo study's own windows").
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2", "x86_64+avx2"))]
-fn mul2_lanes<const L: usize, const W: usize>(rows: &[f64], p: &[f64], q: &[f64], y: &mut [f64]) {
+fn mul2_lanes<const L: usize, const S: usize, const W: usize>(
+    rows: &[f64],
+    p: &[f64],
+    q: &[f64],
+    y: &mut [f64],
+) {
     let hb = (W - 1) / 2;
-    let (rows, _) = rows.as_chunks::<L>();
+    // the matrices' lanes: `L` of their own, or one for all (`S = 1`)
+    let (rows, _) = rows.as_chunks::<S>();
+    let at = |x: &[f64; S], l: usize| x[if S == 1 { 0 } else { l }];
     let (p, _) = p.as_chunks::<L>();
     let (q, _) = q.as_chunks::<L>();
     let (y, _) = y.as_chunks_mut::<L>();
@@ -274,7 +299,7 @@ fn mul2_lanes<const L: usize, const W: usize>(rows: &[f64], p: &[f64], q: &[f64]
             if j >= 0 && (j as usize) < n {
                 let j = j as usize;
                 for l in 0..L {
-                    acc[l] += row[k][l] * p[j][l] + row[W + k][l] * q[j][l];
+                    acc[l] += at(&row[k], l) * p[j][l] + at(&row[W + k], l) * q[j][l];
                 }
             }
         }
@@ -294,14 +319,14 @@ fn mul2_lanes<const L: usize, const W: usize>(rows: &[f64], p: &[f64], q: &[f64]
     let mut pw: [[f64; L]; W] = p[..W].try_into().expect("W entries");
     let mut qw: [[f64; L]; W] = q[..W].try_into().expect("W entries");
     for i in hb..n - hb {
-        let a: &[[f64; L]; W] = rows[i * 2 * W..i * 2 * W + W].try_into().expect("W slots");
-        let c: &[[f64; L]; W] = rows[i * 2 * W + W..(i + 1) * 2 * W]
+        let a: &[[f64; S]; W] = rows[i * 2 * W..i * 2 * W + W].try_into().expect("W slots");
+        let c: &[[f64; S]; W] = rows[i * 2 * W + W..(i + 1) * 2 * W]
             .try_into()
             .expect("W slots");
         let mut acc = [0.0; L];
         for k in 0..W {
             for l in 0..L {
-                acc[l] += a[k][l] * pw[k][l] + c[k][l] * qw[k][l];
+                acc[l] += at(&a[k], l) * pw[k][l] + at(&c[k], l) * qw[k][l];
             }
         }
         y[i] = acc;
@@ -377,6 +402,11 @@ mod tests {
                 let q: Vec<f64> = (0..n * L).map(|k| value(k / L + 5, k % L)).collect();
                 let mut y = vec![0.0; n * L];
                 lp.mul2(&x, &q, &mut y);
+                // and lane 0's pair in every lane, held once
+                let mut one = LaneBandPair::<1>::zeros(n, b);
+                one.set_lane(0, &pairs[0]);
+                let mut y_one = vec![0.0; n * L];
+                one.mul2_in_lanes::<L>(&x, &q, &mut y_one);
                 for (l, pair) in pairs.iter().enumerate() {
                     let (pl, ql) = (lane_column::<L>(&x, l), lane_column::<L>(&q, l));
                     let mut yl = vec![0.0; n];
@@ -385,6 +415,12 @@ mod tests {
                         bits(&lane_column::<L>(&y, l)),
                         bits(&yl),
                         "mul2 b={b} n={n} lane {l}"
+                    );
+                    pairs[0].mul2(&pl, &ql, &mut yl);
+                    assert_eq!(
+                        bits(&lane_column::<L>(&y_one, l)),
+                        bits(&yl),
+                        "mul2 of one pair b={b} n={n} lane {l}"
                     );
                 }
                 let before = x.clone();

@@ -175,6 +175,9 @@ pub fn simulate_batch<'o, O: AsMut<[&'o mut dyn Observer]>>(
 struct Lanes<const L: usize> {
     chol: LaneCholesky<L>,
     pair: LaneBandPair<L>,
+    /// The one `M` and `C` of every running lane, when they are the same
+    /// bits in all (the product then reads each entry once for all lanes).
+    one_pair: Option<LaneBandPair<1>>,
     p: Vec<f64>,
     q: Vec<f64>,
     /// The predictor's right-hand side, then `y*`, then (each lane's
@@ -189,6 +192,7 @@ impl<const L: usize> Lanes<L> {
         Self {
             chol: LaneCholesky::zeros(n, key.half_bandwidth),
             pair: LaneBandPair::zeros(n, key.half_bandwidth),
+            one_pair: None,
             p: vec![0.0; n * L],
             q: vec![0.0; n * L],
             y: vec![0.0; n * L],
@@ -200,6 +204,34 @@ impl<const L: usize> Lanes<L> {
         let (chol, pair) = run.integrator.track_matrices();
         self.chol.set_lane(lane, chol);
         self.pair.set_lane(lane, pair);
+    }
+
+    /// Holds the running lanes' `M` and `C` once if they are the same bits
+    /// in every one of them (a lane that carries nothing takes any), else
+    /// none.
+    fn share_pair(&mut self, lanes: &[Lane<'_>], key: BatchKey) {
+        let mut running = lanes.iter().filter_map(|l| match l {
+            Lane::Running(run) => Some(run),
+            Lane::Done => None,
+        });
+        self.one_pair = None;
+        let Some(first) = running.next() else {
+            return;
+        };
+        let first = &first.integrator;
+        if running.all(|run| run.integrator.same_mass_damping(first)) {
+            let mut one = LaneBandPair::zeros(key.track_dofs, key.half_bandwidth);
+            one.set_lane(0, first.track_matrices().1);
+            self.one_pair = Some(one);
+        }
+    }
+
+    /// `y = M p + C q` in every lane.
+    fn mul2(&mut self) {
+        match &self.one_pair {
+            Some(one) => one.mul2_in_lanes::<L>(&self.p, &self.q, &mut self.y),
+            None => self.pair.mul2(&self.p, &self.q, &mut self.y),
+        }
     }
 
     /// Lane `lane` carries nothing (its run has ended): zero loads.
@@ -277,6 +309,7 @@ fn step_lanes<const L: usize>(
     let steps = group.iter().map(|r| r.model.steps).max().unwrap_or(0);
     let mut reports = vec![StepReport::default(); count];
     let mut leader = leaders(&lanes);
+    buffers.share_pair(&lanes, key);
     let mut running_before = lanes
         .iter()
         .filter(|l| matches!(l, Lane::Running(_)))
@@ -320,6 +353,7 @@ fn step_lanes<const L: usize>(
             .count();
         if regroup || running != running_before {
             leader = leaders(&lanes);
+            buffers.share_pair(&lanes, key);
         }
         running_before = running;
         // (1) predict: p and q of each lane, then the lanes' product and solve
@@ -330,7 +364,7 @@ fn step_lanes<const L: usize>(
                 run.integrator.lane_pq(&run.track, p, q, l);
             }
         }
-        buffers.pair.mul2(&buffers.p, &buffers.q, &mut buffers.y);
+        buffers.mul2();
         for (l, lane) in lanes.iter_mut().enumerate() {
             if let Lane::Running(run) = lane {
                 let RunState {

@@ -305,6 +305,11 @@ impl<'m> Integrator<'m> {
         self.chol.same_bits(&other.chol)
     }
 
+    /// Whether `other`'s track `M` and `C` are this one's to the bit.
+    pub(super) fn same_mass_damping(&self, other: &Integrator<'_>) -> bool {
+        self.mass_damping.same_bits(&other.mass_damping)
+    }
+
     /// The track's factor and its `M` and `C` by rows, as a batch copies
     /// them into its lanes.
     pub(super) fn track_matrices(&self) -> (&BandedCholesky, &BandPair) {
