@@ -140,6 +140,12 @@ pub struct NotPositiveDefinite {
     pub pivot: f64,
 }
 
+/// Whether `a` and `b` hold the same values to the bit (`-0.0` is not
+/// `+0.0`, a NaN is its own payload).
+pub(crate) fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 /// Banded Cholesky factor `L` with `A = L L^T`, same storage as [`SymBanded`],
 /// plus the reciprocals of its diagonal (the solves multiply, never divide).
 #[derive(Clone, Debug)]
@@ -371,13 +377,10 @@ impl BandedCholesky {
     /// Whether `other` is this factor to the bit (its size, band and
     /// diagonal's reciprocals): a solve through either gives the same bits.
     pub(crate) fn same_bits(&self, other: &BandedCholesky) -> bool {
-        let bits = |a: &[f64], b: &[f64]| {
-            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
-        };
         self.l.n == other.l.n
             && self.l.half_bandwidth == other.l.half_bandwidth
-            && bits(&self.inv_diag, &other.inv_diag)
-            && bits(&self.l.band, &other.l.band)
+            && same_bits(&self.inv_diag, &other.inv_diag)
+            && same_bits(&self.l.band, &other.l.band)
     }
 
     /// Its band (the storage of [`SymBanded`]), the reciprocals of its
@@ -736,10 +739,7 @@ impl BandPair {
     pub(crate) fn same_bits(&self, other: &BandPair) -> bool {
         self.n == other.n
             && self.half_bandwidth == other.half_bandwidth
-            && self.diagonals.len() == other.diagonals.len()
-            && (self.diagonals.iter())
-                .zip(&other.diagonals)
-                .all(|(x, y)| x.to_bits() == y.to_bits())
+            && same_bits(&self.diagonals, &other.diagonals)
     }
 
     /// `y = A p + B q`.

@@ -2,7 +2,7 @@
 //! only where it is not negligible: a wheel's (or a constraint's) load
 //! decays within metres, so each step solves and dots it locally.
 
-use crate::linalg::banded::BandedCholesky;
+use crate::linalg::banded::{BandedCholesky, same_bits};
 
 /// Relative size below which a forward-solved load vector is cut off (its tail
 /// is then below double-precision round-off of the retained part).
@@ -14,11 +14,7 @@ pub(super) type WheelLoad = ([Option<usize>; 4], [f64; 4]);
 /// Whether two loads are the same to the bit (their solves through one
 /// factor are then the same).
 pub(super) fn same_load(a: &WheelLoad, b: &WheelLoad) -> bool {
-    a.0 == b.0
-        && a.1
-            .iter()
-            .zip(&b.1)
-            .all(|(x, y)| x.to_bits() == y.to_bits())
+    a.0 == b.0 && same_bits(&a.1, &b.1)
 }
 
 /// A forward-solved load vector `L^-1 N_j`, nonzero on `start..end`.
@@ -82,6 +78,23 @@ impl LocalVector {
         full: &[[f64; L]],
         lane: usize,
     ) -> [(f64, f64); K] {
+        let (by_full, by_self) = Self::lockstep::<L, K, true>(vectors, full, lane);
+        // `dot` of an empty vector with itself is +0.0 (as for any two
+        // that do not overlap), not the sum of no terms
+        std::array::from_fn(|k| {
+            let empty = vectors[k].start >= vectors[k].end;
+            (by_full[k], if empty { 0.0 } else { by_self[k] })
+        })
+    }
+
+    /// The lockstep sums of [`Self::dots`]: each vector's `y . full`, and
+    /// with `WITH_SELF` its `y . y` (else the sum of no terms).
+    #[inline(always)]
+    fn lockstep<const L: usize, const K: usize, const WITH_SELF: bool>(
+        vectors: &[LocalVector],
+        full: &[[f64; L]],
+        lane: usize,
+    ) -> ([f64; K], [f64; K]) {
         assert_eq!(vectors.len(), K, "{K} vectors");
         // the sum of no terms, where `Iterator::sum` starts
         let none: f64 = std::iter::empty::<f64>().sum();
@@ -89,27 +102,23 @@ impl LocalVector {
         let ranges: [(usize, &[f64]); K] = std::array::from_fn(|k| vectors[k].range());
         let full = |i: usize| full[i][lane];
         let steps = ranges.iter().map(|(_, y)| y.len()).min().unwrap_or(0);
+        let mut add = |k: usize, t: usize, yt: f64| {
+            by_full[k] += yt * full(ranges[k].0 + t);
+            if WITH_SELF {
+                by_self[k] += yt * yt;
+            }
+        };
         for t in 0..steps {
-            for k in 0..K {
-                let (start, y) = ranges[k];
-                let yt = y[t];
-                by_full[k] += yt * full(start + t);
-                by_self[k] += yt * yt;
+            for (k, (_, y)) in ranges.iter().enumerate() {
+                add(k, t, y[t]);
             }
         }
-        for k in 0..K {
-            let (start, y) = ranges[k];
+        for (k, (_, y)) in ranges.iter().enumerate() {
             for (t, &yt) in y.iter().enumerate().skip(steps) {
-                by_full[k] += yt * full(start + t);
-                by_self[k] += yt * yt;
+                add(k, t, yt);
             }
         }
-        // `dot` of an empty vector with itself is +0.0 (as for any two
-        // that do not overlap), not the sum of no terms
-        std::array::from_fn(|k| {
-            let empty = ranges[k].1.is_empty();
-            (by_full[k], if empty { 0.0 } else { by_self[k] })
-        })
+        (by_full, by_self)
     }
 
     /// Takes `other`'s entries (the same load solved through the same
@@ -129,25 +138,7 @@ impl LocalVector {
         full: &[[f64; L]],
         lane: usize,
     ) -> [f64; K] {
-        assert_eq!(vectors.len(), K, "{K} vectors");
-        let none: f64 = std::iter::empty::<f64>().sum();
-        let mut by_full = [none; K];
-        let ranges: [(usize, &[f64]); K] = std::array::from_fn(|k| vectors[k].range());
-        let full = |i: usize| full[i][lane];
-        let steps = ranges.iter().map(|(_, y)| y.len()).min().unwrap_or(0);
-        for t in 0..steps {
-            for k in 0..K {
-                let (start, y) = ranges[k];
-                by_full[k] += y[t] * full(start + t);
-            }
-        }
-        for k in 0..K {
-            let (start, y) = ranges[k];
-            for (t, &yt) in y.iter().enumerate().skip(steps) {
-                by_full[k] += yt * full(start + t);
-            }
-        }
-        by_full
+        Self::lockstep::<L, K, false>(vectors, full, lane).0
     }
 
     /// Whether `y` and `other` hold entries at a common place (if not,
